@@ -1,0 +1,40 @@
+// The front end's one entry point: source files in, a lowered ir::Scene out.
+// Pipeline inside: lex -> parse -> resolve names -> check types -> evaluate
+// (inline functions, unroll loops, fold constants) into the expression graph.
+// The front end knows nothing of backends or the runtime.
+#pragma once
+
+#include "../ir/scene.hpp"
+#include "diagnostics.hpp"
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace shapes::front {
+
+struct Options {
+    std::vector<std::string> include_dirs; // searched after the importing file's directory
+    std::string stdlib_dir;                // where `import std;` finds std.shape
+    std::vector<std::pair<std::string, std::string>> defines; // -D name=value
+    // Resource limits, so that no input hangs the compiler.
+    int max_call_depth = 256;
+    long max_steps = 50'000'000;   // evaluator steps
+    long max_nodes = 20'000'000;   // graph nodes
+};
+
+// Compiles the file at `path`. Returns false when any error was reported.
+bool compile_file(const std::string& path, const Options& options, ir::Scene& scene,
+                  Diagnostics& diags);
+
+// The same, from text in memory (used by the fuzzer and by tests); `name`
+// stands for the file in diagnostics and is the base for relative imports.
+bool compile_source(const std::string& name, std::string_view text, const Options& options,
+                    ir::Scene& scene, Diagnostics& diags);
+
+// --dump=tokens and --dump=ast: printable forms of the first two passes.
+std::string dump_tokens(const std::string& name, std::string_view text);
+std::string dump_ast(const std::string& name, std::string_view text);
+
+} // namespace shapes::front
