@@ -126,6 +126,8 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (zero(b)) return a;
         if (node(b).op == Op::Neg) return sub(a, node(b).a); // a + -c = a - c
         if (node(a).op == Op::Neg) return sub(b, node(a).a); // -c + b = b - c
+        if (is_const(b) && const_value(b) < 0) return sub(a, constant(-const_value(b)));
+        if (is_const(a) && const_value(a) < 0) return sub(b, constant(-const_value(a)));
         if (a > b) std::swap(a, b);
         break;
     case Op::Sub:
@@ -133,6 +135,7 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (zero(a)) return neg(b);
         if (a == b) return constant(0.0);
         if (node(b).op == Op::Neg) return add(a, node(b).a); // a - -c = a + c
+        if (is_const(b) && const_value(b) < 0) return add(a, constant(-const_value(b)));
         break;
     case Op::Mul:
         if (zero(a) || zero(b)) return constant(0.0); // surfaces are finite: 0*x = 0

@@ -1,0 +1,73 @@
+// The shared C-like emitter every textual backend is built on. It owns
+// precedence and parenthesisation, temporaries, names and indentation; a
+// target supplies a Dialect (type names, literal syntax, intrinsic names,
+// reserved words).
+//
+// One kernel = straight-line code computing a list of outputs from named
+// inputs. The emitter first counts, over the nodes the outputs reach, how
+// often each node is used: a node used once is inlined into its user, a node
+// used twice or more becomes `const T tN = ...;` (so the kernel text has one
+// line per shared value, and the paper's "lines of a = b op c" measure is the
+// kernel's line count). Constants are always inlined.
+#pragma once
+
+#include "ir/graph.hpp"
+
+#include <functional>
+#include <ostream>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shapes::back {
+
+struct Dialect {
+    std::string scalar;      // "float", "double", "Interval"
+    std::string const_decl;  // "const float", "const double", "const Interval"
+    std::function<std::string(double)> literal; // a literal in expression position
+    std::function<std::string(ir::Op)> intrinsic; // call name for unary/binary math ops
+    bool powi_call = false;  // emit Powi as powi(x, k) instead of a product chain
+    std::set<std::string> reserved;
+};
+
+// A name safe in the dialect: identifiers that are reserved words get a
+// trailing underscore.
+std::string safe_name(const Dialect& d, const std::string& name);
+
+// Shortest decimal that reads back as the same double (std::to_chars), with a
+// '.' or exponent so it is a floating literal in every C-like language.
+std::string double_literal(double v);
+// The same for a value rounded to float (GPU targets).
+std::string float_literal(double v);
+
+struct KernelOutput {
+    std::string lvalue; // e.g. "P.x", "J[0][2]"
+    ir::NodeId node; // kNoNode: write zero
+    bool negate = false; // store -node (used for -dF2 columns of the Jacobian)
+};
+
+class KernelEmitter {
+  public:
+    KernelEmitter(const ir::Graph& g, const Dialect& d) : g_(g), d_(d) {}
+    // `inputs[k]` names Var k. Writes statements at `indent` spaces. Returns
+    // the number of lines written.
+    int emit(std::ostream& os, const std::vector<std::string>& inputs,
+             const std::vector<KernelOutput>& outputs, int indent);
+
+  private:
+    struct Expr {
+        std::string text;
+        int prec; // 1 additive, 2 multiplicative, 3 unary, 4 atom
+    };
+    Expr expr(ir::NodeId n) const;
+    std::string operand(ir::NodeId n, int min_prec) const;
+    Expr powi(const std::string& base, int k) const;
+
+    const ir::Graph& g_;
+    const Dialect& d_;
+    std::vector<std::string> name_; // temp or input name per node; empty = inline
+    const std::vector<std::string>* inputs_ = nullptr;
+};
+
+} // namespace shapes::back

@@ -1,0 +1,112 @@
+// Shared C++ kernel emission. See cpp_common.hpp.
+#include "cpp_common.hpp"
+
+#include <cctype>
+
+namespace shapes::back {
+
+std::string cpp_identifier(const std::string& s) {
+    std::string out;
+    for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "m_" + out;
+    return out;
+}
+
+namespace {
+
+void add3(std::vector<KernelOutput>& outs, const std::string& name, const ir::Vec3& v) {
+    for (int k = 0; k < 3; ++k) outs.push_back({name + "[" + std::to_string(k) + "]", v[k]});
+}
+
+int kernel(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl,
+           const std::string& signature, const std::vector<KernelOutput>& outs) {
+    os << "static inline void " << signature << " {\n" << fl.prefix;
+    KernelEmitter em(cx.scene.graph, *fl.dialect);
+    int lines = em.emit(os, {"u", "v"}, outs, 4);
+    os << "}\n";
+    return lines;
+}
+
+} // namespace
+
+int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
+                   const CppFlavour& fl, bool with_normal) {
+    const ir::Patch& patch = cx.scene.patches[pp.patch];
+    const std::string& T = fl.dialect->scalar;
+    const std::string uv = fl.param + " u, " + fl.param + " v";
+    int lines = 0;
+    os << "\n// patch " << patch.name << ": " << patch.u.name << " in [" << double_literal(patch.u.lo)
+       << ", " << double_literal(patch.u.hi) << "]" << (patch.u.periodic ? " periodic" : "") << ", "
+       << patch.v.name << " in [" << double_literal(patch.v.lo) << ", "
+       << double_literal(patch.v.hi) << "]" << (patch.v.periodic ? " periodic" : "") << "\n";
+    std::vector<KernelOutput> outs;
+    add3(outs, "P", pp.position);
+    lines += kernel(os, cx, fl, patch.name + "_eval(" + uv + ", " + T + " P[3])", outs);
+    outs.clear();
+    add3(outs, "Pu", pp.du);
+    add3(outs, "Pv", pp.dv);
+    lines += kernel(os, cx, fl, patch.name + "_d1(" + uv + ", " + T + " Pu[3], " + T + " Pv[3])", outs);
+    if (with_normal) {
+        outs.clear();
+        add3(outs, "N", pp.normal);
+        lines += kernel(os, cx, fl, patch.name + "_normal(" + uv + ", " + T + " N[3])", outs);
+    }
+    if (pp.second) {
+        outs.clear();
+        add3(outs, "Puu", pp.duu);
+        add3(outs, "Puv", pp.duv);
+        add3(outs, "Pvv", pp.dvv);
+        lines += kernel(os, cx, fl,
+                        patch.name + "_d2(" + uv + ", " + T + " Puu[3], " + T + " Puv[3], " + T +
+                            " Pvv[3])",
+                        outs);
+    }
+    return lines;
+}
+
+void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl) {
+    const std::string& T = fl.dialect->scalar;
+    for (size_t k = 0; k < cx.plan.pairs.size(); ++k) {
+        const ir::CsgPair& pr = cx.plan.pairs[k];
+        const std::string a = cx.scene.patches[pr.a].name, b = cx.scene.patches[pr.b].name;
+        const std::string pk = "pair" + std::to_string(k);
+        os << "\n// pair " << k << ": F(u) = " << a << "(u0, u1) - " << b << "(u2, u3)\n";
+        os << "static inline void " << pk << "_F(const " << T << " u[4], " << T << " F[3]) {\n"
+           << fl.prefix << "    " << T << " A[3], B[3];\n"
+           << "    " << a << "_eval(u[0], u[1], A);\n"
+           << "    " << b << "_eval(u[2], u[3], B);\n"
+           << "    for (int i = 0; i < 3; ++i) F[i] = A[i] - B[i];\n}\n";
+        os << "// J[i] = (dF_i/du0, dF_i/du1, dF_i/du2, dF_i/du3)\n";
+        os << "static inline void " << pk << "_FJ(const " << T << " u[4], " << T << " F[3], " << T
+           << " J[3][4]) {\n"
+           << fl.prefix << "    " << T << " A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];\n"
+           << "    " << a << "_eval(u[0], u[1], A);\n"
+           << "    " << a << "_d1(u[0], u[1], Au, Av);\n"
+           << "    " << b << "_eval(u[2], u[3], B);\n"
+           << "    " << b << "_d1(u[2], u[3], Bu, Bv);\n"
+           << "    for (int i = 0; i < 3; ++i) {\n"
+           << "        F[i] = A[i] - B[i];\n"
+           << "        J[i][0] = Au[i];\n"
+           << "        J[i][1] = Av[i];\n"
+           << "        J[i][2] = -Bu[i];\n"
+           << "        J[i][3] = -Bv[i];\n"
+           << "    }\n}\n";
+        os << "// H[i][j][k] = d2F_i / du_j du_k; the blocks mixing the two surfaces are zero.\n";
+        os << "static inline void " << pk << "_D2(const " << T << " u[4], " << T << " H[3][4][4]) {\n"
+           << fl.prefix << "    " << T << " Auu[3], Auv[3], Avv[3], Buu[3], Buv[3], Bvv[3];\n"
+           << "    " << a << "_d2(u[0], u[1], Auu, Auv, Avv);\n"
+           << "    " << b << "_d2(u[2], u[3], Buu, Buv, Bvv);\n"
+           << "    for (int i = 0; i < 3; ++i) {\n"
+           << "        for (int j = 0; j < 4; ++j)\n"
+           << "            for (int k = 0; k < 4; ++k) H[i][j][k] = " << T << "(0.0);\n"
+           << "        H[i][0][0] = Auu[i];\n"
+           << "        H[i][0][1] = H[i][1][0] = Auv[i];\n"
+           << "        H[i][1][1] = Avv[i];\n"
+           << "        H[i][2][2] = -Buu[i];\n"
+           << "        H[i][2][3] = H[i][3][2] = -Buv[i];\n"
+           << "        H[i][3][3] = -Bvv[i];\n"
+           << "    }\n}\n";
+    }
+}
+
+} // namespace shapes::back

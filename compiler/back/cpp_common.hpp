@@ -1,0 +1,32 @@
+// What the two C++ backends (double point code and interval code) share: the
+// per-patch kernels (position, first and second derivatives, normal) written
+// over a scalar type, and the CSG pair functions F(u0,u1,u2,u3) =
+// f_a(u0,u1) - f_b(u2,u3), its 3x4 Jacobian and its second derivatives.
+#pragma once
+
+#include "backends.hpp"
+#include "c_like.hpp"
+
+#include <sstream>
+#include <string>
+
+namespace shapes::back {
+
+struct CppFlavour {
+    const Dialect* dialect;
+    std::string param;   // parameter type of a scalar input: "double", "const Interval&"
+    std::string prefix;  // statements opening every public kernel (e.g. a rounding guard)
+};
+
+// Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code
+// only) and, when the plan asks for them, <name>_d2. Returns statement count.
+int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
+                   const CppFlavour& fl, bool with_normal);
+
+// pair<k>_F, pair<k>_FJ and pair<k>_D2 for every CSG pair.
+void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl);
+
+// A C++ identifier from a file stem ("wheel-0" -> "wheel_0").
+std::string cpp_identifier(const std::string& s);
+
+} // namespace shapes::back

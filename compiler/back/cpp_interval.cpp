@@ -1,0 +1,87 @@
+// C++ interval backend: the same kernels as the point code over
+// shapes::Interval boxes, for the offline bake. Only what the bake needs is
+// emitted: the patches that take part in a CSG operation (position, first and
+// second derivatives) and the pair functions. A scene without CSG gets a
+// header that says so and defines nothing.
+//
+// Soundness rests on runtime/include/shapes/interval.hpp (outward rounding)
+// and on building the including translation unit with -frounding-math
+// -ffp-contract=off and never -ffast-math. Every kernel opens a RoundingGuard,
+// so callers need not.
+#include "backends.hpp"
+#include "cpp_common.hpp"
+
+namespace shapes::back {
+
+namespace {
+
+std::string interval_intrinsic(ir::Op op) {
+    switch (op) {
+    case ir::Op::Const:
+    case ir::Op::Var:
+    case ir::Op::Add:
+    case ir::Op::Sub:
+    case ir::Op::Mul:
+    case ir::Op::Div:
+    case ir::Op::Neg:
+        return "?";
+    case ir::Op::Powi:
+    case ir::Op::Sqrt:
+    case ir::Op::Exp:
+    case ir::Op::Log:
+    case ir::Op::Sin:
+    case ir::Op::Cos:
+    case ir::Op::Tan:
+    case ir::Op::Asin:
+    case ir::Op::Acos:
+    case ir::Op::Atan:
+    case ir::Op::Atan2:
+    case ir::Op::Pow:
+        return std::string("shapes::") + ir::op_info(op).text;
+    }
+    return "?";
+}
+
+std::string interval_literal(double v) { return "Interval(" + double_literal(v) + ")"; }
+
+} // namespace
+
+Emitted emit_cpp_interval(const EmitContext& cx) {
+    static const Dialect dialect{"Interval", "const Interval", interval_literal, interval_intrinsic,
+                                 true, {}};
+    std::ostringstream os;
+    Emitted e;
+    os << generated_banner(cx, "//", "C++ interval code");
+    os << "#pragma once\n";
+    if (cx.plan.pairs.empty()) {
+        os << "// The scene has no CSG operation, so the bake has nothing to certify:\n"
+              "// no interval code is emitted.\n";
+        e.text = os.str();
+        return e;
+    }
+    os << "// Build the including translation unit with -frounding-math -ffp-contract=off.\n\n"
+          "#include <shapes/interval.hpp>\n\n";
+    os << "namespace shapes_gen::" << cx.module << "::iv {\n\nusing shapes::Interval;\n";
+    CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n"};
+    for (const ir::PatchPlan& pp : cx.plan.patches)
+        if (pp.second) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
+    emit_cpp_pairs(os, cx, fl);
+    os << "\nstruct PairInfo {\n"
+          "    int object, csg, a, b;\n"
+          "    void (*F)(const Interval*, Interval*);\n"
+          "    void (*FJ)(const Interval*, Interval*, Interval (*)[4]);\n"
+          "    void (*D2)(const Interval*, Interval (*)[4][4]);\n"
+          "};\n";
+    os << "static constexpr PairInfo pairs[] = {\n";
+    for (size_t k = 0; k < cx.plan.pairs.size(); ++k) {
+        const ir::CsgPair& pr = cx.plan.pairs[k];
+        os << "    {" << pr.object << ", " << pr.csg << ", " << pr.a << ", " << pr.b << ", pair" << k
+           << "_F, pair" << k << "_FJ, pair" << k << "_D2},\n";
+    }
+    os << "};\nstatic constexpr int pair_count = " << cx.plan.pairs.size() << ";\n";
+    os << "\n} // namespace shapes_gen::" << cx.module << "::iv\n";
+    e.text = os.str();
+    return e;
+}
+
+} // namespace shapes::back

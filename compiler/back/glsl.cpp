@@ -1,0 +1,159 @@
+// GLSL 4.50 core backend: the vertex shader that evaluates an object's
+// patches at the domain points of instanced sampling triangles, and a simple
+// lit fragment shader. Interface (locations are fixed, the player relies on
+// them): in 0 bary (per vertex), 1..3 p0 p1 p2 (per instance), 4 patch_id
+// (per instance, only with more than one patch); uniform block 0 Transform;
+// out 0 world position, 1 world normal, 2.. attributes in plan order.
+#include "backends.hpp"
+#include "shader_common.hpp"
+
+namespace shapes::back {
+
+namespace {
+
+std::string glsl_intrinsic(ir::Op op) {
+    switch (op) {
+    case ir::Op::Atan2:
+        return "atan"; // GLSL's two-argument atan(y, x)
+    case ir::Op::Const:
+    case ir::Op::Var:
+    case ir::Op::Add:
+    case ir::Op::Sub:
+    case ir::Op::Mul:
+    case ir::Op::Div:
+    case ir::Op::Neg:
+    case ir::Op::Powi:
+        return "?";
+    case ir::Op::Sqrt:
+    case ir::Op::Exp:
+    case ir::Op::Log:
+    case ir::Op::Sin:
+    case ir::Op::Cos:
+    case ir::Op::Tan:
+    case ir::Op::Asin:
+    case ir::Op::Acos:
+    case ir::Op::Atan:
+    case ir::Op::Pow:
+        return ir::op_info(op).text;
+    }
+    return "?";
+}
+
+const Dialect& glsl_dialect() {
+    static const Dialect d{
+        "float",
+        "float", // GLSL const needs a constant expression; temporaries are plain
+        float_literal,
+        glsl_intrinsic,
+        false,
+        {"active",  "asm",      "attribute", "buffer",   "centroid", "coherent", "common",
+         "const",   "filter",   "flat",      "in",       "inout",    "input",    "invariant",
+         "layout",  "noperspective", "out",  "output",   "partition", "patch",   "precise",
+         "readonly", "restrict", "sample",   "shared",   "smooth",   "subroutine", "uniform",
+         "varying", "volatile", "writeonly", "main",     "texture",  "sampler",
+         // names of the generated interface itself
+         "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
+         "world_position", "world_normal", "world", "d", "P", "N"}};
+    return d;
+}
+
+void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
+    const std::vector<int> widths = attribute_widths(cx);
+    const bool many = cx.plan.patches.size() > 1;
+    os << "#version 450 core\n" << generated_banner(cx, "//", "Vertex shader");
+    os << "\n// Per vertex of the instance mesh: barycentric coordinates on the base triangle.\n"
+          "layout(location = 0) in vec3 bary;\n"
+          "// Per instance: the domain sampling triangle"
+       << (many ? " and the patch it lies in" : "")
+       << ".\n"
+          "layout(location = 1) in vec2 p0;\n"
+          "layout(location = 2) in vec2 p1;\n"
+          "layout(location = 3) in vec2 p2;\n";
+    if (many) os << "layout(location = 4) in int patch_id;\n";
+    os << "\nlayout(std140, binding = 0) uniform Transform {\n"
+          "    mat4 model;\n"
+          "    mat4 view_projection;\n"
+          "    mat4 normal_matrix;\n"
+          "};\n\n"
+          "layout(location = 0) out vec3 world_position;\n"
+          "layout(location = 1) out vec3 world_normal;\n";
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
+        os << "layout(location = " << i + 2 << ") out " << glsl_type(widths[i]) << " "
+           << safe_name(glsl_dialect(), cx.plan.attributes[i]) << ";\n";
+    os << "invariant gl_Position;\n";
+    ShaderSyntax syn{&glsl_dialect(), "vec2", "vec3", "out", "vec3(0.0)"};
+    lines += emit_patch_functions(os, cx, syn, widths);
+    os << "\nvoid main() {\n"
+          "    // precise: every triangle computes a shared edge's domain point with the\n"
+          "    // same operations, so neighbours agree bit for bit.\n"
+          "    precise vec2 d = bary.x * p0 + bary.y * p1 + bary.z * p2;\n"
+          "    vec3 P;\n"
+          "    vec3 N;\n";
+    std::string args;
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
+        os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
+        args += ", a_" + cx.plan.attributes[i];
+    }
+    if (many) {
+        os << "    switch (patch_id) {\n";
+        for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
+            const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
+            os << "    " << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
+               << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
+        }
+        os << "    }\n";
+    } else if (!cx.plan.patches.empty()) {
+        os << "    patch_" << cx.scene.patches[cx.plan.patches[0].patch].name << "(d, P, N" << args
+           << ");\n";
+    } else {
+        os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
+    }
+    os << "    vec4 world = model * vec4(P, 1.0);\n"
+          "    gl_Position = view_projection * world;\n"
+          "    world_position = world.xyz;\n"
+          "    world_normal = normalize(mat3(normal_matrix) * N);\n";
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
+        os << "    " << safe_name(glsl_dialect(), cx.plan.attributes[i]) << " = a_"
+           << cx.plan.attributes[i] << ";\n";
+    os << "}\n";
+}
+
+void emit_fragment(std::ostringstream& os, const EmitContext& cx) {
+    os << "#version 450 core\n" << generated_banner(cx, "//", "Fragment shader");
+    os << "// Phong with a hemisphere ambient term, so curvature reads at a glance.\n"
+          "layout(location = 0) in vec3 world_position;\n"
+          "layout(location = 1) in vec3 world_normal;\n"
+          "layout(std140, binding = 1) uniform Lighting {\n"
+          "    vec4 light_direction; // towards the light, world space\n"
+          "    vec4 eye_position;\n"
+          "    vec4 base_color;\n"
+          "};\n"
+          "layout(location = 0) out vec4 frag_color;\n\n"
+          "void main() {\n"
+          "    vec3 n = normalize(world_normal);\n"
+          "    vec3 l = normalize(light_direction.xyz);\n"
+          "    vec3 e = normalize(eye_position.xyz - world_position);\n"
+          "    if (dot(n, e) < 0.0) n = -n; // back faces of open cuts read as the inside\n"
+          "    vec3 h = normalize(l + e);\n"
+          "    float diffuse = max(dot(n, l), 0.0);\n"
+          "    float specular = pow(max(dot(n, h), 0.0), 48.0);\n"
+          "    vec3 sky = mix(vec3(0.18, 0.16, 0.14), vec3(0.35, 0.40, 0.48), 0.5 + 0.5 * n.z);\n"
+          "    vec3 color = base_color.rgb * (sky + 0.85 * diffuse) + vec3(0.35) * specular;\n"
+          "    frag_color = vec4(color, 1.0);\n"
+          "}\n";
+}
+
+} // namespace
+
+Emitted emit_glsl(const EmitContext& cx, Stage stage) {
+    std::ostringstream os;
+    Emitted e;
+    if (stage == Stage::Vertex)
+        emit_vertex(os, cx, e.kernel_lines);
+    else
+        emit_fragment(os, cx);
+    e.text = os.str();
+    return e;
+}
+
+} // namespace shapes::back

@@ -1,0 +1,162 @@
+// HLSL (shader model 5 style) backend: the same vertex shader as the GLSL
+// backend with HLSL semantics (POSITION for the barycentric coordinate,
+// TEXCOORD0..2 for the sampling triangle, TEXCOORD3 for the patch index),
+// checked by glslang's HLSL front end; and a matching pixel shader.
+#include "backends.hpp"
+#include "shader_common.hpp"
+
+namespace shapes::back {
+
+namespace {
+
+std::string hlsl_intrinsic(ir::Op op) {
+    switch (op) {
+    case ir::Op::Atan2:
+        return "atan2";
+    case ir::Op::Const:
+    case ir::Op::Var:
+    case ir::Op::Add:
+    case ir::Op::Sub:
+    case ir::Op::Mul:
+    case ir::Op::Div:
+    case ir::Op::Neg:
+    case ir::Op::Powi:
+        return "?";
+    case ir::Op::Sqrt:
+    case ir::Op::Exp:
+    case ir::Op::Log:
+    case ir::Op::Sin:
+    case ir::Op::Cos:
+    case ir::Op::Tan:
+    case ir::Op::Asin:
+    case ir::Op::Acos:
+    case ir::Op::Atan:
+    case ir::Op::Pow:
+        return ir::op_info(op).text;
+    }
+    return "?";
+}
+
+const Dialect& hlsl_dialect() {
+    static const Dialect d{
+        "float",
+        "float",
+        float_literal,
+        hlsl_intrinsic,
+        false,
+        {"asm", "bool", "break", "buffer", "cbuffer", "centroid", "class", "column_major", "compile",
+         "const", "continue", "discard", "do", "double", "else", "export", "extern", "false",
+         "float", "for", "groupshared", "half", "if", "in", "inline", "inout", "int", "interface",
+         "line", "lineadj", "linear", "matrix", "namespace", "nointerpolation", "noperspective",
+         "out", "packoffset", "pass", "point", "precise", "register", "return", "row_major",
+         "sample", "sampler", "shared", "snorm", "static", "string", "struct", "switch", "tbuffer",
+         "technique", "texture", "triangle", "triangleadj", "true", "typedef", "uint", "uniform",
+         "unorm", "unsigned", "vector", "void", "volatile", "while",
+         // names of the generated interface itself
+         "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
+         "position", "world_position", "world_normal", "world", "input", "output", "d", "P", "N"}};
+    return d;
+}
+
+void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
+    const std::vector<int> widths = attribute_widths(cx);
+    const bool many = cx.plan.patches.size() > 1;
+    os << generated_banner(cx, "//", "HLSL vertex shader");
+    os << "\ncbuffer Transform : register(b0) {\n"
+          "    float4x4 model;\n"
+          "    float4x4 view_projection;\n"
+          "    float4x4 normal_matrix;\n"
+          "};\n\n"
+          "struct VS_IN {\n"
+          "    float3 bary : POSITION; // per vertex of the instance mesh\n"
+          "    float2 p0 : TEXCOORD0;  // per instance: the domain sampling triangle\n"
+          "    float2 p1 : TEXCOORD1;\n"
+          "    float2 p2 : TEXCOORD2;\n";
+    if (many) os << "    int patch_id : TEXCOORD3;\n";
+    os << "};\n\n"
+          "struct VS_OUT {\n"
+          "    precise float4 position : SV_Position;\n"
+          "    float3 world_position : TEXCOORD0;\n"
+          "    float3 world_normal : TEXCOORD1;\n";
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
+        os << "    " << hlsl_type(widths[i]) << " " << safe_name(hlsl_dialect(), cx.plan.attributes[i])
+           << " : TEXCOORD" << i + 2 << ";\n";
+    os << "};\n";
+    ShaderSyntax syn{&hlsl_dialect(), "float2", "float3", "out", "float3(0.0, 0.0, 0.0)"};
+    lines += emit_patch_functions(os, cx, syn, widths);
+    os << "\nVS_OUT main(VS_IN input) {\n"
+          "    VS_OUT output;\n"
+          "    precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z * "
+          "input.p2;\n"
+          "    float3 P;\n"
+          "    float3 N;\n";
+    std::string args;
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
+        os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
+        args += ", a_" + cx.plan.attributes[i];
+    }
+    if (many) {
+        os << "    switch (input.patch_id) {\n";
+        for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
+            const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
+            os << "    " << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
+               << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
+        }
+        os << "    }\n";
+    } else if (!cx.plan.patches.empty()) {
+        os << "    patch_" << cx.scene.patches[cx.plan.patches[0].patch].name << "(d, P, N" << args
+           << ");\n";
+    } else {
+        os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
+    }
+    os << "    float4 world = mul(model, float4(P, 1.0));\n"
+          "    output.position = mul(view_projection, world);\n"
+          "    output.world_position = world.xyz;\n"
+          "    output.world_normal = normalize(mul((float3x3)normal_matrix, N));\n";
+    for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
+        os << "    output." << safe_name(hlsl_dialect(), cx.plan.attributes[i]) << " = a_"
+           << cx.plan.attributes[i] << ";\n";
+    os << "    return output;\n}\n";
+}
+
+void emit_fragment(std::ostringstream& os, const EmitContext& cx) {
+    os << generated_banner(cx, "//", "HLSL pixel shader");
+    os << "// Phong with a hemisphere ambient term.\n"
+          "cbuffer Lighting : register(b1) {\n"
+          "    float4 light_direction;\n"
+          "    float4 eye_position;\n"
+          "    float4 base_color;\n"
+          "};\n\n"
+          "struct PS_IN {\n"
+          "    float4 position : SV_Position;\n"
+          "    float3 world_position : TEXCOORD0;\n"
+          "    float3 world_normal : TEXCOORD1;\n"
+          "};\n\n"
+          "float4 main(PS_IN input) : SV_Target {\n"
+          "    float3 n = normalize(input.world_normal);\n"
+          "    float3 l = normalize(light_direction.xyz);\n"
+          "    float3 e = normalize(eye_position.xyz - input.world_position);\n"
+          "    if (dot(n, e) < 0.0) n = -n;\n"
+          "    float3 h = normalize(l + e);\n"
+          "    float diffuse = max(dot(n, l), 0.0);\n"
+          "    float specular = pow(max(dot(n, h), 0.0), 48.0);\n"
+          "    float3 sky = lerp(float3(0.18, 0.16, 0.14), float3(0.35, 0.40, 0.48), 0.5 + 0.5 * n.z);\n"
+          "    float3 color = base_color.rgb * (sky + 0.85 * diffuse) + float3(0.35, 0.35, 0.35) * specular;\n"
+          "    return float4(color, 1.0);\n"
+          "}\n";
+}
+
+} // namespace
+
+Emitted emit_hlsl(const EmitContext& cx, Stage stage) {
+    std::ostringstream os;
+    Emitted e;
+    if (stage == Stage::Vertex)
+        emit_vertex(os, cx, e.kernel_lines);
+    else
+        emit_fragment(os, cx);
+    e.text = os.str();
+    return e;
+}
+
+} // namespace shapes::back

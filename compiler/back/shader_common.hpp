@@ -1,0 +1,34 @@
+// What the GLSL and HLSL backends share: the per-patch surface kernel (domain
+// point in; position, normal and attributes out) and the interface layout.
+// Both vertex shaders take the per-vertex barycentric coordinate `bary` of the
+// instance mesh and the per-instance domain sampling triangle (p0, p1, p2)
+// (paper section 5.2), and a per-instance patch index only when the object
+// has more than one patch.
+#pragma once
+
+#include "backends.hpp"
+#include "c_like.hpp"
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace shapes::back {
+
+struct ShaderSyntax {
+    const Dialect* dialect;
+    std::string vec2, vec3;   // type names
+    std::string out_kw;       // "out"
+    std::string zero3;        // a zero vec3 expression
+};
+
+// Emits `void patch_<name>(<vec2> d, out <vec3> P, out <vec3> N, out ... a_k)`
+// for every patch. Returns the kernel statement count.
+int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const ShaderSyntax& syn,
+                         const std::vector<int>& widths);
+
+// The GLSL type name for a width 1..3 ("float", "vec2", "vec3"), or HLSL's.
+std::string glsl_type(int width);
+std::string hlsl_type(int width);
+
+} // namespace shapes::back

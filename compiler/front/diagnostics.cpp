@@ -1,0 +1,154 @@
+// Error collection and rendering; see diagnostics.hpp for the format and the
+// invariants (report order kept, duplicates dropped, a cap on kept errors).
+#include "diagnostics.hpp"
+
+#include <algorithm>
+
+namespace shapes::front {
+
+namespace {
+const CodeInfo kCodes[] = {
+#define ERR(code, name, format) {#code, #name, format},
+#include "errors.def"
+};
+} // namespace
+
+const CodeInfo& code_info(Code code) { return kCodes[static_cast<size_t>(code)]; }
+
+std::string format_message(std::string_view format, std::initializer_list<std::string_view> args) {
+    std::string out;
+    auto arg = args.begin();
+    for (size_t i = 0; i < format.size(); ++i) {
+        if (format[i] == '{' && i + 1 < format.size() && format[i + 1] == '}') {
+            if (arg != args.end()) out += *arg++;
+            ++i;
+        } else {
+            out += format[i];
+        }
+    }
+    return out;
+}
+
+int Diagnostics::add_file(std::string name, std::string text) {
+    auto f = std::make_unique<File>();
+    f->name = std::move(name);
+    f->text = std::move(text);
+    f->line_starts.push_back(0);
+    for (size_t i = 0; i < f->text.size(); ++i)
+        if (f->text[i] == '\n') f->line_starts.push_back(i + 1);
+    files_.push_back(std::move(f));
+    return static_cast<int>(files_.size()) - 1;
+}
+
+void Diagnostics::add(Diagnostic d) {
+    auto key = std::make_tuple(static_cast<int>(d.code), d.file, d.line, d.col, d.message);
+    if (!seen_.insert(key).second) return;
+    ++total_;
+    if (errors_.size() < max_errors_) errors_.push_back(std::move(d));
+}
+
+void Diagnostics::error(Code code, Loc loc, std::initializer_list<std::string_view> args) {
+    Diagnostic d{code, "", 0, 0, 1, format_message(code_info(code).format, args)};
+    if (loc.file >= 0 && loc.file < file_count()) {
+        d.file = files_[loc.file]->name;
+        d.line = loc.line;
+        d.col = loc.col;
+        d.len = std::max(1, loc.len);
+    }
+    add(std::move(d));
+}
+
+void Diagnostics::error_in(Code code, const std::string& file,
+                           std::initializer_list<std::string_view> args) {
+    add(Diagnostic{code, file, 0, 0, 1, format_message(code_info(code).format, args)});
+}
+
+std::vector<std::string> Diagnostics::codes() const {
+    std::vector<std::string> out;
+    for (const Diagnostic& d : errors_) out.push_back(code_info(d.code).code);
+    return out;
+}
+
+std::string_view Diagnostics::line_text(const File& f, int line) const {
+    if (line < 1 || static_cast<size_t>(line) > f.line_starts.size()) return {};
+    size_t begin = f.line_starts[line - 1];
+    size_t end = f.text.find('\n', begin);
+    if (end == std::string::npos) end = f.text.size();
+    if (end > begin && f.text[end - 1] == '\r') --end;
+    return std::string_view(f.text).substr(begin, end - begin);
+}
+
+std::string Diagnostics::render() const {
+    std::string out;
+    for (const Diagnostic& d : errors_) {
+        const char* code = code_info(d.code).code;
+        if (d.line == 0) {
+            out += d.file + ": error[" + code + "]: " + d.message + "\n";
+            continue;
+        }
+        out += d.file + ":" + std::to_string(d.line) + ":" + std::to_string(d.col) + ": error[" +
+               code + "]: " + d.message + "\n";
+        const File* file = nullptr;
+        for (const auto& f : files_)
+            if (f->name == d.file) file = f.get();
+        if (!file) continue;
+        std::string_view text = line_text(*file, d.line);
+        std::string number = std::to_string(d.line);
+        std::string gutter(number.size(), ' ');
+        out += " " + number + " | " + std::string(text) + "\n";
+        // The caret line copies tabs so it lines up under tab-indented code, and
+        // skips UTF-8 continuation bytes so a multi-byte character is one column.
+        std::string caret = " " + gutter + " | ";
+        size_t col = static_cast<size_t>(d.col - 1);
+        for (size_t i = 0; i < col && i < text.size(); ++i) {
+            unsigned char c = static_cast<unsigned char>(text[i]);
+            if (c == '\t')
+                caret += '\t';
+            else if ((c & 0xC0) != 0x80)
+                caret += ' ';
+        }
+        size_t room = text.size() > col ? text.size() - col : 1;
+        size_t len = std::clamp<size_t>(static_cast<size_t>(d.len), 1, room);
+        caret += '^';
+        caret += std::string(len - 1, '~');
+        out += caret + "\n";
+    }
+    if (total_ > errors_.size())
+        out += "note: " + std::to_string(total_ - errors_.size()) + " more error" +
+               (total_ - errors_.size() == 1 ? "" : "s") + " not shown\n";
+    return out;
+}
+
+size_t edit_distance(std::string_view a, std::string_view b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates) {
+    // Close means at most one edit per three characters (at least one edit);
+    // ties go to the alphabetically first name, so the output is deterministic.
+    const size_t limit = std::max<size_t>(1, name.size() / 3);
+    const std::string* best = nullptr;
+    size_t best_d = limit + 1;
+    for (const std::string& c : candidates) {
+        if (c == name) continue;
+        size_t d = edit_distance(name, c);
+        if (d < best_d || (d == best_d && best && c < *best)) {
+            best = &c;
+            best_d = d;
+        }
+    }
+    return best ? " (did you mean '" + *best + "'?)" : "";
+}
+
+} // namespace shapes::front

@@ -1,0 +1,235 @@
+// Needs analysis and the IR dumps. See plan.hpp.
+#include "plan.hpp"
+
+#include "derivative.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <set>
+#include <sstream>
+
+namespace shapes::ir {
+
+std::vector<int> patches_under(const Scene& scene, int csg) {
+    std::vector<int> out;
+    std::vector<int> stack{csg};
+    while (!stack.empty()) {
+        int c = stack.back();
+        stack.pop_back();
+        const CsgNode& n = scene.csg[c];
+        if (n.op == CsgOp::Leaf) {
+            const Solid& s = scene.solids[n.solid];
+            out.insert(out.end(), s.patches.begin(), s.patches.end());
+        } else {
+            stack.push_back(n.right); // left is popped first: left-to-right order
+            stack.push_back(n.left);
+        }
+    }
+    return out;
+}
+
+namespace {
+
+Vec3 cross(Graph& g, const Vec3& a, const Vec3& b) {
+    return {g.sub(g.mul(a[1], b[2]), g.mul(a[2], b[1])), g.sub(g.mul(a[2], b[0]), g.mul(a[0], b[2])),
+            g.sub(g.mul(a[0], b[1]), g.mul(a[1], b[0]))};
+}
+
+Vec3 diff(Differentiator& d, const Vec3& v) { return {d.d(v[0]), d.d(v[1]), d.d(v[2])}; }
+
+void collect_pairs(const Scene& scene, Plan& plan) {
+    std::set<std::pair<int, int>> seen;
+    for (size_t o = 0; o < scene.objects.size(); ++o) {
+        std::vector<int> stack{scene.objects[o].root};
+        while (!stack.empty()) {
+            int c = stack.back();
+            stack.pop_back();
+            const CsgNode& n = scene.csg[c];
+            if (n.op == CsgOp::Leaf) continue;
+            for (int a : patches_under(scene, n.left))
+                for (int b : patches_under(scene, n.right))
+                    if (a != b && seen.insert({a, b}).second)
+                        plan.pairs.push_back({static_cast<int>(o), c, a, b});
+            stack.push_back(n.right);
+            stack.push_back(n.left);
+        }
+    }
+}
+
+} // namespace
+
+Plan make_plan(Scene& scene) {
+    Plan plan;
+    Graph& g = scene.graph;
+    collect_pairs(scene, plan);
+    std::vector<char> in_pair(scene.patches.size(), 0);
+    for (const CsgPair& p : plan.pairs) in_pair[p.a] = in_pair[p.b] = 1;
+
+    // One differentiator per variable for the whole scene: memos are shared,
+    // so patches that share subexpressions share their derivatives too.
+    Differentiator du(g, 0), dv(g, 1);
+    std::vector<NodeId> f_roots, first_roots, second_roots;
+    for (size_t i = 0; i < scene.patches.size(); ++i) {
+        const Patch& patch = scene.patches[i];
+        PatchPlan pp;
+        pp.patch = static_cast<int>(i);
+        pp.position = patch.position;
+        pp.du = diff(du, patch.position);
+        pp.dv = diff(dv, patch.position);
+        Vec3 n = cross(g, pp.du, pp.dv);
+        NodeId len = g.unary(Op::Sqrt, g.add(g.add(g.powi(n[0], 2), g.powi(n[1], 2)), g.powi(n[2], 2)));
+        for (int k = 0; k < 3; ++k) {
+            pp.normal[k] = g.div(n[k], len);
+            if (patch.flip) pp.normal[k] = g.neg(pp.normal[k]);
+        }
+        if (in_pair[i]) {
+            pp.second = true;
+            pp.duu = diff(du, pp.du);
+            pp.duv = diff(dv, pp.du);
+            pp.dvv = diff(dv, pp.dv);
+        }
+        for (int k = 0; k < 3; ++k) {
+            f_roots.push_back(pp.position[k]);
+            first_roots.push_back(pp.du[k]);
+            first_roots.push_back(pp.dv[k]);
+            if (pp.second) {
+                second_roots.push_back(pp.duu[k]);
+                second_roots.push_back(pp.duv[k]);
+                second_roots.push_back(pp.dvv[k]);
+            }
+        }
+        for (const Attribute& a : patch.attributes)
+            if (std::find(plan.attributes.begin(), plan.attributes.end(), a.name) == plan.attributes.end())
+                plan.attributes.push_back(a.name);
+        plan.patches.push_back(pp);
+    }
+    std::vector<NodeId> all_first = f_roots;
+    all_first.insert(all_first.end(), first_roots.begin(), first_roots.end());
+    plan.counts.f = dag_size(g, f_roots);
+    plan.counts.first = dag_size(g, all_first);
+    plan.counts.tree_first = tree_size(g, first_roots);
+    if (!second_roots.empty()) {
+        std::vector<NodeId> all = all_first;
+        all.insert(all.end(), second_roots.begin(), second_roots.end());
+        plan.counts.second = dag_size(g, all);
+        plan.counts.tree_second = tree_size(g, second_roots);
+    }
+    return plan;
+}
+
+namespace {
+
+std::string number(double v) {
+    char buf[64];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+void dump_nodes(std::ostringstream& os, const Graph& g, const std::vector<NodeId>& roots) {
+    std::vector<char> mask = reachable(g, roots);
+    for (size_t i = 0; i < g.size(); ++i) {
+        if (!mask[i]) continue;
+        const Node& n = g.node(static_cast<NodeId>(i));
+        os << "  %" << i << " = " << op_info(n.op).text;
+        if (n.op == Op::Const) os << " " << number(n.value);
+        if (n.op == Op::Var || n.op == Op::Powi) os << " " << n.k;
+        if (n.a != kNoNode) os << " %" << n.a;
+        if (n.b != kNoNode) os << " %" << n.b;
+        os << "\n";
+    }
+}
+
+void dump_vec(std::ostringstream& os, const char* what, const Vec3& v) {
+    os << "    " << what << " = (%" << v[0] << ", %" << v[1] << ", %" << v[2] << ")\n";
+}
+
+const char* csg_name(CsgOp op) {
+    switch (op) {
+    case CsgOp::Leaf:
+        return "solid";
+    case CsgOp::Union:
+        return "union";
+    case CsgOp::Intersection:
+        return "intersection";
+    case CsgOp::Difference:
+        return "difference";
+    }
+    return "?";
+}
+
+} // namespace
+
+std::string dump_scene(const Scene& scene) {
+    std::ostringstream os;
+    std::vector<NodeId> roots;
+    for (const Patch& p : scene.patches) {
+        roots.insert(roots.end(), p.position.begin(), p.position.end());
+        for (const Attribute& a : p.attributes)
+            for (int k = 0; k < a.width; ++k) roots.push_back(a.comps[k]);
+    }
+    os << "graph (" << dag_size(scene.graph, roots) << " nodes reached of " << scene.graph.size()
+       << ")\n";
+    dump_nodes(os, scene.graph, roots);
+    for (const Patch& p : scene.patches) {
+        os << "patch " << p.name << " (" << p.u.name << " in [" << number(p.u.lo) << ", "
+           << number(p.u.hi) << "]" << (p.u.periodic ? " periodic" : "") << ", " << p.v.name
+           << " in [" << number(p.v.lo) << ", " << number(p.v.hi) << "]"
+           << (p.v.periodic ? " periodic" : "") << ")" << (p.flip ? " flipped" : "") << "\n";
+        dump_vec(os, "position", p.position);
+        for (const Attribute& a : p.attributes) {
+            os << "    " << a.name << " = (";
+            for (int k = 0; k < a.width; ++k) os << (k ? ", %" : "%") << a.comps[k];
+            os << ")\n";
+        }
+    }
+    for (size_t i = 0; i < scene.solids.size(); ++i) {
+        os << "solid " << i << " = {";
+        for (size_t k = 0; k < scene.solids[i].patches.size(); ++k)
+            os << (k ? ", " : "") << scene.patches[scene.solids[i].patches[k]].name;
+        os << "}\n";
+    }
+    for (size_t i = 0; i < scene.csg.size(); ++i) {
+        const CsgNode& c = scene.csg[i];
+        os << "csg " << i << " = " << csg_name(c.op);
+        if (c.op == CsgOp::Leaf)
+            os << " " << c.solid;
+        else
+            os << "(" << c.left << ", " << c.right << ")";
+        os << "\n";
+    }
+    for (const Object& o : scene.objects) os << "object " << o.name << " = csg " << o.root << "\n";
+    return os.str();
+}
+
+std::string dump_plan(const Scene& scene, const Plan& plan) {
+    std::ostringstream os;
+    std::vector<NodeId> roots;
+    for (const PatchPlan& p : plan.patches) {
+        for (const Vec3* v : {&p.position, &p.du, &p.dv, &p.normal}) roots.insert(roots.end(), v->begin(), v->end());
+        if (p.second)
+            for (const Vec3* v : {&p.duu, &p.duv, &p.dvv}) roots.insert(roots.end(), v->begin(), v->end());
+    }
+    os << "derivatives (" << dag_size(scene.graph, roots) << " nodes)\n";
+    dump_nodes(os, scene.graph, roots);
+    for (const PatchPlan& p : plan.patches) {
+        os << "patch " << scene.patches[p.patch].name << "\n";
+        dump_vec(os, "P", p.position);
+        dump_vec(os, "dP/du", p.du);
+        dump_vec(os, "dP/dv", p.dv);
+        dump_vec(os, "N", p.normal);
+        if (p.second) {
+            dump_vec(os, "d2P/du2", p.duu);
+            dump_vec(os, "d2P/dudv", p.duv);
+            dump_vec(os, "d2P/dv2", p.dvv);
+        }
+    }
+    for (const CsgPair& pr : plan.pairs)
+        os << "pair " << scene.patches[pr.a].name << " x " << scene.patches[pr.b].name << " (csg "
+           << pr.csg << " of object " << scene.objects[pr.object].name << ")\n";
+    os << "counts f=" << plan.counts.f << " f+d1=" << plan.counts.first
+       << " f+d1+d2=" << plan.counts.second << " tree(d1)=" << number(plan.counts.tree_first)
+       << " tree(d2)=" << number(plan.counts.tree_second) << "\n";
+    return os.str();
+}
+
+} // namespace shapes::ir
