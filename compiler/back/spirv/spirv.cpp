@@ -88,12 +88,14 @@ const char* level_name(spv_message_level_t level) {
     return "message";
 }
 
-// A SPIRV-Tools message consumer that appends `level: word N: message` lines.
+// A SPIRV-Tools message consumer that appends `level: line N: message`, as
+// spirv-val prints it. N is the instruction number for validation errors and
+// the word offset for errors in the binary itself (header, bad word counts).
 spvtools::MessageConsumer collect_into(std::string& log) {
     return [&log](spv_message_level_t level, const char*, const spv_position_t& position,
                   const char* message) {
         std::string line = level_name(level);
-        line += ": word ";
+        line += ": line ";
         line += std::to_string(position.index);
         line += ": ";
         line += message;

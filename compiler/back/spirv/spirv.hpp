@@ -45,7 +45,8 @@ Module compile(std::string_view source, Language lang, Stage stage,
                const std::string& entry = "main");
 
 // `spirv-val --target-env vulkan1.0` through spvtools::SpirvTools::Validate.
-// Returns "" when valid, otherwise the validator's messages, one per line.
+// Returns "" when valid, otherwise the validator's messages as spirv-val
+// prints them (`error: line N: ...`, often followed by the instruction).
 std::string validate(const std::vector<uint32_t>& words);
 
 // spvtools::Optimizer with RegisterSizePasses() (`spirv-opt -Os`). The input
