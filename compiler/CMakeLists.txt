@@ -28,6 +28,10 @@ add_library(shapes_spirv STATIC ${SHAPES_SPIRV_SOURCES} ${CMAKE_CURRENT_SOURCE_D
 target_include_directories(shapes_spirv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapes_spirv PUBLIC glslang::glslang glslang::SPIRV
   glslang::glslang-default-resource-limits SPIRV-Tools-static SPIRV-Tools-opt Threads::Threads)
+if(SHAPES_SANITIZE)
+  # Debian's glslang is built without RTTI: UBSan's vptr check cannot link against it.
+  target_compile_options(shapes_spirv PRIVATE -fno-sanitize=vptr)
+endif()
 
 file(GLOB SHAPES_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/driver/*.cpp)
 list(FILTER SHAPES_DRIVER_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
