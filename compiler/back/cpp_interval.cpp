@@ -66,6 +66,23 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.second) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
     emit_cpp_pairs(os, cx, fl);
+    os << "\n// The patches that take part in CSG; `index` is the patch's index in the point code.\n"
+          "struct PatchInfo {\n"
+          "    const char* name;\n"
+          "    int index;\n"
+          "    void (*eval)(const Interval&, const Interval&, Interval*);\n"
+          "    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);\n"
+          "    void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);\n"
+          "};\n"
+          "static constexpr PatchInfo patches[] = {\n";
+    int csg_patches = 0;
+    for (const ir::PatchPlan& pp : cx.plan.patches) {
+        if (!pp.second) continue;
+        const std::string& n = cx.scene.patches[pp.patch].name;
+        os << "    {\"" << n << "\", " << pp.patch << ", " << n << "_eval, " << n << "_d1, " << n << "_d2},\n";
+        ++csg_patches;
+    }
+    os << "};\nstatic constexpr int patch_count = " << csg_patches << ";\n";
     os << "\nstruct PairInfo {\n"
           "    int object, csg, a, b;\n"
           "    void (*F)(const Interval*, Interval*);\n"

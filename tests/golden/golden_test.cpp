@@ -144,3 +144,61 @@ INSTANTIATE_TEST_SUITE_P(In, Golden, ::testing::ValuesIn(inputs()),
 TEST(GoldenSet, CoversEnoughInputs) { EXPECT_GE(inputs().size(), 25u); }
 
 } // namespace
+
+namespace {
+
+std::string without_banner(const std::string& text) {
+    // The first comment lines name the source file; the rest must agree.
+    std::istringstream in(text);
+    std::string line, out;
+    bool banner = true;
+    while (std::getline(in, line)) {
+        if (banner && (line.rfind("//", 0) == 0 || line.rfind("#version", 0) == 0)) continue;
+        banner = false;
+        out += line + "\n";
+    }
+    return out;
+}
+
+} // namespace
+
+// Leave out what a scene does not need: importing the whole standard library
+// or only the sphere must give the same code for every target.
+TEST(LeaveOut, SphereCodeDoesNotDependOnWhatIsImported) {
+    fs::current_path(kRoot);
+    for (const Output& o : kOutputs) {
+        if (o.dump) continue;
+        SCOPED_TRACE(o.dir);
+        Request a = request("sphere", o), b = request("sphere_only_import", o);
+        a.module = b.module = "m";
+        Result ra = shapes::driver::compile(a), rb = shapes::driver::compile(b);
+        ASSERT_TRUE(ra.ok && rb.ok) << ra.diagnostics << rb.diagnostics;
+        if (o.target == Target::Spirv) {
+            EXPECT_EQ(ra.spirv.after, rb.spirv.after);
+            continue;
+        }
+        EXPECT_EQ(without_banner(ra.text), without_banner(rb.text));
+    }
+}
+
+// A scene without CSG gets no Jacobian, no second derivatives and no interval code.
+TEST(LeaveOut, SceneWithoutCsgHasNoJacobianOrIntervalCode) {
+    fs::current_path(kRoot);
+    Output cpp{"", "", Target::Cpp, Stage::Vertex, SpirvSource::Glsl, nullptr};
+    Output iv{"", "", Target::CppInterval, Stage::Vertex, SpirvSource::Glsl, nullptr};
+    Result rc = shapes::driver::compile(request("sphere", cpp));
+    Result ri = shapes::driver::compile(request("sphere", iv));
+    ASSERT_TRUE(rc.ok && ri.ok) << rc.diagnostics << ri.diagnostics;
+    EXPECT_EQ(rc.pairs, 0u);
+    EXPECT_EQ(rc.text.find("_d2("), std::string::npos);
+    EXPECT_EQ(rc.text.find("_FJ("), std::string::npos);
+    EXPECT_EQ(ri.text.find("Interval"), std::string::npos);
+    // The same primitive under a CSG operation gets all of it.
+    Result dc = shapes::driver::compile(request("difference", cpp));
+    Result di = shapes::driver::compile(request("difference", iv));
+    ASSERT_TRUE(dc.ok && di.ok) << dc.diagnostics << di.diagnostics;
+    EXPECT_GT(dc.pairs, 0u);
+    EXPECT_NE(dc.text.find("_FJ("), std::string::npos);
+    EXPECT_NE(dc.text.find("_d2("), std::string::npos);
+    EXPECT_NE(di.text.find("Interval"), std::string::npos);
+}
