@@ -112,22 +112,6 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
     if (cx.scene.objects.empty()) os << "    {\"\", -1},\n";
     os << "};\n";
     os << "static constexpr int object_count = " << cx.scene.objects.size() << ";\n";
-    if (!csg) return;
-    os << "\n// CSG pairs: patch a of the left operand against patch b of the right one.\n"
-          "struct PairInfo {\n"
-          "    int object, csg, a, b;\n"
-          "    void (*F)(const double*, double*);\n"
-          "    void (*FJ)(const double*, double*, double (*)[4]);\n"
-          "    void (*D2)(const double*, double (*)[4][4]);\n"
-          "};\n";
-    os << "static constexpr PairInfo pairs[] = {\n";
-    for (size_t k = 0; k < cx.plan.pairs.size(); ++k) {
-        const ir::CsgPair& pr = cx.plan.pairs[k];
-        os << "    {" << pr.object << ", " << pr.csg << ", " << pr.a << ", " << pr.b << ", pair" << k
-           << "_F, pair" << k << "_FJ, pair" << k << "_D2},\n";
-    }
-    os << "};\n";
-    os << "static constexpr int pair_count = " << cx.plan.pairs.size() << ";\n";
 }
 
 } // namespace
@@ -142,8 +126,8 @@ Emitted emit_cpp(const EmitContext& cx) {
     os << "namespace shapes_gen::" << cx.module << " {\n";
     CppFlavour fl{&dialect, "double", ""};
     for (const ir::PatchPlan& pp : cx.plan.patches) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
-    emit_cpp_pairs(os, cx, fl);
     emit_tables(os, cx);
+    emit_cpp_pairs(os, cx, fl);
     os << "\n} // namespace shapes_gen::" << cx.module << "\n";
     e.text = os.str();
     return e;

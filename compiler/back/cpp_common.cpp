@@ -65,48 +65,57 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
 }
 
 void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl) {
+    if (cx.plan.pairs.empty()) return;
     const std::string& T = fl.dialect->scalar;
-    for (size_t k = 0; k < cx.plan.pairs.size(); ++k) {
-        const ir::CsgPair& pr = cx.plan.pairs[k];
-        const std::string a = cx.scene.patches[pr.a].name, b = cx.scene.patches[pr.b].name;
-        const std::string pk = "pair" + std::to_string(k);
-        os << "\n// pair " << k << ": F(u) = " << a << "(u0, u1) - " << b << "(u2, u3)\n";
-        os << "static inline void " << pk << "_F(const " << T << " u[4], " << T << " F[3]) {\n"
-           << fl.prefix << "    " << T << " A[3], B[3];\n"
-           << "    " << a << "_eval(u[0], u[1], A);\n"
-           << "    " << b << "_eval(u[2], u[3], B);\n"
-           << "    for (int i = 0; i < 3; ++i) F[i] = A[i] - B[i];\n}\n";
-        os << "// J[i] = (dF_i/du0, dF_i/du1, dF_i/du2, dF_i/du3)\n";
-        os << "static inline void " << pk << "_FJ(const " << T << " u[4], " << T << " F[3], " << T
-           << " J[3][4]) {\n"
-           << fl.prefix << "    " << T << " A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];\n"
-           << "    " << a << "_eval(u[0], u[1], A);\n"
-           << "    " << a << "_d1(u[0], u[1], Au, Av);\n"
-           << "    " << b << "_eval(u[2], u[3], B);\n"
-           << "    " << b << "_d1(u[2], u[3], Bu, Bv);\n"
-           << "    for (int i = 0; i < 3; ++i) {\n"
-           << "        F[i] = A[i] - B[i];\n"
-           << "        J[i][0] = Au[i];\n"
-           << "        J[i][1] = Av[i];\n"
-           << "        J[i][2] = -Bu[i];\n"
-           << "        J[i][3] = -Bv[i];\n"
-           << "    }\n}\n";
-        os << "// H[i][j][k] = d2F_i / du_j du_k; the blocks mixing the two surfaces are zero.\n";
-        os << "static inline void " << pk << "_D2(const " << T << " u[4], " << T << " H[3][4][4]) {\n"
-           << fl.prefix << "    " << T << " Auu[3], Auv[3], Avv[3], Buu[3], Buv[3], Bvv[3];\n"
-           << "    " << a << "_d2(u[0], u[1], Auu, Auv, Avv);\n"
-           << "    " << b << "_d2(u[2], u[3], Buu, Buv, Bvv);\n"
-           << "    for (int i = 0; i < 3; ++i) {\n"
-           << "        for (int j = 0; j < 4; ++j)\n"
-           << "            for (int k = 0; k < 4; ++k) H[i][j][k] = " << T << "(0.0);\n"
-           << "        H[i][0][0] = Auu[i];\n"
-           << "        H[i][0][1] = H[i][1][0] = Auv[i];\n"
-           << "        H[i][1][1] = Avv[i];\n"
-           << "        H[i][2][2] = -Buu[i];\n"
-           << "        H[i][2][3] = H[i][3][2] = -Buv[i];\n"
-           << "        H[i][3][3] = -Bvv[i];\n"
-           << "    }\n}\n";
-    }
+    os << "\n// CSG pairs: patch a of the left operand against patch b of the right one.\n"
+          "struct PairInfo {\n"
+          "    int object, csg, a, b;\n"
+          "};\n"
+          "static constexpr PairInfo pairs[] = {\n";
+    for (const ir::CsgPair& pr : cx.plan.pairs)
+        os << "    {" << pr.object << ", " << pr.csg << ", " << pr.a << ", " << pr.b << "}, // "
+           << cx.scene.patches[pr.a].name << " x " << cx.scene.patches[pr.b].name << "\n";
+    os << "};\nstatic constexpr int pair_count = " << cx.plan.pairs.size() << ";\n";
+    // One function of each kind serves every pair through the tables: the
+    // per-pair code is the patches' kernels, which pairs share.
+    os << "\n// F(u) = f_a(u0, u1) - f_b(u2, u3) for pair k.\n";
+    os << "static inline void pair_F(int k, const " << T << " u[4], " << T << " F[3]) {\n"
+       << fl.prefix << "    " << T << " A[3], B[3];\n"
+       << "    patches[pairs[k].a].eval(u[0], u[1], A);\n"
+       << "    patches[pairs[k].b].eval(u[2], u[3], B);\n"
+       << "    for (int i = 0; i < 3; ++i) F[i] = A[i] - B[i];\n}\n";
+    os << "// F and its Jacobian: J[i] = (dF_i/du0, dF_i/du1, dF_i/du2, dF_i/du3).\n";
+    os << "static inline void pair_FJ(int k, const " << T << " u[4], " << T << " F[3], " << T
+       << " J[3][4]) {\n"
+       << fl.prefix << "    " << T << " A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];\n"
+       << "    const auto& a = patches[pairs[k].a];\n"
+       << "    const auto& b = patches[pairs[k].b];\n"
+       << "    a.eval(u[0], u[1], A);\n"
+       << "    a.d1(u[0], u[1], Au, Av);\n"
+       << "    b.eval(u[2], u[3], B);\n"
+       << "    b.d1(u[2], u[3], Bu, Bv);\n"
+       << "    for (int i = 0; i < 3; ++i) {\n"
+       << "        F[i] = A[i] - B[i];\n"
+       << "        J[i][0] = Au[i];\n"
+       << "        J[i][1] = Av[i];\n"
+       << "        J[i][2] = -Bu[i];\n"
+       << "        J[i][3] = -Bv[i];\n"
+       << "    }\n}\n";
+    os << "// H[i][j][l] = d2F_i / du_j du_l; the blocks mixing the two surfaces are zero.\n";
+    os << "static inline void pair_D2(int k, const " << T << " u[4], " << T << " H[3][4][4]) {\n"
+       << fl.prefix << "    " << T << " Auu[3], Auv[3], Avv[3], Buu[3], Buv[3], Bvv[3];\n"
+       << "    patches[pairs[k].a].d2(u[0], u[1], Auu, Auv, Avv);\n"
+       << "    patches[pairs[k].b].d2(u[2], u[3], Buu, Buv, Bvv);\n"
+       << "    for (int i = 0; i < 3; ++i) {\n"
+       << "        for (int j = 0; j < 4; ++j)\n"
+       << "            for (int l = 0; l < 4; ++l) H[i][j][l] = " << T << "(0.0);\n"
+       << "        H[i][0][0] = Auu[i];\n"
+       << "        H[i][0][1] = H[i][1][0] = Auv[i];\n"
+       << "        H[i][1][1] = Avv[i];\n"
+       << "        H[i][2][2] = -Buu[i];\n"
+       << "        H[i][2][3] = H[i][3][2] = -Buv[i];\n"
+       << "        H[i][3][3] = -Bvv[i];\n"
+       << "    }\n}\n";
 }
 
 } // namespace shapes::back

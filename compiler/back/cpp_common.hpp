@@ -23,7 +23,8 @@ struct CppFlavour {
 int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
                    const CppFlavour& fl, bool with_normal);
 
-// pair<k>_F, pair<k>_FJ and pair<k>_D2 for every CSG pair.
+// The pair table and pair_F, pair_FJ, pair_D2 (by pair index) when the scene
+// has CSG pairs. Needs the `patches` table to be emitted before it.
 void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl);
 
 // A C++ identifier from a file stem ("wheel-0" -> "wheel_0").

@@ -65,37 +65,24 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n"};
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.second) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
-    emit_cpp_pairs(os, cx, fl);
-    os << "\n// The patches that take part in CSG; `index` is the patch's index in the point code.\n"
+    os << "\n// Indexed like the point code's patches; null for patches outside every CSG\n"
+          "// operation, which have no interval kernels.\n"
           "struct PatchInfo {\n"
           "    const char* name;\n"
-          "    int index;\n"
           "    void (*eval)(const Interval&, const Interval&, Interval*);\n"
           "    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);\n"
           "    void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);\n"
           "};\n"
           "static constexpr PatchInfo patches[] = {\n";
-    int csg_patches = 0;
     for (const ir::PatchPlan& pp : cx.plan.patches) {
-        if (!pp.second) continue;
         const std::string& n = cx.scene.patches[pp.patch].name;
-        os << "    {\"" << n << "\", " << pp.patch << ", " << n << "_eval, " << n << "_d1, " << n << "_d2},\n";
-        ++csg_patches;
+        if (pp.second)
+            os << "    {\"" << n << "\", " << n << "_eval, " << n << "_d1, " << n << "_d2},\n";
+        else
+            os << "    {\"" << n << "\", nullptr, nullptr, nullptr},\n";
     }
-    os << "};\nstatic constexpr int patch_count = " << csg_patches << ";\n";
-    os << "\nstruct PairInfo {\n"
-          "    int object, csg, a, b;\n"
-          "    void (*F)(const Interval*, Interval*);\n"
-          "    void (*FJ)(const Interval*, Interval*, Interval (*)[4]);\n"
-          "    void (*D2)(const Interval*, Interval (*)[4][4]);\n"
-          "};\n";
-    os << "static constexpr PairInfo pairs[] = {\n";
-    for (size_t k = 0; k < cx.plan.pairs.size(); ++k) {
-        const ir::CsgPair& pr = cx.plan.pairs[k];
-        os << "    {" << pr.object << ", " << pr.csg << ", " << pr.a << ", " << pr.b << ", pair" << k
-           << "_F, pair" << k << "_FJ, pair" << k << "_D2},\n";
-    }
-    os << "};\nstatic constexpr int pair_count = " << cx.plan.pairs.size() << ";\n";
+    os << "};\nstatic constexpr int patch_count = " << cx.plan.patches.size() << ";\n";
+    emit_cpp_pairs(os, cx, fl);
     os << "\n} // namespace shapes_gen::" << cx.module << "::iv\n";
     e.text = os.str();
     return e;

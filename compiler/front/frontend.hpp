@@ -22,6 +22,11 @@ struct Options {
     int max_call_depth = 256;
     long max_steps = 50'000'000;   // evaluator steps
     long max_nodes = 20'000'000;   // graph nodes
+    // Nesting of the evaluator's own recursion (expressions inside calls
+    // inside expressions), which bounds its stack use.
+    int max_eval_depth = 4000;
+    // False: `import "file";` and -I are refused, only the stdlib is read (the fuzzer).
+    bool allow_file_imports = true;
 };
 
 // Compiles the file at `path`. Returns false when any error was reported.

@@ -216,21 +216,16 @@ class Lexer {
                 }
             }
         }
-        size_t mantissa_end = pos_;
         if (peek() == 'e' || peek() == 'E') {
-            size_t digits = (peek(1) == '+' || peek(1) == '-') ? 2 : 1;
-            if (is_digit(peek(digits))) {
-                pos_ += digits;
+            size_t sign = (peek(1) == '+' || peek(1) == '-') ? 1 : 0;
+            pos_ += 1 + sign;
+            if (is_digit(peek())) {
                 while (is_digit(peek())) ++pos_;
-                mantissa_end = pos_;
-            } else if (!is_ident_char(peek(1)) || peek(1) == '+' || peek(1) == '-' ||
-                       (peek(1) != 'd' || peek(2) != 'e' || peek(3) != 'g')) {
-                // `1e`, `1e+`, `1ex`: an exponent marker without digits.
-                pos_ += (peek(1) == '+' || peek(1) == '-') ? 2 : 1;
-                if (!problem) problem = "the exponent has no digits";
+            } else if (!problem) {
+                problem = "the exponent has no digits";
             }
         }
-        mantissa_end = pos_;
+        size_t mantissa_end = pos_;
         bool deg = false;
         if (is_ident_char(peek())) {
             size_t suffix = pos_;

@@ -22,7 +22,9 @@ TEST(Interval, SelfTestProvesDirectedRounding) { EXPECT_TRUE(shapes::interval_se
 
 TEST(Interval, EveryPrimitiveHasIntervalCode) {
     ASSERT_TRUE(model().ok) << model().errors;
-    EXPECT_GT(iv::patch_count, 0);
+    int with_code = 0;
+    for (int i = 0; i < iv::patch_count; ++i) with_code += iv::patches[i].eval != nullptr;
+    EXPECT_GT(with_code, 0);
     EXPECT_EQ(static_cast<size_t>(iv::pair_count), model().plan.pairs.size());
 }
 
@@ -32,15 +34,17 @@ TEST(Interval, BoxesContainPointResults) {
     shapes::test::MpfrGraph ref(model().scene.graph);
     // Boxes per primitive (object), shared among its patches.
     std::map<std::string, int> patches_of;
-    for (int i = 0; i < iv::patch_count; ++i) patches_of[shapes::test::object_of(iv::patches[i].name)]++;
+    for (int i = 0; i < iv::patch_count; ++i)
+        if (iv::patches[i].eval) patches_of[shapes::test::object_of(iv::patches[i].name)]++;
     constexpr int kBoxesPerPrimitive = 100000;
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     long boxes = 0, points = 0, rounding_only = 0;
     for (int i = 0; i < iv::patch_count; ++i) {
         const auto& ip = iv::patches[i];
-        const auto& pp = gen::patches[ip.index];
-        const auto& nodes = plan.patches[ip.index];
+        if (!ip.eval) continue;
+        const auto& pp = gen::patches[i];
+        const auto& nodes = plan.patches[i];
         const int n = (kBoxesPerPrimitive + patches_of[shapes::test::object_of(ip.name)] - 1) /
                       patches_of[shapes::test::object_of(ip.name)];
         for (int b = 0; b < n; ++b, ++boxes) {
@@ -97,7 +101,6 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int k = 0; k < iv::pair_count; ++k) {
         const auto& pr = gen::pairs[k];
-        const auto& ipr = iv::pairs[k];
         const auto& a = gen::patches[pr.a];
         const auto& b = gen::patches[pr.b];
         for (int s = 0; s < 200; ++s) {
@@ -112,11 +115,11 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
                 u[j] = std::min(std::max(u[j], U[j].lo), U[j].hi);
             }
             Interval F[3], J[3][4], H[3][4][4];
-            ipr.FJ(U, F, J);
-            ipr.D2(U, H);
+            iv::pair_FJ(k, U, F, J);
+            iv::pair_D2(k, U, H);
             double f[3], jac[3][4], h[3][4][4];
-            pr.FJ(u, f, jac);
-            pr.D2(u, h);
+            gen::pair_FJ(k, u, f, jac);
+            gen::pair_D2(k, u, h);
             for (int i = 0; i < 3; ++i) {
                 EXPECT_TRUE(shapes::contains(F[i], f[i])) << "pair " << k;
                 for (int j = 0; j < 4; ++j) {

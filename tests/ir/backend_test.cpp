@@ -96,9 +96,9 @@ TEST(Backends, CsgSceneGetsPairsSecondDerivativesAndIntervals) {
     back::EmitContext cx = context(b);
     std::string cpp = back::emit_cpp(cx).text;
     EXPECT_NE(cpp.find("pair_0_d2"), std::string::npos);
-    EXPECT_NE(cpp.find("pair0_FJ"), std::string::npos);
+    EXPECT_NE(cpp.find("pair_FJ("), std::string::npos);
     std::string iv = back::emit_cpp_interval(cx).text;
-    EXPECT_NE(iv.find("pair0_D2"), std::string::npos);
+    EXPECT_NE(iv.find("pair_D2("), std::string::npos);
     EXPECT_NE(iv.find("shapes::RoundingGuard"), std::string::npos);
     EXPECT_NE(back::emit_glsl(cx, back::Stage::Vertex).text.find("patch_id"), std::string::npos);
 }
