@@ -21,7 +21,9 @@ using shapes::driver::Target;
 
 namespace {
 
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int lines(const std::string& s) {
+    return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 void compile_one(benchmark::State& state, std::string path, Target target, SpirvSource from) {
     Request rq;

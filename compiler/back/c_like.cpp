@@ -131,7 +131,8 @@ KernelEmitter::Expr KernelEmitter::expr(NodeId id) const {
         return {"-" + operand(n.a, 4), 3};
     case Op::Powi:
         if (d_.powi_call)
-            return {d_.intrinsic(n.op) + "(" + expr(n.a).text + ", " + std::to_string(n.k) + ")", 4};
+            return {d_.intrinsic(n.op) + "(" + expr(n.a).text + ", " + std::to_string(n.k) + ")",
+                    4};
         return powi(operand(n.a, 4), n.k);
     case Op::Sqrt:
     case Op::Exp:

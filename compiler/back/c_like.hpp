@@ -23,11 +23,11 @@
 namespace shapes::back {
 
 struct Dialect {
-    std::string scalar;      // "float", "double", "Interval"
-    std::string const_decl;  // "const float", "const double", "const Interval"
-    std::function<std::string(double)> literal; // a literal in expression position
+    std::string scalar;                           // "float", "double", "Interval"
+    std::string const_decl;                       // "const float", "const double", "const Interval"
+    std::function<std::string(double)> literal;   // a literal in expression position
     std::function<std::string(ir::Op)> intrinsic; // call name for unary/binary math ops
-    bool powi_call = false;  // emit Powi as powi(x, k) instead of a product chain
+    bool powi_call = false; // emit Powi as powi(x, k) instead of a product chain
     std::set<std::string> reserved;
 };
 
@@ -42,8 +42,8 @@ std::string double_literal(double v);
 std::string float_literal(double v);
 
 struct KernelOutput {
-    std::string lvalue; // e.g. "P.x", "J[0][2]"
-    ir::NodeId node; // kNoNode: write zero
+    std::string lvalue;  // e.g. "P.x", "J[0][2]"
+    ir::NodeId node;     // kNoNode: write zero
     bool negate = false; // store -node (used for -dF2 columns of the Jacobian)
 };
 

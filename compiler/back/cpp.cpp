@@ -66,16 +66,17 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
           "    void (*eval)(double, double, double*);\n"
           "    void (*d1)(double, double, double*, double*);\n"
           "    void (*normal)(double, double, double*);\n";
-    if (csg) os << "    void (*d2)(double, double, double*, double*, double*); // null outside CSG\n";
+    if (csg)
+        os << "    void (*d2)(double, double, double*, double*, double*); // null outside CSG\n";
     os << "};\n";
     os << "static constexpr PatchInfo patches[] = {\n";
     for (const ir::PatchPlan& pp : cx.plan.patches) {
         const ir::Patch& p = cx.scene.patches[pp.patch];
-        os << "    {\"" << p.name << "\", " << double_literal(p.u.lo) << ", " << double_literal(p.u.hi)
-           << ", " << double_literal(p.v.lo) << ", " << double_literal(p.v.hi) << ", "
-           << (p.u.periodic ? "true" : "false") << ", " << (p.v.periodic ? "true" : "false") << ", "
-           << (p.flip ? "true" : "false") << ", " << p.name << "_eval, " << p.name << "_d1, "
-           << p.name << "_normal";
+        os << "    {\"" << p.name << "\", " << double_literal(p.u.lo) << ", "
+           << double_literal(p.u.hi) << ", " << double_literal(p.v.lo) << ", "
+           << double_literal(p.v.hi) << ", " << (p.u.periodic ? "true" : "false") << ", "
+           << (p.v.periodic ? "true" : "false") << ", " << (p.flip ? "true" : "false") << ", "
+           << p.name << "_eval, " << p.name << "_d1, " << p.name << "_normal";
         if (csg) os << ", " << (pp.second ? p.name + "_d2" : std::string("nullptr"));
         os << "},\n";
     }
@@ -108,7 +109,8 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
     os << "};\n";
     os << "struct ObjectInfo {\n    const char* name;\n    int root;\n};\n";
     os << "static constexpr ObjectInfo objects[] = {\n";
-    for (const ir::Object& o : cx.scene.objects) os << "    {\"" << o.name << "\", " << o.root << "},\n";
+    for (const ir::Object& o : cx.scene.objects)
+        os << "    {\"" << o.name << "\", " << o.root << "},\n";
     if (cx.scene.objects.empty()) os << "    {\"\", -1},\n";
     os << "};\n";
     os << "static constexpr int object_count = " << cx.scene.objects.size() << ";\n";
@@ -117,7 +119,8 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
 } // namespace
 
 Emitted emit_cpp(const EmitContext& cx) {
-    static const Dialect dialect{"double", "const double", double_literal, cpp_intrinsic, false, {}};
+    static const Dialect dialect{"double",      "const double", double_literal,
+                                 cpp_intrinsic, false,          {}};
     std::ostringstream os;
     Emitted e;
     os << generated_banner(cx, "//", "C++ point code");
@@ -125,7 +128,8 @@ Emitted emit_cpp(const EmitContext& cx) {
           "#pragma once\n\n#include <cmath>\n\n";
     os << "namespace shapes_gen::" << cx.module << " {\n";
     CppFlavour fl{&dialect, "double", ""};
-    for (const ir::PatchPlan& pp : cx.plan.patches) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
+    for (const ir::PatchPlan& pp : cx.plan.patches)
+        e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
     emit_tables(os, cx);
     emit_cpp_pairs(os, cx, fl);
     os << "\n} // namespace shapes_gen::" << cx.module << "\n";

@@ -35,17 +35,19 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
     const std::string& T = fl.dialect->scalar;
     const std::string uv = fl.param + " u, " + fl.param + " v";
     int lines = 0;
-    os << "\n// patch " << patch.name << ": " << patch.u.name << " in [" << double_literal(patch.u.lo)
-       << ", " << double_literal(patch.u.hi) << "]" << (patch.u.periodic ? " periodic" : "") << ", "
-       << patch.v.name << " in [" << double_literal(patch.v.lo) << ", "
-       << double_literal(patch.v.hi) << "]" << (patch.v.periodic ? " periodic" : "") << "\n";
+    os << "\n// patch " << patch.name << ": " << patch.u.name << " in ["
+       << double_literal(patch.u.lo) << ", " << double_literal(patch.u.hi) << "]"
+       << (patch.u.periodic ? " periodic" : "") << ", " << patch.v.name << " in ["
+       << double_literal(patch.v.lo) << ", " << double_literal(patch.v.hi) << "]"
+       << (patch.v.periodic ? " periodic" : "") << "\n";
     std::vector<KernelOutput> outs;
     add3(outs, "P", pp.position);
     lines += kernel(os, cx, fl, patch.name + "_eval(" + uv + ", " + T + " P[3])", outs);
     outs.clear();
     add3(outs, "Pu", pp.du);
     add3(outs, "Pv", pp.dv);
-    lines += kernel(os, cx, fl, patch.name + "_d1(" + uv + ", " + T + " Pu[3], " + T + " Pv[3])", outs);
+    lines +=
+        kernel(os, cx, fl, patch.name + "_d1(" + uv + ", " + T + " Pu[3], " + T + " Pv[3])", outs);
     if (with_normal) {
         outs.clear();
         add3(outs, "N", pp.normal);

@@ -14,8 +14,8 @@ namespace shapes::back {
 
 struct CppFlavour {
     const Dialect* dialect;
-    std::string param;   // parameter type of a scalar input: "double", "const Interval&"
-    std::string prefix;  // statements opening every public kernel (e.g. a rounding guard)
+    std::string param;  // parameter type of a scalar input: "double", "const Interval&"
+    std::string prefix; // statements opening every public kernel (e.g. a rounding guard)
 };
 
 // Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code

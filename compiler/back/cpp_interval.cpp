@@ -42,13 +42,15 @@ std::string interval_intrinsic(ir::Op op) {
     return "?";
 }
 
-std::string interval_literal(double v) { return "Interval(" + double_literal(v) + ")"; }
+std::string interval_literal(double v) {
+    return "Interval(" + double_literal(v) + ")";
+}
 
 } // namespace
 
 Emitted emit_cpp_interval(const EmitContext& cx) {
-    static const Dialect dialect{"Interval", "const Interval", interval_literal, interval_intrinsic,
-                                 true, {}};
+    static const Dialect dialect{
+        "Interval", "const Interval", interval_literal, interval_intrinsic, true, {}};
     std::ostringstream os;
     Emitted e;
     os << generated_banner(cx, "//", "C++ interval code");

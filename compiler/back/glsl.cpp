@@ -46,11 +46,11 @@ const Dialect& glsl_dialect() {
         float_literal,
         glsl_intrinsic,
         false,
-        {"active",  "asm",      "attribute", "buffer",   "centroid", "coherent", "common",
-         "const",   "filter",   "flat",      "in",       "inout",    "input",    "invariant",
-         "layout",  "noperspective", "out",  "output",   "partition", "patch",   "precise",
-         "readonly", "restrict", "sample",   "shared",   "smooth",   "subroutine", "uniform",
-         "varying", "volatile", "writeonly", "main",     "texture",  "sampler",
+        {"active", "asm", "attribute", "buffer", "centroid", "coherent", "common", "const",
+         "filter", "flat", "in", "inout", "input", "invariant", "layout", "noperspective", "out",
+         "output", "partition", "patch", "precise", "readonly", "restrict", "sample", "shared",
+         "smooth", "subroutine", "uniform", "varying", "volatile", "writeonly", "main", "texture",
+         "sampler",
          // names of the generated interface itself
          "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
          "world_position", "world_normal", "world", "d", "P", "N"}};
@@ -98,7 +98,8 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    switch (patch_id) {\n";
         for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
             const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
-            os << "    " << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
+            os << "    "
+               << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
                << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
         }
         os << "    }\n";

@@ -44,14 +44,14 @@ const Dialect& hlsl_dialect() {
         float_literal,
         hlsl_intrinsic,
         false,
-        {"asm", "bool", "break", "buffer", "cbuffer", "centroid", "class", "column_major", "compile",
-         "const", "continue", "discard", "do", "double", "else", "export", "extern", "false",
-         "float", "for", "groupshared", "half", "if", "in", "inline", "inout", "int", "interface",
-         "line", "lineadj", "linear", "matrix", "namespace", "nointerpolation", "noperspective",
-         "out", "packoffset", "pass", "point", "precise", "register", "return", "row_major",
-         "sample", "sampler", "shared", "snorm", "static", "string", "struct", "switch", "tbuffer",
-         "technique", "texture", "triangle", "triangleadj", "true", "typedef", "uint", "uniform",
-         "unorm", "unsigned", "vector", "void", "volatile", "while",
+        {"asm", "bool", "break", "buffer", "cbuffer", "centroid", "class", "column_major",
+         "compile", "const", "continue", "discard", "do", "double", "else", "export", "extern",
+         "false", "float", "for", "groupshared", "half", "if", "in", "inline", "inout", "int",
+         "interface", "line", "lineadj", "linear", "matrix", "namespace", "nointerpolation",
+         "noperspective", "out", "packoffset", "pass", "point", "precise", "register", "return",
+         "row_major", "sample", "sampler", "shared", "snorm", "static", "string", "struct",
+         "switch", "tbuffer", "technique", "texture", "triangle", "triangleadj", "true", "typedef",
+         "uint", "uniform", "unorm", "unsigned", "vector", "void", "volatile", "while",
          // names of the generated interface itself
          "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
          "position", "world_position", "world_normal", "world", "input", "output", "d", "P", "N"}};
@@ -79,14 +79,15 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "    float3 world_position : TEXCOORD0;\n"
           "    float3 world_normal : TEXCOORD1;\n";
     for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
-        os << "    " << hlsl_type(widths[i]) << " " << safe_name(hlsl_dialect(), cx.plan.attributes[i])
-           << " : TEXCOORD" << i + 2 << ";\n";
+        os << "    " << hlsl_type(widths[i]) << " "
+           << safe_name(hlsl_dialect(), cx.plan.attributes[i]) << " : TEXCOORD" << i + 2 << ";\n";
     os << "};\n";
     ShaderSyntax syn{&hlsl_dialect(), "float2", "float3", "out", "float3(0.0, 0.0, 0.0)"};
     lines += emit_patch_functions(os, cx, syn, widths);
     os << "\nVS_OUT main(VS_IN input) {\n"
           "    VS_OUT output;\n"
-          "    precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z * "
+          "    precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z "
+          "* "
           "input.p2;\n"
           "    float3 P;\n"
           "    float3 N;\n";
@@ -99,7 +100,8 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    switch (input.patch_id) {\n";
         for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
             const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
-            os << "    " << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
+            os << "    "
+               << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
                << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
         }
         os << "    }\n";
@@ -140,8 +142,10 @@ void emit_fragment(std::ostringstream& os, const EmitContext& cx) {
           "    float3 h = normalize(l + e);\n"
           "    float diffuse = max(dot(n, l), 0.0);\n"
           "    float specular = pow(max(dot(n, h), 0.0), 48.0);\n"
-          "    float3 sky = lerp(float3(0.18, 0.16, 0.14), float3(0.35, 0.40, 0.48), 0.5 + 0.5 * n.z);\n"
-          "    float3 color = base_color.rgb * (sky + 0.85 * diffuse) + float3(0.35, 0.35, 0.35) * specular;\n"
+          "    float3 sky = lerp(float3(0.18, 0.16, 0.14), float3(0.35, 0.40, 0.48), 0.5 + 0.5 * "
+          "n.z);\n"
+          "    float3 color = base_color.rgb * (sky + 0.85 * diffuse) + float3(0.35, 0.35, 0.35) * "
+          "specular;\n"
           "    return float4(color, 1.0);\n"
           "}\n";
 }

@@ -3,8 +3,12 @@
 
 namespace shapes::back {
 
-std::string glsl_type(int width) { return width == 1 ? "float" : "vec" + std::to_string(width); }
-std::string hlsl_type(int width) { return width == 1 ? "float" : "float" + std::to_string(width); }
+std::string glsl_type(int width) {
+    return width == 1 ? "float" : "vec" + std::to_string(width);
+}
+std::string hlsl_type(int width) {
+    return width == 1 ? "float" : "float" + std::to_string(width);
+}
 
 std::vector<int> attribute_widths(const EmitContext& cx) {
     std::vector<int> widths(cx.plan.attributes.size(), 1);
@@ -37,8 +41,9 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
         os << "void patch_" << patch.name << "(" << syn.vec2 << " d, " << syn.out_kw << " "
            << syn.vec3 << " P, " << syn.out_kw << " " << syn.vec3 << " N";
         for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
-            os << ", " << syn.out_kw << " " << (syn.vec2 == "vec2" ? glsl_type(widths[i]) : hlsl_type(widths[i]))
-               << " a_" << cx.plan.attributes[i];
+            os << ", " << syn.out_kw << " "
+               << (syn.vec2 == "vec2" ? glsl_type(widths[i]) : hlsl_type(widths[i])) << " a_"
+               << cx.plan.attributes[i];
         os << ") {\n";
         std::vector<KernelOutput> outs;
         for (int k = 0; k < 3; ++k) outs.push_back({std::string("P") + comp[k], pp.position[k]});

@@ -17,9 +17,9 @@ namespace shapes::back {
 
 struct ShaderSyntax {
     const Dialect* dialect;
-    std::string vec2, vec3;   // type names
-    std::string out_kw;       // "out"
-    std::string zero3;        // a zero vec3 expression
+    std::string vec2, vec3; // type names
+    std::string out_kw;     // "out"
+    std::string zero3;      // a zero vec3 expression
 };
 
 // Emits `void patch_<name>(<vec2> d, out <vec3> P, out <vec3> N, out ... a_k)`

@@ -134,9 +134,9 @@ Result compile(const Request& rq) {
         const bool hlsl = rq.spirv_from == SpirvSource::Hlsl;
         back::Emitted src = hlsl ? back::emit_hlsl(cx, rq.stage) : back::emit_glsl(cx, rq.stage);
         out.kernel_lines = src.kernel_lines;
-        spirv::Module m = spirv::compile(src.text, hlsl ? spirv::Language::Hlsl : spirv::Language::Glsl,
-                                         rq.stage == back::Stage::Vertex ? spirv::Stage::Vertex
-                                                                         : spirv::Stage::Fragment);
+        spirv::Module m = spirv::compile(
+            src.text, hlsl ? spirv::Language::Hlsl : spirv::Language::Glsl,
+            rq.stage == back::Stage::Vertex ? spirv::Stage::Vertex : spirv::Stage::Fragment);
         if (!m.ok) {
             res.diagnostics = rq.input + ": error[E0601]: internal error: generated " +
                               (hlsl ? "HLSL" : "GLSL") + " did not compile with glslang:\n" + m.log;
@@ -150,7 +150,8 @@ Result compile(const Request& rq) {
         if (rq.spirv_optimize) {
             spirv::Module o = spirv::optimize_size(m.words);
             if (!o.ok) {
-                res.diagnostics = rq.input + ": error[E0603]: internal error: SPIR-V optimiser failed:\n" + o.log;
+                res.diagnostics =
+                    rq.input + ": error[E0603]: internal error: SPIR-V optimiser failed:\n" + o.log;
                 return res;
             }
             m = o;

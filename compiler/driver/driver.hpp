@@ -33,9 +33,9 @@ struct SpirvSizes {
 
 struct Result {
     bool ok = false;
-    std::string diagnostics; // rendered errors
-    std::string dump_text;   // everything --dump asked for, in pass order
-    std::string text;        // textual targets
+    std::string diagnostics;     // rendered errors
+    std::string dump_text;       // everything --dump asked for, in pass order
+    std::string text;            // textual targets
     std::vector<uint8_t> binary; // spirv
     SpirvSizes spirv;
     int kernel_lines = 0;

@@ -37,7 +37,8 @@ bool write_file(const std::string& path, const std::string& text) {
 }
 
 bool write_result(const Result& r, Target t, const std::string& path) {
-    const std::string data = t == Target::Spirv ? std::string(r.binary.begin(), r.binary.end()) : r.text;
+    const std::string data =
+        t == Target::Spirv ? std::string(r.binary.begin(), r.binary.end()) : r.text;
     if (path.empty() || path == "-") {
         std::cout << data;
         return static_cast<bool>(std::cout);
@@ -54,8 +55,9 @@ int count_lines(const std::string& s) {
 } // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"shapesc: compiles Shapes models to GLSL, HLSL, SPIR-V, C++ point and C++ interval "
-                 "code"};
+    CLI::App app{
+        "shapesc: compiles Shapes models to GLSL, HLSL, SPIR-V, C++ point and C++ interval "
+        "code"};
     app.set_version_flag("--version", std::string("shapesc ") + SHAPES_VERSION);
     app.require_subcommand(1);
 
@@ -66,19 +68,22 @@ int main(int argc, char** argv) {
         sub->add_option("file", rq.input, "the model, a .shape file")->required();
         sub->add_option("-I", rq.front.include_dirs, "add a folder to the import search path");
         sub->add_option("-D", defines, "override a param: -D name=value");
-        sub->add_option("--module", rq.module, "C++ namespace of generated code (default: file stem)");
+        sub->add_option("--module", rq.module,
+                        "C++ namespace of generated code (default: file stem)");
     };
 
     CLI::App* compile = app.add_subcommand("compile", "compile a model to one target");
     add_common(compile);
     compile->add_option("--target", target, "glsl|hlsl|spirv|cpp|cpp-interval|ir")
         ->check(CLI::IsMember({"glsl", "hlsl", "spirv", "cpp", "cpp-interval", "ir"}));
-    compile->add_option("--stage", stage, "shader stage: vert|frag")->check(CLI::IsMember({"vert", "frag"}));
+    compile->add_option("--stage", stage, "shader stage: vert|frag")
+        ->check(CLI::IsMember({"vert", "frag"}));
     compile->add_option("--spirv-from", spirv_from, "SPIR-V source language: glsl|hlsl")
         ->check(CLI::IsMember({"glsl", "hlsl"}));
     compile->add_flag("--no-spirv-opt{false}", rq.spirv_optimize, "skip SPIR-V size optimisation");
     compile->add_option("-o", output, "output file (default: standard output)");
-    compile->add_option("--dump", dump, "print the program after a pass: tokens|ast|lower|deriv (comma-separated)");
+    compile->add_option("--dump", dump,
+                        "print the program after a pass: tokens|ast|lower|deriv (comma-separated)");
 
     std::string out_dir = "out";
     CLI::App* build = app.add_subcommand("build", "compile a model to every target and summarise");
@@ -104,14 +109,16 @@ int main(int argc, char** argv) {
         for (std::string p; std::getline(ss, p, ',');) {
             const auto& known = shapes::driver::dump_passes();
             if (std::find(known.begin(), known.end(), p) == known.end()) {
-                std::cerr << "shapesc: unknown --dump pass '" << p << "' (tokens, ast, lower, deriv)\n";
+                std::cerr << "shapesc: unknown --dump pass '" << p
+                          << "' (tokens, ast, lower, deriv)\n";
                 return 2;
             }
             rq.dumps.push_back(p);
         }
     }
     rq.stage = stage == "frag" ? shapes::back::Stage::Fragment : shapes::back::Stage::Vertex;
-    rq.spirv_from = spirv_from == "hlsl" ? shapes::driver::SpirvSource::Hlsl : shapes::driver::SpirvSource::Glsl;
+    rq.spirv_from = spirv_from == "hlsl" ? shapes::driver::SpirvSource::Hlsl
+                                         : shapes::driver::SpirvSource::Glsl;
 
     if (*compile) {
         rq.target = *shapes::driver::parse_target(target);
@@ -160,7 +167,8 @@ int main(int argc, char** argv) {
         one.spirv_from = j.from;
         auto t0 = std::chrono::steady_clock::now();
         Result r = shapes::driver::compile(one);
-        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                        .count();
         if (!r.ok) {
             std::cerr << r.diagnostics;
             return 1;
@@ -183,19 +191,20 @@ int main(int argc, char** argv) {
                 return 1;
             }
             if (j.t == Target::Spirv)
-                std::printf("  %-28s %-32s %6zu bytes (%zu before size optimisation)  %6.1f ms\n", j.label,
-                            path.c_str(), r.spirv.after, r.spirv.before, ms);
+                std::printf("  %-28s %-32s %6zu bytes (%zu before size optimisation)  %6.1f ms\n",
+                            j.label, path.c_str(), r.spirv.after, r.spirv.before, ms);
             else
                 std::printf("  %-28s %-32s %6d lines (%d kernel statements)  %6.1f ms\n", j.label,
                             path.c_str(), count_lines(r.text), r.kernel_lines, ms);
         } else {
             char buf[160];
             if (j.t == Target::Spirv)
-                std::snprintf(buf, sizeof buf, " %s_spirv_bytes=%zu %s_spirv_bytes_unopt=%zu",
-                              j.from == SpirvSource::Hlsl ? "hlsl" : (j.s == Stage::Vertex ? "glsl" : "frag"),
-                              r.spirv.after,
-                              j.from == SpirvSource::Hlsl ? "hlsl" : (j.s == Stage::Vertex ? "glsl" : "frag"),
-                              r.spirv.before);
+                std::snprintf(
+                    buf, sizeof buf, " %s_spirv_bytes=%zu %s_spirv_bytes_unopt=%zu",
+                    j.from == SpirvSource::Hlsl ? "hlsl" : (j.s == Stage::Vertex ? "glsl" : "frag"),
+                    r.spirv.after,
+                    j.from == SpirvSource::Hlsl ? "hlsl" : (j.s == Stage::Vertex ? "glsl" : "frag"),
+                    r.spirv.before);
             else
                 std::snprintf(buf, sizeof buf, " %s_%s_lines=%d", shapes::driver::target_name(j.t),
                               j.s == Stage::Vertex ? "vert" : "frag", count_lines(r.text));
@@ -203,11 +212,12 @@ int main(int argc, char** argv) {
         }
     }
     if (*stats) {
-        std::printf("model=%s patches=%zu pairs=%zu nodes_f=%zu nodes_d1=%zu nodes_d2=%zu tree_d1=%.0f "
-                    "tree_d2=%.0f%s\n",
-                    stem.c_str(), first.patches, first.pairs, first.counts.f, first.counts.first,
-                    first.counts.second, first.counts.tree_first, first.counts.tree_second,
-                    stats_line.c_str());
+        std::printf(
+            "model=%s patches=%zu pairs=%zu nodes_f=%zu nodes_d1=%zu nodes_d2=%zu tree_d1=%.0f "
+            "tree_d2=%.0f%s\n",
+            stem.c_str(), first.patches, first.pairs, first.counts.f, first.counts.first,
+            first.counts.second, first.counts.tree_first, first.counts.tree_second,
+            stats_line.c_str());
     }
     return 0;
 }

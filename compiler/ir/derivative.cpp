@@ -13,7 +13,8 @@ NodeId Differentiator::d(NodeId f) {
     for (NodeId i = 0; i <= f; ++i) {
         if (!mask[i] || memo_[i] != kNoNode) continue;
         NodeId r = rule(i);
-        if (memo_.size() <= static_cast<size_t>(i)) memo_.resize(static_cast<size_t>(i) + 1, kNoNode);
+        if (memo_.size() <= static_cast<size_t>(i))
+            memo_.resize(static_cast<size_t>(i) + 1, kNoNode);
         memo_[i] = r;
     }
     return memo_[f];

@@ -16,7 +16,9 @@ const OpInfo kOpInfo[] = {
 };
 } // namespace
 
-const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
+const OpInfo& op_info(Op op) {
+    return kOpInfo[static_cast<int>(op)];
+}
 
 size_t Graph::KeyHash::operator()(const Key& key) const {
     uint64_t h = static_cast<uint64_t>(key.op);
@@ -68,7 +70,8 @@ double eval_op(Op op, double a, double b, int32_t k) {
     case Op::Powi: {
         // Square-and-multiply, as the backends emit it.
         double base = k < 0 ? 1.0 / a : a;
-        uint32_t n = k < 0 ? static_cast<uint32_t>(-static_cast<int64_t>(k)) : static_cast<uint32_t>(k);
+        uint32_t n =
+            k < 0 ? static_cast<uint32_t>(-static_cast<int64_t>(k)) : static_cast<uint32_t>(k);
         double r = 1.0;
         while (n) {
             if (n & 1u) r *= base;
@@ -167,7 +170,8 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (k == 1) return a;
         if (node(a).op == Op::Powi) {
             int64_t kk = static_cast<int64_t>(k) * node(a).k;
-            if (kk >= INT32_MIN && kk <= INT32_MAX) return powi(node(a).a, static_cast<int32_t>(kk));
+            if (kk >= INT32_MIN && kk <= INT32_MAX)
+                return powi(node(a).a, static_cast<int32_t>(kk));
         }
         break;
     case Op::Pow:

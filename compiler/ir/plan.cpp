@@ -31,11 +31,14 @@ std::vector<int> patches_under(const Scene& scene, int csg) {
 namespace {
 
 Vec3 cross(Graph& g, const Vec3& a, const Vec3& b) {
-    return {g.sub(g.mul(a[1], b[2]), g.mul(a[2], b[1])), g.sub(g.mul(a[2], b[0]), g.mul(a[0], b[2])),
+    return {g.sub(g.mul(a[1], b[2]), g.mul(a[2], b[1])),
+            g.sub(g.mul(a[2], b[0]), g.mul(a[0], b[2])),
             g.sub(g.mul(a[0], b[1]), g.mul(a[1], b[0]))};
 }
 
-Vec3 diff(Differentiator& d, const Vec3& v) { return {d.d(v[0]), d.d(v[1]), d.d(v[2])}; }
+Vec3 diff(Differentiator& d, const Vec3& v) {
+    return {d.d(v[0]), d.d(v[1]), d.d(v[2])};
+}
 
 void collect_pairs(const Scene& scene, Plan& plan) {
     std::set<std::pair<int, int>> seen;
@@ -77,7 +80,8 @@ Plan make_plan(Scene& scene) {
         pp.du = diff(du, patch.position);
         pp.dv = diff(dv, patch.position);
         Vec3 n = cross(g, pp.du, pp.dv);
-        NodeId len = g.unary(Op::Sqrt, g.add(g.add(g.powi(n[0], 2), g.powi(n[1], 2)), g.powi(n[2], 2)));
+        NodeId len =
+            g.unary(Op::Sqrt, g.add(g.add(g.powi(n[0], 2), g.powi(n[1], 2)), g.powi(n[2], 2)));
         for (int k = 0; k < 3; ++k) {
             pp.normal[k] = g.div(n[k], len);
             if (patch.flip) pp.normal[k] = g.neg(pp.normal[k]);
@@ -99,7 +103,8 @@ Plan make_plan(Scene& scene) {
             }
         }
         for (const Attribute& a : patch.attributes)
-            if (std::find(plan.attributes.begin(), plan.attributes.end(), a.name) == plan.attributes.end())
+            if (std::find(plan.attributes.begin(), plan.attributes.end(), a.name) ==
+                plan.attributes.end())
                 plan.attributes.push_back(a.name);
         plan.patches.push_back(pp);
     }
@@ -205,9 +210,11 @@ std::string dump_plan(const Scene& scene, const Plan& plan) {
     std::ostringstream os;
     std::vector<NodeId> roots;
     for (const PatchPlan& p : plan.patches) {
-        for (const Vec3* v : {&p.position, &p.du, &p.dv, &p.normal}) roots.insert(roots.end(), v->begin(), v->end());
+        for (const Vec3* v : {&p.position, &p.du, &p.dv, &p.normal})
+            roots.insert(roots.end(), v->begin(), v->end());
         if (p.second)
-            for (const Vec3* v : {&p.duu, &p.duv, &p.dvv}) roots.insert(roots.end(), v->begin(), v->end());
+            for (const Vec3* v : {&p.duu, &p.duv, &p.dvv})
+                roots.insert(roots.end(), v->begin(), v->end());
     }
     os << "derivatives (" << dag_size(scene.graph, roots) << " nodes)\n";
     dump_nodes(os, scene.graph, roots);

@@ -20,22 +20,22 @@ using Vec3 = std::array<NodeId, 3>;
 struct PatchPlan {
     int patch = -1;
     Vec3 position{};
-    Vec3 du{}, dv{};         // dP/du, dP/dv
-    Vec3 normal{};           // normalize(du x dv), negated when the patch is flipped
-    bool second = false;     // second derivatives wanted (patch is in a CSG pair)
+    Vec3 du{}, dv{};          // dP/du, dP/dv
+    Vec3 normal{};            // normalize(du x dv), negated when the patch is flipped
+    bool second = false;      // second derivatives wanted (patch is in a CSG pair)
     Vec3 duu{}, duv{}, dvv{}; // valid when `second`
 };
 
 struct CsgPair {
     int object = -1;
-    int csg = -1;   // the CsgNode whose operation meets the two patches
+    int csg = -1;       // the CsgNode whose operation meets the two patches
     int a = -1, b = -1; // patch indices: a from the left operand, b from the right
 };
 
 struct NodeCounts {
-    size_t f = 0;        // DAG nodes of the positions
-    size_t first = 0;    // DAG nodes of positions + first derivatives (shared)
-    size_t second = 0;   // ... + second derivatives (0 when none are emitted)
+    size_t f = 0;           // DAG nodes of the positions
+    size_t first = 0;       // DAG nodes of positions + first derivatives (shared)
+    size_t second = 0;      // ... + second derivatives (0 when none are emitted)
     double tree_first = 0;  // the first derivatives as unshared trees
     double tree_second = 0; // the second derivatives as unshared trees
 };

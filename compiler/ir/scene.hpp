@@ -32,9 +32,9 @@ struct ParamDomain {
 };
 
 struct Attribute {
-    std::string name;               // e.g. "uv", "color"
-    int width = 1;                  // 1, 2 or 3 components
-    std::array<NodeId, 3> comps{};  // unused components are kNoNode
+    std::string name;              // e.g. "uv", "color"
+    int width = 1;                 // 1, 2 or 3 components
+    std::array<NodeId, 3> comps{}; // unused components are kNoNode
 };
 
 struct Patch {
@@ -55,7 +55,7 @@ enum class CsgOp { Leaf, Union, Intersection, Difference };
 
 struct CsgNode {
     CsgOp op = CsgOp::Leaf;
-    int solid = -1;           // Leaf: index into Scene::solids
+    int solid = -1;            // Leaf: index into Scene::solids
     int left = -1, right = -1; // others: indices into Scene::csg
     SourceLoc loc;
 };

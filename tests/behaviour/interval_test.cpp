@@ -18,7 +18,9 @@ namespace iv = shapes_gen::prims::iv;
 using shapes::Interval;
 using shapes::test::model;
 
-TEST(Interval, SelfTestProvesDirectedRounding) { EXPECT_TRUE(shapes::interval_self_test()); }
+TEST(Interval, SelfTestProvesDirectedRounding) {
+    EXPECT_TRUE(shapes::interval_self_test());
+}
 
 TEST(Interval, EveryPrimitiveHasIntervalCode) {
     ASSERT_TRUE(model().ok) << model().errors;
@@ -80,10 +82,10 @@ TEST(Interval, BoxesContainPointResults) {
                         if (shapes::contains(c.box[k], c.point[k])) continue;
                         ++rounding_only;
                         ASSERT_TRUE(ref.within((*c.node)[k], u, v, c.box[k].lo, c.box[k].hi))
-                            << ip.name << " " << c.what << "[" << k << "] over u=[" << U.lo << "," << U.hi
-                            << "] v=[" << V.lo << "," << V.hi << "] = [" << c.box[k].lo << ", "
-                            << c.box[k].hi << "] misses the exact value at (" << u << ", " << v
-                            << "), point code gave " << c.point[k];
+                            << ip.name << " " << c.what << "[" << k << "] over u=[" << U.lo << ","
+                            << U.hi << "] v=[" << V.lo << "," << V.hi << "] = [" << c.box[k].lo
+                            << ", " << c.box[k].hi << "] misses the exact value at (" << u << ", "
+                            << v << "), point code gave " << c.point[k];
                     }
             }
         }
@@ -104,7 +106,8 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
         const auto& a = gen::patches[pr.a];
         const auto& b = gen::patches[pr.b];
         for (int s = 0; s < 200; ++s) {
-            double lo[4] = {a.u_lo, a.v_lo, b.u_lo, b.v_lo}, hi[4] = {a.u_hi, a.v_hi, b.u_hi, b.v_hi};
+            double lo[4] = {a.u_lo, a.v_lo, b.u_lo, b.v_lo},
+                   hi[4] = {a.u_hi, a.v_hi, b.u_hi, b.v_hi};
             Interval U[4];
             double u[4];
             for (int j = 0; j < 4; ++j) {
@@ -123,7 +126,8 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
             for (int i = 0; i < 3; ++i) {
                 EXPECT_TRUE(shapes::contains(F[i], f[i])) << "pair " << k;
                 for (int j = 0; j < 4; ++j) {
-                    EXPECT_TRUE(shapes::contains(J[i][j], jac[i][j])) << "pair " << k << " J " << i << j;
+                    EXPECT_TRUE(shapes::contains(J[i][j], jac[i][j]))
+                        << "pair " << k << " J " << i << j;
                     for (int l = 0; l < 4; ++l)
                         EXPECT_TRUE(shapes::contains(H[i][j][l], h[i][j][l])) << "pair " << k;
                 }

@@ -28,7 +28,8 @@ inline const Model& model() {
         front::Options opt;
         opt.stdlib_dir = std::string(SHAPES_SOURCE_DIR) + "/stdlib";
         front::Diagnostics diags;
-        r.ok = front::compile_file(std::string(SHAPES_SOURCE_DIR) + "/tests/behaviour/primitives.shape",
+        r.ok = front::compile_file(std::string(SHAPES_SOURCE_DIR) +
+                                       "/tests/behaviour/primitives.shape",
                                    opt, r.scene, diags);
         r.errors = diags.render();
         if (r.ok) r.plan = ir::make_plan(r.scene);
@@ -38,7 +39,9 @@ inline const Model& model() {
 }
 
 // The object a patch belongs to: its name up to the last '_'.
-inline std::string object_of(const std::string& patch) { return patch.substr(0, patch.rfind('_')); }
+inline std::string object_of(const std::string& patch) {
+    return patch.substr(0, patch.rfind('_'));
+}
 
 // A uniformly random parameter point inside [lo, hi], kept a little away from
 // the ends where documented parameterisation singularities (poles) sit.

@@ -17,7 +17,9 @@ namespace {
 
 using Vec = std::array<double, 3>;
 
-double norm(const Vec& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+double norm(const Vec& a) {
+    return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
 
 // Scale of the model, for relative tolerances.
 constexpr double kScale = 4.0;
@@ -32,7 +34,8 @@ void expect_near3(const double* got, const Vec& want, double tol, const std::str
 TEST(Point, ModelCompiles) {
     ASSERT_TRUE(model().ok) << model().errors;
     ASSERT_EQ(static_cast<size_t>(gen::patch_count), model().scene.patches.size());
-    for (int i = 0; i < gen::patch_count; ++i) EXPECT_EQ(gen::patches[i].name, model().scene.patches[i].name);
+    for (int i = 0; i < gen::patch_count; ++i)
+        EXPECT_EQ(gen::patches[i].name, model().scene.patches[i].name);
 }
 
 TEST(Point, PositionsMatchHighPrecisionReference) {
@@ -43,7 +46,8 @@ TEST(Point, PositionsMatchHighPrecisionReference) {
         const auto& p = gen::patches[i];
         const auto& pp = model().plan.patches[i];
         for (int s = 0; s < 20; ++s) {
-            double u = shapes::test::inside(rng, p.u_lo, p.u_hi), v = shapes::test::inside(rng, p.v_lo, p.v_hi);
+            double u = shapes::test::inside(rng, p.u_lo, p.u_hi),
+                   v = shapes::test::inside(rng, p.v_lo, p.v_hi);
             double P[3];
             p.eval(u, v, P);
             Vec want{ref.value(pp.position[0], u, v), ref.value(pp.position[1], u, v),
@@ -62,7 +66,8 @@ TEST(Point, DerivativesMatchHighPrecisionDifferences) {
         const auto& p = gen::patches[i];
         const auto& pp = model().plan.patches[i];
         for (int s = 0; s < 8; ++s) {
-            double u = shapes::test::inside(rng, p.u_lo, p.u_hi), v = shapes::test::inside(rng, p.v_lo, p.v_hi);
+            double u = shapes::test::inside(rng, p.u_lo, p.u_hi),
+                   v = shapes::test::inside(rng, p.v_lo, p.v_hi);
             double Pu[3], Pv[3];
             p.d1(u, v, Pu, Pv);
             Vec wu, wv;
@@ -97,7 +102,8 @@ TEST(Point, DerivativesMatchFiniteDifferences) {
     for (int i = 0; i < gen::patch_count; ++i) {
         const auto& p = gen::patches[i];
         for (int s = 0; s < 50; ++s) {
-            double u = shapes::test::inside(rng, p.u_lo, p.u_hi, 0.01), v = shapes::test::inside(rng, p.v_lo, p.v_hi, 0.01);
+            double u = shapes::test::inside(rng, p.u_lo, p.u_hi, 0.01),
+                   v = shapes::test::inside(rng, p.v_lo, p.v_hi, 0.01);
             double Pu[3], Pv[3], a[3], b[3], c[3], d[3];
             p.d1(u, v, Pu, Pv);
             p.eval(u + h, v, a);
@@ -105,8 +111,10 @@ TEST(Point, DerivativesMatchFiniteDifferences) {
             p.eval(u, v + h, c);
             p.eval(u, v - h, d);
             for (int k = 0; k < 3; ++k) {
-                EXPECT_NEAR(Pu[k], (a[k] - b[k]) / (2 * h), 1e-6 * (1 + std::fabs(Pu[k]))) << p.name;
-                EXPECT_NEAR(Pv[k], (c[k] - d[k]) / (2 * h), 1e-6 * (1 + std::fabs(Pv[k]))) << p.name;
+                EXPECT_NEAR(Pu[k], (a[k] - b[k]) / (2 * h), 1e-6 * (1 + std::fabs(Pu[k])))
+                    << p.name;
+                EXPECT_NEAR(Pv[k], (c[k] - d[k]) / (2 * h), 1e-6 * (1 + std::fabs(Pv[k])))
+                    << p.name;
             }
             if (!p.d2) continue;
             double Puu[3], Puv[3], Pvv[3], au[3], av[3], bu[3], bv[3];
@@ -114,13 +122,16 @@ TEST(Point, DerivativesMatchFiniteDifferences) {
             p.d1(u + h, v, au, av);
             p.d1(u - h, v, bu, bv);
             for (int k = 0; k < 3; ++k) {
-                EXPECT_NEAR(Puu[k], (au[k] - bu[k]) / (2 * h), 1e-5 * (1 + std::fabs(Puu[k]))) << p.name;
-                EXPECT_NEAR(Puv[k], (av[k] - bv[k]) / (2 * h), 1e-5 * (1 + std::fabs(Puv[k]))) << p.name;
+                EXPECT_NEAR(Puu[k], (au[k] - bu[k]) / (2 * h), 1e-5 * (1 + std::fabs(Puu[k])))
+                    << p.name;
+                EXPECT_NEAR(Puv[k], (av[k] - bv[k]) / (2 * h), 1e-5 * (1 + std::fabs(Puv[k])))
+                    << p.name;
             }
             p.d1(u, v + h, au, av);
             p.d1(u, v - h, bu, bv);
             for (int k = 0; k < 3; ++k)
-                EXPECT_NEAR(Pvv[k], (av[k] - bv[k]) / (2 * h), 1e-5 * (1 + std::fabs(Pvv[k]))) << p.name;
+                EXPECT_NEAR(Pvv[k], (av[k] - bv[k]) / (2 * h), 1e-5 * (1 + std::fabs(Pvv[k])))
+                    << p.name;
         }
     }
 }
@@ -131,11 +142,13 @@ TEST(Point, NormalsAreUnitAndAlongTheTangentCross) {
     for (int i = 0; i < gen::patch_count; ++i) {
         const auto& p = gen::patches[i];
         for (int s = 0; s < 50; ++s) {
-            double u = shapes::test::inside(rng, p.u_lo, p.u_hi, 0.01), v = shapes::test::inside(rng, p.v_lo, p.v_hi, 0.01);
+            double u = shapes::test::inside(rng, p.u_lo, p.u_hi, 0.01),
+                   v = shapes::test::inside(rng, p.v_lo, p.v_hi, 0.01);
             double N[3], Pu[3], Pv[3];
             p.normal(u, v, N);
             p.d1(u, v, Pu, Pv);
-            Vec c{Pu[1] * Pv[2] - Pu[2] * Pv[1], Pu[2] * Pv[0] - Pu[0] * Pv[2], Pu[0] * Pv[1] - Pu[1] * Pv[0]};
+            Vec c{Pu[1] * Pv[2] - Pu[2] * Pv[1], Pu[2] * Pv[0] - Pu[0] * Pv[2],
+                  Pu[0] * Pv[1] - Pu[1] * Pv[0]};
             double len = norm(c);
             ASSERT_GT(len, 0) << p.name;
             EXPECT_NEAR(norm({N[0], N[1], N[2]}), 1.0, 1e-14) << p.name;

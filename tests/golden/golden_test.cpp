@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -42,7 +42,8 @@ const Output kOutputs[] = {
     {"spirv", ".vert.spv", Target::Spirv, Stage::Vertex, SpirvSource::Glsl, nullptr},
     {"spirv", ".hlsl.vert.spv", Target::Spirv, Stage::Vertex, SpirvSource::Hlsl, nullptr},
     {"cpp", ".hpp", Target::Cpp, Stage::Vertex, SpirvSource::Glsl, nullptr},
-    {"cpp-interval", ".interval.hpp", Target::CppInterval, Stage::Vertex, SpirvSource::Glsl, nullptr},
+    {"cpp-interval", ".interval.hpp", Target::CppInterval, Stage::Vertex, SpirvSource::Glsl,
+     nullptr},
     {"ir", ".ir", Target::Ir, Stage::Vertex, SpirvSource::Glsl, "lower"},
     {"deriv", ".deriv", Target::Ir, Stage::Vertex, SpirvSource::Glsl, "deriv"},
 };
@@ -91,8 +92,9 @@ TEST_P(Golden, EveryTargetMatchesItsSnapshot) {
         Result r = shapes::driver::compile(request(name, o));
         ASSERT_TRUE(r.ok) << r.diagnostics;
         std::string got = o.dump ? r.dump_text
-                          : o.target == Target::Spirv ? std::string(r.binary.begin(), r.binary.end())
-                                                      : r.text;
+                          : o.target == Target::Spirv
+                              ? std::string(r.binary.begin(), r.binary.end())
+                              : r.text;
         ASSERT_FALSE(got.empty());
         const fs::path golden = kRoot / "tests" / "out" / o.dir / (name + o.ext);
         if (updating()) {
@@ -107,9 +109,11 @@ TEST_P(Golden, EveryTargetMatchesItsSnapshot) {
             }
             continue;
         }
-        ASSERT_TRUE(fs::exists(golden)) << "missing golden " << golden << ": run `cmake --build build --target update-goldens`";
-        EXPECT_EQ(read(golden), got) << "output differs from " << golden
-                                     << "; if the change is intended, run update-goldens and review the diff";
+        ASSERT_TRUE(fs::exists(golden))
+            << "missing golden " << golden << ": run `cmake --build build --target update-goldens`";
+        EXPECT_EQ(read(golden), got)
+            << "output differs from " << golden
+            << "; if the change is intended, run update-goldens and review the diff";
     }
 }
 
@@ -127,7 +131,8 @@ TEST_P(Golden, ShadersCompileAndValidate) {
         Output o{"", "", sh.t, sh.s, SpirvSource::Glsl, nullptr};
         Result r = shapes::driver::compile(request(name, o));
         ASSERT_TRUE(r.ok) << r.diagnostics;
-        auto stage = sh.s == Stage::Vertex ? shapes::spirv::Stage::Vertex : shapes::spirv::Stage::Fragment;
+        auto stage =
+            sh.s == Stage::Vertex ? shapes::spirv::Stage::Vertex : shapes::spirv::Stage::Fragment;
         shapes::spirv::Module m = shapes::spirv::compile(r.text, sh.lang, stage);
         ASSERT_TRUE(m.ok) << m.log << "\n" << r.text;
         EXPECT_EQ(shapes::spirv::validate(m.words), "");
@@ -141,7 +146,9 @@ TEST_P(Golden, ShadersCompileAndValidate) {
 INSTANTIATE_TEST_SUITE_P(In, Golden, ::testing::ValuesIn(inputs()),
                          [](const auto& info) { return info.param; });
 
-TEST(GoldenSet, CoversEnoughInputs) { EXPECT_GE(inputs().size(), 25u); }
+TEST(GoldenSet, CoversEnoughInputs) {
+    EXPECT_GE(inputs().size(), 25u);
+}
 
 } // namespace
 

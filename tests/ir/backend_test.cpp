@@ -51,7 +51,9 @@ void two_spheres(Built& b) {
     b.plan = ir::make_plan(b.scene);
 }
 
-back::EmitContext context(const Built& b) { return {b.scene, b.plan, "hand.shape", "hand", "test"}; }
+back::EmitContext context(const Built& b) {
+    return {b.scene, b.plan, "hand.shape", "hand", "test"};
+}
 
 } // namespace
 

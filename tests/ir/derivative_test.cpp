@@ -32,25 +32,51 @@ void check(const char* what, const std::function<NodeId(Graph&, NodeId)>& build,
 
 TEST(Derivative, EveryOpcodeAgreesWithFiniteDifferences) {
     auto c = [](Graph& g, double x) { return g.constant(x); };
-    check("add", [&](Graph& g, NodeId u) { return g.add(u, g.mul(u, u)); }, 0.7);
-    check("sub", [&](Graph& g, NodeId u) { return g.sub(c(g, 2.0), g.powi(u, 3)); }, 0.7);
-    check("mul", [&](Graph& g, NodeId u) { return g.mul(g.unary(Op::Sin, u), g.unary(Op::Exp, u)); }, 0.4);
-    check("div", [&](Graph& g, NodeId u) { return g.div(g.unary(Op::Sin, u), g.add(u, c(g, 2.0))); }, 0.4);
-    check("neg", [&](Graph& g, NodeId u) { return g.neg(g.powi(u, 2)); }, 0.4);
-    check("sqrt", [&](Graph& g, NodeId u) { return g.unary(Op::Sqrt, g.add(u, c(g, 1.0))); }, 0.4);
-    check("exp", [&](Graph& g, NodeId u) { return g.unary(Op::Exp, g.mul(c(g, 2.0), u)); }, 0.4);
-    check("log", [&](Graph& g, NodeId u) { return g.unary(Op::Log, g.add(u, c(g, 2.0))); }, 0.4);
-    check("sin", [&](Graph& g, NodeId u) { return g.unary(Op::Sin, g.powi(u, 2)); }, 0.9);
-    check("cos", [&](Graph& g, NodeId u) { return g.unary(Op::Cos, g.powi(u, 2)); }, 0.9);
-    check("tan", [&](Graph& g, NodeId u) { return g.unary(Op::Tan, u); }, 0.5);
-    check("asin", [&](Graph& g, NodeId u) { return g.unary(Op::Asin, u); }, 0.3);
-    check("acos", [&](Graph& g, NodeId u) { return g.unary(Op::Acos, u); }, 0.3);
-    check("atan", [&](Graph& g, NodeId u) { return g.unary(Op::Atan, g.mul(c(g, 3.0), u)); }, 0.3);
-    check("atan2", [&](Graph& g, NodeId u) { return g.make(Op::Atan2, g.unary(Op::Sin, u), g.add(u, c(g, 1.0))); }, 0.3);
-    check("powi", [&](Graph& g, NodeId u) { return g.powi(u, 5); }, 0.8);
-    check("powi<0", [&](Graph& g, NodeId u) { return g.powi(g.add(u, c(g, 1.0)), -3); }, 0.8);
-    check("pow", [&](Graph& g, NodeId u) { return g.make(Op::Pow, g.add(u, c(g, 1.0)), c(g, 2.5)); }, 0.8);
-    check("pow(x,x)", [&](Graph& g, NodeId u) { return g.make(Op::Pow, u, u); }, 0.8);
+    check(
+        "add", [&](Graph& g, NodeId u) { return g.add(u, g.mul(u, u)); }, 0.7);
+    check(
+        "sub", [&](Graph& g, NodeId u) { return g.sub(c(g, 2.0), g.powi(u, 3)); }, 0.7);
+    check(
+        "mul", [&](Graph& g, NodeId u) { return g.mul(g.unary(Op::Sin, u), g.unary(Op::Exp, u)); },
+        0.4);
+    check(
+        "div", [&](Graph& g, NodeId u) { return g.div(g.unary(Op::Sin, u), g.add(u, c(g, 2.0))); },
+        0.4);
+    check(
+        "neg", [&](Graph& g, NodeId u) { return g.neg(g.powi(u, 2)); }, 0.4);
+    check(
+        "sqrt", [&](Graph& g, NodeId u) { return g.unary(Op::Sqrt, g.add(u, c(g, 1.0))); }, 0.4);
+    check(
+        "exp", [&](Graph& g, NodeId u) { return g.unary(Op::Exp, g.mul(c(g, 2.0), u)); }, 0.4);
+    check(
+        "log", [&](Graph& g, NodeId u) { return g.unary(Op::Log, g.add(u, c(g, 2.0))); }, 0.4);
+    check(
+        "sin", [&](Graph& g, NodeId u) { return g.unary(Op::Sin, g.powi(u, 2)); }, 0.9);
+    check(
+        "cos", [&](Graph& g, NodeId u) { return g.unary(Op::Cos, g.powi(u, 2)); }, 0.9);
+    check(
+        "tan", [&](Graph& g, NodeId u) { return g.unary(Op::Tan, u); }, 0.5);
+    check(
+        "asin", [&](Graph& g, NodeId u) { return g.unary(Op::Asin, u); }, 0.3);
+    check(
+        "acos", [&](Graph& g, NodeId u) { return g.unary(Op::Acos, u); }, 0.3);
+    check(
+        "atan", [&](Graph& g, NodeId u) { return g.unary(Op::Atan, g.mul(c(g, 3.0), u)); }, 0.3);
+    check(
+        "atan2",
+        [&](Graph& g, NodeId u) {
+            return g.make(Op::Atan2, g.unary(Op::Sin, u), g.add(u, c(g, 1.0)));
+        },
+        0.3);
+    check(
+        "powi", [&](Graph& g, NodeId u) { return g.powi(u, 5); }, 0.8);
+    check(
+        "powi<0", [&](Graph& g, NodeId u) { return g.powi(g.add(u, c(g, 1.0)), -3); }, 0.8);
+    check(
+        "pow", [&](Graph& g, NodeId u) { return g.make(Op::Pow, g.add(u, c(g, 1.0)), c(g, 2.5)); },
+        0.8);
+    check(
+        "pow(x,x)", [&](Graph& g, NodeId u) { return g.make(Op::Pow, u, u); }, 0.8);
 }
 
 TEST(Derivative, PartialOfOtherVariableIsZero) {

@@ -10,8 +10,12 @@ using ir::Op;
 
 namespace {
 back::Dialect plain() {
-    return back::Dialect{"double", "const double", back::double_literal,
-                         [](Op op) { return std::string(ir::op_info(op).text); }, false, {"double"}};
+    return back::Dialect{"double",
+                         "const double",
+                         back::double_literal,
+                         [](Op op) { return std::string(ir::op_info(op).text); },
+                         false,
+                         {"double"}};
 }
 std::string emit(const ir::Graph& g, ir::NodeId n) {
     back::Dialect d = plain();
