@@ -32,6 +32,9 @@ Emitted emit_cpp_interval(const EmitContext& cx);
 // The "generated, do not edit" header every output starts with.
 std::string generated_banner(const EmitContext& cx, const char* comment, const char* what);
 
+// A C++ identifier from a file stem ("wheel-0" -> "wheel_0").
+std::string cpp_identifier(const std::string& s);
+
 // Width of each attribute named in plan.attributes (the widest use).
 std::vector<int> attribute_widths(const EmitContext& cx);
 

@@ -27,7 +27,5 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
 // has CSG pairs. Needs the `patches` table to be emitted before it.
 void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl);
 
-// A C++ identifier from a file stem ("wheel-0" -> "wheel_0").
-std::string cpp_identifier(const std::string& s);
 
 } // namespace shapes::back
