@@ -13,7 +13,9 @@ const CodeInfo kCodes[] = {
 };
 } // namespace
 
-const CodeInfo& code_info(Code code) { return kCodes[static_cast<size_t>(code)]; }
+const CodeInfo& code_info(Code code) {
+    return kCodes[static_cast<size_t>(code)];
+}
 
 std::string format_message(std::string_view format, std::initializer_list<std::string_view> args) {
     std::string out;
@@ -48,19 +50,20 @@ void Diagnostics::add(Diagnostic d) {
 }
 
 void Diagnostics::error(Code code, Loc loc, std::initializer_list<std::string_view> args) {
-    Diagnostic d{code, "", 0, 0, 1, format_message(code_info(code).format, args)};
+    Diagnostic d{code, "", 0, 0, 1, format_message(code_info(code).format, args), -1};
     if (loc.file >= 0 && loc.file < file_count()) {
         d.file = files_[loc.file]->name;
         d.line = loc.line;
         d.col = loc.col;
         d.len = std::max(1, loc.len);
+        d.file_id = loc.file;
     }
     add(std::move(d));
 }
 
 void Diagnostics::error_in(Code code, const std::string& file,
                            std::initializer_list<std::string_view> args) {
-    add(Diagnostic{code, file, 0, 0, 1, format_message(code_info(code).format, args)});
+    add(Diagnostic{code, file, 0, 0, 1, format_message(code_info(code).format, args), -1});
 }
 
 std::vector<std::string> Diagnostics::codes() const {
@@ -88,10 +91,8 @@ std::string Diagnostics::render() const {
         }
         out += d.file + ":" + std::to_string(d.line) + ":" + std::to_string(d.col) + ": error[" +
                code + "]: " + d.message + "\n";
-        const File* file = nullptr;
-        for (const auto& f : files_)
-            if (f->name == d.file) file = f.get();
-        if (!file) continue;
+        if (d.file_id < 0) continue;
+        const File* file = files_[d.file_id].get();
         std::string_view text = line_text(*file, d.line);
         std::string number = std::to_string(d.line);
         std::string gutter(number.size(), ' ');

@@ -55,6 +55,7 @@ struct Diagnostic {
     int col = 0;
     int len = 1;
     std::string message;
+    int file_id = -1; // the registered file, for rendering; -1 if none
 };
 
 class Diagnostics {

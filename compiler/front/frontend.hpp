@@ -20,8 +20,8 @@ struct Options {
     std::vector<std::pair<std::string, std::string>> defines; // -D name=value
     // Resource limits, so that no input hangs the compiler.
     int max_call_depth = 256;
-    long max_steps = 50'000'000;   // evaluator steps
-    long max_nodes = 20'000'000;   // graph nodes
+    long max_steps = 50'000'000; // evaluator steps
+    long max_nodes = 20'000'000; // graph nodes
     // Nesting of the evaluator's own recursion (expressions inside calls
     // inside expressions), which bounds its stack use.
     int max_eval_depth = 4000;
@@ -39,7 +39,11 @@ bool compile_source(const std::string& name, std::string_view text, const Option
                     ir::Scene& scene, Diagnostics& diags);
 
 // --dump=tokens and --dump=ast: printable forms of the first two passes.
+// Any errors are rendered after the dump.
 std::string dump_tokens(const std::string& name, std::string_view text);
 std::string dump_ast(const std::string& name, std::string_view text);
+// The same, with errors going to `diags` instead.
+std::string dump_tokens(const std::string& name, std::string_view text, Diagnostics& diags);
+std::string dump_ast(const std::string& name, std::string_view text, Diagnostics& diags);
 
 } // namespace shapes::front

@@ -43,9 +43,15 @@ const Keyword kKeywords[] = {
     {"false", Tok::KwFalse},
 };
 
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
-bool is_ident_char(char c) { return is_ident_start(c) || is_digit(c); }
+bool is_digit(char c) {
+    return c >= '0' && c <= '9';
+}
+bool is_ident_start(char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+}
+bool is_ident_char(char c) {
+    return is_ident_start(c) || is_digit(c);
+}
 
 class Lexer {
   public:
@@ -132,26 +138,43 @@ class Lexer {
         };
         char d = peek(1);
         switch (c) {
-        case '(': return op(1, Tok::LParen);
-        case ')': return op(1, Tok::RParen);
-        case '[': return op(1, Tok::LBracket);
-        case ']': return op(1, Tok::RBracket);
-        case '{': return op(1, Tok::LBrace);
-        case '}': return op(1, Tok::RBrace);
-        case ',': return op(1, Tok::Comma);
-        case ';': return op(1, Tok::Semi);
-        case ':': return op(1, Tok::Colon);
-        case '+': return op(1, Tok::Plus);
-        case '*': return op(1, Tok::Star);
-        case '/': return op(1, Tok::Slash);
+        case '(':
+            return op(1, Tok::LParen);
+        case ')':
+            return op(1, Tok::RParen);
+        case '[':
+            return op(1, Tok::LBracket);
+        case ']':
+            return op(1, Tok::RBracket);
+        case '{':
+            return op(1, Tok::LBrace);
+        case '}':
+            return op(1, Tok::RBrace);
+        case ',':
+            return op(1, Tok::Comma);
+        case ';':
+            return op(1, Tok::Semi);
+        case ':':
+            return op(1, Tok::Colon);
+        case '+':
+            return op(1, Tok::Plus);
+        case '*':
+            return op(1, Tok::Star);
+        case '/':
+            return op(1, Tok::Slash);
         case '.':
             if (d == '.') return peek(2) == '=' ? op(3, Tok::DotDotEq) : op(2, Tok::DotDot);
             return op(1, Tok::Dot);
-        case '-': return d == '>' ? op(2, Tok::Arrow) : op(1, Tok::Minus);
-        case '<': return d == '=' ? op(2, Tok::Le) : op(1, Tok::Lt);
-        case '>': return d == '=' ? op(2, Tok::Ge) : op(1, Tok::Gt);
-        case '=': return d == '=' ? op(2, Tok::EqEq) : op(1, Tok::Assign);
-        case '!': return d == '=' ? op(2, Tok::NotEq) : op(1, Tok::Bang);
+        case '-':
+            return d == '>' ? op(2, Tok::Arrow) : op(1, Tok::Minus);
+        case '<':
+            return d == '=' ? op(2, Tok::Le) : op(1, Tok::Lt);
+        case '>':
+            return d == '=' ? op(2, Tok::Ge) : op(1, Tok::Gt);
+        case '=':
+            return d == '=' ? op(2, Tok::EqEq) : op(1, Tok::Assign);
+        case '!':
+            return d == '=' ? op(2, Tok::NotEq) : op(1, Tok::Bang);
         case '&':
             if (d == '&') return op(2, Tok::AndAnd);
             break;
@@ -183,8 +206,7 @@ class Lexer {
             std::snprintf(buf, sizeof buf, "%02X", c);
             bytes = buf;
             while (!at_end() && (static_cast<unsigned char>(peek()) & 0xC0) == 0x80) {
-                std::snprintf(buf, sizeof buf, " %02X",
-                              static_cast<unsigned char>(src_[pos_++]));
+                std::snprintf(buf, sizeof buf, " %02X", static_cast<unsigned char>(src_[pos_++]));
                 bytes += buf;
             }
             std::snprintf(buf, sizeof buf, "(non-ASCII bytes %s)", bytes.c_str());
@@ -276,10 +298,18 @@ class Lexer {
                 size_t esc = pos_;
                 pos_ += (e == '\n' || e == '\0') ? 1 : 2;
                 switch (e) {
-                case '\\': value += '\\'; break;
-                case '"': value += '"'; break;
-                case 'n': value += '\n'; break;
-                case 't': value += '\t'; break;
+                case '\\':
+                    value += '\\';
+                    break;
+                case '"':
+                    value += '"';
+                    break;
+                case 'n':
+                    value += '\n';
+                    break;
+                case 't':
+                    value += '\t';
+                    break;
                 default: {
                     std::string shown = "\\";
                     if (e >= 0x20 && e < 0x7F) shown += e;
@@ -306,8 +336,12 @@ class Lexer {
 
 } // namespace
 
-const char* tok_name(Tok kind) { return kTokInfo[static_cast<size_t>(kind)].name; }
-const char* tok_spelling(Tok kind) { return kTokInfo[static_cast<size_t>(kind)].spelling; }
+const char* tok_name(Tok kind) {
+    return kTokInfo[static_cast<size_t>(kind)].name;
+}
+const char* tok_spelling(Tok kind) {
+    return kTokInfo[static_cast<size_t>(kind)].spelling;
+}
 
 std::string describe(const Token& t) {
     switch (t.kind) {
@@ -323,6 +357,8 @@ std::string describe(const Token& t) {
     }
 }
 
-std::vector<Token> lex(int file, Diagnostics& diags) { return Lexer(file, diags).run(); }
+std::vector<Token> lex(int file, Diagnostics& diags) {
+    return Lexer(file, diags).run();
+}
 
 } // namespace shapes::front

@@ -1,0 +1,191 @@
+// The front end's pipeline, as one straight list: load (lex + parse every
+// file, following imports) -> resolve names and static checks -> apply -D
+// overrides -> evaluate each object of the root file -> lower it into the
+// scene (every const/let/param of the root file is evaluated too, for its
+// errors). Each stage runs only if the stages before it reported no error, so
+// an error is never followed by errors it caused (an unknown name after a
+// syntax error, say); within a stage, errors are collected and reported
+// together. Also the token and AST dumps.
+#include "frontend.hpp"
+
+#include "eval.hpp"
+#include "lexer.hpp"
+#include "lower.hpp"
+#include "modules.hpp"
+#include "parser.hpp"
+#include "resolve.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
+namespace shapes::front {
+
+namespace {
+
+std::string trim(std::string_view s) {
+    size_t b = s.find_first_not_of(" \t\r\n");
+    if (b == std::string_view::npos) return "";
+    size_t e = s.find_last_not_of(" \t\r\n");
+    return std::string(s.substr(b, e - b + 1));
+}
+
+bool parse_number(const std::string& text, double& out) {
+    if (text.empty()) return false;
+    errno = 0;
+    char* end = nullptr;
+    out = std::strtod(text.c_str(), &end);
+    return end == text.c_str() + text.size() && std::isfinite(out) &&
+           text.find_first_of("xXpPnN") == std::string::npos; // no hex, inf or nan
+}
+
+// A -D value: a number, true/false, or a tuple "(1, 2)" / "(1,2,3)".
+bool parse_define_value(const std::string& raw, ir::Graph& graph, Value& out) {
+    std::string text = trim(raw);
+    if (text == "true" || text == "false") {
+        out = Value::of_bool(text == "true");
+        return true;
+    }
+    double x;
+    if (parse_number(text, x)) {
+        out = Value::scalar(graph.constant(x));
+        return true;
+    }
+    if (text.size() < 2 || text.front() != '(' || text.back() != ')') return false;
+    std::array<ir::NodeId, 3> comps{ir::kNoNode, ir::kNoNode, ir::kNoNode};
+    std::string_view inner(text);
+    inner = inner.substr(1, inner.size() - 2);
+    int n = 0;
+    for (;;) {
+        size_t comma = inner.find(',');
+        if (n == 3 || !parse_number(trim(inner.substr(0, comma)), x)) return false;
+        comps[n++] = graph.constant(x);
+        if (comma == std::string_view::npos) break;
+        inner = inner.substr(comma + 1);
+    }
+    if (n < 2) return false;
+    out = Value::vec(n, comps);
+    return true;
+}
+
+// Registers the -D overrides with the evaluator; reports unknown names, bad
+// values and (by evaluating the params) type mismatches.
+void apply_defines(const Program& program, const Options& options, Diagnostics& diags,
+                   ir::Graph& graph, Evaluator& ev) {
+    if (options.defines.empty()) return;
+    std::string text;
+    for (const auto& [name, value] : options.defines) text += name + "=" + value + "\n";
+    int file = diags.add_file("<command-line>", text);
+    std::vector<const Decl*> params;
+    std::vector<std::string> param_names;
+    for (const auto& m : program.modules)
+        for (const DeclPtr& d : m->decls)
+            if (d->kind == DeclKind::Param) {
+                params.push_back(d.get());
+                param_names.push_back(d->name);
+            }
+    std::vector<const Decl*> overridden;
+    int line = 1;
+    for (const auto& [name, raw] : options.defines) {
+        Loc name_loc{file, line, 1, static_cast<int>(std::max<size_t>(1, name.size()))};
+        Loc value_loc{file, line, static_cast<int>(name.size()) + 2,
+                      static_cast<int>(std::max<size_t>(1, raw.size()))};
+        ++line;
+        std::vector<const Decl*> targets;
+        for (const Decl* p : params)
+            if (p->name == name) targets.push_back(p);
+        if (targets.empty()) {
+            diags.error(Code::E0306, name_loc, {name, did_you_mean(name, param_names)});
+            continue;
+        }
+        Value v;
+        if (!parse_define_value(raw, graph, v)) {
+            diags.error(Code::E0311, value_loc, {name, raw});
+            continue;
+        }
+        for (const Decl* p : targets) {
+            ev.set_override(p, v, value_loc);
+            overridden.push_back(p);
+        }
+    }
+    for (const Decl* p : overridden) ev.global(*p);
+}
+
+} // namespace
+
+bool compile_source(const std::string& name, std::string_view text, const Options& options,
+                    ir::Scene& scene, Diagnostics& diags) {
+    Program program;
+    load_program(name, text, options, diags, program);
+    if (program.incomplete) return false;
+    resolve_program(program, diags);
+    if (diags.has_errors()) return false;
+    Evaluator ev(scene.graph, diags, options);
+    try {
+        apply_defines(program, options, diags, scene.graph, ev);
+        // Every value of the root file is evaluated, used or not, so its
+        // errors are reported; only objects reach the scene.
+        for (const DeclPtr& d : program.root->decls) {
+            if (d->kind == DeclKind::Import || d->kind == DeclKind::Fn) continue;
+            Value v = ev.global(*d);
+            if (d->kind != DeclKind::Object || v.is_error()) continue;
+            if (v.type != Type::Solid && v.type != Type::Csg) {
+                diags.error(Code::E0401, d->loc,
+                            {"object '" + d->name + "'", "solid or csg", type_text(v.type)});
+                continue;
+            }
+            if (!diags.has_errors()) lower_object(d->name, v, ev.source_loc(d->loc), scene);
+        }
+    } catch (Evaluator::Abort&) {
+        return false;
+    }
+    return !diags.has_errors();
+}
+
+bool compile_file(const std::string& path, const Options& options, ir::Scene& scene,
+                  Diagnostics& diags) {
+    std::string text, why;
+    if (!read_file(path, text, why)) {
+        diags.error_in(Code::E0310, path, {path, why});
+        return false;
+    }
+    return compile_source(path, text, options, scene, diags);
+}
+
+std::string dump_tokens(const std::string& name, std::string_view text, Diagnostics& diags) {
+    int file = diags.add_file(name, std::string(text));
+    std::string out;
+    for (const Token& t : lex(file, diags)) {
+        out +=
+            std::to_string(t.loc.line) + ":" + std::to_string(t.loc.col) + " " + tok_name(t.kind);
+        if (t.kind == Tok::Ident || t.kind == Tok::Number) out += " " + std::string(t.text);
+        if (t.kind == Tok::Number) {
+            char buf[64];
+            auto r = std::to_chars(buf, buf + sizeof buf, t.number);
+            out += " = " + std::string(buf, r.ptr);
+        }
+        if (t.kind == Tok::String) out += " \"" + t.str + "\"";
+        out += "\n";
+    }
+    return out;
+}
+
+std::string dump_ast(const std::string& name, std::string_view text, Diagnostics& diags) {
+    int file = diags.add_file(name, std::string(text));
+    return dump_module_ast(*parse_module(file, diags));
+}
+
+std::string dump_tokens(const std::string& name, std::string_view text) {
+    Diagnostics diags;
+    std::string out = dump_tokens(name, text, diags);
+    return out + diags.render();
+}
+
+std::string dump_ast(const std::string& name, std::string_view text) {
+    Diagnostics diags;
+    std::string out = dump_ast(name, text, diags);
+    return out + diags.render();
+}
+
+} // namespace shapes::front
