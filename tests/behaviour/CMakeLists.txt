@@ -16,7 +16,7 @@ find_path(MPFR_INCLUDE mpfr.h REQUIRED)
 find_library(MPFR_LIB mpfr REQUIRED)
 find_library(GMP_LIB gmp REQUIRED)
 
-add_executable(behaviour_test point_test.cpp interval_test.cpp)
+add_executable(behaviour_test point_test.cpp closed_form_test.cpp interval_test.cpp)
 add_dependencies(behaviour_test behaviour_generated)
 target_include_directories(behaviour_test PRIVATE ${GEN} ${PROJECT_SOURCE_DIR}/tests ${MPFR_INCLUDE})
 target_link_libraries(behaviour_test PRIVATE shapes_driver shapes_runtime ${MPFR_LIB} ${GMP_LIB} GTest::gtest_main)
