@@ -75,8 +75,8 @@ TEST(Point, DerivativesMatchHighPrecisionDifferences) {
                 wu[k] = ref.d1(pp.position[k], 0, u, v);
                 wv[k] = ref.d1(pp.position[k], 1, u, v);
             }
-            expect_near3(Pu, wu, 1e-12, p.name + " dP/du");
-            expect_near3(Pv, wv, 1e-12, p.name + " dP/dv");
+            expect_near3(Pu, wu, 1e-12, std::string(p.name) + " dP/du");
+            expect_near3(Pv, wv, 1e-12, std::string(p.name) + " dP/dv");
             if (!p.d2) continue;
             double Puu[3], Puv[3], Pvv[3];
             p.d2(u, v, Puu, Puv, Pvv);
@@ -86,9 +86,9 @@ TEST(Point, DerivativesMatchHighPrecisionDifferences) {
                 wuv[k] = ref.d2(pp.position[k], 0, 1, u, v);
                 wvv[k] = ref.d2(pp.position[k], 1, 1, u, v);
             }
-            expect_near3(Puu, wuu, 1e-11, p.name + " d2P/du2");
-            expect_near3(Puv, wuv, 1e-11, p.name + " d2P/dudv");
-            expect_near3(Pvv, wvv, 1e-11, p.name + " d2P/dv2");
+            expect_near3(Puu, wuu, 1e-11, std::string(p.name) + " d2P/du2");
+            expect_near3(Puv, wuv, 1e-11, std::string(p.name) + " d2P/dudv");
+            expect_near3(Pvv, wvv, 1e-11, std::string(p.name) + " d2P/dv2");
             ++checked2;
         }
     }
