@@ -117,11 +117,19 @@ class Printer {
                 emit(*p.hi, indent + 4);
                 out += p.periodic ? " periodic)" : ")";
             }
-            lets(e.lets, indent);
-            for (const Field& f : e.fields) {
+            for (const PatchItem& item : e.patch_items) {
                 line(indent + 2);
-                out += f.name + ": ";
-                emit(*f.value, indent + 2);
+                if (item.is_let) {
+                    out += "(let " + item.name;
+                    if (item.type != TypeName::Any)
+                        out += std::string(" : ") + type_text(item.type);
+                    out += " ";
+                    emit(*item.value, indent + 4);
+                    out += ")";
+                } else {
+                    out += item.name + ": ";
+                    emit(*item.value, indent + 2);
+                }
             }
             break;
         }
@@ -267,6 +275,7 @@ std::string dump_module_ast(const Module& m) {
 
 std::string dump_expr(const Expr& e) {
     Printer p;
+    p.compact = true;
     p.expr(e, 0);
     return p.out;
 }

@@ -65,7 +65,7 @@ enum class ExprKind : uint8_t {
     If,            // if a { b } else { c }   (b, c are Blocks or an If for `else if`)
     Block,         // lets, a = result
     Lambda,        // params, a = body, captures, frame_size
-    Patch,         // patch_params, lets, fields
+    Patch,         // patch_params, patch_items
 };
 
 // What a Name refers to, filled in by the resolver.
@@ -111,11 +111,15 @@ struct PatchParam {
     int slot = -1;
 };
 
-// `name: value` in a patch body.
-struct Field {
+// One item of a patch body, in source order: a field `name: value`, or a
+// `let name: type = value;` visible to the items after it.
+struct PatchItem {
+    bool is_let = false;
     std::string name;
     Loc loc;
+    TypeName type = TypeName::Any; // lets only
     ExprPtr value;
+    int slot = -1; // lets only
 };
 
 struct Capture {
@@ -137,7 +141,7 @@ struct Expr {
     std::vector<Loc> arg_locs; // where each argument's name (or value) starts
     std::vector<ForClause> clauses;
     std::vector<LetStmt> lets;
-    std::vector<Field> fields;
+    std::vector<PatchItem> patch_items;
     std::vector<PatchParam> patch_params;
     std::vector<Param> params;
     std::vector<Capture> captures;
@@ -190,6 +194,7 @@ struct Module {
     std::map<std::string, const Decl*> scope;
 };
 
+// The --dump=ast text of a module; one expression on one line.
 std::string dump_module_ast(const Module& m);
 std::string dump_expr(const Expr& e);
 

@@ -156,14 +156,9 @@ Value power(Call& c) {
     return c.scalar(c.op(ir::Op::Pow, x.num[0], n.num[0]));
 }
 
-// min/max over floats, or over the one list given.
+// min/max over one or more known floats.
 Value min_max(Call& c, bool is_max) {
-    std::vector<Value> items = c.args;
-    if (items.size() == 1 && items[0].type == Type::List) items = items[0].list();
-    if (items.empty()) {
-        c.ev.diags().error(Code::E0418, c.loc, {c.name, "value"});
-        return Value::error();
-    }
+    const std::vector<Value>& items = c.args;
     double best = 0;
     for (size_t i = 0; i < items.size(); ++i) {
         const Value& v = items[i];
@@ -222,9 +217,8 @@ Value bezier2(Call& c) {
     std::vector<std::array<double, 2>> pts;
     if (!control_points(c, pts)) return Value::error();
     if (pts.size() < 4 || (pts.size() - 1) % 3 != 0) {
-        c.ev.diags().error(
-            Code::E0416, c.loc,
-            {"bezier2 needs 3k+1 control points (k >= 1), found " + std::to_string(pts.size())});
+        c.ev.diags().error(Code::E0416, c.loc,
+                           {"bezier2", "3k+1 (k >= 1)", std::to_string(pts.size())});
         return Value::error();
     }
     std::vector<Bezier> segs;
@@ -245,9 +239,8 @@ Value bspline2(Call& c) {
     std::vector<std::array<double, 2>> pts;
     if (!control_points(c, pts)) return Value::error();
     if (pts.size() < 4) {
-        c.ev.diags().error(
-            Code::E0416, c.loc,
-            {"bspline2 needs at least 4 control points, found " + std::to_string(pts.size())});
+        c.ev.diags().error(Code::E0416, c.loc,
+                           {"bspline2", "at least 4", std::to_string(pts.size())});
         return Value::error();
     }
     std::vector<Bezier> segs;
@@ -282,6 +275,10 @@ Value evaluate_segment(Call& c, bool derivative) {
     }
     const Bezier& b = prof.segments[static_cast<size_t>(i)];
     ir::NodeId t = c.args[2].num[0];
+    if (c.g.is_const(t) && !(c.g.const_value(t) >= 0 && c.g.const_value(t) <= 1)) {
+        c.ev.diags().error(Code::E0422, c.locs[2], {num_text(c.g.const_value(t))});
+        return Value::error();
+    }
     ir::NodeId s = c.sub(c.c(1.0), t); // 1 - t
     auto pw = [&](ir::NodeId x, int k) { return x == ir::kNoNode ? x : c.g.powi(x, k); };
     std::array<ir::NodeId, 3> out{ir::kNoNode, ir::kNoNode, ir::kNoNode};

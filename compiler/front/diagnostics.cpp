@@ -16,6 +16,9 @@ const CodeInfo kCodes[] = {
 const CodeInfo& code_info(Code code) {
     return kCodes[static_cast<size_t>(code)];
 }
+int code_count() {
+    return static_cast<int>(std::size(kCodes));
+}
 
 std::string format_message(std::string_view format, std::initializer_list<std::string_view> args) {
     std::string out;
@@ -46,11 +49,28 @@ void Diagnostics::add(Diagnostic d) {
     auto key = std::make_tuple(static_cast<int>(d.code), d.file, d.line, d.col, d.message);
     if (!seen_.insert(key).second) return;
     ++total_;
+    constexpr size_t kMaxNotes = 8;
+    for (size_t i = calls_.size(); i-- > 0;) {
+        if (d.notes.size() == kMaxNotes) {
+            d.notes.push_back("... and " + std::to_string(i + 1) + " more calls");
+            break;
+        }
+        const CallSite& c = calls_[i];
+        std::string where = c.loc.file >= 0 && c.loc.file < file_count()
+                                ? files_[c.loc.file]->name + ":" + std::to_string(c.loc.line) +
+                                      ":" + std::to_string(c.loc.col)
+                                : "?";
+        std::string callee(c.callee);
+        d.notes.push_back("in " + (callee == "a lambda" ? callee : "'" + callee + "'") +
+                          ", called at " + where);
+    }
     if (errors_.size() < max_errors_) errors_.push_back(std::move(d));
 }
 
 void Diagnostics::error(Code code, Loc loc, std::initializer_list<std::string_view> args) {
-    Diagnostic d{code, "", 0, 0, 1, format_message(code_info(code).format, args), -1};
+    Diagnostic d;
+    d.code = code;
+    d.message = format_message(code_info(code).format, args);
     if (loc.file >= 0 && loc.file < file_count()) {
         d.file = files_[loc.file]->name;
         d.line = loc.line;
@@ -63,7 +83,11 @@ void Diagnostics::error(Code code, Loc loc, std::initializer_list<std::string_vi
 
 void Diagnostics::error_in(Code code, const std::string& file,
                            std::initializer_list<std::string_view> args) {
-    add(Diagnostic{code, file, 0, 0, 1, format_message(code_info(code).format, args), -1});
+    Diagnostic d;
+    d.code = code;
+    d.file = file;
+    d.message = format_message(code_info(code).format, args);
+    add(std::move(d));
 }
 
 std::vector<std::string> Diagnostics::codes() const {
@@ -113,6 +137,7 @@ std::string Diagnostics::render() const {
         caret += '^';
         caret += std::string(len - 1, '~');
         out += caret + "\n";
+        for (const std::string& note : d.notes) out += "note: " + note + "\n";
     }
     if (total_ > errors_.size())
         out += "note: " + std::to_string(total_ - errors_.size()) + " more error" +
@@ -136,9 +161,9 @@ size_t edit_distance(std::string_view a, std::string_view b) {
 }
 
 std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates) {
-    // Close means at most one edit per three characters (at least one edit);
-    // ties go to the alphabetically first name, so the output is deterministic.
-    const size_t limit = std::max<size_t>(1, name.size() / 3);
+    // Ties go to the alphabetically first name, so the output is deterministic.
+    // Close means at most one edit per three characters: none for a one-letter name.
+    const size_t limit = (name.size() + 1) / 3;
     const std::string* best = nullptr;
     size_t best_d = limit + 1;
     for (const std::string& c : candidates) {

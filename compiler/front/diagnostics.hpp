@@ -38,6 +38,7 @@ struct CodeInfo {
     const char* format;
 };
 const CodeInfo& code_info(Code code);
+int code_count(); // codes are 0 .. code_count() - 1
 
 // A span in a source file registered with Diagnostics. Lines and columns are
 // 1-based; columns count bytes. `file` < 0 means "no location".
@@ -49,13 +50,20 @@ struct Loc {
 };
 
 struct Diagnostic {
-    Code code;
+    Code code = Code::E0101;
     std::string file; // the file's name as registered
     int line = 0;     // 0: no source position
     int col = 0;
     int len = 1;
     std::string message;
-    int file_id = -1; // the registered file, for rendering; -1 if none
+    int file_id = -1;               // the registered file, for rendering; -1 if none
+    std::vector<std::string> notes; // the call chain, innermost call first
+};
+
+// A call the evaluator is inside of: `callee` was called at `loc`.
+struct CallSite {
+    std::string_view callee; // "f", or "a lambda"; must outlive the report
+    Loc loc;
 };
 
 class Diagnostics {
@@ -72,6 +80,10 @@ class Diagnostics {
     // An error with no source position (e.g. a root file that cannot be read).
     void error_in(Code code, const std::string& file, std::initializer_list<std::string_view> args);
 
+    // The calls being evaluated, outermost first. An error reported while
+    // this is not empty gets the chain as notes ("in 'f', called at ...").
+    std::vector<CallSite>& call_stack() { return calls_; }
+
     bool has_errors() const { return total_ > 0; }
     size_t error_count() const { return total_; }
     const std::vector<Diagnostic>& errors() const { return errors_; }
@@ -79,7 +91,7 @@ class Diagnostics {
     std::vector<std::string> codes() const;
 
     // Every kept error as `file:line:col: error[Ennnn]: message`, the source
-    // line and a caret line; then a count of the errors not kept, if any.
+    // line, a caret line and its notes; then a count of the errors not kept.
     std::string render() const;
 
   private:
@@ -95,6 +107,7 @@ class Diagnostics {
     size_t total_ = 0;
     std::vector<std::unique_ptr<File>> files_;
     std::vector<Diagnostic> errors_;
+    std::vector<CallSite> calls_;
     std::set<std::tuple<int, std::string, int, int, std::string>> seen_;
 };
 

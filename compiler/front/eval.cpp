@@ -25,6 +25,16 @@ struct Counted {
     ~Counted() { --n; }
 };
 
+// Records a call on the diagnostics' call stack for the lifetime of a scope,
+// so errors inside inlined bodies carry their call chain.
+struct InCall {
+    std::vector<CallSite>& stack;
+    InCall(Diagnostics& d, std::string_view callee, Loc loc) : stack(d.call_stack()) {
+        stack.push_back({callee, loc});
+    }
+    ~InCall() { stack.pop_back(); }
+};
+
 ir::Op arith_op(Tok t) {
     switch (t) {
     case Tok::Plus:
@@ -186,12 +196,21 @@ Value Evaluator::global(const Decl& d) {
     evaluating_.push_back(&d);
     bool surface = in_surface_;
     in_surface_ = false; // a top-level value never sees patch parameters
+    // Nor is it inside the calls that first needed it: errors in it get no chain.
+    std::vector<CallSite> calls;
+    calls.swap(diags_.call_stack());
     Frame frame(static_cast<size_t>(d.frame_size));
     Value v = eval(*d.value, frame);
+    calls.swap(diags_.call_stack());
     in_surface_ = surface;
     evaluating_.pop_back();
     if (!check_type(v, d.type, d.value->loc, [&] { return "'" + d.name + "'"; }))
         v = Value::error();
+    if (d.kind == DeclKind::Param && !v.is_error() && v.type != Type::Bool && v.width() == 0) {
+        diags_.error(Code::E0401, d.value->loc,
+                     {"param '" + d.name + "'", "float, bool, vec2 or vec3", type_text(v.type)});
+        v = Value::error();
+    }
     if (auto ov = overrides_.find(&d); ov != overrides_.end() && !v.is_error()) {
         const Value& o = ov->second.value;
         if (o.type != v.type)
@@ -401,21 +420,19 @@ Value Evaluator::compare(Tok t, const Value& a, const Value& b, Loc loc) {
                 {"the right operand of '" + spelling + "'", type_text(a.type), type_text(b.type)});
             return Value::error();
         }
+        // Floats or bools only: vectors are compared by components.
         bool equal;
         if (a.type == Type::Bool) {
             equal = a.boolean == b.boolean;
-        } else if (a.width() > 0) {
+        } else if (a.type == Type::Float) {
             if (!known(a) || !known(b)) {
                 diags_.error(Code::E0407, loc, {"an operand of '" + spelling + "'"});
                 return Value::error();
             }
-            equal = true;
-            for (int i = 0; i < a.width(); ++i)
-                equal &= graph_.const_value(a.num[i]) == graph_.const_value(b.num[i]);
+            equal = number(a) == number(b);
         } else {
-            diags_.error(
-                Code::E0401, loc,
-                {"an operand of '" + spelling + "'", "float, vector or bool", type_text(a.type)});
+            diags_.error(Code::E0401, loc,
+                         {"an operand of '" + spelling + "'", "float or bool", type_text(a.type)});
             return Value::error();
         }
         return Value::of_bool(equal == (t == Tok::EqEq));
@@ -585,24 +602,28 @@ Value Evaluator::eval_patch(const Expr& e, Frame& frame) {
     in_surface_ = true;
     frame[e.patch_params[0].slot] = Value::scalar(graph_.var(0));
     frame[e.patch_params[1].slot] = Value::scalar(graph_.var(1));
-    ok = lets(e.lets, frame);
     bool has_position = false;
-    for (const Field& f : e.fields) {
-        Value v = eval(*f.value, frame);
-        if (v.is_error()) {
+    for (const PatchItem& item : e.patch_items) {
+        Value v = eval(*item.value, frame);
+        if (item.is_let) {
+            if (!check_type(v, item.type, item.value->loc, [&] { return "'" + item.name + "'"; }))
+                v = Value::error();
+            ok &= !v.is_error();
+            frame[item.slot] = std::move(v);
+        } else if (v.is_error()) {
             ok = false;
-        } else if (f.name == "position") {
+        } else if (item.name == "position") {
             has_position = true;
-            if (check_type(v, TypeName::Vec3, f.value->loc, "the field 'position'"))
+            if (check_type(v, TypeName::Vec3, item.value->loc, "the field 'position'"))
                 p->position = v.num;
             else
                 ok = false;
         } else if (v.width() > 0) {
-            p->attributes.push_back(ir::Attribute{f.name, v.width(), v.num});
+            p->attributes.push_back(ir::Attribute{item.name, v.width(), v.num});
         } else {
             diags_.error(
-                Code::E0401, f.value->loc,
-                {"the attribute '" + f.name + "'", "float, vec2 or vec3", type_text(v.type)});
+                Code::E0401, item.value->loc,
+                {"the attribute '" + item.name + "'", "float, vec2 or vec3", type_text(v.type)});
             ok = false;
         }
     }
@@ -688,6 +709,7 @@ Value Evaluator::call_fn(const Decl& fn, std::vector<Value>& args,
     }
     if (!ok) return Value::error();
     Counted depth(call_depth_);
+    InCall in_call(diags_, fn.name, shape.loc);
     active_fns_.push_back(&fn);
     struct Pop {
         std::vector<const Decl*>& v;
@@ -729,6 +751,7 @@ Value Evaluator::call_lambda(const FnVal& fn, std::vector<Value>& args,
     }
     if (!ok) return Value::error();
     Counted depth(call_depth_);
+    InCall in_call(diags_, "a lambda", shape.loc);
     return eval(*lambda.a, frame);
 }
 

@@ -19,6 +19,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 
 namespace shapes::front {
 
@@ -31,13 +32,29 @@ std::string trim(std::string_view s) {
     return std::string(s.substr(b, e - b + 1));
 }
 
+// A number literal as the lexer reads it, with an optional leading '-':
+// -?digits(.digits)?([eE][+-]?digits)?(deg)?
 bool parse_number(const std::string& text, double& out) {
-    if (text.empty()) return false;
-    errno = 0;
-    char* end = nullptr;
-    out = std::strtod(text.c_str(), &end);
-    return end == text.c_str() + text.size() && std::isfinite(out) &&
-           text.find_first_of("xXpPnN") == std::string::npos; // no hex, inf or nan
+    size_t i = 0, n = text.size();
+    auto digits = [&] {
+        size_t start = i;
+        while (i < n && text[i] >= '0' && text[i] <= '9') ++i;
+        return i > start;
+    };
+    if (i < n && text[i] == '-') ++i;
+    if (!digits()) return false;
+    if (i < n && text[i] == '.' && !(++i, digits())) return false;
+    if (i < n && (text[i] == 'e' || text[i] == 'E')) {
+        ++i;
+        if (i < n && (text[i] == '+' || text[i] == '-')) ++i;
+        if (!digits()) return false;
+    }
+    size_t end = i;
+    bool deg = text.compare(i, std::string::npos, "deg") == 0;
+    if (!deg && i != n) return false;
+    out = std::strtod(text.substr(0, end).c_str(), nullptr);
+    if (deg) out *= std::numbers::pi / 180.0;
+    return std::isfinite(out);
 }
 
 // A -D value: a number, true/false, or a tuple "(1, 2)" / "(1,2,3)".

@@ -160,15 +160,19 @@ class Loader {
             }
             dep = load(path, key, std::move(text));
         }
+        // A module exports its scope, except the names beginning with `_`.
+        auto exported = [](const std::string& name) { return name.empty() || name[0] != '_'; };
         if (!d.selective) {
-            for (const auto& [name, decl] : dep->scope) bring(m, d, name, decl);
+            for (const auto& [name, decl] : dep->scope)
+                if (exported(name)) bring(m, d, name, decl);
             return;
         }
         for (const ImportName& n : d.names) {
             auto it = dep->scope.find(n.name);
-            if (it == dep->scope.end()) {
+            if (it == dep->scope.end() || !exported(n.name)) {
                 std::vector<std::string> names;
-                for (const auto& entry : dep->scope) names.push_back(entry.first);
+                for (const auto& entry : dep->scope)
+                    if (exported(entry.first)) names.push_back(entry.first);
                 diags_.error(Code::E0307, n.loc, {dep->path, n.name, did_you_mean(n.name, names)});
                 continue;
             }

@@ -10,7 +10,8 @@
 //
 // A module's scope is its own top-level names plus the names its imports bring
 // (all of an imported module's scope, or only the names listed in `(...)`);
-// it is also what the module exports. An own name shadows an imported one;
+// it is also what the module exports, less the names that begin with `_`
+// (private to the file). An own name shadows an imported one;
 // two imports that bring one name for different declarations are an error,
 // as are two top-level declarations of one name.
 #pragma once

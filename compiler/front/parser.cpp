@@ -26,6 +26,7 @@
 //   patch     = "patch" "(" pparam "," pparam ")" "{" { item } "}" ;
 //   pparam    = ident "in" "[" expr "," expr "]" [ "periodic" ] ;
 //   item      = ("let" | "const") ident [ ":" type ] "=" expr ";" | ident ":" expr ( "," | &"}" ) ;
+//               (lets and fields in any order; a let is visible to the items after it)
 //
 // Error recovery: a syntax error is reported once and abandons the current
 // declaration (an exception to the top-level loop); the parser then skips to
@@ -268,12 +269,18 @@ class Parser {
             if (!accept(Tok::Comma)) break;
         }
         expect(Tok::RParen, "',' or ')'");
+        bool defaulted = false;
+        for (const Param& p : d->params) {
+            if (defaulted && !p.default_value) diags_.error(Code::E0211, p.loc, {p.name});
+            defaulted |= p.default_value != nullptr;
+        }
         if (accept(Tok::Arrow)) d->type = type();
         d->value = block();
         return d;
     }
 
     TypeName type() {
+        if (accept(Tok::KwPatch)) return TypeName::Patch;
         if (accept(Tok::KwFn)) {
             // The signature is documentation: a fn value is checked when called.
             if (accept(Tok::LParen)) {
@@ -588,15 +595,21 @@ class Parser {
             diags_.error(Code::E0206, header, {std::to_string(e->patch_params.size())});
         expect(Tok::LBrace);
         while (!at(Tok::RBrace)) {
+            PatchItem item;
             if (at(Tok::KwLet) || at(Tok::KwConst)) {
-                e->lets.push_back(let_stmt());
+                LetStmt s = let_stmt();
+                item.is_let = true;
+                item.name = std::move(s.name);
+                item.loc = s.loc;
+                item.type = s.type;
+                item.value = std::move(s.value);
+                e->patch_items.push_back(std::move(item));
                 continue;
             }
-            Field f;
-            f.name = ident("a field name such as position", &f.loc);
+            item.name = ident("a field name such as position", &item.loc);
             expect(Tok::Colon);
-            f.value = expr();
-            e->fields.push_back(std::move(f));
+            item.value = expr();
+            e->patch_items.push_back(std::move(item));
             if (!accept(Tok::Comma) && !at(Tok::RBrace)) fail_expected("',' or '}'");
         }
         expect(Tok::RBrace);

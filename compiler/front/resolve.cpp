@@ -92,7 +92,10 @@ class Resolver {
             current_fn_ = &d;
             fn_order_.push_back(&d);
             edges_[&d];
-            for (Param& p : d.params) param(p, true);
+            // Defaults see the top level, not the other parameters.
+            for (Param& p : d.params)
+                if (p.default_value) expr(*p.default_value);
+            for (Param& p : d.params) param(p);
             expr(*d.value);
             d.frame_size = units_.back().next_slot;
             units_.pop_back();
@@ -101,17 +104,16 @@ class Resolver {
         }
     }
 
-    // Declares a parameter of the innermost unit (after resolving its default,
-    // which sees the parameters before it).
-    void param(Param& p, bool allow_default) {
-        if (p.default_value) expr(*p.default_value);
-        for (const auto& [name, slot] : units_.back().names)
-            if (name == p.name) diags_.error(Code::E0302, p.loc, {p.name, " (as a parameter)"});
-        p.slot = declare(p.name);
-    }
+    void param(Param& p) { p.slot = declare(p.name, 0, p.loc, "a parameter"); }
 
-    int declare(const std::string& name) {
+    // Binds `name` in the innermost scope, which began at names[mark]; two
+    // bindings of one name in one scope are an error.
+    int declare(const std::string& name, size_t mark, Loc loc, const char* what) {
         Unit& u = units_.back();
+        for (size_t i = mark; i < u.names.size(); ++i)
+            if (u.names[i].first == name)
+                diags_.error(Code::E0302, loc,
+                             {name, std::string(" in this scope (as ") + what + ")"});
         int slot = u.next_slot++;
         u.names.emplace_back(name, slot);
         return slot;
@@ -131,7 +133,9 @@ class Resolver {
         return inner;
     }
 
-    void name(Expr& e) {
+    // `callee`: the name is called here, which is the only use a builtin
+    // function may have (builtins are not values; wrap one in a lambda).
+    void name(Expr& e, bool callee) {
         if (int slot = lookup_local(units_.size() - 1, e.name); slot >= 0) {
             e.ref = Ref{Ref::Local, slot, nullptr};
             return;
@@ -144,6 +148,8 @@ class Resolver {
         }
         if (int id = find_builtin(e.name); id >= 0) {
             e.ref = Ref{Ref::Builtin, id, nullptr};
+            if (!callee && builtin_info(id).min_args >= 0)
+                diags_.error(Code::E0421, e.loc, {e.name, e.name});
             return;
         }
         std::vector<std::string> candidates;
@@ -159,15 +165,18 @@ class Resolver {
     size_t open_scope() { return units_.back().names.size(); }
     void close_scope(size_t mark) { units_.back().names.resize(mark); }
 
-    void lets(std::vector<LetStmt>& ls) {
+    void lets(std::vector<LetStmt>& ls, size_t mark) {
         for (LetStmt& s : ls) {
             expr(*s.value);
-            s.slot = declare(s.name);
+            s.slot = declare(s.name, mark, s.loc, "a let");
         }
     }
 
     void call(Expr& e) {
-        expr(*e.a);
+        if (e.a->kind == ExprKind::Name)
+            name(*e.a, true);
+        else
+            expr(*e.a);
         for (ExprPtr& arg : e.items) expr(*arg);
         if (e.a->kind != ExprKind::Name) return;
         std::vector<int> unused;
@@ -184,22 +193,21 @@ class Resolver {
             expr(*p.hi);
         }
         size_t mark = open_scope();
-        for (size_t i = 0; i < e.patch_params.size(); ++i) {
-            PatchParam& p = e.patch_params[i];
-            for (size_t j = 0; j < i; ++j)
-                if (e.patch_params[j].name == p.name)
-                    diags_.error(Code::E0302, p.loc, {p.name, " (as a patch parameter)"});
-            p.slot = declare(p.name);
-        }
-        lets(e.lets);
+        for (PatchParam& p : e.patch_params)
+            p.slot = declare(p.name, mark, p.loc, "a patch parameter");
         std::set<std::string> seen;
-        bool has_position = false;
-        for (Field& f : e.fields) {
-            expr(*f.value);
-            if (!seen.insert(f.name).second) diags_.error(Code::E0420, f.loc, {f.name});
-            has_position |= f.name == "position";
+        for (PatchItem& item : e.patch_items) {
+            expr(*item.value);
+            if (item.is_let) {
+                item.slot = declare(item.name, mark, item.loc, "a let");
+                continue;
+            }
+            if (item.name == "normal")
+                diags_.error(Code::E0423, item.loc);
+            else if (!seen.insert(item.name).second)
+                diags_.error(Code::E0420, item.loc, {item.name});
         }
-        if (!has_position) diags_.error(Code::E0412, e.loc);
+        if (!seen.count("position")) diags_.error(Code::E0412, e.loc);
         close_scope(mark);
     }
 
@@ -209,7 +217,7 @@ class Resolver {
         case ExprKind::Bool:
             return;
         case ExprKind::Name:
-            return name(e);
+            return name(e, false);
         case ExprKind::Tuple:
         case ExprKind::List:
             for (ExprPtr& item : e.items) expr(*item);
@@ -219,7 +227,7 @@ class Resolver {
             for (ForClause& c : e.clauses) {
                 expr(*c.lo);
                 if (c.hi) expr(*c.hi);
-                c.slot = declare(c.var);
+                c.slot = declare(c.var, mark, c.loc, "a loop variable");
             }
             expr(*e.a);
             close_scope(mark);
@@ -242,7 +250,7 @@ class Resolver {
             return;
         case ExprKind::Block: {
             size_t mark = open_scope();
-            lets(e.lets);
+            lets(e.lets, mark);
             expr(*e.a);
             close_scope(mark);
             return;
@@ -250,7 +258,7 @@ class Resolver {
         case ExprKind::Lambda:
             units_.push_back(Unit{});
             units_.back().lambda = &e;
-            for (Param& p : e.params) param(p, false);
+            for (Param& p : e.params) param(p);
             expr(*e.a);
             e.frame_size = units_.back().next_slot;
             units_.pop_back();

@@ -5,5 +5,5 @@ add_executable(front_tests ${SHAPES_FRONT_TEST_SOURCES})
 target_link_libraries(front_tests PRIVATE shapes_front GTest::gtest_main)
 target_compile_definitions(front_tests PRIVATE
   SHAPES_ERRORS_DIR="${PROJECT_SOURCE_DIR}/tests/errors"
-  SHAPES_FRONT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  SHAPES_TESTS_IN_DIR="${PROJECT_SOURCE_DIR}/tests/in")
 gtest_discover_tests(front_tests DISCOVERY_TIMEOUT 60)
