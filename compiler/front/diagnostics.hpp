@@ -114,7 +114,7 @@ class Diagnostics {
 // Fills `{}` placeholders of `format` with `args` in order.
 std::string format_message(std::string_view format, std::initializer_list<std::string_view> args);
 
-// The Levenshtein distance, for "did you mean" suggestions.
+// The edit distance (with transpositions), for "did you mean" suggestions.
 size_t edit_distance(std::string_view a, std::string_view b);
 // " (did you mean 'x'?)" for the closest candidate within a small distance,
 // or "" when none is close.

@@ -100,6 +100,7 @@ TEST(Diagnostics, DidYouMean) {
     EXPECT_EQ(did_you_mean("x", names), ""); // one letter: nothing is close enough
     EXPECT_EQ(did_you_mean("radius", names), "");
     EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+    EXPECT_EQ(edit_distance("qaud", "quad"), 1u);
     EXPECT_EQ(edit_distance("", "abc"), 3u);
 }
 
