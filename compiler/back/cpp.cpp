@@ -72,12 +72,13 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
     os << "static constexpr PatchInfo patches[] = {\n";
     for (const ir::PatchPlan& pp : cx.plan.patches) {
         const ir::Patch& p = cx.scene.patches[pp.patch];
+        const std::string& k = cx.scene.patches[pp.kernel].name; // the shared kernels
         os << "    {\"" << p.name << "\", " << double_literal(p.u.lo) << ", "
            << double_literal(p.u.hi) << ", " << double_literal(p.v.lo) << ", "
            << double_literal(p.v.hi) << ", " << (p.u.periodic ? "true" : "false") << ", "
-           << (p.v.periodic ? "true" : "false") << ", " << (p.flip ? "true" : "false") << ", "
-           << p.name << "_eval, " << p.name << "_d1, " << p.name << "_normal";
-        if (csg) os << ", " << (pp.second ? p.name + "_d2" : std::string("nullptr"));
+           << (p.v.periodic ? "true" : "false") << ", " << (p.flip ? "true" : "false") << ", " << k
+           << "_eval, " << k << "_d1, " << k << "_normal";
+        if (csg) os << ", " << (pp.in_pair ? k + "_d2" : std::string("nullptr"));
         os << "},\n";
     }
     os << "};\n";
@@ -129,7 +130,7 @@ Emitted emit_cpp(const EmitContext& cx) {
     os << "namespace shapes_gen::" << cx.module << " {\n";
     CppFlavour fl{&dialect, "double", ""};
     for (const ir::PatchPlan& pp : cx.plan.patches)
-        e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
+        if (pp.kernel == pp.patch) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
     emit_tables(os, cx);
     emit_cpp_pairs(os, cx, fl);
     os << "\n} // namespace shapes_gen::" << cx.module << "\n";

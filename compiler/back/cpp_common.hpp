@@ -27,5 +27,4 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
 // has CSG pairs. Needs the `patches` table to be emitted before it.
 void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl);
 
-
 } // namespace shapes::back

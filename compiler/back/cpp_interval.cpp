@@ -66,7 +66,8 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     os << "namespace shapes_gen::" << cx.module << "::iv {\n\nusing shapes::Interval;\n";
     CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n"};
     for (const ir::PatchPlan& pp : cx.plan.patches)
-        if (pp.second) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
+        if (pp.kernel == pp.patch && pp.second)
+            e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
     os << "\n// Indexed like the point code's patches; null for patches outside every CSG\n"
           "// operation, which have no interval kernels.\n"
           "struct PatchInfo {\n"
@@ -78,8 +79,9 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
           "static constexpr PatchInfo patches[] = {\n";
     for (const ir::PatchPlan& pp : cx.plan.patches) {
         const std::string& n = cx.scene.patches[pp.patch].name;
-        if (pp.second)
-            os << "    {\"" << n << "\", " << n << "_eval, " << n << "_d1, " << n << "_d2},\n";
+        const std::string& k = cx.scene.patches[pp.kernel].name; // the shared kernels
+        if (pp.in_pair)
+            os << "    {\"" << n << "\", " << k << "_eval, " << k << "_d1, " << k << "_d2},\n";
         else
             os << "    {\"" << n << "\", nullptr, nullptr, nullptr},\n";
     }

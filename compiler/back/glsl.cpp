@@ -7,6 +7,8 @@
 #include "backends.hpp"
 #include "shader_common.hpp"
 
+#include <algorithm>
+
 namespace shapes::back {
 
 namespace {
@@ -59,7 +61,9 @@ const Dialect& glsl_dialect() {
 
 void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     const std::vector<int> widths = attribute_widths(cx);
-    const bool many = cx.plan.patches.size() > 1;
+    // A patch index is needed only when patches have different kernels.
+    const bool many = std::count_if(cx.plan.patches.begin(), cx.plan.patches.end(),
+                                    [](const ir::PatchPlan& p) { return p.kernel == p.patch; }) > 1;
     os << "#version 450 core\n" << generated_banner(cx, "//", "Vertex shader");
     os << "\n// Per vertex of the instance mesh: barycentric coordinates on the base triangle.\n"
           "layout(location = 0) in vec3 bary;\n"
@@ -94,21 +98,10 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
-    if (many) {
-        os << "    switch (patch_id) {\n";
-        for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
-            const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
-            os << "    "
-               << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
-               << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
-        }
-        os << "    }\n";
-    } else if (!cx.plan.patches.empty()) {
-        os << "    patch_" << cx.scene.patches[cx.plan.patches[0].patch].name << "(d, P, N" << args
-           << ");\n";
-    } else {
+    if (cx.plan.patches.empty())
         os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
-    }
+    else
+        emit_patch_dispatch(os, cx, "patch_id", args);
     os << "    vec4 world = model * vec4(P, 1.0);\n"
           "    gl_Position = view_projection * world;\n"
           "    world_position = world.xyz;\n"

@@ -5,6 +5,8 @@
 #include "backends.hpp"
 #include "shader_common.hpp"
 
+#include <algorithm>
+
 namespace shapes::back {
 
 namespace {
@@ -60,7 +62,9 @@ const Dialect& hlsl_dialect() {
 
 void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     const std::vector<int> widths = attribute_widths(cx);
-    const bool many = cx.plan.patches.size() > 1;
+    // A patch index is needed only when patches have different kernels.
+    const bool many = std::count_if(cx.plan.patches.begin(), cx.plan.patches.end(),
+                                    [](const ir::PatchPlan& p) { return p.kernel == p.patch; }) > 1;
     os << generated_banner(cx, "//", "HLSL vertex shader");
     os << "\ncbuffer Transform : register(b0) {\n"
           "    float4x4 model;\n"
@@ -96,21 +100,10 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
-    if (many) {
-        os << "    switch (input.patch_id) {\n";
-        for (size_t i = 0; i < cx.plan.patches.size(); ++i) {
-            const ir::Patch& p = cx.scene.patches[cx.plan.patches[i].patch];
-            os << "    "
-               << (i + 1 < cx.plan.patches.size() ? "case " + std::to_string(i) + ":" : "default:")
-               << " patch_" << p.name << "(d, P, N" << args << "); break;\n";
-        }
-        os << "    }\n";
-    } else if (!cx.plan.patches.empty()) {
-        os << "    patch_" << cx.scene.patches[cx.plan.patches[0].patch].name << "(d, P, N" << args
-           << ");\n";
-    } else {
+    if (cx.plan.patches.empty())
         os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
-    }
+    else
+        emit_patch_dispatch(os, cx, "input.patch_id", args);
     os << "    float4 world = mul(model, float4(P, 1.0));\n"
           "    output.position = mul(view_projection, world);\n"
           "    output.world_position = world.xyz;\n"

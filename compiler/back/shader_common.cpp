@@ -33,6 +33,7 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
     const char* comp[] = {".x", ".y", ".z"};
     int lines = 0;
     for (const ir::PatchPlan& pp : cx.plan.patches) {
+        if (pp.kernel != pp.patch) continue; // shares the kernel of an earlier patch
         const ir::Patch& patch = cx.scene.patches[pp.patch];
         os << "\n// " << patch.u.name << " in [" << double_literal(patch.u.lo) << ", "
            << double_literal(patch.u.hi) << "]" << (patch.u.periodic ? " periodic" : "") << ", "
@@ -64,6 +65,30 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
         os << "}\n";
     }
     return lines;
+}
+
+void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
+                         const std::string& args) {
+    const auto& patches = cx.plan.patches;
+    std::vector<int> kernels;
+    for (const ir::PatchPlan& pp : patches)
+        if (pp.kernel == pp.patch) kernels.push_back(pp.patch);
+    auto call = [&](int kernel) {
+        return "patch_" + cx.scene.patches[kernel].name + "(d, P, N" + args + ");";
+    };
+    if (kernels.size() == 1) {
+        os << "    " << call(kernels[0]) << "\n";
+        return;
+    }
+    os << "    switch (" << index << ") {\n";
+    for (size_t g = 0; g < kernels.size(); ++g) {
+        os << "   ";
+        for (size_t i = 0; i < patches.size(); ++i)
+            if (patches[i].kernel == kernels[g]) os << " case " << i << ":";
+        if (g + 1 == kernels.size()) os << " default:";
+        os << "\n        " << call(kernels[g]) << "\n        break;\n";
+    }
+    os << "    }\n";
 }
 
 } // namespace shapes::back

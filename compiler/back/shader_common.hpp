@@ -27,6 +27,12 @@ struct ShaderSyntax {
 int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const ShaderSyntax& syn,
                          const std::vector<int>& widths);
 
+// The body of main's dispatch on the patch index: one call per distinct
+// kernel, under the case labels of every patch that uses it. `index` is the
+// expression holding the patch index; `args` the arguments after d, P, N.
+void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
+                         const std::string& args);
+
 // The GLSL type name for a width 1..3 ("float", "vec2", "vec3"), or HLSL's.
 std::string glsl_type(int width);
 std::string hlsl_type(int width);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -68,6 +69,25 @@ Plan make_plan(Scene& scene) {
     std::vector<char> in_pair(scene.patches.size(), 0);
     for (const CsgPair& p : plan.pairs) in_pair[p.a] = in_pair[p.b] = 1;
 
+    // Group patches with equal kernels; a group needs second derivatives when
+    // any member is in a pair.
+    std::map<std::string, int> first_with;
+    std::vector<int> kernel_of(scene.patches.size());
+    std::vector<char> group_second(scene.patches.size(), 0);
+    for (size_t i = 0; i < scene.patches.size(); ++i) {
+        const Patch& patch = scene.patches[i];
+        std::string key = std::to_string(patch.position[0]) + "," +
+                          std::to_string(patch.position[1]) + "," +
+                          std::to_string(patch.position[2]) + (patch.flip ? "f" : "");
+        for (const Attribute& a : patch.attributes) {
+            key += ";" + a.name + "=";
+            for (int k = 0; k < a.width; ++k) key += std::to_string(a.comps[k]) + ",";
+        }
+        auto [it, fresh] = first_with.emplace(key, static_cast<int>(i));
+        kernel_of[i] = it->second;
+        if (in_pair[i]) group_second[it->second] = 1;
+    }
+
     // One differentiator per variable for the whole scene: memos are shared,
     // so patches that share subexpressions share their derivatives too.
     Differentiator du(g, 0), dv(g, 1);
@@ -76,6 +96,16 @@ Plan make_plan(Scene& scene) {
         const Patch& patch = scene.patches[i];
         PatchPlan pp;
         pp.patch = static_cast<int>(i);
+        pp.kernel = kernel_of[i];
+        pp.in_pair = in_pair[i] != 0;
+        if (pp.kernel != pp.patch) {
+            // Same nodes as the kernel's patch (interned), no new roots to count.
+            PatchPlan copy = plan.patches[pp.kernel];
+            copy.patch = pp.patch;
+            copy.in_pair = pp.in_pair;
+            plan.patches.push_back(copy);
+            continue;
+        }
         pp.position = patch.position;
         pp.du = diff(du, patch.position);
         pp.dv = diff(dv, patch.position);
@@ -86,7 +116,7 @@ Plan make_plan(Scene& scene) {
             pp.normal[k] = g.div(n[k], len);
             if (patch.flip) pp.normal[k] = g.neg(pp.normal[k]);
         }
-        if (in_pair[i]) {
+        if (group_second[i]) {
             pp.second = true;
             pp.duu = diff(du, pp.du);
             pp.duv = diff(dv, pp.du);
@@ -219,6 +249,11 @@ std::string dump_plan(const Scene& scene, const Plan& plan) {
     os << "derivatives (" << dag_size(scene.graph, roots) << " nodes)\n";
     dump_nodes(os, scene.graph, roots);
     for (const PatchPlan& p : plan.patches) {
+        if (p.kernel != p.patch) {
+            os << "patch " << scene.patches[p.patch].name << " uses the kernels of "
+               << scene.patches[p.kernel].name << "\n";
+            continue;
+        }
         os << "patch " << scene.patches[p.patch].name << "\n";
         dump_vec(os, "P", p.position);
         dump_vec(os, "dP/du", p.du);

@@ -2,6 +2,7 @@
 // target emits for a scene. Each patch gets its position, first derivatives
 // and normal; second derivatives only when the patch takes part in a CSG
 // operation (the bake bounds the Jacobian's Lipschitz constant with them).
+// Patches whose expressions are identical share one set of kernels.
 // CSG pairs are every (patch of left operand, patch of right operand) of every
 // CSG node of every object, deduplicated. A scene without CSG has no pairs, so
 // no backend emits Jacobian or interval code for it.
@@ -19,6 +20,12 @@ using Vec3 = std::array<NodeId, 3>;
 
 struct PatchPlan {
     int patch = -1;
+    // Patches with the same position and attribute nodes and orientation have
+    // the same kernels (hash-consing makes equal expressions equal handles):
+    // `kernel` is the first such patch, whose kernels every backend emits once
+    // and all of them call. Domains stay per patch.
+    int kernel = -1;
+    bool in_pair = false; // this patch takes part in a CSG pair
     Vec3 position{};
     Vec3 du{}, dv{};          // dP/du, dP/dv
     Vec3 normal{};            // normalize(du x dv), negated when the patch is flipped

@@ -100,13 +100,6 @@ TEST_P(Golden, EveryTargetMatchesItsSnapshot) {
         if (updating()) {
             fs::create_directories(golden.parent_path());
             std::ofstream(golden, std::ios::binary) << got;
-            if (o.target == Target::Spirv) {
-                std::vector<uint32_t> words(r.binary.size() / 4);
-                std::memcpy(words.data(), r.binary.data(), words.size() * 4);
-                fs::path asm_path = golden;
-                asm_path.replace_extension(".spvasm");
-                std::ofstream(asm_path, std::ios::binary) << shapes::spirv::disassemble(words);
-            }
             continue;
         }
         ASSERT_TRUE(fs::exists(golden))
