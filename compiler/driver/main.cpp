@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
             first = r;
             have_first = true;
             if (*build)
-                std::printf("%s: %zu object patch(es), %zu CSG pair(s); nodes: f %zu, f+d1 %zu, "
+                std::printf("%s: %zu patch(es), %zu CSG pair(s); nodes: f %zu, f+d1 %zu, "
                             "f+d1+d2 %zu (unshared d1 %.0f, d2 %.0f)\n",
                             rq.input.c_str(), r.patches, r.pairs, r.counts.f, r.counts.first,
                             r.counts.second, r.counts.tree_first, r.counts.tree_second);
