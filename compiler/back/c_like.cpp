@@ -114,6 +114,7 @@ KernelEmitter::Expr KernelEmitter::expr(NodeId id) const {
     };
     switch (n.op) {
     case Op::Const: {
+        if (auto it = params_.find(id); it != params_.end()) return {it->second, 4};
         std::string lit = d_.literal(n.value);
         return {lit, lit[0] == '-' ? 3 : 4};
     }

@@ -14,6 +14,7 @@
 #include "ir/graph.hpp"
 
 #include <functional>
+#include <map>
 #include <ostream>
 #include <set>
 #include <string>
@@ -50,6 +51,9 @@ struct KernelOutput {
 class KernelEmitter {
   public:
     KernelEmitter(const ir::Graph& g, const Dialect& d) : g_(g), d_(d) {}
+    // Const nodes printed as these expressions instead of their literal (a
+    // kernel template's parameters, see ir::KernelTemplate).
+    void set_params(std::map<ir::NodeId, std::string> params) { params_ = std::move(params); }
     // `inputs[k]` names Var k. Writes statements at `indent` spaces. Returns
     // the number of lines written.
     int emit(std::ostream& os, const std::vector<std::string>& inputs,
@@ -68,6 +72,7 @@ class KernelEmitter {
     const Dialect& d_;
     std::vector<std::string> name_; // temp or input name per node; empty = inline
     const std::vector<std::string>* inputs_ = nullptr;
+    std::map<ir::NodeId, std::string> params_;
 };
 
 } // namespace shapes::back

@@ -128,7 +128,7 @@ Emitted emit_cpp(const EmitContext& cx) {
     os << "// Self-contained: needs only the C++ standard library.\n"
           "#pragma once\n\n#include <cmath>\n\n";
     os << "namespace shapes_gen::" << cx.module << " {\n";
-    CppFlavour fl{&dialect, "double", ""};
+    CppFlavour fl{&dialect, "double", "", [](int j) { return "k[" + std::to_string(j) + "]"; }};
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.kernel == pp.patch) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
     emit_tables(os, cx);

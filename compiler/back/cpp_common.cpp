@@ -2,6 +2,7 @@
 #include "cpp_common.hpp"
 
 #include <cctype>
+#include <map>
 
 namespace shapes::back {
 
@@ -18,13 +19,48 @@ void add3(std::vector<KernelOutput>& outs, const std::string& name, const ir::Ve
     for (int k = 0; k < 3; ++k) outs.push_back({name + "[" + std::to_string(k) + "]", v[k]});
 }
 
+// One kernel function. With `params`, the template's varying constants are
+// read from `k`.
 int kernel(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl,
-           const std::string& signature, const std::vector<KernelOutput>& outs) {
+           const std::string& signature, const std::vector<KernelOutput>& outs,
+           const std::map<ir::NodeId, std::string>& params) {
     os << "static inline void " << signature << " {\n" << fl.prefix;
     KernelEmitter em(cx.scene.graph, *fl.dialect);
+    em.set_params(params);
     int lines = em.emit(os, {"u", "v"}, outs, 4);
     os << "}\n";
     return lines;
+}
+
+struct KernelSig {
+    std::string name;   // suffix: "_eval"
+    std::string params; // output parameters after (u, v)
+    std::string args;   // their names, for forwarding
+};
+
+std::vector<KernelSig> signatures(const ir::PatchPlan& pp, const std::string& T, bool with_normal) {
+    std::vector<KernelSig> sigs{{"_eval", T + " P[3]", "P"},
+                                {"_d1", T + " Pu[3], " + T + " Pv[3]", "Pu, Pv"}};
+    if (with_normal) sigs.push_back({"_normal", T + " N[3]", "N"});
+    if (pp.second)
+        sigs.push_back({"_d2", T + " Puu[3], " + T + " Puv[3], " + T + " Pvv[3]", "Puu, Puv, Pvv"});
+    return sigs;
+}
+
+std::vector<KernelOutput> outputs_of(const ir::PatchPlan& pp, const std::string& which) {
+    std::vector<KernelOutput> outs;
+    if (which == "_eval") add3(outs, "P", pp.position);
+    if (which == "_d1") {
+        add3(outs, "Pu", pp.du);
+        add3(outs, "Pv", pp.dv);
+    }
+    if (which == "_normal") add3(outs, "N", pp.normal);
+    if (which == "_d2") {
+        add3(outs, "Puu", pp.duu);
+        add3(outs, "Puv", pp.duv);
+        add3(outs, "Pvv", pp.dvv);
+    }
+    return outs;
 }
 
 } // namespace
@@ -40,29 +76,34 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
        << (patch.u.periodic ? " periodic" : "") << ", " << patch.v.name << " in ["
        << double_literal(patch.v.lo) << ", " << double_literal(patch.v.hi) << "]"
        << (patch.v.periodic ? " periodic" : "") << "\n";
-    std::vector<KernelOutput> outs;
-    add3(outs, "P", pp.position);
-    lines += kernel(os, cx, fl, patch.name + "_eval(" + uv + ", " + T + " P[3])", outs);
-    outs.clear();
-    add3(outs, "Pu", pp.du);
-    add3(outs, "Pv", pp.dv);
-    lines +=
-        kernel(os, cx, fl, patch.name + "_d1(" + uv + ", " + T + " Pu[3], " + T + " Pv[3])", outs);
-    if (with_normal) {
-        outs.clear();
-        add3(outs, "N", pp.normal);
-        lines += kernel(os, cx, fl, patch.name + "_normal(" + uv + ", " + T + " N[3])", outs);
+    const std::vector<KernelSig> sigs = signatures(pp, T, with_normal);
+    if (pp.tmpl < 0) {
+        for (const KernelSig& sig : sigs)
+            lines += kernel(os, cx, fl, patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
+                            outputs_of(pp, sig.name), {});
+        return lines;
     }
-    if (pp.second) {
-        outs.clear();
-        add3(outs, "Puu", pp.duu);
-        add3(outs, "Puv", pp.duv);
-        add3(outs, "Pvv", pp.dvv);
-        lines += kernel(os, cx, fl,
-                        patch.name + "_d2(" + uv + ", " + T + " Puu[3], " + T + " Puv[3], " + T +
-                            " Pvv[3])",
-                        outs);
+    const ir::KernelTemplate& t = cx.plan.templates[pp.tmpl];
+    const std::string shape = "shape" + std::to_string(pp.tmpl);
+    if (pp.slot == 0) {
+        os << "// shape" << pp.tmpl << ": the kernels of " << t.members.size()
+           << " patches that differ only in the constants k[0.." << t.params.size() << ")\n";
+        std::map<ir::NodeId, std::string> params;
+        for (size_t j = 0; j < t.params.size(); ++j)
+            params[t.params[j]] = fl.param_ref(static_cast<int>(j));
+        for (const KernelSig& sig : sigs)
+            lines += kernel(os, cx, fl,
+                            shape + sig.name + "(" + uv + ", " + sig.params + ", const double* k)",
+                            outputs_of(pp, sig.name), params);
     }
+    os << "static constexpr double " << patch.name << "_k[] = {";
+    for (size_t j = 0; j < t.params.size(); ++j)
+        os << (j ? ", " : "") << double_literal(t.values[pp.slot][j]);
+    os << "};\n";
+    for (const KernelSig& sig : sigs)
+        os << "static inline void " << patch.name << sig.name << "(" << uv << ", " << sig.params
+           << ") { " << shape << sig.name << "(u, v, " << sig.args << ", " << patch.name
+           << "_k); }\n";
     return lines;
 }
 

@@ -7,6 +7,7 @@
 #include "backends.hpp"
 #include "c_like.hpp"
 
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -16,6 +17,8 @@ struct CppFlavour {
     const Dialect* dialect;
     std::string param;  // parameter type of a scalar input: "double", "const Interval&"
     std::string prefix; // statements opening every public kernel (e.g. a rounding guard)
+    // The expression for template parameter j read from `const double* k`.
+    std::function<std::string(int)> param_ref;
 };
 
 // Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code

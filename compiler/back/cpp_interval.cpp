@@ -64,7 +64,8 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     os << "// Build the including translation unit with -frounding-math -ffp-contract=off.\n\n"
           "#include <shapes/interval.hpp>\n\n";
     os << "namespace shapes_gen::" << cx.module << "::iv {\n\nusing shapes::Interval;\n";
-    CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n"};
+    CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n",
+                  [](int j) { return "Interval(k[" + std::to_string(j) + "])"; }};
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.kernel == pp.patch && pp.second)
             e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);

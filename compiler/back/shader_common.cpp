@@ -1,6 +1,8 @@
 // Per-patch shader kernels shared by the GLSL and HLSL backends.
 #include "shader_common.hpp"
 
+#include <map>
+
 namespace shapes::back {
 
 std::string glsl_type(int width) {
@@ -28,19 +30,34 @@ std::string generated_banner(const EmitContext& cx, const char* comment, const c
     return os.str();
 }
 
+std::string kernel_function(const EmitContext& cx, const ir::PatchPlan& pp) {
+    if (pp.tmpl >= 0) return "patch_shape" + std::to_string(pp.tmpl);
+    return "patch_" + cx.scene.patches[pp.kernel].name;
+}
+
 int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const ShaderSyntax& syn,
                          const std::vector<int>& widths) {
     const char* comp[] = {".x", ".y", ".z"};
     int lines = 0;
     for (const ir::PatchPlan& pp : cx.plan.patches) {
-        if (pp.kernel != pp.patch) continue; // shares the kernel of an earlier patch
+        if (pp.kernel != pp.patch) continue;       // shares the kernel of an earlier patch
+        if (pp.tmpl >= 0 && pp.slot > 0) continue; // shares its template's code
         const ir::Patch& patch = cx.scene.patches[pp.patch];
         os << "\n// " << patch.u.name << " in [" << double_literal(patch.u.lo) << ", "
            << double_literal(patch.u.hi) << "]" << (patch.u.periodic ? " periodic" : "") << ", "
            << patch.v.name << " in [" << double_literal(patch.v.lo) << ", "
            << double_literal(patch.v.hi) << "]" << (patch.v.periodic ? " periodic" : "") << "\n";
-        os << "void patch_" << patch.name << "(" << syn.vec2 << " d, " << syn.out_kw << " "
-           << syn.vec3 << " P, " << syn.out_kw << " " << syn.vec3 << " N";
+        std::map<ir::NodeId, std::string> params;
+        if (pp.tmpl >= 0) {
+            const ir::KernelTemplate& t = cx.plan.templates[pp.tmpl];
+            os << "// shape" << pp.tmpl << ": " << t.members.size()
+               << " patches that differ only in the constants k0.." << t.params.size() << "\n";
+            for (size_t j = 0; j < t.params.size(); ++j)
+                params[t.params[j]] = "k" + std::to_string(j);
+        }
+        os << "void " << kernel_function(cx, pp) << "(" << syn.vec2 << " d, ";
+        for (size_t j = 0; j < params.size(); ++j) os << "float k" << j << ", ";
+        os << syn.out_kw << " " << syn.vec3 << " P, " << syn.out_kw << " " << syn.vec3 << " N";
         for (size_t i = 0; i < cx.plan.attributes.size(); ++i)
             os << ", " << syn.out_kw << " "
                << (syn.vec2 == "vec2" ? glsl_type(widths[i]) : hlsl_type(widths[i])) << " a_"
@@ -61,6 +78,7 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
             }
         }
         KernelEmitter em(cx.scene.graph, *syn.dialect);
+        em.set_params(params);
         lines += em.emit(os, {"d.x", "d.y"}, outs, 4);
         os << "}\n";
     }
@@ -74,7 +92,12 @@ void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const st
     for (const ir::PatchPlan& pp : patches)
         if (pp.kernel == pp.patch) kernels.push_back(pp.patch);
     auto call = [&](int kernel) {
-        return "patch_" + cx.scene.patches[kernel].name + "(d, P, N" + args + ");";
+        const ir::PatchPlan& pp = patches[kernel];
+        std::string values;
+        if (pp.tmpl >= 0)
+            for (double v : cx.plan.templates[pp.tmpl].values[pp.slot])
+                values += float_literal(v) + ", ";
+        return kernel_function(cx, pp) + "(d, " + values + "P, N" + args + ");";
     };
     if (kernels.size() == 1) {
         os << "    " << call(kernels[0]) << "\n";

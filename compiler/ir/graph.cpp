@@ -108,6 +108,29 @@ NodeId Graph::make(Op op, NodeId a, NodeId b, double value, int32_t k) {
     return simplify(op, a, b, value, k);
 }
 
+// c1 x + c2 x = (c1 + c2) x and c1 x - c2 x = (c1 - c2) x for constants c1,
+// c2 (x alone counts as 1 x), so that a rotation about an axis leaves the
+// axis coordinate as one product instead of a sum that only rounds to it.
+NodeId Graph::collect_terms(NodeId a, NodeId b, double sign) {
+    auto split = [this](NodeId n, double& c, NodeId& x) {
+        const Node& m = node(n);
+        if (m.op == Op::Mul && is_const(m.a) && !is_const(m.b)) {
+            c = const_value(m.a);
+            x = m.b;
+        } else if (!is_const(n)) {
+            c = 1.0;
+            x = n;
+        } else {
+            return false;
+        }
+        return true;
+    };
+    double ca, cb;
+    NodeId xa, xb;
+    if (!split(a, ca, xa) || !split(b, cb, xb) || xa != xb) return kNoNode;
+    return mul(constant(sign > 0 ? ca + cb : ca - cb), xa);
+}
+
 NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
     if (op == Op::Const) return intern(Node{op, kNoNode, kNoNode, value, 0});
     if (op == Op::Var) return intern(Node{op, kNoNode, kNoNode, 0.0, k});
@@ -131,13 +154,17 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (node(a).op == Op::Neg) return sub(b, node(a).a); // -c + b = b - c
         if (is_const(b) && const_value(b) < 0) return sub(a, constant(-const_value(b)));
         if (is_const(a) && const_value(a) < 0) return sub(b, constant(-const_value(a)));
+        if (NodeId f = collect_terms(a, b, +1.0); f != kNoNode) return f;
         if (a > b) std::swap(a, b);
+        // Constants last, so x + c has one form whatever was built first.
+        if (is_const(a) && !is_const(b)) std::swap(a, b);
         break;
     case Op::Sub:
         if (zero(b)) return a;
         if (zero(a)) return neg(b);
         if (a == b) return constant(0.0);
         if (node(b).op == Op::Neg) return add(a, node(b).a); // a - -c = a + c
+        if (NodeId f = collect_terms(a, b, -1.0); f != kNoNode) return f;
         if (is_const(b) && const_value(b) < 0) return add(a, constant(-const_value(b)));
         break;
     case Op::Mul:

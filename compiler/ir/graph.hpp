@@ -73,6 +73,7 @@ class Graph {
   private:
     NodeId intern(const Node& n);
     NodeId simplify(Op op, NodeId a, NodeId b, double value, int32_t k);
+    NodeId collect_terms(NodeId a, NodeId b, double sign);
 
     struct Key {
         Op op;

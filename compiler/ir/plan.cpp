@@ -4,6 +4,7 @@
 #include "derivative.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <map>
 #include <set>
@@ -58,6 +59,111 @@ void collect_pairs(const Scene& scene, Plan& plan) {
             stack.push_back(n.left);
         }
     }
+}
+
+} // namespace
+
+std::vector<NodeId> kernel_outputs(const Scene& scene, const PatchPlan& pp) {
+    std::vector<NodeId> out;
+    for (const Vec3* v : {&pp.position, &pp.du, &pp.dv, &pp.normal})
+        out.insert(out.end(), v->begin(), v->end());
+    if (pp.second)
+        for (const Vec3* v : {&pp.duu, &pp.duv, &pp.dvv})
+            out.insert(out.end(), v->begin(), v->end());
+    for (const Attribute& a : scene.patches[pp.patch].attributes)
+        out.insert(out.end(), a.comps.begin(), a.comps.begin() + a.width);
+    return out;
+}
+
+namespace {
+
+// A canonical text of the DAG under `roots` with every Const replaced by its
+// slot (first-visit order), and the Const nodes in slot order. Equal texts
+// mean equal structure, sharing included.
+std::string structure(const Graph& g, const std::vector<NodeId>& roots,
+                      std::vector<NodeId>& consts) {
+    std::map<NodeId, int> number;
+    std::map<NodeId, int> const_slot;
+    std::string text;
+    // Iterative post-order, so deep graphs cannot overflow the stack.
+    std::vector<std::pair<NodeId, bool>> stack;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, false});
+    std::vector<NodeId> order;
+    while (!stack.empty()) {
+        auto [n, expanded] = stack.back();
+        stack.pop_back();
+        if (number.count(n)) continue;
+        const Node& node = g.node(n);
+        if (!expanded) {
+            stack.push_back({n, true});
+            if (node.b != kNoNode && !number.count(node.b)) stack.push_back({node.b, false});
+            if (node.a != kNoNode && !number.count(node.a)) stack.push_back({node.a, false});
+            continue;
+        }
+        int id = static_cast<int>(number.size());
+        number[n] = id;
+        text += op_info(node.op).name;
+        if (node.op == Op::Const) {
+            auto [it, fresh] = const_slot.emplace(n, static_cast<int>(consts.size()));
+            if (fresh) consts.push_back(n);
+            text += "#" + std::to_string(it->second);
+        }
+        if (node.op == Op::Var || node.op == Op::Powi) text += "k" + std::to_string(node.k);
+        if (node.a != kNoNode) text += " " + std::to_string(number[node.a]);
+        if (node.b != kNoNode) text += " " + std::to_string(number[node.b]);
+        text += ";";
+    }
+    for (NodeId r : roots) text += "=" + std::to_string(number[r]);
+    return text;
+}
+
+void group_templates(const Scene& scene, Plan& plan) {
+    std::map<std::string, int> by_structure;
+    std::vector<std::vector<NodeId>> consts_of(plan.patches.size());
+    for (PatchPlan& pp : plan.patches) {
+        if (pp.kernel != pp.patch) continue;
+        const Patch& patch = scene.patches[pp.patch];
+        std::string key = structure(scene.graph, kernel_outputs(scene, pp), consts_of[pp.patch]);
+        key += pp.second ? "|d2" : "|d1";
+        for (const Attribute& a : patch.attributes) key += "|" + a.name + std::to_string(a.width);
+        auto [it, fresh] = by_structure.emplace(key, static_cast<int>(plan.templates.size()));
+        if (fresh) plan.templates.push_back({});
+        plan.templates[it->second].members.push_back(pp.patch);
+    }
+    // Keep groups of two or more; their parameters are the slots whose values differ.
+    std::vector<KernelTemplate> kept;
+    for (KernelTemplate& t : plan.templates) {
+        if (t.members.size() < 2) continue;
+        const std::vector<NodeId>& first = consts_of[t.members[0]];
+        std::vector<size_t> varying;
+        for (size_t j = 0; j < first.size(); ++j)
+            for (int m : t.members)
+                if (std::bit_cast<uint64_t>(scene.graph.const_value(consts_of[m][j])) !=
+                    std::bit_cast<uint64_t>(scene.graph.const_value(first[j]))) {
+                    varying.push_back(j);
+                    break;
+                }
+        for (size_t j : varying) t.params.push_back(first[j]);
+        for (int m : t.members) {
+            std::vector<double> vals;
+            for (size_t j : varying) vals.push_back(scene.graph.const_value(consts_of[m][j]));
+            t.values.push_back(vals);
+        }
+        kept.push_back(t);
+    }
+    plan.templates = kept;
+    for (size_t ti = 0; ti < plan.templates.size(); ++ti)
+        for (size_t m = 0; m < plan.templates[ti].members.size(); ++m) {
+            PatchPlan& pp = plan.patches[plan.templates[ti].members[m]];
+            pp.tmpl = static_cast<int>(ti);
+            pp.slot = static_cast<int>(m);
+        }
+    // Patches sharing a kernel share its template too.
+    for (PatchPlan& pp : plan.patches)
+        if (pp.kernel != pp.patch) {
+            pp.tmpl = plan.patches[pp.kernel].tmpl;
+            pp.slot = plan.patches[pp.kernel].slot;
+        }
 }
 
 } // namespace
@@ -138,6 +244,7 @@ Plan make_plan(Scene& scene) {
                 plan.attributes.push_back(a.name);
         plan.patches.push_back(pp);
     }
+    group_templates(scene, plan);
     std::vector<NodeId> all_first = f_roots;
     all_first.insert(all_first.end(), first_roots.begin(), first_roots.end());
     plan.counts.f = dag_size(g, f_roots);

@@ -26,6 +26,8 @@ struct PatchPlan {
     // and all of them call. Domains stay per patch.
     int kernel = -1;
     bool in_pair = false; // this patch takes part in a CSG pair
+    int tmpl = -1;        // index into Plan::templates, or -1 (kernel is emitted as is)
+    int slot = -1;        // this kernel's member index in its template
     Vec3 position{};
     Vec3 du{}, dv{};          // dP/du, dP/dv
     Vec3 normal{};            // normalize(du x dv), negated when the patch is flipped
@@ -47,8 +49,23 @@ struct NodeCounts {
     double tree_second = 0; // the second derivatives as unshared trees
 };
 
+// Kernels that differ only in the values of some constants (a bolt rotated
+// by 72 and by 144 degrees) share one template: the backends emit its code
+// once, over parameters k[0..n), and each member passes its own values.
+// Structure is compared on the whole DAG of everything a kernel emits, with
+// sharing, so a member is never given code that computes something else.
+struct KernelTemplate {
+    std::vector<int> members;   // kernel patches (PatchPlan::kernel == patch), first is emitted
+    std::vector<NodeId> params; // the first member's Const nodes that vary, in slot order
+    std::vector<std::vector<double>> values; // values[m][j]: member m's value of param j
+};
+
+// The outputs a kernel emits, in a fixed order (what the template compares).
+std::vector<NodeId> kernel_outputs(const Scene& scene, const PatchPlan& pp);
+
 struct Plan {
-    std::vector<PatchPlan> patches; // one per Scene::patches entry, same order
+    std::vector<PatchPlan> patches;        // one per Scene::patches entry, same order
+    std::vector<KernelTemplate> templates; // only groups of two or more kernels
     std::vector<CsgPair> pairs;
     std::vector<std::string> attributes; // union of attribute names, first-seen order
     NodeCounts counts;

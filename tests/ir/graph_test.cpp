@@ -72,3 +72,16 @@ TEST(Graph, EvaluateMatchesDirectComputation) {
     std::vector<double> val = evaluate(g, {0.3, -0.7}, f);
     EXPECT_DOUBLE_EQ(val[f], std::cos(0.3) * std::exp(-0.7) + std::atan2(-0.7, 0.3));
 }
+
+TEST(Graph, CollectsConstantMultiplesOfOneTerm) {
+    Graph g;
+    NodeId x = g.unary(Op::Sin, g.var(0));
+    NodeId s = g.add(g.mul(g.constant(0.25), x), g.mul(g.constant(0.75), x));
+    EXPECT_EQ(s, x); // 0.25 x + 0.75 x = 1 x = x
+    NodeId d = g.sub(g.mul(g.constant(3.0), x), x);
+    EXPECT_EQ(d, g.mul(g.constant(2.0), x));
+    // Constants go last in sums, whichever operand was built first.
+    NodeId c = g.constant(0.5);
+    EXPECT_EQ(g.add(c, x), g.add(x, c));
+    EXPECT_EQ(g.node(g.add(c, x)).b, c);
+}
