@@ -356,9 +356,10 @@ CsgPtr node(ir::CsgOp op, CsgPtr l, CsgPtr r, const ir::SourceLoc& loc) {
     return n;
 }
 
-// The operands of union/intersection/difference, as CSG trees.
-bool csg_operands(Call& c, std::vector<CsgPtr>& out) {
-    bool from_list = c.args.size() == 1 && c.args[0].type == Type::List;
+// The operands of union/intersection/difference, as CSG trees; union and
+// intersection also take them as one list.
+bool csg_operands(Call& c, bool allow_list, std::vector<CsgPtr>& out) {
+    bool from_list = allow_list && c.args.size() == 1 && c.args[0].type == Type::List;
     const std::vector<Value>& items = from_list ? c.args[0].list() : c.args;
     for (size_t i = 0; i < items.size(); ++i) {
         const Value& v = items[i];
@@ -392,7 +393,7 @@ CsgPtr balanced(ir::CsgOp op, const std::vector<CsgPtr>& ops, size_t lo, size_t 
 
 Value csg(Call& c, ir::CsgOp op) {
     std::vector<CsgPtr> ops;
-    if (!csg_operands(c, ops)) return Value::error();
+    if (!csg_operands(c, op != ir::CsgOp::Difference, ops)) return Value::error();
     ir::SourceLoc loc = c.ev.source_loc(c.loc);
     CsgPtr r;
     if (op == ir::CsgOp::Difference) {

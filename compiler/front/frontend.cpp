@@ -15,11 +15,15 @@
 #include "parser.hpp"
 #include "resolve.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
+#include <functional>
 #include <numbers>
+#include <pthread.h>
 
 namespace shapes::front {
 
@@ -129,9 +133,42 @@ void apply_defines(const Program& program, const Options& options, Diagnostics& 
     for (const Decl* p : overridden) ev.global(*p);
 }
 
-} // namespace
+// Runs `fn` on a thread whose stack is sized for the evaluator's recursion,
+// which Options::max_eval_depth bounds: 16 KiB per level, several times what
+// one level takes even in a sanitizer build (about 2.6 KiB with GCC's ASan),
+// and at least 8 MiB for the parser and resolver. The stack is reserved, not
+// committed: only the pages it touches cost memory.
+void run_on_big_stack(const Options& options, const std::function<void()>& fn) {
+    const size_t depth = static_cast<size_t>(std::clamp(options.max_eval_depth, 0, 1 << 16));
+    const size_t kStackBytes = std::max<size_t>(size_t{8} << 20, depth << 14); // at most 1 GiB
+    struct Job {
+        const std::function<void()>* fn;
+        std::exception_ptr error;
+    } job{&fn, nullptr};
+    auto trampoline = [](void* arg) -> void* {
+        Job* j = static_cast<Job*>(arg);
+        try {
+            (*j->fn)();
+        } catch (...) {
+            j->error = std::current_exception();
+        }
+        return nullptr;
+    };
+    pthread_attr_t attr;
+    pthread_t thread;
+    bool started = pthread_attr_init(&attr) == 0 &&
+                   pthread_attr_setstacksize(&attr, kStackBytes) == 0 &&
+                   pthread_create(&thread, &attr, trampoline, &job) == 0;
+    pthread_attr_destroy(&attr);
+    if (!started) {
+        fn(); // no thread: the caller's stack will have to do
+        return;
+    }
+    pthread_join(thread, nullptr);
+    if (job.error) std::rethrow_exception(job.error);
+}
 
-bool compile_source(const std::string& name, std::string_view text, const Options& options,
+bool compile_stages(const std::string& name, std::string_view text, const Options& options,
                     ir::Scene& scene, Diagnostics& diags) {
     Program program;
     load_program(name, text, options, diags, program);
@@ -158,6 +195,15 @@ bool compile_source(const std::string& name, std::string_view text, const Option
         return false;
     }
     return !diags.has_errors();
+}
+
+} // namespace
+
+bool compile_source(const std::string& name, std::string_view text, const Options& options,
+                    ir::Scene& scene, Diagnostics& diags) {
+    bool ok = false;
+    run_on_big_stack(options, [&] { ok = compile_stages(name, text, options, scene, diags); });
+    return ok;
 }
 
 bool compile_file(const std::string& path, const Options& options, ir::Scene& scene,

@@ -18,7 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -81,6 +81,44 @@ Spec read_spec(const std::string& path) {
     return spec;
 }
 
+// `file:line:col: error[Ennnn]: message` (the file name may contain ':').
+bool is_header(const std::string& l) {
+    size_t at = l.find(": error[E");
+    if (at == std::string::npos || l.size() < at + 16 || l.compare(at + 13, 3, "]: ") != 0)
+        return false;
+    for (size_t i = at + 9; i < at + 13; ++i)
+        if (!isdigit(static_cast<unsigned char>(l[i]))) return false;
+    // Before it: ...:line:col with both numbers non-empty.
+    size_t c2 = l.rfind(':', at - 1),
+           c1 = c2 == std::string::npos || c2 == 0 ? std::string::npos : l.rfind(':', c2 - 1);
+    if (c1 == std::string::npos || c1 == 0) return false;
+    auto digits = [&](size_t b, size_t e) {
+        if (b >= e) return false;
+        for (size_t i = b; i < e; ++i)
+            if (!isdigit(static_cast<unsigned char>(l[i]))) return false;
+        return true;
+    };
+    return digits(c1 + 1, c2) && digits(c2 + 1, at) && at + 16 < l.size();
+}
+
+// ` 12 | source text`
+bool is_source_line(const std::string& l) {
+    size_t bar = l.find(" | ");
+    if (bar == std::string::npos || bar < 2 || l[0] != ' ') return false;
+    for (size_t i = 1; i < bar; ++i)
+        if (!isdigit(static_cast<unsigned char>(l[i]))) return false;
+    return true;
+}
+
+// `    |    ^~~~`
+bool is_caret_line(const std::string& l) {
+    size_t bar = l.find(" | ");
+    if (bar == std::string::npos || l.find_first_not_of(' ') != bar + 1) return false;
+    size_t caret = l.find_first_not_of(" \t", bar + 3);
+    if (caret == std::string::npos || l[caret] != '^') return false;
+    return l.find_first_not_of('~', caret + 1) == std::string::npos;
+}
+
 std::vector<std::string> error_files() {
     std::vector<std::string> files;
     for (const auto& entry : fs::directory_iterator(SHAPES_ERRORS_DIR))
@@ -126,17 +164,15 @@ TEST_P(ErrorFile, ReportsExactlyTheExpectedErrors) {
     std::istringstream lines(rendered);
     std::vector<std::string> all;
     for (std::string l; std::getline(lines, l);) all.push_back(l);
-    const std::regex header(R"(^.+:[0-9]+:[0-9]+: error\[E[0-9]{4}\]: .+$)");
-    const std::regex source(R"(^ [0-9]+ \| .*$)");
-    const std::regex caret(R"(^ +\| [ \t]*\^~*$)");
+
     size_t headers = 0;
     for (size_t i = 0; i < all.size(); ++i) {
         if (all[i].find(": error[") == std::string::npos) continue;
         ++headers;
-        EXPECT_TRUE(std::regex_match(all[i], header)) << all[i];
+        EXPECT_TRUE(is_header(all[i])) << all[i];
         ASSERT_LT(i + 2, all.size()) << rendered;
-        EXPECT_TRUE(std::regex_match(all[i + 1], source)) << all[i + 1];
-        EXPECT_TRUE(std::regex_match(all[i + 2], caret)) << all[i + 2];
+        EXPECT_TRUE(is_source_line(all[i + 1])) << all[i + 1];
+        EXPECT_TRUE(is_caret_line(all[i + 2])) << all[i + 2];
     }
     EXPECT_EQ(headers, diags.errors().size()) << rendered;
     if (HasFailure()) std::cerr << rendered;
