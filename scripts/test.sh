@@ -16,7 +16,7 @@ echo "== build and test under ASan + UBSan"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSHAPES_SANITIZE=ON -DSHAPES_BENCH=OFF > /dev/null
 ninja -C build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE slow
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE tool
 
 if [ -f compiler/front/fuzz/CMakeLists.txt ]; then
   echo "== libFuzzer smoke run on the front end"
