@@ -3,13 +3,52 @@
 
 #include <cctype>
 #include <map>
+#include <set>
 
 namespace shapes::back {
 
 std::string cpp_identifier(const std::string& s) {
+    // C++ keywords and alternative tokens; generated names never use them.
+    static const std::set<std::string> keywords{"alignas",       "alignof",     "and",
+                                                "and_eq",        "asm",         "auto",
+                                                "bitand",        "bitor",       "bool",
+                                                "break",         "case",        "catch",
+                                                "char",          "char8_t",     "char16_t",
+                                                "char32_t",      "class",       "compl",
+                                                "concept",       "const",       "consteval",
+                                                "constexpr",     "constinit",   "const_cast",
+                                                "continue",      "co_await",    "co_return",
+                                                "co_yield",      "decltype",    "default",
+                                                "delete",        "do",          "double",
+                                                "dynamic_cast",  "else",        "enum",
+                                                "explicit",      "export",      "extern",
+                                                "false",         "float",       "for",
+                                                "friend",        "goto",        "if",
+                                                "inline",        "int",         "long",
+                                                "mutable",       "namespace",   "new",
+                                                "noexcept",      "not",         "not_eq",
+                                                "nullptr",       "operator",    "or",
+                                                "or_eq",         "private",     "protected",
+                                                "public",        "register",    "reinterpret_cast",
+                                                "requires",      "return",      "short",
+                                                "signed",        "sizeof",      "static",
+                                                "static_assert", "static_cast", "struct",
+                                                "switch",        "template",    "this",
+                                                "thread_local",  "throw",       "true",
+                                                "try",           "typedef",     "typeid",
+                                                "typename",      "union",       "unsigned",
+                                                "using",         "virtual",     "void",
+                                                "volatile",      "wchar_t",     "while",
+                                                "xor",           "xor_eq",      "std",
+                                                "shapes"};
     std::string out;
     for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-    if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "m_" + out;
+    // Names reserved to the implementation: leading digit, _X..., or a double underscore.
+    if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0])) || out[0] == '_' ||
+        out.find("__") != std::string::npos)
+        out = "m_" + out;
+    while (out.find("__") != std::string::npos) out.replace(out.find("__"), 2, "_");
+    if (keywords.count(out)) out += "_";
     return out;
 }
 
@@ -69,7 +108,9 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
                    const CppFlavour& fl, bool with_normal) {
     const ir::Patch& patch = cx.scene.patches[pp.patch];
     const std::string& T = fl.dialect->scalar;
-    const std::string uv = fl.param + " u, " + fl.param + " v";
+    // A kernel may not read both parameters (a cap is flat in one of them).
+    const std::string uv =
+        "[[maybe_unused]] " + fl.param + " u, [[maybe_unused]] " + fl.param + " v";
     int lines = 0;
     os << "\n// patch " << patch.name << ": " << patch.u.name << " in ["
        << double_literal(patch.u.lo) << ", " << double_literal(patch.u.hi) << "]"
@@ -93,7 +134,8 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
             params[t.params[j]] = fl.param_ref(static_cast<int>(j));
         for (const KernelSig& sig : sigs)
             lines += kernel(os, cx, fl,
-                            shape + sig.name + "(" + uv + ", " + sig.params + ", const double* k)",
+                            shape + sig.name + "(" + uv + ", " + sig.params +
+                                ", [[maybe_unused]] const double* k)",
                             outputs_of(pp, sig.name), params);
     }
     os << "static constexpr double " << patch.name << "_k[] = {";

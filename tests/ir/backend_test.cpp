@@ -114,3 +114,11 @@ TEST(Backends, UnusedAttributesAreLeftOut) {
     EXPECT_EQ(back::emit_glsl(cx, back::Stage::Vertex).text.find("uv"), std::string::npos);
     EXPECT_EQ(back::emit_hlsl(cx, back::Stage::Vertex).text.find("uv"), std::string::npos);
 }
+
+TEST(Backends, ModuleNamesAreValidCppIdentifiers) {
+    EXPECT_EQ(back::cpp_identifier("wheel-0"), "wheel_0");
+    EXPECT_EQ(back::cpp_identifier("union"), "union_");
+    EXPECT_EQ(back::cpp_identifier("2tire"), "m_2tire");
+    EXPECT_EQ(back::cpp_identifier("_Hub"), "m_Hub");
+    EXPECT_EQ(back::cpp_identifier("a__b"), "m_a_b");
+}

@@ -10,14 +10,14 @@ namespace shapes_gen::const_param::iv {
 using shapes::Interval;
 
 // patch row_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void row_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void row_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0;
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.3) * shapes::cos(u) + Interval(2.0);
 }
-static inline void row_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void row_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -30,7 +30,7 @@ static inline void row_0_d1(const Interval& u, const Interval& v, Interval Pu[3]
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void row_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void row_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -51,14 +51,14 @@ static inline void row_0_d2(const Interval& u, const Interval& v, Interval Puu[3
 
 // patch row_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0 + Interval(k[0]);
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.3) * shapes::cos(u) + Interval(2.0);
 }
-static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -71,7 +71,7 @@ static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -90,15 +90,15 @@ static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double row_1_k[] = {0.7};
-static inline void row_1_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_1_k); }
-static inline void row_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_1_k); }
-static inline void row_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_1_k); }
+static inline void row_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_1_k); }
+static inline void row_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_1_k); }
+static inline void row_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_1_k); }
 
 // patch row_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double row_2_k[] = {1.4};
-static inline void row_2_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_2_k); }
-static inline void row_2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_2_k); }
-static inline void row_2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_2_k); }
+static inline void row_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_2_k); }
+static inline void row_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_2_k); }
+static inline void row_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_2_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
 // operation, which have no interval kernels.

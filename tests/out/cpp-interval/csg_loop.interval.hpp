@@ -10,13 +10,13 @@ namespace shapes_gen::csg_loop::iv {
 using shapes::Interval;
 
 // patch flange_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.2]
-static inline void flange_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = shapes::cos(u);
     P[1] = shapes::sin(u);
     P[2] = v;
 }
-static inline void flange_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -shapes::sin(u);
     Pu[1] = shapes::cos(u);
@@ -25,7 +25,7 @@ static inline void flange_0_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void flange_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -shapes::cos(u);
     Puu[1] = -shapes::sin(u);
@@ -39,13 +39,13 @@ static inline void flange_0_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void flange_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void flange_4_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,7 +68,7 @@ static inline void flange_4_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -76,7 +76,7 @@ static inline void flange_5_eval(const Interval& u, const Interval& v, Interval 
     P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
-static inline void flange_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = shapes::cos(v);
@@ -88,7 +88,7 @@ static inline void flange_5_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t1 + Interval(0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -104,7 +104,7 @@ static inline void flange_5_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -112,7 +112,7 @@ static inline void flange_6_eval(const Interval& u, const Interval& v, Interval 
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
-static inline void flange_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -124,7 +124,7 @@ static inline void flange_6_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -140,7 +140,7 @@ static inline void flange_6_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_7_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -148,7 +148,7 @@ static inline void flange_7_eval(const Interval& u, const Interval& v, Interval 
     P[1] = u * shapes::sin(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
     P[2] = Interval(0.0);
 }
-static inline void flange_7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -160,7 +160,7 @@ static inline void flange_7_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -176,7 +176,7 @@ static inline void flange_7_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_8_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -184,7 +184,7 @@ static inline void flange_8_eval(const Interval& u, const Interval& v, Interval 
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.0);
 }
-static inline void flange_8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -196,7 +196,7 @@ static inline void flange_8_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -212,13 +212,13 @@ static inline void flange_8_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_9: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_9_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.2);
 }
-static inline void flange_9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -227,7 +227,7 @@ static inline void flange_9_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -241,7 +241,7 @@ static inline void flange_9_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_10_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -249,7 +249,7 @@ static inline void flange_10_eval(const Interval& u, const Interval& v, Interval
     P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
-static inline void flange_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = shapes::cos(v);
@@ -261,7 +261,7 @@ static inline void flange_10_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -277,7 +277,7 @@ static inline void flange_10_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -285,7 +285,7 @@ static inline void flange_11_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
-static inline void flange_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -297,7 +297,7 @@ static inline void flange_11_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -313,7 +313,7 @@ static inline void flange_11_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_12_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -321,7 +321,7 @@ static inline void flange_12_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * shapes::sin(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
     P[2] = Interval(0.2);
 }
-static inline void flange_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -333,7 +333,7 @@ static inline void flange_12_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -349,7 +349,7 @@ static inline void flange_12_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_13_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -357,7 +357,7 @@ static inline void flange_13_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.2);
 }
-static inline void flange_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -369,7 +369,7 @@ static inline void flange_13_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -385,13 +385,13 @@ static inline void flange_13_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_14: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_14_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.12) * shapes::cos(u) + Interval(0.6);
     P[1] = Interval(0.12) * shapes::sin(u);
     P[2] = v - Interval(0.2);
 }
-static inline void flange_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.12) * shapes::sin(u));
     Pu[1] = Interval(0.12) * shapes::cos(u);
@@ -400,7 +400,7 @@ static inline void flange_14_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void flange_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.12) * shapes::cos(u));
     Puu[1] = -(Interval(0.12) * shapes::sin(u));
@@ -414,13 +414,13 @@ static inline void flange_14_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_18: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_18_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(0.6);
     P[1] = v;
     P[2] = Interval(-0.2);
 }
-static inline void flange_18_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -429,7 +429,7 @@ static inline void flange_18_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_18_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -443,7 +443,7 @@ static inline void flange_18_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_19_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -451,7 +451,7 @@ static inline void flange_19_eval(const Interval& u, const Interval& v, Interval
     P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
-static inline void flange_19_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -463,7 +463,7 @@ static inline void flange_19_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_19_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -479,7 +479,7 @@ static inline void flange_19_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_20_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -487,7 +487,7 @@ static inline void flange_20_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
-static inline void flange_20_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -499,7 +499,7 @@ static inline void flange_20_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_20_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -515,7 +515,7 @@ static inline void flange_20_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_21_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -523,7 +523,7 @@ static inline void flange_21_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
     P[2] = Interval(-0.2);
 }
-static inline void flange_21_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -535,7 +535,7 @@ static inline void flange_21_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_21_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -551,7 +551,7 @@ static inline void flange_21_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_22_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -559,7 +559,7 @@ static inline void flange_22_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(-0.2);
 }
-static inline void flange_22_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -571,7 +571,7 @@ static inline void flange_22_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_22_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -587,13 +587,13 @@ static inline void flange_22_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_23: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_23_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_23_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(0.6);
     P[1] = v;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_23_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -602,7 +602,7 @@ static inline void flange_23_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_23_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_23_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -616,7 +616,7 @@ static inline void flange_23_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_24_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -624,7 +624,7 @@ static inline void flange_24_eval(const Interval& u, const Interval& v, Interval
     P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_24_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -636,7 +636,7 @@ static inline void flange_24_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_24_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -652,7 +652,7 @@ static inline void flange_24_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_25_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -660,7 +660,7 @@ static inline void flange_25_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_25_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -672,7 +672,7 @@ static inline void flange_25_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_25_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -688,7 +688,7 @@ static inline void flange_25_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_26_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -696,7 +696,7 @@ static inline void flange_26_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_26_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -708,7 +708,7 @@ static inline void flange_26_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_26_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -724,7 +724,7 @@ static inline void flange_26_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_27_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -732,7 +732,7 @@ static inline void flange_27_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_27_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -744,7 +744,7 @@ static inline void flange_27_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_27_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -761,7 +761,7 @@ static inline void flange_27_d2(const Interval& u, const Interval& v, Interval P
 
 // patch flange_28: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 // shape0: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::sin(u);
     const Interval t1 = Interval(0.12) * shapes::cos(u) + Interval(0.6);
@@ -769,7 +769,7 @@ static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t0 + Interval(k[1]) * t1;
     P[2] = v - Interval(0.2);
 }
-static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(u);
     const Interval t1 = Interval(0.12) * shapes::sin(u);
@@ -780,7 +780,7 @@ static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(u);
     const Interval t1 = Interval(0.12) * shapes::sin(u);
@@ -795,20 +795,20 @@ static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_28_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_28_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_28_k); }
-static inline void flange_28_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
-static inline void flange_28_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
+static inline void flange_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_28_k); }
+static inline void flange_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
+static inline void flange_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
 
 // patch flange_32: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape1_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = Interval(0.5000000000000001) * t0 - Interval(k[0]) * v;
     P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
     P[2] = Interval(k[1]);
 }
-static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.5000000000000001);
     Pu[1] = Interval(k[0]);
@@ -817,7 +817,7 @@ static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.5000000000000001);
     Pv[2] = Interval(0.0);
 }
-static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -830,13 +830,13 @@ static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_32_k[] = {0.8660254037844386, -0.2, -0.8660254037844386, -1.0};
-static inline void flange_32_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_32_k); }
-static inline void flange_32_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
-static inline void flange_32_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
+static inline void flange_32_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_32_k); }
+static inline void flange_32_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
+static inline void flange_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -846,7 +846,7 @@ static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(-0.2);
 }
-static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -862,7 +862,7 @@ static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
-static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -880,13 +880,13 @@ static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_33_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_33_k); }
-static inline void flange_33_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
-static inline void flange_33_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
+static inline void flange_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_33_k); }
+static inline void flange_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
+static inline void flange_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -896,7 +896,7 @@ static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(-0.2);
 }
-static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -912,7 +912,7 @@ static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
-static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -930,13 +930,13 @@ static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_34_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_34_k); }
-static inline void flange_34_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
-static inline void flange_34_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
+static inline void flange_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_34_k); }
+static inline void flange_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
+static inline void flange_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -946,7 +946,7 @@ static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(-0.2);
 }
-static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -962,7 +962,7 @@ static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
-static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -980,13 +980,13 @@ static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_35_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_35_k); }
-static inline void flange_35_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
-static inline void flange_35_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
+static inline void flange_35_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_35_k); }
+static inline void flange_35_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
+static inline void flange_35_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape5_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -996,7 +996,7 @@ static inline void shape5_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(-0.2);
 }
-static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1012,7 +1012,7 @@ static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
-static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1030,20 +1030,20 @@ static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_36_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_36_k); }
-static inline void flange_36_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
-static inline void flange_36_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
+static inline void flange_36_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_36_k); }
+static inline void flange_36_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
+static inline void flange_36_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
 
 // patch flange_37: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape6_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = Interval(0.5000000000000001) * t0 - Interval(k[0]) * v;
     P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
     P[2] = Interval(k[1]);
 }
-static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.5000000000000001);
     Pu[1] = Interval(k[0]);
@@ -1052,7 +1052,7 @@ static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.5000000000000001);
     Pv[2] = Interval(0.0);
 }
-static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -1065,13 +1065,13 @@ static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_37_k[] = {0.8660254037844386, 0.39999999999999997, -0.8660254037844386, 1.0};
-static inline void flange_37_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_37_k); }
-static inline void flange_37_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
-static inline void flange_37_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
+static inline void flange_37_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_37_k); }
+static inline void flange_37_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
+static inline void flange_37_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -1081,7 +1081,7 @@ static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(k[2]);
 }
-static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1097,7 +1097,7 @@ static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
-static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1115,13 +1115,13 @@ static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_38_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_38_k); }
-static inline void flange_38_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
-static inline void flange_38_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
+static inline void flange_38_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_38_k); }
+static inline void flange_38_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
+static inline void flange_38_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -1131,7 +1131,7 @@ static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(k[2]);
 }
-static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1147,7 +1147,7 @@ static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
-static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1165,13 +1165,13 @@ static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_39_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_39_k); }
-static inline void flange_39_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
-static inline void flange_39_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
+static inline void flange_39_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_39_k); }
+static inline void flange_39_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
+static inline void flange_39_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape9_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -1181,7 +1181,7 @@ static inline void shape9_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(k[2]);
 }
-static inline void shape9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1197,7 +1197,7 @@ static inline void shape9_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
-static inline void shape9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1215,13 +1215,13 @@ static inline void shape9_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_40_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_40_k); }
-static inline void flange_40_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
-static inline void flange_40_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
+static inline void flange_40_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_40_k); }
+static inline void flange_40_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
+static inline void flange_40_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape10_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -1231,7 +1231,7 @@ static inline void shape10_eval(const Interval& u, const Interval& v, Interval P
     P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
     P[2] = Interval(k[2]);
 }
-static inline void shape10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1247,7 +1247,7 @@ static inline void shape10_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
-static inline void shape10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1265,26 +1265,26 @@ static inline void shape10_d2(const Interval& u, const Interval& v, Interval Puu
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_41_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_41_k); }
-static inline void flange_41_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
-static inline void flange_41_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
+static inline void flange_41_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_41_k); }
+static inline void flange_41_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
+static inline void flange_41_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_42_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_42_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_42_k); }
-static inline void flange_42_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
-static inline void flange_42_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
+static inline void flange_42_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_42_k); }
+static inline void flange_42_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
+static inline void flange_42_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
 
 // patch flange_46: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape11: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape11_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = Interval(k[0]) * t0 - Interval(k[1]) * v;
     P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
     P[2] = Interval(-0.2);
 }
-static inline void shape11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(k[0]);
     Pu[1] = Interval(k[1]);
@@ -1293,7 +1293,7 @@ static inline void shape11_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(k[0]);
     Pv[2] = Interval(0.0);
 }
-static inline void shape11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -1306,44 +1306,44 @@ static inline void shape11_d2(const Interval& u, const Interval& v, Interval Puu
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_46_k[] = {-0.4999999999999998, 0.8660254037844387, -0.8660254037844387};
-static inline void flange_46_eval(const Interval& u, const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_46_k); }
-static inline void flange_46_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
-static inline void flange_46_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
+static inline void flange_46_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_46_k); }
+static inline void flange_46_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
+static inline void flange_46_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_47_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_47_k); }
-static inline void flange_47_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
-static inline void flange_47_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
+static inline void flange_47_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_47_k); }
+static inline void flange_47_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
+static inline void flange_47_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_48_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_48_k); }
-static inline void flange_48_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
-static inline void flange_48_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
+static inline void flange_48_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_48_k); }
+static inline void flange_48_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
+static inline void flange_48_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_49_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_49_k); }
-static inline void flange_49_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
-static inline void flange_49_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
+static inline void flange_49_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_49_k); }
+static inline void flange_49_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
+static inline void flange_49_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_50_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_50_k); }
-static inline void flange_50_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
-static inline void flange_50_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
+static inline void flange_50_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_50_k); }
+static inline void flange_50_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
+static inline void flange_50_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
 
 // patch flange_51: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape12: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape12_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = Interval(k[0]) * t0 - Interval(k[1]) * v;
     P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
     P[2] = Interval(k[2]);
 }
-static inline void shape12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(k[0]);
     Pu[1] = Interval(k[1]);
@@ -1352,7 +1352,7 @@ static inline void shape12_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(k[0]);
     Pv[2] = Interval(0.0);
 }
-static inline void shape12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -1365,36 +1365,36 @@ static inline void shape12_d2(const Interval& u, const Interval& v, Interval Puu
     Pvv[2] = Interval(0.0);
 }
 static constexpr double flange_51_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.8660254037844387};
-static inline void flange_51_eval(const Interval& u, const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_51_k); }
-static inline void flange_51_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
-static inline void flange_51_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
+static inline void flange_51_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_51_k); }
+static inline void flange_51_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
+static inline void flange_51_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_52_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_52_k); }
-static inline void flange_52_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
-static inline void flange_52_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
+static inline void flange_52_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_52_k); }
+static inline void flange_52_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
+static inline void flange_52_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_53_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_53_k); }
-static inline void flange_53_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
-static inline void flange_53_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
+static inline void flange_53_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_53_k); }
+static inline void flange_53_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
+static inline void flange_53_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_54_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_54_k); }
-static inline void flange_54_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
-static inline void flange_54_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
+static inline void flange_54_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_54_k); }
+static inline void flange_54_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
+static inline void flange_54_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_55_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_55_k); }
-static inline void flange_55_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
-static inline void flange_55_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
+static inline void flange_55_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_55_k); }
+static inline void flange_55_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
+static inline void flange_55_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
 
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_56_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_56_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::sin(u);
     const Interval t1 = Interval(0.12) * shapes::cos(u) + Interval(0.6);
@@ -1402,7 +1402,7 @@ static inline void flange_56_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t1 - t0;
     P[2] = Interval(0.2) - v + Interval(2.0) * (v - Interval(0.2));
 }
-static inline void flange_56_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_56_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(u);
     const Interval t1 = Interval(0.12) * shapes::sin(u);
@@ -1413,7 +1413,7 @@ static inline void flange_56_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void flange_56_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_56_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(u);
     const Interval t1 = Interval(0.12) * shapes::sin(u);
@@ -1429,14 +1429,14 @@ static inline void flange_56_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_60: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_60_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_60_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = -t0 - Interval(1.2246467991473532e-16) * v;
     P[1] = Interval(1.2246467991473532e-16) * t0 - v;
     P[2] = Interval(-0.2);
 }
-static inline void flange_60_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_60_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(-1.0);
     Pu[1] = Interval(1.2246467991473532e-16);
@@ -1445,7 +1445,7 @@ static inline void flange_60_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(-1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_60_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_60_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -1459,7 +1459,7 @@ static inline void flange_60_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_61_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -1469,7 +1469,7 @@ static inline void flange_61_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(-0.2);
 }
-static inline void flange_61_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_61_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1484,7 +1484,7 @@ static inline void flange_61_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t5;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_61_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1503,7 +1503,7 @@ static inline void flange_61_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_62: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_62_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_62_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -1513,7 +1513,7 @@ static inline void flange_62_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(-0.2);
 }
-static inline void flange_62_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_62_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1530,7 +1530,7 @@ static inline void flange_62_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.2246467991473532e-16) * (t7 - t4) - t3;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_62_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_62_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1548,7 +1548,7 @@ static inline void flange_62_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_63: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_63_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_63_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -1558,7 +1558,7 @@ static inline void flange_63_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(-0.2);
 }
-static inline void flange_63_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_63_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1574,7 +1574,7 @@ static inline void flange_63_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_63_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1593,7 +1593,7 @@ static inline void flange_63_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_64: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_64_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_64_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -1603,7 +1603,7 @@ static inline void flange_64_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(-0.2);
 }
-static inline void flange_64_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_64_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1620,7 +1620,7 @@ static inline void flange_64_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.2246467991473532e-16) * (t6 - t4) - t3;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_64_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_64_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1638,14 +1638,14 @@ static inline void flange_64_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_65: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_65_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_65_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = u + Interval(0.6);
     P[0] = -t0 - Interval(1.2246467991473532e-16) * v;
     P[1] = Interval(1.2246467991473532e-16) * t0 - v;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_65_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_65_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(-1.0);
     Pu[1] = Interval(1.2246467991473532e-16);
@@ -1654,7 +1654,7 @@ static inline void flange_65_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(-1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void flange_65_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_65_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -1668,7 +1668,7 @@ static inline void flange_65_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_66_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -1678,7 +1678,7 @@ static inline void flange_66_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_66_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_66_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1693,7 +1693,7 @@ static inline void flange_66_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t5;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_66_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1712,7 +1712,7 @@ static inline void flange_66_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_67: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_67_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_67_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -1722,7 +1722,7 @@ static inline void flange_67_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_67_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_67_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1739,7 +1739,7 @@ static inline void flange_67_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.2246467991473532e-16) * (t7 - t4) - t3;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_67_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_67_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1757,7 +1757,7 @@ static inline void flange_67_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_68: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_68_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_68_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -1767,7 +1767,7 @@ static inline void flange_68_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_68_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_68_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1783,7 +1783,7 @@ static inline void flange_68_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_68_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1802,7 +1802,7 @@ static inline void flange_68_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch flange_69: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_69_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void flange_69_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -1812,7 +1812,7 @@ static inline void flange_69_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_69_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_69_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
@@ -1829,7 +1829,7 @@ static inline void flange_69_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.2246467991473532e-16) * (t6 - t4) - t3;
     Pv[2] = Interval(0.0);
 }
-static inline void flange_69_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void flange_69_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
@@ -1848,135 +1848,135 @@ static inline void flange_69_d2(const Interval& u, const Interval& v, Interval P
 
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_70_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_70_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_70_k); }
-static inline void flange_70_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
-static inline void flange_70_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
+static inline void flange_70_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_70_k); }
+static inline void flange_70_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
+static inline void flange_70_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
 
 // patch flange_74: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_74_k[] = {-0.5000000000000004, -0.8660254037844384, 0.8660254037844384};
-static inline void flange_74_eval(const Interval& u, const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_74_k); }
-static inline void flange_74_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
-static inline void flange_74_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
+static inline void flange_74_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_74_k); }
+static inline void flange_74_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
+static inline void flange_74_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_75_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_75_k); }
-static inline void flange_75_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
-static inline void flange_75_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
+static inline void flange_75_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_75_k); }
+static inline void flange_75_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
+static inline void flange_75_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_76_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_76_k); }
-static inline void flange_76_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
-static inline void flange_76_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
+static inline void flange_76_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_76_k); }
+static inline void flange_76_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
+static inline void flange_76_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_77_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_77_k); }
-static inline void flange_77_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
-static inline void flange_77_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
+static inline void flange_77_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_77_k); }
+static inline void flange_77_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
+static inline void flange_77_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_78_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_78_k); }
-static inline void flange_78_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
-static inline void flange_78_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
+static inline void flange_78_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_78_k); }
+static inline void flange_78_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
+static inline void flange_78_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
 
 // patch flange_79: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_79_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, 0.8660254037844384};
-static inline void flange_79_eval(const Interval& u, const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_79_k); }
-static inline void flange_79_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
-static inline void flange_79_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
+static inline void flange_79_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_79_k); }
+static inline void flange_79_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
+static inline void flange_79_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_80_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_80_k); }
-static inline void flange_80_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
-static inline void flange_80_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
+static inline void flange_80_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_80_k); }
+static inline void flange_80_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
+static inline void flange_80_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_81_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_81_k); }
-static inline void flange_81_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
-static inline void flange_81_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
+static inline void flange_81_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_81_k); }
+static inline void flange_81_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
+static inline void flange_81_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_82_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_82_k); }
-static inline void flange_82_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
-static inline void flange_82_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
+static inline void flange_82_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_82_k); }
+static inline void flange_82_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
+static inline void flange_82_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_83_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_83_k); }
-static inline void flange_83_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
-static inline void flange_83_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
+static inline void flange_83_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_83_k); }
+static inline void flange_83_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
+static inline void flange_83_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_84_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_84_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_84_k); }
-static inline void flange_84_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
-static inline void flange_84_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
+static inline void flange_84_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_84_k); }
+static inline void flange_84_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
+static inline void flange_84_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
 
 // patch flange_88: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_88_k[] = {-0.8660254037844386, -0.2, 0.8660254037844386, -1.0};
-static inline void flange_88_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_88_k); }
-static inline void flange_88_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
-static inline void flange_88_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
+static inline void flange_88_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_88_k); }
+static inline void flange_88_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
+static inline void flange_88_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_89_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_89_k); }
-static inline void flange_89_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
-static inline void flange_89_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
+static inline void flange_89_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_89_k); }
+static inline void flange_89_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
+static inline void flange_89_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_90_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_90_k); }
-static inline void flange_90_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
-static inline void flange_90_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
+static inline void flange_90_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_90_k); }
+static inline void flange_90_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
+static inline void flange_90_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_91_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_91_k); }
-static inline void flange_91_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
-static inline void flange_91_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
+static inline void flange_91_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_91_k); }
+static inline void flange_91_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
+static inline void flange_91_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_92_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_92_k); }
-static inline void flange_92_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
-static inline void flange_92_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
+static inline void flange_92_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_92_k); }
+static inline void flange_92_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
+static inline void flange_92_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
 
 // patch flange_93: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_93_k[] = {-0.8660254037844386, 0.39999999999999997, 0.8660254037844386, 1.0};
-static inline void flange_93_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_93_k); }
-static inline void flange_93_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
-static inline void flange_93_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
+static inline void flange_93_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_93_k); }
+static inline void flange_93_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
+static inline void flange_93_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_94_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_94_k); }
-static inline void flange_94_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
-static inline void flange_94_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
+static inline void flange_94_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_94_k); }
+static inline void flange_94_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
+static inline void flange_94_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_95_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_95_k); }
-static inline void flange_95_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
-static inline void flange_95_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
+static inline void flange_95_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_95_k); }
+static inline void flange_95_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
+static inline void flange_95_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_96_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_96_k); }
-static inline void flange_96_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
-static inline void flange_96_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
+static inline void flange_96_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_96_k); }
+static inline void flange_96_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
+static inline void flange_96_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_97_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_97_k); }
-static inline void flange_97_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
-static inline void flange_97_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
+static inline void flange_97_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_97_k); }
+static inline void flange_97_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
+static inline void flange_97_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
 // operation, which have no interval kernels.

@@ -10,13 +10,13 @@ namespace shapes_gen::difference::iv {
 using shapes::Interval;
 
 // patch drilled_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void drilled_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.6) * shapes::cos(u);
     P[1] = Interval(0.6) * shapes::sin(u);
     P[2] = v;
 }
-static inline void drilled_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.6) * shapes::sin(u));
     Pu[1] = Interval(0.6) * shapes::cos(u);
@@ -25,7 +25,7 @@ static inline void drilled_0_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void drilled_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.6) * shapes::cos(u));
     Puu[1] = -(Interval(0.6) * shapes::sin(u));
@@ -39,13 +39,13 @@ static inline void drilled_0_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_4: x in [-0.3, 0.3], y in [-0.3, 0.3]
-static inline void drilled_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void drilled_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void drilled_4_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,7 +68,7 @@ static inline void drilled_4_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -76,7 +76,7 @@ static inline void drilled_5_eval(const Interval& u, const Interval& v, Interval
     P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void drilled_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.6) * shapes::cos(v);
@@ -88,7 +88,7 @@ static inline void drilled_5_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t1 + Interval(0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -104,7 +104,7 @@ static inline void drilled_5_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -112,7 +112,7 @@ static inline void drilled_6_eval(const Interval& u, const Interval& v, Interval
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void drilled_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -124,7 +124,7 @@ static inline void drilled_6_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -140,7 +140,7 @@ static inline void drilled_6_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_7_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -148,7 +148,7 @@ static inline void drilled_7_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
     P[2] = Interval(0.0);
 }
-static inline void drilled_7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -160,7 +160,7 @@ static inline void drilled_7_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -176,7 +176,7 @@ static inline void drilled_7_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_8_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -184,7 +184,7 @@ static inline void drilled_8_eval(const Interval& u, const Interval& v, Interval
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(0.0);
 }
-static inline void drilled_8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -196,7 +196,7 @@ static inline void drilled_8_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -212,13 +212,13 @@ static inline void drilled_8_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_9: x in [-0.3, 0.3], y in [-0.3, 0.3]
-static inline void drilled_9_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void drilled_9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -227,7 +227,7 @@ static inline void drilled_9_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -241,7 +241,7 @@ static inline void drilled_9_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_10_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -249,7 +249,7 @@ static inline void drilled_10_eval(const Interval& u, const Interval& v, Interva
     P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void drilled_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.6) * shapes::cos(v);
@@ -261,7 +261,7 @@ static inline void drilled_10_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1 + Interval(0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -277,7 +277,7 @@ static inline void drilled_10_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -285,7 +285,7 @@ static inline void drilled_11_eval(const Interval& u, const Interval& v, Interva
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void drilled_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -297,7 +297,7 @@ static inline void drilled_11_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -313,7 +313,7 @@ static inline void drilled_11_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_12_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -321,7 +321,7 @@ static inline void drilled_12_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
     P[2] = Interval(1.0);
 }
-static inline void drilled_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -333,7 +333,7 @@ static inline void drilled_12_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -349,7 +349,7 @@ static inline void drilled_12_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_13_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -357,7 +357,7 @@ static inline void drilled_13_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(1.0);
 }
-static inline void drilled_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -369,7 +369,7 @@ static inline void drilled_13_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
@@ -385,13 +385,13 @@ static inline void drilled_13_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_14: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
-static inline void drilled_14_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.15) * shapes::cos(u) + Interval(0.3);
     P[1] = Interval(0.15) * shapes::sin(u) + Interval(0.05);
     P[2] = v - Interval(0.5);
 }
-static inline void drilled_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.15) * shapes::sin(u));
     Pu[1] = Interval(0.15) * shapes::cos(u);
@@ -400,7 +400,7 @@ static inline void drilled_14_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void drilled_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.15) * shapes::cos(u));
     Puu[1] = -(Interval(0.15) * shapes::sin(u));
@@ -414,13 +414,13 @@ static inline void drilled_14_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_18: x in [-0.075, 0.075], y in [-0.075, 0.075]
-static inline void drilled_18_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(0.3);
     P[1] = v + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_18_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -429,7 +429,7 @@ static inline void drilled_18_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_18_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -443,7 +443,7 @@ static inline void drilled_18_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_19_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -451,7 +451,7 @@ static inline void drilled_19_eval(const Interval& u, const Interval& v, Interva
     P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_19_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -463,7 +463,7 @@ static inline void drilled_19_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1 + Interval(0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_19_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -479,7 +479,7 @@ static inline void drilled_19_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_20_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -487,7 +487,7 @@ static inline void drilled_20_eval(const Interval& u, const Interval& v, Interva
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_20_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -499,7 +499,7 @@ static inline void drilled_20_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_20_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -515,7 +515,7 @@ static inline void drilled_20_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_21_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -523,7 +523,7 @@ static inline void drilled_21_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_21_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -535,7 +535,7 @@ static inline void drilled_21_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_21_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -551,7 +551,7 @@ static inline void drilled_21_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_22_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -559,7 +559,7 @@ static inline void drilled_22_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_22_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -571,7 +571,7 @@ static inline void drilled_22_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_22_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -587,13 +587,13 @@ static inline void drilled_22_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_23: x in [-0.075, 0.075], y in [-0.075, 0.075]
-static inline void drilled_23_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_23_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(0.3);
     P[1] = v + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_23_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -602,7 +602,7 @@ static inline void drilled_23_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_23_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_23_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -616,7 +616,7 @@ static inline void drilled_23_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_24_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -624,7 +624,7 @@ static inline void drilled_24_eval(const Interval& u, const Interval& v, Interva
     P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_24_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -636,7 +636,7 @@ static inline void drilled_24_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1 + Interval(0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_24_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -652,7 +652,7 @@ static inline void drilled_24_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_25_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -660,7 +660,7 @@ static inline void drilled_25_eval(const Interval& u, const Interval& v, Interva
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_25_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -672,7 +672,7 @@ static inline void drilled_25_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_25_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -688,7 +688,7 @@ static inline void drilled_25_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_26_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -696,7 +696,7 @@ static inline void drilled_26_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_26_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -708,7 +708,7 @@ static inline void drilled_26_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_26_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);
@@ -724,7 +724,7 @@ static inline void drilled_26_d2(const Interval& u, const Interval& v, Interval 
 }
 
 // patch drilled_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_27_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void drilled_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -732,7 +732,7 @@ static inline void drilled_27_eval(const Interval& u, const Interval& v, Interva
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_27_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
@@ -744,7 +744,7 @@ static inline void drilled_27_d1(const Interval& u, const Interval& v, Interval 
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void drilled_27_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void drilled_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::cos(v);
     const Interval t1 = Interval(0.15) * shapes::sin(v);

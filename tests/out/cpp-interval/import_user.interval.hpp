@@ -10,13 +10,13 @@ namespace shapes_gen::import_user::iv {
 using shapes::Interval;
 
 // patch pegs_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void pegs_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.2) * shapes::cos(u);
     P[1] = Interval(0.2) * shapes::sin(u);
     P[2] = v;
 }
-static inline void pegs_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.2) * shapes::sin(u));
     Pu[1] = Interval(0.2) * shapes::cos(u);
@@ -25,7 +25,7 @@ static inline void pegs_0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void pegs_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.2) * shapes::cos(u));
     Puu[1] = -(Interval(0.2) * shapes::sin(u));
@@ -39,13 +39,13 @@ static inline void pegs_0_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_4: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void pegs_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void pegs_4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,7 +68,7 @@ static inline void pegs_4_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -76,7 +76,7 @@ static inline void pegs_5_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void pegs_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
@@ -88,7 +88,7 @@ static inline void pegs_5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -104,7 +104,7 @@ static inline void pegs_5_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -112,7 +112,7 @@ static inline void pegs_6_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void pegs_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -124,7 +124,7 @@ static inline void pegs_6_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -140,7 +140,7 @@ static inline void pegs_6_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_7_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -148,7 +148,7 @@ static inline void pegs_7_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
     P[2] = Interval(0.0);
 }
-static inline void pegs_7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -160,7 +160,7 @@ static inline void pegs_7_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -176,7 +176,7 @@ static inline void pegs_7_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_8_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -184,7 +184,7 @@ static inline void pegs_8_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
-static inline void pegs_8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -196,7 +196,7 @@ static inline void pegs_8_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -212,13 +212,13 @@ static inline void pegs_8_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_9: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_9_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void pegs_9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -227,7 +227,7 @@ static inline void pegs_9_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -241,7 +241,7 @@ static inline void pegs_9_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_10_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -249,7 +249,7 @@ static inline void pegs_10_eval(const Interval& u, const Interval& v, Interval P
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void pegs_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
@@ -261,7 +261,7 @@ static inline void pegs_10_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -277,7 +277,7 @@ static inline void pegs_10_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch pegs_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -285,7 +285,7 @@ static inline void pegs_11_eval(const Interval& u, const Interval& v, Interval P
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void pegs_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -297,7 +297,7 @@ static inline void pegs_11_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -313,7 +313,7 @@ static inline void pegs_11_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch pegs_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_12_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -321,7 +321,7 @@ static inline void pegs_12_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
     P[2] = Interval(1.0);
 }
-static inline void pegs_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -333,7 +333,7 @@ static inline void pegs_12_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -349,7 +349,7 @@ static inline void pegs_12_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch pegs_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_13_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -357,7 +357,7 @@ static inline void pegs_13_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
-static inline void pegs_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -369,7 +369,7 @@ static inline void pegs_13_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -385,14 +385,14 @@ static inline void pegs_13_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch pegs_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pegs_14_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pegs_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.24) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0;
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.24) * shapes::cos(u) + Interval(1.0);
 }
-static inline void pegs_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -405,7 +405,7 @@ static inline void pegs_14_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void pegs_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pegs_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -426,13 +426,13 @@ static inline void pegs_14_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch pegs_15: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.2) * shapes::cos(u) + Interval(k[0]);
     P[1] = Interval(0.2) * shapes::sin(u);
     P[2] = v;
 }
-static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.2) * shapes::sin(u));
     Pu[1] = Interval(0.2) * shapes::cos(u);
@@ -441,7 +441,7 @@ static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.2) * shapes::cos(u));
     Puu[1] = -(Interval(0.2) * shapes::sin(u));
@@ -454,19 +454,19 @@ static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_15_k[] = {0.65};
-static inline void pegs_15_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_15_k); }
-static inline void pegs_15_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
-static inline void pegs_15_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
+static inline void pegs_15_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_15_k); }
+static inline void pegs_15_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
+static inline void pegs_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
 
 // patch pegs_19: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(k[0]);
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -475,7 +475,7 @@ static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -488,13 +488,13 @@ static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_19_k[] = {0.65};
-static inline void pegs_19_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_19_k); }
-static inline void pegs_19_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
-static inline void pegs_19_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
+static inline void pegs_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_19_k); }
+static inline void pegs_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
+static inline void pegs_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
 
 // patch pegs_20: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -502,7 +502,7 @@ static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
@@ -514,7 +514,7 @@ static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -529,13 +529,13 @@ static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_20_k[] = {0.65};
-static inline void pegs_20_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_20_k); }
-static inline void pegs_20_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
-static inline void pegs_20_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
+static inline void pegs_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_20_k); }
+static inline void pegs_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
+static inline void pegs_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
 
 // patch pegs_21: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -543,7 +543,7 @@ static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -555,7 +555,7 @@ static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -570,13 +570,13 @@ static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_21_k[] = {0.65};
-static inline void pegs_21_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_21_k); }
-static inline void pegs_21_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
-static inline void pegs_21_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
+static inline void pegs_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_21_k); }
+static inline void pegs_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
+static inline void pegs_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
 
 // patch pegs_22: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -584,7 +584,7 @@ static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
     P[2] = Interval(0.0);
 }
-static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -596,7 +596,7 @@ static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -611,13 +611,13 @@ static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_22_k[] = {0.65};
-static inline void pegs_22_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_22_k); }
-static inline void pegs_22_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
-static inline void pegs_22_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
+static inline void pegs_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_22_k); }
+static inline void pegs_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
+static inline void pegs_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
 
 // patch pegs_23: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape5_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -625,7 +625,7 @@ static inline void shape5_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
-static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -637,7 +637,7 @@ static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -652,19 +652,19 @@ static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_23_k[] = {0.65};
-static inline void pegs_23_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_23_k); }
-static inline void pegs_23_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
-static inline void pegs_23_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
+static inline void pegs_23_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_23_k); }
+static inline void pegs_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
+static inline void pegs_23_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
 
 // patch pegs_24: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape6_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(k[0]);
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -673,7 +673,7 @@ static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -686,13 +686,13 @@ static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_24_k[] = {0.65};
-static inline void pegs_24_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_24_k); }
-static inline void pegs_24_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
-static inline void pegs_24_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
+static inline void pegs_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_24_k); }
+static inline void pegs_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
+static inline void pegs_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
 
 // patch pegs_25: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -700,7 +700,7 @@ static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
@@ -712,7 +712,7 @@ static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -727,13 +727,13 @@ static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_25_k[] = {0.65};
-static inline void pegs_25_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_25_k); }
-static inline void pegs_25_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
-static inline void pegs_25_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
+static inline void pegs_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_25_k); }
+static inline void pegs_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
+static inline void pegs_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
 
 // patch pegs_26: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -741,7 +741,7 @@ static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -753,7 +753,7 @@ static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -768,13 +768,13 @@ static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_26_k[] = {0.65};
-static inline void pegs_26_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_26_k); }
-static inline void pegs_26_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
-static inline void pegs_26_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
+static inline void pegs_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_26_k); }
+static inline void pegs_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
+static inline void pegs_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
 
 // patch pegs_27: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape9_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -782,7 +782,7 @@ static inline void shape9_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
     P[2] = Interval(1.0);
 }
-static inline void shape9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -794,7 +794,7 @@ static inline void shape9_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -809,13 +809,13 @@ static inline void shape9_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_27_k[] = {0.65};
-static inline void pegs_27_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_27_k); }
-static inline void pegs_27_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
-static inline void pegs_27_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
+static inline void pegs_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_27_k); }
+static inline void pegs_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
+static inline void pegs_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
 
 // patch pegs_28: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape10_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -823,7 +823,7 @@ static inline void shape10_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
-static inline void shape10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -835,7 +835,7 @@ static inline void shape10_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
@@ -850,20 +850,20 @@ static inline void shape10_d2(const Interval& u, const Interval& v, Interval Puu
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_28_k[] = {0.65};
-static inline void pegs_28_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_28_k); }
-static inline void pegs_28_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
-static inline void pegs_28_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
+static inline void pegs_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_28_k); }
+static inline void pegs_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
+static inline void pegs_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
 
 // patch pegs_29: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape11: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape11_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.24) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0 + Interval(k[0]);
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.24) * shapes::cos(u) + Interval(1.0);
 }
-static inline void shape11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -876,7 +876,7 @@ static inline void shape11_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void shape11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -895,81 +895,81 @@ static inline void shape11_d2(const Interval& u, const Interval& v, Interval Puu
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pegs_29_k[] = {0.65};
-static inline void pegs_29_eval(const Interval& u, const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_29_k); }
-static inline void pegs_29_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
-static inline void pegs_29_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
+static inline void pegs_29_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_29_k); }
+static inline void pegs_29_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
+static inline void pegs_29_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
 
 // patch pegs_30: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static constexpr double pegs_30_k[] = {1.3};
-static inline void pegs_30_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_30_k); }
-static inline void pegs_30_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
-static inline void pegs_30_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
+static inline void pegs_30_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_30_k); }
+static inline void pegs_30_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
+static inline void pegs_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
 
 // patch pegs_34: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_34_k[] = {1.3};
-static inline void pegs_34_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_34_k); }
-static inline void pegs_34_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
-static inline void pegs_34_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
+static inline void pegs_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_34_k); }
+static inline void pegs_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
+static inline void pegs_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
 
 // patch pegs_35: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_35_k[] = {1.3};
-static inline void pegs_35_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_35_k); }
-static inline void pegs_35_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
-static inline void pegs_35_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
+static inline void pegs_35_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_35_k); }
+static inline void pegs_35_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
+static inline void pegs_35_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
 
 // patch pegs_36: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_36_k[] = {1.3};
-static inline void pegs_36_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_36_k); }
-static inline void pegs_36_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
-static inline void pegs_36_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
+static inline void pegs_36_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_36_k); }
+static inline void pegs_36_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
+static inline void pegs_36_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
 
 // patch pegs_37: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_37_k[] = {1.3};
-static inline void pegs_37_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_37_k); }
-static inline void pegs_37_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
-static inline void pegs_37_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
+static inline void pegs_37_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_37_k); }
+static inline void pegs_37_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
+static inline void pegs_37_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
 
 // patch pegs_38: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_38_k[] = {1.3};
-static inline void pegs_38_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_38_k); }
-static inline void pegs_38_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
-static inline void pegs_38_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
+static inline void pegs_38_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_38_k); }
+static inline void pegs_38_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
+static inline void pegs_38_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
 
 // patch pegs_39: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_39_k[] = {1.3};
-static inline void pegs_39_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_39_k); }
-static inline void pegs_39_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
-static inline void pegs_39_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
+static inline void pegs_39_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_39_k); }
+static inline void pegs_39_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
+static inline void pegs_39_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
 
 // patch pegs_40: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_40_k[] = {1.3};
-static inline void pegs_40_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_40_k); }
-static inline void pegs_40_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
-static inline void pegs_40_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
+static inline void pegs_40_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_40_k); }
+static inline void pegs_40_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
+static inline void pegs_40_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
 
 // patch pegs_41: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_41_k[] = {1.3};
-static inline void pegs_41_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_41_k); }
-static inline void pegs_41_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
-static inline void pegs_41_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
+static inline void pegs_41_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_41_k); }
+static inline void pegs_41_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
+static inline void pegs_41_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
 
 // patch pegs_42: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_42_k[] = {1.3};
-static inline void pegs_42_eval(const Interval& u, const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_42_k); }
-static inline void pegs_42_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
-static inline void pegs_42_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
+static inline void pegs_42_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_42_k); }
+static inline void pegs_42_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
+static inline void pegs_42_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
 
 // patch pegs_43: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_43_k[] = {1.3};
-static inline void pegs_43_eval(const Interval& u, const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_43_k); }
-static inline void pegs_43_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
-static inline void pegs_43_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
+static inline void pegs_43_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_43_k); }
+static inline void pegs_43_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
+static inline void pegs_43_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
 
 // patch pegs_44: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pegs_44_k[] = {1.3};
-static inline void pegs_44_eval(const Interval& u, const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_44_k); }
-static inline void pegs_44_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
-static inline void pegs_44_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
+static inline void pegs_44_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_44_k); }
+static inline void pegs_44_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
+static inline void pegs_44_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
 // operation, which have no interval kernels.

@@ -10,13 +10,13 @@ namespace shapes_gen::intersection::iv {
 using shapes::Interval;
 
 // patch rounded_0: y in [-0.5, 0.5], z in [0.0, 1.0]
-static inline void rounded_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.5);
     P[1] = u;
     P[2] = v;
 }
-static inline void rounded_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
@@ -25,7 +25,7 @@ static inline void rounded_0_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void rounded_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -39,13 +39,13 @@ static inline void rounded_0_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_1: z in [0.0, 1.0], y in [-0.5, 0.5]
-static inline void rounded_1_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(-0.5);
     P[1] = v;
     P[2] = u;
 }
-static inline void rounded_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void rounded_1_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void rounded_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,13 +68,13 @@ static inline void rounded_1_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_2: z in [0.0, 1.0], x in [-0.5, 0.5]
-static inline void rounded_2_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = v;
     P[1] = Interval(0.5);
     P[2] = u;
 }
-static inline void rounded_2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
@@ -83,7 +83,7 @@ static inline void rounded_2_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(0.0);
 }
-static inline void rounded_2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -97,13 +97,13 @@ static inline void rounded_2_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_3: x in [-0.5, 0.5], z in [0.0, 1.0]
-static inline void rounded_3_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = Interval(-0.5);
     P[2] = v;
 }
-static inline void rounded_3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -112,7 +112,7 @@ static inline void rounded_3_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void rounded_3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -126,13 +126,13 @@ static inline void rounded_3_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void rounded_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void rounded_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -141,7 +141,7 @@ static inline void rounded_4_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void rounded_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -155,13 +155,13 @@ static inline void rounded_4_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_5: y in [-0.5, 0.5], x in [-0.5, 0.5]
-static inline void rounded_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = v;
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void rounded_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
@@ -170,7 +170,7 @@ static inline void rounded_5_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(0.0);
 }
-static inline void rounded_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -184,14 +184,14 @@ static inline void rounded_5_d2(const Interval& u, const Interval& v, Interval P
 }
 
 // patch rounded_6: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void rounded_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void rounded_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.65) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v);
     P[1] = t0 * shapes::sin(v);
     P[2] = Interval(0.65) * shapes::cos(u) + Interval(0.5);
 }
-static inline void rounded_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.65) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -204,7 +204,7 @@ static inline void rounded_6_d1(const Interval& u, const Interval& v, Interval P
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void rounded_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void rounded_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.65) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);

@@ -10,14 +10,14 @@ namespace shapes_gen::loops::iv {
 using shapes::Interval;
 
 // patch beads_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v);
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -30,7 +30,7 @@ static inline void beads_0_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -50,14 +50,14 @@ static inline void beads_0_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch beads_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_1_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v);
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -70,7 +70,7 @@ static inline void beads_1_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -90,14 +90,14 @@ static inline void beads_1_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch beads_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_2_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(0.5);
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -110,7 +110,7 @@ static inline void beads_2_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -130,14 +130,14 @@ static inline void beads_2_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch beads_3: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_3_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(0.5);
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -150,7 +150,7 @@ static inline void beads_3_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -170,14 +170,14 @@ static inline void beads_3_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch beads_4: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(1.0);
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -190,7 +190,7 @@ static inline void beads_4_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -210,14 +210,14 @@ static inline void beads_4_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch beads_5: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void beads_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(1.0);
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -230,7 +230,7 @@ static inline void beads_5_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void beads_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void beads_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);

@@ -10,13 +10,13 @@ namespace shapes_gen::nested_csg::iv {
 using shapes::Interval;
 
 // patch part_0: y in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.6);
     P[1] = u;
     P[2] = v;
 }
-static inline void part_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
@@ -25,7 +25,7 @@ static inline void part_0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void part_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -39,13 +39,13 @@ static inline void part_0_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch part_1: z in [0.0, 0.4], y in [-0.6, 0.6]
-static inline void part_1_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(-0.6);
     P[1] = v;
     P[2] = u;
 }
-static inline void part_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void part_1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void part_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,13 +68,13 @@ static inline void part_1_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch part_2: z in [0.0, 0.4], x in [-0.6, 0.6]
-static inline void part_2_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = v;
     P[1] = Interval(0.6);
     P[2] = u;
 }
-static inline void part_2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
@@ -83,7 +83,7 @@ static inline void part_2_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(0.0);
 }
-static inline void part_2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -97,13 +97,13 @@ static inline void part_2_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch part_3: x in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_3_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = Interval(-0.6);
     P[2] = v;
 }
-static inline void part_3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -112,7 +112,7 @@ static inline void part_3_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void part_3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -126,13 +126,13 @@ static inline void part_3_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch part_4: x in [-0.6, 0.6], y in [-0.6, 0.6]
-static inline void part_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.4);
 }
-static inline void part_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -141,7 +141,7 @@ static inline void part_4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void part_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -155,13 +155,13 @@ static inline void part_4_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch part_5: y in [-0.6, 0.6], x in [-0.6, 0.6]
-static inline void part_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = v;
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void part_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
@@ -170,7 +170,7 @@ static inline void part_5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(0.0);
 }
-static inline void part_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -185,13 +185,13 @@ static inline void part_5_d2(const Interval& u, const Interval& v, Interval Puu[
 
 // patch part_6: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.8]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(k[0]) * shapes::cos(u);
     P[1] = Interval(k[0]) * shapes::sin(u);
     P[2] = v + Interval(0.1);
 }
-static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(k[0]) * shapes::sin(u));
     Pu[1] = Interval(k[0]) * shapes::cos(u);
@@ -200,7 +200,7 @@ static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(k[0]) * shapes::cos(u));
     Puu[1] = -(Interval(k[0]) * shapes::sin(u));
@@ -213,19 +213,19 @@ static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_6_k[] = {0.4, 0.8};
-static inline void part_6_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_6_k); }
-static inline void part_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
-static inline void part_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
+static inline void part_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_6_k); }
+static inline void part_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
+static inline void part_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
 
 // patch part_10: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.1);
 }
-static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -234,7 +234,7 @@ static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -247,12 +247,12 @@ static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_10_k[] = {0.8};
-static inline void part_10_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_10_k); }
-static inline void part_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
-static inline void part_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
+static inline void part_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_10_k); }
+static inline void part_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
+static inline void part_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
 
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -260,7 +260,7 @@ static inline void part_11_eval(const Interval& u, const Interval& v, Interval P
     P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void part_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.4) * shapes::cos(v);
@@ -272,7 +272,7 @@ static inline void part_11_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.25464790894703254) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void part_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.4) * shapes::cos(v);
     const Interval t1 = Interval(0.4) * shapes::sin(v);
@@ -289,7 +289,7 @@ static inline void part_11_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch part_12: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -297,7 +297,7 @@ static inline void shape2_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -309,7 +309,7 @@ static inline void shape2_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -324,13 +324,13 @@ static inline void shape2_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_12_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_12_k); }
-static inline void part_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
-static inline void part_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
+static inline void part_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_12_k); }
+static inline void part_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
+static inline void part_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -338,7 +338,7 @@ static inline void shape3_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * (Interval(k[2]) * (Interval(1.0) - t1) + Interval(k[1]) * t1);
     P[2] = Interval(0.1);
 }
-static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -350,7 +350,7 @@ static inline void shape3_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(k[3]) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -365,13 +365,13 @@ static inline void shape3_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_13_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_13_k); }
-static inline void part_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
-static inline void part_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
+static inline void part_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_13_k); }
+static inline void part_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
+static inline void part_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
 
 // patch part_14: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..5)
-static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -379,7 +379,7 @@ static inline void shape4_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(0.1);
 }
-static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -391,7 +391,7 @@ static inline void shape4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -406,19 +406,19 @@ static inline void shape4_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_14_k[] = {0.4, -0.2, 0.2, 0.25464790894703254, 0.8};
-static inline void part_14_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_14_k); }
-static inline void part_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
-static inline void part_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
+static inline void part_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_14_k); }
+static inline void part_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
+static inline void part_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
 
 // patch part_15: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape5_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(k[0]);
 }
-static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -427,7 +427,7 @@ static inline void shape5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -440,12 +440,12 @@ static inline void shape5_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_15_k[] = {0.9, 0.8};
-static inline void part_15_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_15_k); }
-static inline void part_15_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
-static inline void part_15_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
+static inline void part_15_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_15_k); }
+static inline void part_15_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
+static inline void part_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
 
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_16_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -453,7 +453,7 @@ static inline void part_16_eval(const Interval& u, const Interval& v, Interval P
     P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.9);
 }
-static inline void part_16_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_16_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.4) * shapes::cos(v);
@@ -465,7 +465,7 @@ static inline void part_16_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.25464790894703254) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void part_16_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.4) * shapes::cos(v);
     const Interval t1 = Interval(0.4) * shapes::sin(v);
@@ -482,7 +482,7 @@ static inline void part_16_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch part_17: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape6_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -490,7 +490,7 @@ static inline void shape6_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(k[3]);
 }
-static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -502,7 +502,7 @@ static inline void shape6_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -517,13 +517,13 @@ static inline void shape6_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_17_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_17_k); }
-static inline void part_17_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
-static inline void part_17_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
+static inline void part_17_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_17_k); }
+static inline void part_17_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
+static inline void part_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -531,7 +531,7 @@ static inline void shape7_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * (Interval(k[2]) * (Interval(1.0) - t1) + Interval(k[1]) * t1);
     P[2] = Interval(k[3]);
 }
-static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -543,7 +543,7 @@ static inline void shape7_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(k[4]) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -558,13 +558,13 @@ static inline void shape7_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_18_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_18_k); }
-static inline void part_18_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
-static inline void part_18_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
+static inline void part_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_18_k); }
+static inline void part_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
+static inline void part_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
 
 // patch part_19: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -572,7 +572,7 @@ static inline void shape8_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(k[3]);
 }
-static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -584,7 +584,7 @@ static inline void shape8_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
@@ -599,19 +599,19 @@ static inline void shape8_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double part_19_k[] = {0.4, -0.2, 0.2, 0.9, 0.25464790894703254, 0.8};
-static inline void part_19_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_19_k); }
-static inline void part_19_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
-static inline void part_19_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
+static inline void part_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_19_k); }
+static inline void part_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
+static inline void part_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
 
 // patch part_20: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void part_20_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.5) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0;
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.5) * shapes::cos(u) + Interval(0.9);
 }
-static inline void part_20_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -624,7 +624,7 @@ static inline void part_20_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void part_20_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -645,18 +645,18 @@ static inline void part_20_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch part_21: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
 static constexpr double part_21_k[] = {0.3, 2.0};
-static inline void part_21_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_21_k); }
-static inline void part_21_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
-static inline void part_21_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
+static inline void part_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_21_k); }
+static inline void part_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
+static inline void part_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
 
 // patch part_25: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_25_k[] = {0.6};
-static inline void part_25_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_25_k); }
-static inline void part_25_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
-static inline void part_25_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
+static inline void part_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_25_k); }
+static inline void part_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
+static inline void part_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
 
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_26_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -664,7 +664,7 @@ static inline void part_26_eval(const Interval& u, const Interval& v, Interval P
     P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void part_26_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
@@ -676,7 +676,7 @@ static inline void part_26_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void part_26_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -693,30 +693,30 @@ static inline void part_26_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_27_eval(const Interval& u, const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_27_k); }
-static inline void part_27_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
-static inline void part_27_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
+static inline void part_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_27_k); }
+static inline void part_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
+static inline void part_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_28_eval(const Interval& u, const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_28_k); }
-static inline void part_28_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
-static inline void part_28_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
+static inline void part_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_28_k); }
+static inline void part_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
+static inline void part_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
 
 // patch part_29: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_29_k[] = {0.3, -0.15, 0.15, 0.19098593171027442, 0.6};
-static inline void part_29_eval(const Interval& u, const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_29_k); }
-static inline void part_29_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
-static inline void part_29_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
+static inline void part_29_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_29_k); }
+static inline void part_29_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
+static inline void part_29_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
 
 // patch part_30: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_30_k[] = {2.1, 0.6};
-static inline void part_30_eval(const Interval& u, const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_30_k); }
-static inline void part_30_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
-static inline void part_30_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
+static inline void part_30_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_30_k); }
+static inline void part_30_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
+static inline void part_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
 
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_31_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -724,7 +724,7 @@ static inline void part_31_eval(const Interval& u, const Interval& v, Interval P
     P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(2.1);
 }
-static inline void part_31_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_31_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
@@ -736,7 +736,7 @@ static inline void part_31_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void part_31_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void part_31_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -753,21 +753,21 @@ static inline void part_31_d2(const Interval& u, const Interval& v, Interval Puu
 
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_32_eval(const Interval& u, const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_32_k); }
-static inline void part_32_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
-static inline void part_32_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
+static inline void part_32_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_32_k); }
+static inline void part_32_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
+static inline void part_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_33_eval(const Interval& u, const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_33_k); }
-static inline void part_33_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
-static inline void part_33_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
+static inline void part_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_33_k); }
+static inline void part_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
+static inline void part_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
 
 // patch part_34: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_34_k[] = {0.3, -0.15, 0.15, 2.1, 0.19098593171027442, 0.6};
-static inline void part_34_eval(const Interval& u, const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_34_k); }
-static inline void part_34_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
-static inline void part_34_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
+static inline void part_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_34_k); }
+static inline void part_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
+static inline void part_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
 // operation, which have no interval kernels.

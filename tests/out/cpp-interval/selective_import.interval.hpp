@@ -10,13 +10,13 @@ namespace shapes_gen::selective_import::iv {
 using shapes::Interval;
 
 // patch post_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void post_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.3) * shapes::cos(u);
     P[1] = Interval(0.3) * shapes::sin(u);
     P[2] = v;
 }
-static inline void post_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.3) * shapes::sin(u));
     Pu[1] = Interval(0.3) * shapes::cos(u);
@@ -25,7 +25,7 @@ static inline void post_0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void post_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.3) * shapes::cos(u));
     Puu[1] = -(Interval(0.3) * shapes::sin(u));
@@ -39,13 +39,13 @@ static inline void post_0_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_4: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void post_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -54,7 +54,7 @@ static inline void post_4_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void post_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -68,7 +68,7 @@ static inline void post_4_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -76,7 +76,7 @@ static inline void post_5_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void post_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
@@ -88,7 +88,7 @@ static inline void post_5_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void post_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -104,7 +104,7 @@ static inline void post_5_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -112,7 +112,7 @@ static inline void post_6_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void post_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -124,7 +124,7 @@ static inline void post_6_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void post_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -140,7 +140,7 @@ static inline void post_6_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_7_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -148,7 +148,7 @@ static inline void post_7_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
     P[2] = Interval(0.0);
 }
-static inline void post_7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -160,7 +160,7 @@ static inline void post_7_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void post_7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -176,7 +176,7 @@ static inline void post_7_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_8_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -184,7 +184,7 @@ static inline void post_8_eval(const Interval& u, const Interval& v, Interval P[
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(0.0);
 }
-static inline void post_8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -196,7 +196,7 @@ static inline void post_8_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void post_8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -212,13 +212,13 @@ static inline void post_8_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_9: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_9_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u;
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void post_9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -227,7 +227,7 @@ static inline void post_9_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void post_9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -241,7 +241,7 @@ static inline void post_9_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_10_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -249,7 +249,7 @@ static inline void post_10_eval(const Interval& u, const Interval& v, Interval P
     P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void post_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
@@ -261,7 +261,7 @@ static inline void post_10_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void post_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -277,7 +277,7 @@ static inline void post_10_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch post_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -285,7 +285,7 @@ static inline void post_11_eval(const Interval& u, const Interval& v, Interval P
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void post_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -297,7 +297,7 @@ static inline void post_11_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void post_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -313,7 +313,7 @@ static inline void post_11_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch post_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_12_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -321,7 +321,7 @@ static inline void post_12_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
     P[2] = Interval(1.0);
 }
-static inline void post_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -333,7 +333,7 @@ static inline void post_12_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void post_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -349,7 +349,7 @@ static inline void post_12_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch post_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_13_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -357,7 +357,7 @@ static inline void post_13_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(1.0);
 }
-static inline void post_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -369,7 +369,7 @@ static inline void post_13_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t0;
     Pv[2] = Interval(0.0);
 }
-static inline void post_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
@@ -385,14 +385,14 @@ static inline void post_13_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch post_14: a in [0.0, 6.283185307179586] periodic, b in [0.0, 6.283185307179586] periodic
-static inline void post_14_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void post_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v) + Interval(0.35);
     P[0] = shapes::cos(u) * t0;
     P[1] = shapes::sin(u) * t0;
     P[2] = Interval(0.1) * shapes::sin(v) + Interval(0.5);
 }
-static inline void post_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(u);
     const Interval t1 = shapes::sin(u);
@@ -406,7 +406,7 @@ static inline void post_14_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = -(t1 * t4);
     Pv[2] = t2;
 }
-static inline void post_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void post_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(u);
     const Interval t1 = shapes::sin(u);
@@ -425,13 +425,13 @@ static inline void post_14_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.5]
-static inline void stake_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.1) * shapes::cos(u) + Interval(2.0);
     P[1] = Interval(0.1) * shapes::sin(u);
     P[2] = v;
 }
-static inline void stake_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = -(Interval(0.1) * shapes::sin(u));
     Pu[1] = Interval(0.1) * shapes::cos(u);
@@ -440,7 +440,7 @@ static inline void stake_0_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(0.0);
     Pv[2] = Interval(1.0);
 }
-static inline void stake_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = -(Interval(0.1) * shapes::cos(u));
     Puu[1] = -(Interval(0.1) * shapes::sin(u));
@@ -454,13 +454,13 @@ static inline void stake_0_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_4: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_4_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(2.0);
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void stake_4_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -469,7 +469,7 @@ static inline void stake_4_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_4_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -483,7 +483,7 @@ static inline void stake_4_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_5_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -491,7 +491,7 @@ static inline void stake_5_eval(const Interval& u, const Interval& v, Interval P
     P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void stake_5_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -503,7 +503,7 @@ static inline void stake_5_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_5_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -519,7 +519,7 @@ static inline void stake_5_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_6_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -527,7 +527,7 @@ static inline void stake_6_eval(const Interval& u, const Interval& v, Interval P
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void stake_6_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -539,7 +539,7 @@ static inline void stake_6_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void stake_6_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -555,7 +555,7 @@ static inline void stake_6_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_7_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -563,7 +563,7 @@ static inline void stake_7_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1);
     P[2] = Interval(0.0);
 }
-static inline void stake_7_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -575,7 +575,7 @@ static inline void stake_7_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_7_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -591,7 +591,7 @@ static inline void stake_7_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_8_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -599,7 +599,7 @@ static inline void stake_8_eval(const Interval& u, const Interval& v, Interval P
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.0);
 }
-static inline void stake_8_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -611,7 +611,7 @@ static inline void stake_8_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void stake_8_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -627,13 +627,13 @@ static inline void stake_8_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_9: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_9_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     P[0] = u + Interval(2.0);
     P[1] = v;
     P[2] = Interval(0.5);
 }
-static inline void stake_9_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
@@ -642,7 +642,7 @@ static inline void stake_9_d1(const Interval& u, const Interval& v, Interval Pu[
     Pv[1] = Interval(1.0);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_9_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
@@ -656,7 +656,7 @@ static inline void stake_9_d2(const Interval& u, const Interval& v, Interval Puu
 }
 
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_10_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
@@ -664,7 +664,7 @@ static inline void stake_10_eval(const Interval& u, const Interval& v, Interval 
     P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
-static inline void stake_10_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -676,7 +676,7 @@ static inline void stake_10_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_10_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -692,7 +692,7 @@ static inline void stake_10_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch stake_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_11_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
@@ -700,7 +700,7 @@ static inline void stake_11_eval(const Interval& u, const Interval& v, Interval 
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
-static inline void stake_11_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -712,7 +712,7 @@ static inline void stake_11_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void stake_11_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -728,7 +728,7 @@ static inline void stake_11_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch stake_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_12_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
@@ -736,7 +736,7 @@ static inline void stake_12_eval(const Interval& u, const Interval& v, Interval 
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1);
     P[2] = Interval(0.5);
 }
-static inline void stake_12_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -748,7 +748,7 @@ static inline void stake_12_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
-static inline void stake_12_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -764,7 +764,7 @@ static inline void stake_12_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch stake_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_13_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
     const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
@@ -772,7 +772,7 @@ static inline void stake_13_eval(const Interval& u, const Interval& v, Interval 
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.5);
 }
-static inline void stake_13_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
@@ -784,7 +784,7 @@ static inline void stake_13_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = u * t1;
     Pv[2] = Interval(0.0);
 }
-static inline void stake_13_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.1) * shapes::cos(v);
     const Interval t1 = Interval(0.1) * shapes::sin(v);
@@ -800,14 +800,14 @@ static inline void stake_13_d2(const Interval& u, const Interval& v, Interval Pu
 }
 
 // patch stake_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void stake_14_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void stake_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.12) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0 + Interval(2.0);
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.12) * shapes::cos(u) + Interval(0.5);
 }
-static inline void stake_14_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -820,7 +820,7 @@ static inline void stake_14_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void stake_14_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void stake_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);

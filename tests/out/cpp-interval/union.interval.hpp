@@ -5,19 +5,19 @@
 
 #include <shapes/interval.hpp>
 
-namespace shapes_gen::union::iv {
+namespace shapes_gen::union_::iv {
 
 using shapes::Interval;
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pair_0_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pair_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     P[0] = t0 * shapes::cos(v);
     P[1] = t0 * shapes::sin(v);
     P[2] = shapes::cos(u);
 }
-static inline void pair_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pair_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -30,7 +30,7 @@ static inline void pair_0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = t0 * t1;
     Pv[2] = Interval(-0.0);
 }
-static inline void pair_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pair_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -50,14 +50,14 @@ static inline void pair_0_d2(const Interval& u, const Interval& v, Interval Puu[
 }
 
 // patch pair_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pair_1_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void pair_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(0.8);
     P[1] = t0 * shapes::sin(v);
     P[2] = shapes::cos(u);
 }
-static inline void pair_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pair_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -70,7 +70,7 @@ static inline void pair_1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = t0 * t1;
     Pv[2] = Interval(-0.0);
 }
-static inline void pair_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void pair_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -91,14 +91,14 @@ static inline void pair_1_d2(const Interval& u, const Interval& v, Interval Puu[
 
 // patch pair_from_list_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     P[0] = t0 * shapes::cos(v);
     P[1] = t0 * shapes::sin(v) + Interval(k[0]);
     P[2] = shapes::cos(u);
 }
-static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -111,7 +111,7 @@ static inline void shape0_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = t0 * t1;
     Pv[2] = Interval(-0.0);
 }
-static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -130,20 +130,20 @@ static inline void shape0_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pair_from_list_0_k[] = {4.0};
-static inline void pair_from_list_0_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pair_from_list_0_k); }
-static inline void pair_from_list_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_from_list_0_k); }
-static inline void pair_from_list_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_from_list_0_k); }
+static inline void pair_from_list_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pair_from_list_0_k); }
+static inline void pair_from_list_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_from_list_0_k); }
+static inline void pair_from_list_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_from_list_0_k); }
 
 // patch pair_from_list_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(const Interval& u, const Interval& v, Interval P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     P[0] = t0 * shapes::cos(v) + Interval(0.8);
     P[1] = t0 * shapes::sin(v) + Interval(k[0]);
     P[2] = shapes::cos(u);
 }
-static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -156,7 +156,7 @@ static inline void shape1_d1(const Interval& u, const Interval& v, Interval Pu[3
     Pv[1] = t0 * t1;
     Pv[2] = Interval(-0.0);
 }
-static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::sin(u);
     const Interval t1 = shapes::cos(v);
@@ -175,31 +175,31 @@ static inline void shape1_d2(const Interval& u, const Interval& v, Interval Puu[
     Pvv[2] = Interval(0.0);
 }
 static constexpr double pair_from_list_1_k[] = {4.0};
-static inline void pair_from_list_1_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pair_from_list_1_k); }
-static inline void pair_from_list_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pair_from_list_1_k); }
-static inline void pair_from_list_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pair_from_list_1_k); }
+static inline void pair_from_list_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pair_from_list_1_k); }
+static inline void pair_from_list_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pair_from_list_1_k); }
+static inline void pair_from_list_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pair_from_list_1_k); }
 
 // patch triple_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double triple_0_k[] = {8.0};
-static inline void triple_0_eval(const Interval& u, const Interval& v, Interval P[3]) { shape0_eval(u, v, P, triple_0_k); }
-static inline void triple_0_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, triple_0_k); }
-static inline void triple_0_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, triple_0_k); }
+static inline void triple_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, triple_0_k); }
+static inline void triple_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, triple_0_k); }
+static inline void triple_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, triple_0_k); }
 
 // patch triple_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double triple_1_k[] = {8.0};
-static inline void triple_1_eval(const Interval& u, const Interval& v, Interval P[3]) { shape1_eval(u, v, P, triple_1_k); }
-static inline void triple_1_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, triple_1_k); }
-static inline void triple_1_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, triple_1_k); }
+static inline void triple_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, triple_1_k); }
+static inline void triple_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, triple_1_k); }
+static inline void triple_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, triple_1_k); }
 
 // patch triple_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void triple_2_eval(const Interval& u, const Interval& v, Interval P[3]) {
+static inline void triple_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.5) * shapes::sin(u);
     P[0] = shapes::cos(v) * t0 - Interval(0.9);
     P[1] = shapes::sin(v) * t0 + Interval(8.0);
     P[2] = Interval(0.5) * shapes::cos(u);
 }
-static inline void triple_2_d1(const Interval& u, const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void triple_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -212,7 +212,7 @@ static inline void triple_2_d1(const Interval& u, const Interval& v, Interval Pu
     Pv[1] = t0 * t2;
     Pv[2] = Interval(0.0);
 }
-static inline void triple_2_d2(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
+static inline void triple_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
@@ -307,4 +307,4 @@ static inline void pair_D2(int k, const Interval u[4], Interval H[3][4][4]) {
     }
 }
 
-} // namespace shapes_gen::union::iv
+} // namespace shapes_gen::union_::iv

@@ -8,7 +8,7 @@
 namespace shapes_gen::arith {
 
 // patch egg_0: u in [0.0, 3.141592653589793], v in [0.0, 6.283185307179586] periodic
-static inline void egg_0_eval(double u, double v, double P[3]) {
+static inline void egg_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = u * (3.141592653589793 - u) / 9.869604401089358;
     const double t1 = t0 * (0.06 * t0) + 1.0;
     const double t2 = std::sin(u);
@@ -16,7 +16,7 @@ static inline void egg_0_eval(double u, double v, double P[3]) {
     P[1] = t1 * (t2 * std::sin(v));
     P[2] = t1 * (1.75 * std::cos(u)) + 0.25;
 }
-static inline void egg_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void egg_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 3.141592653589793 - u;
     const double t1 = u * t0 / 9.869604401089358;
     const double t2 = 0.06 * t1;
@@ -36,7 +36,7 @@ static inline void egg_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t6;
     Pv[2] = 0.0;
 }
-static inline void egg_0_normal(double u, double v, double N[3]) {
+static inline void egg_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 3.141592653589793 - u;
     const double t1 = u * t0 / 9.869604401089358;
     const double t2 = 0.06 * t1;

@@ -8,7 +8,7 @@
 namespace shapes_gen::bezier_profile {
 
 // patch pot_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void pot_0_eval(double u, double v, double P[3]) {
+static inline void pot_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * (u * u);
     const double t2 = 0.5 * (u * u * u);
@@ -17,7 +17,7 @@ static inline void pot_0_eval(double u, double v, double P[3]) {
     P[1] = t3 * std::sin(v);
     P[2] = t2 + 0.6000000000000001 * t1;
 }
-static inline void pot_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pot_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -34,7 +34,7 @@ static inline void pot_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void pot_0_normal(double u, double v, double N[3]) {
+static inline void pot_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -59,7 +59,7 @@ static inline void pot_0_normal(double u, double v, double N[3]) {
 }
 
 // patch pot_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void pot_1_eval(double u, double v, double P[3]) {
+static inline void pot_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -69,7 +69,7 @@ static inline void pot_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = u * u * u + (t3 + 2.4000000000000004 * t1 + 3.0 * t2);
 }
-static inline void pot_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pot_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -87,7 +87,7 @@ static inline void pot_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void pot_1_normal(double u, double v, double N[3]) {
+static inline void pot_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -113,7 +113,7 @@ static inline void pot_1_normal(double u, double v, double N[3]) {
 }
 
 // patch pot_by_hand_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void pot_by_hand_0_eval(double u, double v, double P[3]) {
+static inline void pot_by_hand_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * (u * u);
     const double t2 = 0.5 * (u * u * u);
@@ -122,7 +122,7 @@ static inline void pot_by_hand_0_eval(double u, double v, double P[3]) {
     P[1] = t3 * std::sin(v);
     P[2] = t2 + 0.6000000000000001 * t1;
 }
-static inline void pot_by_hand_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pot_by_hand_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -139,7 +139,7 @@ static inline void pot_by_hand_0_d1(double u, double v, double Pu[3], double Pv[
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void pot_by_hand_0_normal(double u, double v, double N[3]) {
+static inline void pot_by_hand_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -164,7 +164,7 @@ static inline void pot_by_hand_0_normal(double u, double v, double N[3]) {
 }
 
 // patch pot_by_hand_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void pot_by_hand_1_eval(double u, double v, double P[3]) {
+static inline void pot_by_hand_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -174,7 +174,7 @@ static inline void pot_by_hand_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = u * u * u + (t3 + 2.4000000000000004 * t1 + 3.0 * t2);
 }
-static inline void pot_by_hand_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pot_by_hand_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -192,7 +192,7 @@ static inline void pot_by_hand_1_d1(double u, double v, double Pu[3], double Pv[
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void pot_by_hand_1_normal(double u, double v, double N[3]) {
+static inline void pot_by_hand_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;

@@ -8,12 +8,12 @@
 namespace shapes_gen::box {
 
 // patch brick_0: y in [-0.5, 0.5], z in [0.0, 0.5]
-static inline void brick_0_eval(double u, double v, double P[3]) {
+static inline void brick_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 1.0;
     P[1] = u;
     P[2] = v;
 }
-static inline void brick_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -21,19 +21,19 @@ static inline void brick_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void brick_0_normal(double u, double v, double N[3]) {
+static inline void brick_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
 
 // patch brick_1: z in [0.0, 0.5], y in [-0.5, 0.5]
-static inline void brick_1_eval(double u, double v, double P[3]) {
+static inline void brick_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = -1.0;
     P[1] = v;
     P[2] = u;
 }
-static inline void brick_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -41,19 +41,19 @@ static inline void brick_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void brick_1_normal(double u, double v, double N[3]) {
+static inline void brick_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
 
 // patch brick_2: z in [0.0, 0.5], x in [-1.0, 1.0]
-static inline void brick_2_eval(double u, double v, double P[3]) {
+static inline void brick_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.5;
     P[2] = u;
 }
-static inline void brick_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -61,19 +61,19 @@ static inline void brick_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void brick_2_normal(double u, double v, double N[3]) {
+static inline void brick_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 1.0;
     N[2] = 0.0;
 }
 
 // patch brick_3: x in [-1.0, 1.0], z in [0.0, 0.5]
-static inline void brick_3_eval(double u, double v, double P[3]) {
+static inline void brick_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.5;
     P[2] = v;
 }
-static inline void brick_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -81,19 +81,19 @@ static inline void brick_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void brick_3_normal(double u, double v, double N[3]) {
+static inline void brick_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = -1.0;
     N[2] = 0.0;
 }
 
 // patch brick_4: x in [-1.0, 1.0], y in [-0.5, 0.5]
-static inline void brick_4_eval(double u, double v, double P[3]) {
+static inline void brick_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.5;
 }
-static inline void brick_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -101,19 +101,19 @@ static inline void brick_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void brick_4_normal(double u, double v, double N[3]) {
+static inline void brick_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
 
 // patch brick_5: y in [-0.5, 0.5], x in [-1.0, 1.0]
-static inline void brick_5_eval(double u, double v, double P[3]) {
+static inline void brick_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void brick_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void brick_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -121,7 +121,7 @@ static inline void brick_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void brick_5_normal(double u, double v, double N[3]) {
+static inline void brick_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = -1.0;

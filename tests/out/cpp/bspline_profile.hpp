@@ -8,7 +8,7 @@
 namespace shapes_gen::bspline_profile {
 
 // patch rim_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void rim_0_eval(double u, double v, double P[3]) {
+static inline void rim_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -19,7 +19,7 @@ static inline void rim_0_eval(double u, double v, double P[3]) {
     P[1] = t5 * std::sin(v);
     P[2] = -0.2833333333333333 * t1 + -0.8 * t2 + -0.7 * t3 + -0.15000000000000002 * t4;
 }
-static inline void rim_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rim_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -38,7 +38,7 @@ static inline void rim_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void rim_0_normal(double u, double v, double N[3]) {
+static inline void rim_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -65,7 +65,7 @@ static inline void rim_0_normal(double u, double v, double N[3]) {
 }
 
 // patch rim_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void rim_1_eval(double u, double v, double P[3]) {
+static inline void rim_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -76,7 +76,7 @@ static inline void rim_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.15000000000000002 * t1 + -0.2 * t2 + 0.2 * t3 + 0.15000000000000002 * t4;
 }
-static inline void rim_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rim_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -95,7 +95,7 @@ static inline void rim_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void rim_1_normal(double u, double v, double N[3]) {
+static inline void rim_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -122,7 +122,7 @@ static inline void rim_1_normal(double u, double v, double N[3]) {
 }
 
 // patch rim_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void rim_2_eval(double u, double v, double P[3]) {
+static inline void rim_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -133,7 +133,7 @@ static inline void rim_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.15000000000000002 * t1 + 0.7 * t2 + 0.8 * t3 + 0.2833333333333333 * t4;
 }
-static inline void rim_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rim_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -152,7 +152,7 @@ static inline void rim_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void rim_2_normal(double u, double v, double N[3]) {
+static inline void rim_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -179,14 +179,14 @@ static inline void rim_2_normal(double u, double v, double N[3]) {
 }
 
 // patch rim_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void rim_3_eval(double u, double v, double P[3]) {
+static inline void rim_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = 0.8166666666666665 * t0 + 0.8166666666666668 * u;
     P[0] = std::cos(v) * t1;
     P[1] = std::sin(v) * t1;
     P[2] = 0.2833333333333333 * t0 + -0.2833333333333333 * u;
 }
-static inline void rim_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rim_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.8166666666666665 * (1.0 - u) + 0.8166666666666668 * u;
@@ -197,7 +197,7 @@ static inline void rim_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void rim_3_normal(double u, double v, double N[3]) {
+static inline void rim_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.8166666666666665 * (1.0 - u) + 0.8166666666666668 * u;
@@ -215,7 +215,7 @@ static inline void rim_3_normal(double u, double v, double N[3]) {
 }
 
 // patch ring_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void ring_0_eval(double u, double v, double P[3]) {
+static inline void ring_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -226,7 +226,7 @@ static inline void ring_0_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.2 * t3 + (-0.2 * t2 + -0.13333333333333333 * t1) + 0.13333333333333333 * t4;
 }
-static inline void ring_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void ring_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -245,7 +245,7 @@ static inline void ring_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void ring_0_normal(double u, double v, double N[3]) {
+static inline void ring_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -272,7 +272,7 @@ static inline void ring_0_normal(double u, double v, double N[3]) {
 }
 
 // patch ring_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void ring_1_eval(double u, double v, double P[3]) {
+static inline void ring_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -283,7 +283,7 @@ static inline void ring_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.13333333333333333 * t4 + (0.13333333333333333 * t1 + 0.6000000000000001 * t2 + 0.6000000000000001 * t3);
 }
-static inline void ring_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void ring_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -302,7 +302,7 @@ static inline void ring_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void ring_1_normal(double u, double v, double N[3]) {
+static inline void ring_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -329,7 +329,7 @@ static inline void ring_1_normal(double u, double v, double N[3]) {
 }
 
 // patch ring_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void ring_2_eval(double u, double v, double P[3]) {
+static inline void ring_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -340,7 +340,7 @@ static inline void ring_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.13333333333333333 * t1 + 0.2 * t2 + -0.2 * t3 + -0.13333333333333333 * t4;
 }
-static inline void ring_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void ring_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -359,7 +359,7 @@ static inline void ring_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void ring_2_normal(double u, double v, double N[3]) {
+static inline void ring_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -386,7 +386,7 @@ static inline void ring_2_normal(double u, double v, double N[3]) {
 }
 
 // patch ring_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void ring_3_eval(double u, double v, double P[3]) {
+static inline void ring_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -397,7 +397,7 @@ static inline void ring_3_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.13333333333333333 * t4 + (-0.13333333333333333 * t1 + -0.6000000000000001 * t2 + -0.6000000000000001 * t3);
 }
-static inline void ring_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void ring_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -416,7 +416,7 @@ static inline void ring_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void ring_3_normal(double u, double v, double N[3]) {
+static inline void ring_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -443,7 +443,7 @@ static inline void ring_3_normal(double u, double v, double N[3]) {
 }
 
 // patch knob_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void knob_0_eval(double u, double v, double P[3]) {
+static inline void knob_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * u * u;
     const double t2 = 0.3 * (u * (t0 * t0)) + 0.6 * (t0 * (u * u)) + 0.2583333333333333 * t1;
@@ -451,7 +451,7 @@ static inline void knob_0_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t2;
     P[2] = 0.049999999999999996 * t1;
 }
-static inline void knob_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void knob_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -467,7 +467,7 @@ static inline void knob_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void knob_0_normal(double u, double v, double N[3]) {
+static inline void knob_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -491,7 +491,7 @@ static inline void knob_0_normal(double u, double v, double N[3]) {
 }
 
 // patch knob_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void knob_1_eval(double u, double v, double P[3]) {
+static inline void knob_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -502,7 +502,7 @@ static inline void knob_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.2833333333333333 * t4 + (0.6 * t3 + (0.3 * t2 + 0.049999999999999996 * t1));
 }
-static inline void knob_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void knob_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -521,7 +521,7 @@ static inline void knob_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void knob_1_normal(double u, double v, double N[3]) {
+static inline void knob_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -548,7 +548,7 @@ static inline void knob_1_normal(double u, double v, double N[3]) {
 }
 
 // patch knob_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void knob_2_eval(double u, double v, double P[3]) {
+static inline void knob_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -559,7 +559,7 @@ static inline void knob_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.2833333333333333 * t1 + 1.1 * t2 + 1.3 * t3 + 0.5166666666666666 * t4;
 }
-static inline void knob_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void knob_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -578,7 +578,7 @@ static inline void knob_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void knob_2_normal(double u, double v, double N[3]) {
+static inline void knob_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -605,7 +605,7 @@ static inline void knob_2_normal(double u, double v, double N[3]) {
 }
 
 // patch knob_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void knob_3_eval(double u, double v, double P[3]) {
+static inline void knob_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -616,7 +616,7 @@ static inline void knob_3_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.5166666666666666 * t1 + 1.7999999999999998 * t2 + 2.1 * t3 + 0.75 * t4;
 }
-static inline void knob_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void knob_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -635,7 +635,7 @@ static inline void knob_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void knob_3_normal(double u, double v, double N[3]) {
+static inline void knob_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -662,7 +662,7 @@ static inline void knob_3_normal(double u, double v, double N[3]) {
 }
 
 // patch knob_4: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void knob_4_eval(double u, double v, double P[3]) {
+static inline void knob_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -672,7 +672,7 @@ static inline void knob_4_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = 0.75 * t1 + 2.4000000000000004 * t2 + 2.4000000000000004 * t3 + 0.7999999999999999 * (u * u * u);
 }
-static inline void knob_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void knob_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -690,7 +690,7 @@ static inline void knob_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void knob_4_normal(double u, double v, double N[3]) {
+static inline void knob_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;

@@ -8,13 +8,13 @@
 namespace shapes_gen::cone {
 
 // patch spike_0: a in [-0.7853981633974483, 0.7853981633974483], t in [0.0, 1.0]
-static inline void spike_0_eval(double u, double v, double P[3]) {
+static inline void spike_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * (1.0 - v);
     P[0] = t0 * std::cos(u);
     P[1] = t0 * std::sin(u);
     P[2] = v;
 }
-static inline void spike_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * (1.0 - v);
     const double t1 = std::cos(u);
     const double t2 = std::sin(u);
@@ -25,7 +25,7 @@ static inline void spike_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -0.5 * t2;
     Pv[2] = 1.0;
 }
-static inline void spike_0_normal(double u, double v, double N[3]) {
+static inline void spike_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * (1.0 - v);
     const double t1 = std::cos(u);
     const double t2 = t0 * t1;
@@ -39,12 +39,12 @@ static inline void spike_0_normal(double u, double v, double N[3]) {
 }
 
 // patch spike_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void spike_4_eval(double u, double v, double P[3]) {
+static inline void spike_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void spike_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -52,21 +52,21 @@ static inline void spike_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void spike_4_normal(double u, double v, double N[3]) {
+static inline void spike_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
 
 // patch spike_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void spike_5_eval(double u, double v, double P[3]) {
+static inline void spike_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
     P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void spike_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -77,7 +77,7 @@ static inline void spike_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.3183098861837907 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void spike_5_normal(double u, double v, double N[3]) {
+static inline void spike_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -88,14 +88,14 @@ static inline void spike_5_normal(double u, double v, double N[3]) {
 }
 
 // patch spike_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void spike_6_eval(double u, double v, double P[3]) {
+static inline void spike_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[1] = 0.25 * t0 + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void spike_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -106,7 +106,7 @@ static inline void spike_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void spike_6_normal(double u, double v, double N[3]) {
+static inline void spike_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -117,14 +117,14 @@ static inline void spike_6_normal(double u, double v, double N[3]) {
 }
 
 // patch spike_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void spike_7_eval(double u, double v, double P[3]) {
+static inline void spike_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + -0.25 * t0;
     P[1] = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[2] = 0.0;
 }
-static inline void spike_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -135,7 +135,7 @@ static inline void spike_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.3183098861837907 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void spike_7_normal(double u, double v, double N[3]) {
+static inline void spike_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -146,14 +146,14 @@ static inline void spike_7_normal(double u, double v, double N[3]) {
 }
 
 // patch spike_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void spike_8_eval(double u, double v, double P[3]) {
+static inline void spike_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
     P[1] = u * (0.5 * std::sin(v)) + -0.25 * t0;
     P[2] = 0.0;
 }
-static inline void spike_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spike_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -164,7 +164,7 @@ static inline void spike_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void spike_8_normal(double u, double v, double N[3]) {
+static inline void spike_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;

@@ -8,13 +8,13 @@
 namespace shapes_gen::const_param {
 
 // patch part_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void part_0_eval(double u, double v, double P[3]) {
+static inline void part_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * std::sin(u);
     P[0] = t0 * std::cos(v) + 0.5;
     P[1] = t0 * std::sin(v);
     P[2] = 0.6 * std::cos(u);
 }
-static inline void part_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -26,7 +26,7 @@ static inline void part_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void part_0_normal(double u, double v, double N[3]) {
+static inline void part_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -43,13 +43,13 @@ static inline void part_0_normal(double u, double v, double N[3]) {
 }
 
 // patch row_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void row_0_eval(double u, double v, double P[3]) {
+static inline void row_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.3 * std::sin(u);
     P[0] = std::cos(v) * t0;
     P[1] = std::sin(v) * t0;
     P[2] = 0.3 * std::cos(u) + 2.0;
 }
-static inline void row_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void row_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -61,7 +61,7 @@ static inline void row_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void row_0_normal(double u, double v, double N[3]) {
+static inline void row_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -76,7 +76,7 @@ static inline void row_0_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void row_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void row_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -96,13 +96,13 @@ static inline void row_0_d2(double u, double v, double Puu[3], double Puv[3], do
 
 // patch row_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.3 * std::sin(u);
     P[0] = std::cos(v) * t0 + k[0];
     P[1] = std::sin(v) * t0;
     P[2] = 0.3 * std::cos(u) + 2.0;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -114,7 +114,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -129,7 +129,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.3 * std::sin(u);
@@ -147,17 +147,17 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double row_1_k[] = {0.7};
-static inline void row_1_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, row_1_k); }
-static inline void row_1_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, row_1_k); }
-static inline void row_1_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, row_1_k); }
-static inline void row_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_1_k); }
+static inline void row_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, row_1_k); }
+static inline void row_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, row_1_k); }
+static inline void row_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, row_1_k); }
+static inline void row_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_1_k); }
 
 // patch row_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double row_2_k[] = {1.4};
-static inline void row_2_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, row_2_k); }
-static inline void row_2_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, row_2_k); }
-static inline void row_2_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, row_2_k); }
-static inline void row_2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_2_k); }
+static inline void row_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, row_2_k); }
+static inline void row_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, row_2_k); }
+static inline void row_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, row_2_k); }
+static inline void row_2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_2_k); }
 
 struct PatchInfo {
     const char* name;

@@ -8,12 +8,12 @@
 namespace shapes_gen::csg_loop {
 
 // patch flange_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.2]
-static inline void flange_0_eval(double u, double v, double P[3]) {
+static inline void flange_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = std::cos(u);
     P[1] = std::sin(u);
     P[2] = v;
 }
-static inline void flange_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -std::sin(u);
     Pu[1] = std::cos(u);
     Pu[2] = 0.0;
@@ -21,7 +21,7 @@ static inline void flange_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void flange_0_normal(double u, double v, double N[3]) {
+static inline void flange_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -29,7 +29,7 @@ static inline void flange_0_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void flange_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -std::cos(u);
     Puu[1] = -std::sin(u);
     Puu[2] = 0.0;
@@ -42,12 +42,12 @@ static inline void flange_0_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_4_eval(double u, double v, double P[3]) {
+static inline void flange_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void flange_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -55,12 +55,12 @@ static inline void flange_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_4_normal(double u, double v, double N[3]) {
+static inline void flange_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void flange_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -73,14 +73,14 @@ static inline void flange_4_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_5_eval(double u, double v, double P[3]) {
+static inline void flange_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.5 * t1 + u * std::cos(v);
     P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
     P[2] = 0.0;
 }
-static inline void flange_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -91,7 +91,7 @@ static inline void flange_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.6366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_5_normal(double u, double v, double N[3]) {
+static inline void flange_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -100,7 +100,7 @@ static inline void flange_5_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -115,14 +115,14 @@ static inline void flange_5_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_6_eval(double u, double v, double P[3]) {
+static inline void flange_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * std::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[1] = 0.5 * t0 + u * std::sin(v);
     P[2] = 0.0;
 }
-static inline void flange_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -133,7 +133,7 @@ static inline void flange_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void flange_6_normal(double u, double v, double N[3]) {
+static inline void flange_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -142,7 +142,7 @@ static inline void flange_6_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -157,14 +157,14 @@ static inline void flange_6_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_7_eval(double u, double v, double P[3]) {
+static inline void flange_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * std::cos(v) + -0.5 * t0;
     P[1] = u * std::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[2] = 0.0;
 }
-static inline void flange_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -175,7 +175,7 @@ static inline void flange_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.6366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_7_normal(double u, double v, double N[3]) {
+static inline void flange_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -184,7 +184,7 @@ static inline void flange_7_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = 0.0;
@@ -199,14 +199,14 @@ static inline void flange_7_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_8_eval(double u, double v, double P[3]) {
+static inline void flange_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * std::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
     P[1] = u * std::sin(v) + -0.5 * t0;
     P[2] = 0.0;
 }
-static inline void flange_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -217,7 +217,7 @@ static inline void flange_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void flange_8_normal(double u, double v, double N[3]) {
+static inline void flange_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -226,7 +226,7 @@ static inline void flange_8_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -241,12 +241,12 @@ static inline void flange_8_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_9: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_9_eval(double u, double v, double P[3]) {
+static inline void flange_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.2;
 }
-static inline void flange_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -254,12 +254,12 @@ static inline void flange_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_9_normal(double u, double v, double N[3]) {
+static inline void flange_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void flange_9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -272,14 +272,14 @@ static inline void flange_9_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_10_eval(double u, double v, double P[3]) {
+static inline void flange_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.5 * t1 + u * std::cos(v);
     P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
     P[2] = 0.2;
 }
-static inline void flange_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -290,7 +290,7 @@ static inline void flange_10_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + 0.6366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_10_normal(double u, double v, double N[3]) {
+static inline void flange_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -299,7 +299,7 @@ static inline void flange_10_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -314,14 +314,14 @@ static inline void flange_10_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_11_eval(double u, double v, double P[3]) {
+static inline void flange_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * std::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[1] = 0.5 * t0 + u * std::sin(v);
     P[2] = 0.2;
 }
-static inline void flange_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -332,7 +332,7 @@ static inline void flange_11_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void flange_11_normal(double u, double v, double N[3]) {
+static inline void flange_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -341,7 +341,7 @@ static inline void flange_11_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -356,14 +356,14 @@ static inline void flange_11_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_12_eval(double u, double v, double P[3]) {
+static inline void flange_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * std::cos(v) + -0.5 * t0;
     P[1] = u * std::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[2] = 0.2;
 }
-static inline void flange_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -374,7 +374,7 @@ static inline void flange_12_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0 + -0.6366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_12_normal(double u, double v, double N[3]) {
+static inline void flange_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -383,7 +383,7 @@ static inline void flange_12_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = 0.0;
@@ -398,14 +398,14 @@ static inline void flange_12_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_13_eval(double u, double v, double P[3]) {
+static inline void flange_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * std::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
     P[1] = u * std::sin(v) + -0.5 * t0;
     P[2] = 0.2;
 }
-static inline void flange_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -416,7 +416,7 @@ static inline void flange_13_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void flange_13_normal(double u, double v, double N[3]) {
+static inline void flange_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -425,7 +425,7 @@ static inline void flange_13_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     Puu[0] = -0.0;
@@ -440,12 +440,12 @@ static inline void flange_13_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_14: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_14_eval(double u, double v, double P[3]) {
+static inline void flange_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.12 * std::cos(u) + 0.6;
     P[1] = 0.12 * std::sin(u);
     P[2] = v - 0.2;
 }
-static inline void flange_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.12 * std::sin(u));
     Pu[1] = 0.12 * std::cos(u);
     Pu[2] = 0.0;
@@ -453,7 +453,7 @@ static inline void flange_14_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void flange_14_normal(double u, double v, double N[3]) {
+static inline void flange_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -461,7 +461,7 @@ static inline void flange_14_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void flange_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.12 * std::cos(u));
     Puu[1] = -(0.12 * std::sin(u));
     Puu[2] = 0.0;
@@ -474,12 +474,12 @@ static inline void flange_14_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_18: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_18_eval(double u, double v, double P[3]) {
+static inline void flange_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.6;
     P[1] = v;
     P[2] = -0.2;
 }
-static inline void flange_18_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -487,12 +487,12 @@ static inline void flange_18_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_18_normal(double u, double v, double N[3]) {
+static inline void flange_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void flange_18_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_18_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -505,14 +505,14 @@ static inline void flange_18_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_19_eval(double u, double v, double P[3]) {
+static inline void flange_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
     P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     P[2] = -0.2;
 }
-static inline void flange_19_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -523,7 +523,7 @@ static inline void flange_19_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + 0.07639437268410976 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_19_normal(double u, double v, double N[3]) {
+static inline void flange_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -532,7 +532,7 @@ static inline void flange_19_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_19_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -547,14 +547,14 @@ static inline void flange_19_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_20_eval(double u, double v, double P[3]) {
+static inline void flange_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[1] = 0.06 * t0 + u * (0.12 * std::sin(v));
     P[2] = -0.2;
 }
-static inline void flange_20_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -565,7 +565,7 @@ static inline void flange_20_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void flange_20_normal(double u, double v, double N[3]) {
+static inline void flange_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -574,7 +574,7 @@ static inline void flange_20_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_20_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -589,14 +589,14 @@ static inline void flange_20_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_21_eval(double u, double v, double P[3]) {
+static inline void flange_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
     P[1] = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
     P[2] = -0.2;
 }
-static inline void flange_21_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -607,7 +607,7 @@ static inline void flange_21_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + -0.07639437268410976 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_21_normal(double u, double v, double N[3]) {
+static inline void flange_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -616,7 +616,7 @@ static inline void flange_21_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_21_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -631,14 +631,14 @@ static inline void flange_21_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_22_eval(double u, double v, double P[3]) {
+static inline void flange_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[1] = u * (0.12 * std::sin(v)) + -0.06 * t0;
     P[2] = -0.2;
 }
-static inline void flange_22_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -649,7 +649,7 @@ static inline void flange_22_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void flange_22_normal(double u, double v, double N[3]) {
+static inline void flange_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -658,7 +658,7 @@ static inline void flange_22_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void flange_22_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -673,12 +673,12 @@ static inline void flange_22_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_23: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_23_eval(double u, double v, double P[3]) {
+static inline void flange_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.6;
     P[1] = v;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_23_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -686,12 +686,12 @@ static inline void flange_23_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_23_normal(double u, double v, double N[3]) {
+static inline void flange_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void flange_23_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_23_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -704,14 +704,14 @@ static inline void flange_23_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_24_eval(double u, double v, double P[3]) {
+static inline void flange_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
     P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     P[2] = 0.39999999999999997;
 }
-static inline void flange_24_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -722,7 +722,7 @@ static inline void flange_24_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + 0.07639437268410976 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_24_normal(double u, double v, double N[3]) {
+static inline void flange_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -731,7 +731,7 @@ static inline void flange_24_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_24_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_24_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -746,14 +746,14 @@ static inline void flange_24_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_25_eval(double u, double v, double P[3]) {
+static inline void flange_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[1] = 0.06 * t0 + u * (0.12 * std::sin(v));
     P[2] = 0.39999999999999997;
 }
-static inline void flange_25_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -764,7 +764,7 @@ static inline void flange_25_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void flange_25_normal(double u, double v, double N[3]) {
+static inline void flange_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -773,7 +773,7 @@ static inline void flange_25_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_25_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -788,14 +788,14 @@ static inline void flange_25_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_26_eval(double u, double v, double P[3]) {
+static inline void flange_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
     P[1] = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
     P[2] = 0.39999999999999997;
 }
-static inline void flange_26_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -806,7 +806,7 @@ static inline void flange_26_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + -0.07639437268410976 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void flange_26_normal(double u, double v, double N[3]) {
+static inline void flange_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -815,7 +815,7 @@ static inline void flange_26_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_26_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -830,14 +830,14 @@ static inline void flange_26_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_27_eval(double u, double v, double P[3]) {
+static inline void flange_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[1] = u * (0.12 * std::sin(v)) + -0.06 * t0;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_27_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -848,7 +848,7 @@ static inline void flange_27_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void flange_27_normal(double u, double v, double N[3]) {
+static inline void flange_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -857,7 +857,7 @@ static inline void flange_27_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void flange_27_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     Puu[0] = 0.0;
@@ -873,14 +873,14 @@ static inline void flange_27_d2(double u, double v, double Puu[3], double Puv[3]
 
 // patch flange_28: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 // shape0: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::sin(u);
     const double t1 = 0.12 * std::cos(u) + 0.6;
     P[0] = k[0] * t1 - k[1] * t0;
     P[1] = k[0] * t0 + k[1] * t1;
     P[2] = v - 0.2;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     Pu[0] = -(k[0] * t1) - k[1] * t0;
@@ -890,7 +890,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     const double t2 = k[0] * t0 - k[1] * t1;
@@ -900,7 +900,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t3 / t4;
     N[2] = 0.0;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     Puu[0] = k[1] * t1 - k[0] * t0;
@@ -914,20 +914,20 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_28_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_28_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, flange_28_k); }
-static inline void flange_28_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
-static inline void flange_28_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, flange_28_k); }
-static inline void flange_28_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
+static inline void flange_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_28_k); }
+static inline void flange_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
+static inline void flange_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_28_k); }
+static inline void flange_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
 
 // patch flange_32: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = 0.5000000000000001 * t0 - k[0] * v;
     P[1] = 0.5000000000000001 * v + k[0] * t0;
     P[2] = k[1];
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.5000000000000001;
     Pu[1] = k[0];
     Pu[2] = 0.0;
@@ -935,12 +935,12 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.5000000000000001;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = -0.0;
     N[1] = 0.0;
     N[2] = k[3];
 }
-static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -952,14 +952,14 @@ static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_32_k[] = {0.8660254037844386, -0.2, -0.8660254037844386, -1.0};
-static inline void flange_32_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, flange_32_k); }
-static inline void flange_32_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
-static inline void flange_32_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, flange_32_k); }
-static inline void flange_32_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
+static inline void flange_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_32_k); }
+static inline void flange_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
+static inline void flange_32_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, flange_32_k); }
+static inline void flange_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape2_eval(double u, double v, double P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
@@ -968,7 +968,7 @@ static inline void shape2_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -983,7 +983,7 @@ static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t6 - k[1] * t3;
     Pv[2] = 0.0;
 }
-static inline void shape2_normal(double u, double v, double N[3], const double* k) {
+static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -996,7 +996,7 @@ static inline void shape2_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
-static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1013,14 +1013,14 @@ static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_33_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, flange_33_k); }
-static inline void flange_33_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
-static inline void flange_33_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, flange_33_k); }
-static inline void flange_33_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
+static inline void flange_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_33_k); }
+static inline void flange_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
+static inline void flange_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_33_k); }
+static inline void flange_33_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape3_eval(double u, double v, double P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
@@ -1029,7 +1029,7 @@ static inline void shape3_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1044,7 +1044,7 @@ static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t3 + k[1] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape3_normal(double u, double v, double N[3], const double* k) {
+static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1057,7 +1057,7 @@ static inline void shape3_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
-static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1074,14 +1074,14 @@ static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_34_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, flange_34_k); }
-static inline void flange_34_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
-static inline void flange_34_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, flange_34_k); }
-static inline void flange_34_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
+static inline void flange_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_34_k); }
+static inline void flange_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
+static inline void flange_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_34_k); }
+static inline void flange_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape4_eval(double u, double v, double P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
@@ -1090,7 +1090,7 @@ static inline void shape4_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1105,7 +1105,7 @@ static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t6 - k[1] * t3;
     Pv[2] = 0.0;
 }
-static inline void shape4_normal(double u, double v, double N[3], const double* k) {
+static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1118,7 +1118,7 @@ static inline void shape4_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
-static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1135,14 +1135,14 @@ static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_35_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, flange_35_k); }
-static inline void flange_35_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
-static inline void flange_35_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, flange_35_k); }
-static inline void flange_35_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
+static inline void flange_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_35_k); }
+static inline void flange_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
+static inline void flange_35_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_35_k); }
+static inline void flange_35_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape5_eval(double u, double v, double P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
@@ -1151,7 +1151,7 @@ static inline void shape5_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1166,7 +1166,7 @@ static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t3 + k[1] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape5_normal(double u, double v, double N[3], const double* k) {
+static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1179,7 +1179,7 @@ static inline void shape5_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
-static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1196,20 +1196,20 @@ static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386};
-static inline void flange_36_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, flange_36_k); }
-static inline void flange_36_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
-static inline void flange_36_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, flange_36_k); }
-static inline void flange_36_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
+static inline void flange_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_36_k); }
+static inline void flange_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
+static inline void flange_36_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_36_k); }
+static inline void flange_36_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
 
 // patch flange_37: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape6_eval(double u, double v, double P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = 0.5000000000000001 * t0 - k[0] * v;
     P[1] = 0.5000000000000001 * v + k[0] * t0;
     P[2] = k[1];
 }
-static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.5000000000000001;
     Pu[1] = k[0];
     Pu[2] = 0.0;
@@ -1217,12 +1217,12 @@ static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.5000000000000001;
     Pv[2] = 0.0;
 }
-static inline void shape6_normal(double u, double v, double N[3], const double* k) {
+static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = 0.0;
     N[1] = -0.0;
     N[2] = k[3];
 }
-static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -1234,14 +1234,14 @@ static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_37_k[] = {0.8660254037844386, 0.39999999999999997, -0.8660254037844386, 1.0};
-static inline void flange_37_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, flange_37_k); }
-static inline void flange_37_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
-static inline void flange_37_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, flange_37_k); }
-static inline void flange_37_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
+static inline void flange_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_37_k); }
+static inline void flange_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
+static inline void flange_37_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, flange_37_k); }
+static inline void flange_37_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape7_eval(double u, double v, double P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
@@ -1250,7 +1250,7 @@ static inline void shape7_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1265,7 +1265,7 @@ static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t6 - k[1] * t3;
     Pv[2] = 0.0;
 }
-static inline void shape7_normal(double u, double v, double N[3], const double* k) {
+static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1278,7 +1278,7 @@ static inline void shape7_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
 }
-static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1295,14 +1295,14 @@ static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_38_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, flange_38_k); }
-static inline void flange_38_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
-static inline void flange_38_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, flange_38_k); }
-static inline void flange_38_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
+static inline void flange_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_38_k); }
+static inline void flange_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
+static inline void flange_38_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_38_k); }
+static inline void flange_38_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape8_eval(double u, double v, double P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
@@ -1311,7 +1311,7 @@ static inline void shape8_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1326,7 +1326,7 @@ static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t3 + k[1] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape8_normal(double u, double v, double N[3], const double* k) {
+static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1339,7 +1339,7 @@ static inline void shape8_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
 }
-static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1356,14 +1356,14 @@ static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_39_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, flange_39_k); }
-static inline void flange_39_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
-static inline void flange_39_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, flange_39_k); }
-static inline void flange_39_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
+static inline void flange_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_39_k); }
+static inline void flange_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
+static inline void flange_39_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_39_k); }
+static inline void flange_39_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape9_eval(double u, double v, double P[3], const double* k) {
+static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
@@ -1372,7 +1372,7 @@ static inline void shape9_eval(double u, double v, double P[3], const double* k)
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape9_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1387,7 +1387,7 @@ static inline void shape9_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[0] * t6 - k[1] * t3;
     Pv[2] = 0.0;
 }
-static inline void shape9_normal(double u, double v, double N[3], const double* k) {
+static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1400,7 +1400,7 @@ static inline void shape9_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
 }
-static inline void shape9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1417,14 +1417,14 @@ static inline void shape9_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_40_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, flange_40_k); }
-static inline void flange_40_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
-static inline void flange_40_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, flange_40_k); }
-static inline void flange_40_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
+static inline void flange_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_40_k); }
+static inline void flange_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
+static inline void flange_40_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_40_k); }
+static inline void flange_40_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 4 patches that differ only in the constants k[0..3)
-static inline void shape10_eval(double u, double v, double P[3], const double* k) {
+static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
@@ -1433,7 +1433,7 @@ static inline void shape10_eval(double u, double v, double P[3], const double* k
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape10_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1448,7 +1448,7 @@ static inline void shape10_d1(double u, double v, double Pu[3], double Pv[3], co
     Pv[1] = k[0] * t3 + k[1] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape10_normal(double u, double v, double N[3], const double* k) {
+static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1461,7 +1461,7 @@ static inline void shape10_normal(double u, double v, double N[3], const double*
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
 }
-static inline void shape10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1478,27 +1478,27 @@ static inline void shape10_d2(double u, double v, double Puu[3], double Puv[3], 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
-static inline void flange_41_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, flange_41_k); }
-static inline void flange_41_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
-static inline void flange_41_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, flange_41_k); }
-static inline void flange_41_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
+static inline void flange_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_41_k); }
+static inline void flange_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
+static inline void flange_41_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_41_k); }
+static inline void flange_41_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_42_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_42_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, flange_42_k); }
-static inline void flange_42_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
-static inline void flange_42_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, flange_42_k); }
-static inline void flange_42_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
+static inline void flange_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_42_k); }
+static inline void flange_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
+static inline void flange_42_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_42_k); }
+static inline void flange_42_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
 
 // patch flange_46: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape11: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape11_eval(double u, double v, double P[3], const double* k) {
+static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = k[0] * t0 - k[1] * v;
     P[1] = k[0] * v + k[1] * t0;
     P[2] = -0.2;
 }
-static inline void shape11_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = k[0];
     Pu[1] = k[1];
     Pu[2] = 0.0;
@@ -1506,12 +1506,12 @@ static inline void shape11_d1(double u, double v, double Pu[3], double Pv[3], co
     Pv[1] = k[0];
     Pv[2] = 0.0;
 }
-static inline void shape11_normal(double u, double v, double N[3], const double* k) {
+static inline void shape11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void shape11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -1523,48 +1523,48 @@ static inline void shape11_d2(double u, double v, double Puu[3], double Puv[3], 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_46_k[] = {-0.4999999999999998, 0.8660254037844387, -0.8660254037844387};
-static inline void flange_46_eval(double u, double v, double P[3]) { shape11_eval(u, v, P, flange_46_k); }
-static inline void flange_46_d1(double u, double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
-static inline void flange_46_normal(double u, double v, double N[3]) { shape11_normal(u, v, N, flange_46_k); }
-static inline void flange_46_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
+static inline void flange_46_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_46_k); }
+static inline void flange_46_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
+static inline void flange_46_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, flange_46_k); }
+static inline void flange_46_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_47_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, flange_47_k); }
-static inline void flange_47_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
-static inline void flange_47_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, flange_47_k); }
-static inline void flange_47_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
+static inline void flange_47_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_47_k); }
+static inline void flange_47_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
+static inline void flange_47_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_47_k); }
+static inline void flange_47_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_48_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, flange_48_k); }
-static inline void flange_48_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
-static inline void flange_48_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, flange_48_k); }
-static inline void flange_48_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
+static inline void flange_48_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_48_k); }
+static inline void flange_48_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
+static inline void flange_48_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_48_k); }
+static inline void flange_48_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_49_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, flange_49_k); }
-static inline void flange_49_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
-static inline void flange_49_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, flange_49_k); }
-static inline void flange_49_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
+static inline void flange_49_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_49_k); }
+static inline void flange_49_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
+static inline void flange_49_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_49_k); }
+static inline void flange_49_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387};
-static inline void flange_50_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, flange_50_k); }
-static inline void flange_50_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
-static inline void flange_50_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, flange_50_k); }
-static inline void flange_50_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
+static inline void flange_50_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_50_k); }
+static inline void flange_50_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
+static inline void flange_50_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_50_k); }
+static inline void flange_50_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
 
 // patch flange_51: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape12: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape12_eval(double u, double v, double P[3], const double* k) {
+static inline void shape12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = k[0] * t0 - k[1] * v;
     P[1] = k[0] * v + k[1] * t0;
     P[2] = k[2];
 }
-static inline void shape12_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = k[0];
     Pu[1] = k[1];
     Pu[2] = 0.0;
@@ -1572,12 +1572,12 @@ static inline void shape12_d1(double u, double v, double Pu[3], double Pv[3], co
     Pv[1] = k[0];
     Pv[2] = 0.0;
 }
-static inline void shape12_normal(double u, double v, double N[3], const double* k) {
+static inline void shape12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void shape12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -1589,48 +1589,48 @@ static inline void shape12_d2(double u, double v, double Puu[3], double Puv[3], 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_51_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.8660254037844387};
-static inline void flange_51_eval(double u, double v, double P[3]) { shape12_eval(u, v, P, flange_51_k); }
-static inline void flange_51_d1(double u, double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
-static inline void flange_51_normal(double u, double v, double N[3]) { shape12_normal(u, v, N, flange_51_k); }
-static inline void flange_51_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
+static inline void flange_51_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_51_k); }
+static inline void flange_51_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
+static inline void flange_51_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape12_normal(u, v, N, flange_51_k); }
+static inline void flange_51_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_52_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, flange_52_k); }
-static inline void flange_52_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
-static inline void flange_52_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, flange_52_k); }
-static inline void flange_52_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
+static inline void flange_52_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_52_k); }
+static inline void flange_52_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
+static inline void flange_52_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_52_k); }
+static inline void flange_52_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_53_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, flange_53_k); }
-static inline void flange_53_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
-static inline void flange_53_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, flange_53_k); }
-static inline void flange_53_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
+static inline void flange_53_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_53_k); }
+static inline void flange_53_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
+static inline void flange_53_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_53_k); }
+static inline void flange_53_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_54_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, flange_54_k); }
-static inline void flange_54_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
-static inline void flange_54_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, flange_54_k); }
-static inline void flange_54_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
+static inline void flange_54_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_54_k); }
+static inline void flange_54_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
+static inline void flange_54_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_54_k); }
+static inline void flange_54_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
-static inline void flange_55_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, flange_55_k); }
-static inline void flange_55_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
-static inline void flange_55_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, flange_55_k); }
-static inline void flange_55_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
+static inline void flange_55_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_55_k); }
+static inline void flange_55_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
+static inline void flange_55_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_55_k); }
+static inline void flange_55_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
 
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_56_eval(double u, double v, double P[3]) {
+static inline void flange_56_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.12 * std::sin(u);
     const double t1 = 0.12 * std::cos(u) + 0.6;
     P[0] = -t1 - 1.2246467991473532e-16 * t0;
     P[1] = 1.2246467991473532e-16 * t1 - t0;
     P[2] = 0.2 - v + 2.0 * (v - 0.2);
 }
-static inline void flange_56_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_56_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     Pu[0] = t1 - 1.2246467991473532e-16 * t0;
@@ -1640,7 +1640,7 @@ static inline void flange_56_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void flange_56_normal(double u, double v, double N[3]) {
+static inline void flange_56_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     const double t2 = -(1.2246467991473532e-16 * t1) - t0;
@@ -1650,7 +1650,7 @@ static inline void flange_56_normal(double u, double v, double N[3]) {
     N[1] = t3 / t4;
     N[2] = 0.0;
 }
-static inline void flange_56_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_56_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(u);
     const double t1 = 0.12 * std::sin(u);
     Puu[0] = t0 + 1.2246467991473532e-16 * t1;
@@ -1665,13 +1665,13 @@ static inline void flange_56_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_60: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_60_eval(double u, double v, double P[3]) {
+static inline void flange_60_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = u + 0.6;
     P[0] = -t0 - 1.2246467991473532e-16 * v;
     P[1] = 1.2246467991473532e-16 * t0 - v;
     P[2] = -0.2;
 }
-static inline void flange_60_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_60_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -1.0;
     Pu[1] = 1.2246467991473532e-16;
     Pu[2] = 0.0;
@@ -1679,12 +1679,12 @@ static inline void flange_60_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_60_normal(double u, double v, double N[3]) {
+static inline void flange_60_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void flange_60_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_60_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -1697,7 +1697,7 @@ static inline void flange_60_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_61_eval(double u, double v, double P[3]) {
+static inline void flange_61_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
@@ -1706,7 +1706,7 @@ static inline void flange_61_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_61_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_61_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1720,7 +1720,7 @@ static inline void flange_61_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -(1.2246467991473532e-16 * t3) - t5;
     Pv[2] = 0.0;
 }
-static inline void flange_61_normal(double u, double v, double N[3]) {
+static inline void flange_61_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1732,7 +1732,7 @@ static inline void flange_61_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t6 / std::sqrt(t6 * t6));
 }
-static inline void flange_61_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_61_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1750,7 +1750,7 @@ static inline void flange_61_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_62: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_62_eval(double u, double v, double P[3]) {
+static inline void flange_62_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
@@ -1759,7 +1759,7 @@ static inline void flange_62_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_62_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_62_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1775,7 +1775,7 @@ static inline void flange_62_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.2246467991473532e-16 * (t7 - t4) - t3;
     Pv[2] = 0.0;
 }
-static inline void flange_62_normal(double u, double v, double N[3]) {
+static inline void flange_62_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1789,7 +1789,7 @@ static inline void flange_62_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
-static inline void flange_62_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_62_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1806,7 +1806,7 @@ static inline void flange_62_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_63: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_63_eval(double u, double v, double P[3]) {
+static inline void flange_63_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
@@ -1815,7 +1815,7 @@ static inline void flange_63_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_63_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_63_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1830,7 +1830,7 @@ static inline void flange_63_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -(1.2246467991473532e-16 * t3) - t6;
     Pv[2] = 0.0;
 }
-static inline void flange_63_normal(double u, double v, double N[3]) {
+static inline void flange_63_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1843,7 +1843,7 @@ static inline void flange_63_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
-static inline void flange_63_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_63_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1861,7 +1861,7 @@ static inline void flange_63_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_64: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_64_eval(double u, double v, double P[3]) {
+static inline void flange_64_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
@@ -1870,7 +1870,7 @@ static inline void flange_64_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_64_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_64_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1886,7 +1886,7 @@ static inline void flange_64_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.2246467991473532e-16 * (t6 - t4) - t3;
     Pv[2] = 0.0;
 }
-static inline void flange_64_normal(double u, double v, double N[3]) {
+static inline void flange_64_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1900,7 +1900,7 @@ static inline void flange_64_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
-static inline void flange_64_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_64_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -1917,13 +1917,13 @@ static inline void flange_64_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_65: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_65_eval(double u, double v, double P[3]) {
+static inline void flange_65_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = u + 0.6;
     P[0] = -t0 - 1.2246467991473532e-16 * v;
     P[1] = 1.2246467991473532e-16 * t0 - v;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_65_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_65_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -1.0;
     Pu[1] = 1.2246467991473532e-16;
     Pu[2] = 0.0;
@@ -1931,12 +1931,12 @@ static inline void flange_65_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -1.0;
     Pv[2] = 0.0;
 }
-static inline void flange_65_normal(double u, double v, double N[3]) {
+static inline void flange_65_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void flange_65_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_65_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -1949,7 +1949,7 @@ static inline void flange_65_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_66_eval(double u, double v, double P[3]) {
+static inline void flange_66_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
@@ -1958,7 +1958,7 @@ static inline void flange_66_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_66_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_66_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1972,7 +1972,7 @@ static inline void flange_66_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -(1.2246467991473532e-16 * t3) - t5;
     Pv[2] = 0.0;
 }
-static inline void flange_66_normal(double u, double v, double N[3]) {
+static inline void flange_66_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -1984,7 +1984,7 @@ static inline void flange_66_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t6 / std::sqrt(t6 * t6);
 }
-static inline void flange_66_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_66_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -2002,7 +2002,7 @@ static inline void flange_66_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_67: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_67_eval(double u, double v, double P[3]) {
+static inline void flange_67_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
@@ -2011,7 +2011,7 @@ static inline void flange_67_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_67_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_67_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2027,7 +2027,7 @@ static inline void flange_67_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.2246467991473532e-16 * (t7 - t4) - t3;
     Pv[2] = 0.0;
 }
-static inline void flange_67_normal(double u, double v, double N[3]) {
+static inline void flange_67_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2041,7 +2041,7 @@ static inline void flange_67_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t8 / std::sqrt(t8 * t8);
 }
-static inline void flange_67_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_67_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -2058,7 +2058,7 @@ static inline void flange_67_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_68: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_68_eval(double u, double v, double P[3]) {
+static inline void flange_68_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
@@ -2067,7 +2067,7 @@ static inline void flange_68_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_68_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_68_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2082,7 +2082,7 @@ static inline void flange_68_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -(1.2246467991473532e-16 * t3) - t6;
     Pv[2] = 0.0;
 }
-static inline void flange_68_normal(double u, double v, double N[3]) {
+static inline void flange_68_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2095,7 +2095,7 @@ static inline void flange_68_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
 }
-static inline void flange_68_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_68_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -2113,7 +2113,7 @@ static inline void flange_68_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch flange_69: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_69_eval(double u, double v, double P[3]) {
+static inline void flange_69_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
@@ -2122,7 +2122,7 @@ static inline void flange_69_eval(double u, double v, double P[3]) {
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_69_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void flange_69_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2138,7 +2138,7 @@ static inline void flange_69_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.2246467991473532e-16 * (t6 - t4) - t3;
     Pv[2] = 0.0;
 }
-static inline void flange_69_normal(double u, double v, double N[3]) {
+static inline void flange_69_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
@@ -2152,7 +2152,7 @@ static inline void flange_69_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t8 / std::sqrt(t8 * t8);
 }
-static inline void flange_69_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void flange_69_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.12 * std::cos(v);
     const double t1 = 0.12 * std::sin(v);
     const double t2 = u * t0;
@@ -2170,157 +2170,157 @@ static inline void flange_69_d2(double u, double v, double Puu[3], double Puv[3]
 
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_70_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_70_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, flange_70_k); }
-static inline void flange_70_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
-static inline void flange_70_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, flange_70_k); }
-static inline void flange_70_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
+static inline void flange_70_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_70_k); }
+static inline void flange_70_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
+static inline void flange_70_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_70_k); }
+static inline void flange_70_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
 
 // patch flange_74: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_74_k[] = {-0.5000000000000004, -0.8660254037844384, 0.8660254037844384};
-static inline void flange_74_eval(double u, double v, double P[3]) { shape11_eval(u, v, P, flange_74_k); }
-static inline void flange_74_d1(double u, double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
-static inline void flange_74_normal(double u, double v, double N[3]) { shape11_normal(u, v, N, flange_74_k); }
-static inline void flange_74_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
+static inline void flange_74_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_74_k); }
+static inline void flange_74_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
+static inline void flange_74_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, flange_74_k); }
+static inline void flange_74_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_75_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, flange_75_k); }
-static inline void flange_75_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
-static inline void flange_75_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, flange_75_k); }
-static inline void flange_75_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
+static inline void flange_75_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_75_k); }
+static inline void flange_75_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
+static inline void flange_75_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_75_k); }
+static inline void flange_75_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_76_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, flange_76_k); }
-static inline void flange_76_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
-static inline void flange_76_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, flange_76_k); }
-static inline void flange_76_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
+static inline void flange_76_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_76_k); }
+static inline void flange_76_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
+static inline void flange_76_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_76_k); }
+static inline void flange_76_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_77_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, flange_77_k); }
-static inline void flange_77_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
-static inline void flange_77_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, flange_77_k); }
-static inline void flange_77_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
+static inline void flange_77_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_77_k); }
+static inline void flange_77_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
+static inline void flange_77_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_77_k); }
+static inline void flange_77_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384};
-static inline void flange_78_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, flange_78_k); }
-static inline void flange_78_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
-static inline void flange_78_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, flange_78_k); }
-static inline void flange_78_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
+static inline void flange_78_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_78_k); }
+static inline void flange_78_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
+static inline void flange_78_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_78_k); }
+static inline void flange_78_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
 
 // patch flange_79: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_79_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, 0.8660254037844384};
-static inline void flange_79_eval(double u, double v, double P[3]) { shape12_eval(u, v, P, flange_79_k); }
-static inline void flange_79_d1(double u, double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
-static inline void flange_79_normal(double u, double v, double N[3]) { shape12_normal(u, v, N, flange_79_k); }
-static inline void flange_79_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
+static inline void flange_79_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_79_k); }
+static inline void flange_79_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
+static inline void flange_79_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape12_normal(u, v, N, flange_79_k); }
+static inline void flange_79_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_80_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, flange_80_k); }
-static inline void flange_80_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
-static inline void flange_80_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, flange_80_k); }
-static inline void flange_80_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
+static inline void flange_80_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_80_k); }
+static inline void flange_80_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
+static inline void flange_80_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_80_k); }
+static inline void flange_80_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_81_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, flange_81_k); }
-static inline void flange_81_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
-static inline void flange_81_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, flange_81_k); }
-static inline void flange_81_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
+static inline void flange_81_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_81_k); }
+static inline void flange_81_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
+static inline void flange_81_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_81_k); }
+static inline void flange_81_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_82_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, flange_82_k); }
-static inline void flange_82_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
-static inline void flange_82_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, flange_82_k); }
-static inline void flange_82_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
+static inline void flange_82_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_82_k); }
+static inline void flange_82_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
+static inline void flange_82_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_82_k); }
+static inline void flange_82_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
-static inline void flange_83_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, flange_83_k); }
-static inline void flange_83_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
-static inline void flange_83_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, flange_83_k); }
-static inline void flange_83_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
+static inline void flange_83_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_83_k); }
+static inline void flange_83_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
+static inline void flange_83_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_83_k); }
+static inline void flange_83_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_84_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_84_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, flange_84_k); }
-static inline void flange_84_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
-static inline void flange_84_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, flange_84_k); }
-static inline void flange_84_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
+static inline void flange_84_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_84_k); }
+static inline void flange_84_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
+static inline void flange_84_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_84_k); }
+static inline void flange_84_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
 
 // patch flange_88: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_88_k[] = {-0.8660254037844386, -0.2, 0.8660254037844386, -1.0};
-static inline void flange_88_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, flange_88_k); }
-static inline void flange_88_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
-static inline void flange_88_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, flange_88_k); }
-static inline void flange_88_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
+static inline void flange_88_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_88_k); }
+static inline void flange_88_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
+static inline void flange_88_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, flange_88_k); }
+static inline void flange_88_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_89_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, flange_89_k); }
-static inline void flange_89_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
-static inline void flange_89_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, flange_89_k); }
-static inline void flange_89_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
+static inline void flange_89_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_89_k); }
+static inline void flange_89_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
+static inline void flange_89_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_89_k); }
+static inline void flange_89_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_90_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, flange_90_k); }
-static inline void flange_90_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
-static inline void flange_90_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, flange_90_k); }
-static inline void flange_90_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
+static inline void flange_90_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_90_k); }
+static inline void flange_90_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
+static inline void flange_90_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_90_k); }
+static inline void flange_90_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_91_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, flange_91_k); }
-static inline void flange_91_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
-static inline void flange_91_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, flange_91_k); }
-static inline void flange_91_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
+static inline void flange_91_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_91_k); }
+static inline void flange_91_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
+static inline void flange_91_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_91_k); }
+static inline void flange_91_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386};
-static inline void flange_92_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, flange_92_k); }
-static inline void flange_92_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
-static inline void flange_92_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, flange_92_k); }
-static inline void flange_92_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
+static inline void flange_92_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_92_k); }
+static inline void flange_92_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
+static inline void flange_92_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_92_k); }
+static inline void flange_92_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
 
 // patch flange_93: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_93_k[] = {-0.8660254037844386, 0.39999999999999997, 0.8660254037844386, 1.0};
-static inline void flange_93_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, flange_93_k); }
-static inline void flange_93_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
-static inline void flange_93_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, flange_93_k); }
-static inline void flange_93_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
+static inline void flange_93_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_93_k); }
+static inline void flange_93_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
+static inline void flange_93_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, flange_93_k); }
+static inline void flange_93_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_94_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, flange_94_k); }
-static inline void flange_94_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
-static inline void flange_94_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, flange_94_k); }
-static inline void flange_94_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
+static inline void flange_94_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_94_k); }
+static inline void flange_94_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
+static inline void flange_94_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_94_k); }
+static inline void flange_94_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_95_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, flange_95_k); }
-static inline void flange_95_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
-static inline void flange_95_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, flange_95_k); }
-static inline void flange_95_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
+static inline void flange_95_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_95_k); }
+static inline void flange_95_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
+static inline void flange_95_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_95_k); }
+static inline void flange_95_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_96_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, flange_96_k); }
-static inline void flange_96_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
-static inline void flange_96_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, flange_96_k); }
-static inline void flange_96_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
+static inline void flange_96_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_96_k); }
+static inline void flange_96_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
+static inline void flange_96_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_96_k); }
+static inline void flange_96_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
-static inline void flange_97_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, flange_97_k); }
-static inline void flange_97_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
-static inline void flange_97_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, flange_97_k); }
-static inline void flange_97_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
+static inline void flange_97_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_97_k); }
+static inline void flange_97_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
+static inline void flange_97_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_97_k); }
+static inline void flange_97_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
 
 struct PatchInfo {
     const char* name;

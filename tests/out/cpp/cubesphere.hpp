@@ -8,13 +8,13 @@
 namespace shapes_gen::cubesphere {
 
 // patch orb_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_0_eval(double u, double v, double P[3]) {
+static inline void orb_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     P[0] = 0.75 * (1.0 / t0);
     P[1] = 0.75 * (u / t0);
     P[2] = 0.75 * (v / t0);
 }
-static inline void orb_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = 1.0 / t0;
     const double t2 = u / t0;
@@ -29,7 +29,7 @@ static inline void orb_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(0.75 * (t2 * t6 / t0));
     Pv[2] = 0.75 * ((1.0 - t3 * t6) / t0);
 }
-static inline void orb_0_normal(double u, double v, double N[3]) {
+static inline void orb_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = 1.0 / t0;
     const double t2 = u / t0;
@@ -53,13 +53,13 @@ static inline void orb_0_normal(double u, double v, double N[3]) {
 }
 
 // patch orb_1: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_1_eval(double u, double v, double P[3]) {
+static inline void orb_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     P[0] = 0.75 * (-1.0 / t0);
     P[1] = 0.75 * (v / t0);
     P[2] = 0.75 * (u / t0);
 }
-static inline void orb_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = -1.0 / t0;
     const double t2 = v / t0;
@@ -74,7 +74,7 @@ static inline void orb_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.75 * ((1.0 - t2 * t6) / t0);
     Pv[2] = -(0.75 * (t3 * t6 / t0));
 }
-static inline void orb_1_normal(double u, double v, double N[3]) {
+static inline void orb_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = -1.0 / t0;
     const double t2 = v / t0;
@@ -98,13 +98,13 @@ static inline void orb_1_normal(double u, double v, double N[3]) {
 }
 
 // patch orb_2: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_2_eval(double u, double v, double P[3]) {
+static inline void orb_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     P[0] = 0.75 * (v / t0);
     P[1] = 0.75 * (1.0 / t0);
     P[2] = 0.75 * (u / t0);
 }
-static inline void orb_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = v / t0;
     const double t2 = u / t0;
@@ -119,7 +119,7 @@ static inline void orb_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(0.75 * (t3 * t6 / t0));
     Pv[2] = -(0.75 * (t2 * t6 / t0));
 }
-static inline void orb_2_normal(double u, double v, double N[3]) {
+static inline void orb_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = v / t0;
     const double t2 = u / t0;
@@ -143,13 +143,13 @@ static inline void orb_2_normal(double u, double v, double N[3]) {
 }
 
 // patch orb_3: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_3_eval(double u, double v, double P[3]) {
+static inline void orb_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     P[0] = 0.75 * (u / t0);
     P[1] = 0.75 * (-1.0 / t0);
     P[2] = 0.75 * (v / t0);
 }
-static inline void orb_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -164,7 +164,7 @@ static inline void orb_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(0.75 * (t3 * t6 / t0));
     Pv[2] = 0.75 * ((1.0 - t2 * t6) / t0);
 }
-static inline void orb_3_normal(double u, double v, double N[3]) {
+static inline void orb_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -188,13 +188,13 @@ static inline void orb_3_normal(double u, double v, double N[3]) {
 }
 
 // patch orb_4: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_4_eval(double u, double v, double P[3]) {
+static inline void orb_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     P[0] = 0.75 * (u / t0);
     P[1] = 0.75 * (v / t0);
     P[2] = 0.75 * (1.0 / t0);
 }
-static inline void orb_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -209,7 +209,7 @@ static inline void orb_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.75 * ((1.0 - t2 * t6) / t0);
     Pv[2] = -(0.75 * (t3 * t6 / t0));
 }
-static inline void orb_4_normal(double u, double v, double N[3]) {
+static inline void orb_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -233,13 +233,13 @@ static inline void orb_4_normal(double u, double v, double N[3]) {
 }
 
 // patch orb_5: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_5_eval(double u, double v, double P[3]) {
+static inline void orb_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     P[0] = 0.75 * (v / t0);
     P[1] = 0.75 * (u / t0);
     P[2] = 0.75 * (-1.0 / t0);
 }
-static inline void orb_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void orb_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -254,7 +254,7 @@ static inline void orb_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(0.75 * (t1 * t6 / t0));
     Pv[2] = -(0.75 * (t3 * t6 / t0));
 }
-static inline void orb_5_normal(double u, double v, double N[3]) {
+static inline void orb_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;

@@ -8,12 +8,12 @@
 namespace shapes_gen::difference {
 
 // patch drilled_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void drilled_0_eval(double u, double v, double P[3]) {
+static inline void drilled_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.6 * std::cos(u);
     P[1] = 0.6 * std::sin(u);
     P[2] = v;
 }
-static inline void drilled_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.6 * std::sin(u));
     Pu[1] = 0.6 * std::cos(u);
     Pu[2] = 0.0;
@@ -21,7 +21,7 @@ static inline void drilled_0_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void drilled_0_normal(double u, double v, double N[3]) {
+static inline void drilled_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(u);
     const double t1 = 0.6 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -29,7 +29,7 @@ static inline void drilled_0_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void drilled_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.6 * std::cos(u));
     Puu[1] = -(0.6 * std::sin(u));
     Puu[2] = 0.0;
@@ -42,12 +42,12 @@ static inline void drilled_0_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_4: x in [-0.3, 0.3], y in [-0.3, 0.3]
-static inline void drilled_4_eval(double u, double v, double P[3]) {
+static inline void drilled_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void drilled_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -55,12 +55,12 @@ static inline void drilled_4_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void drilled_4_normal(double u, double v, double N[3]) {
+static inline void drilled_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void drilled_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -73,14 +73,14 @@ static inline void drilled_4_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_5_eval(double u, double v, double P[3]) {
+static inline void drilled_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void drilled_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -91,7 +91,7 @@ static inline void drilled_5_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + 0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_5_normal(double u, double v, double N[3]) {
+static inline void drilled_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -100,7 +100,7 @@ static inline void drilled_5_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -115,14 +115,14 @@ static inline void drilled_5_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_6_eval(double u, double v, double P[3]) {
+static inline void drilled_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[1] = 0.3 * t0 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void drilled_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -133,7 +133,7 @@ static inline void drilled_6_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void drilled_6_normal(double u, double v, double N[3]) {
+static inline void drilled_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -142,7 +142,7 @@ static inline void drilled_6_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -157,14 +157,14 @@ static inline void drilled_6_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_7_eval(double u, double v, double P[3]) {
+static inline void drilled_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + -0.3 * t0;
     P[1] = u * (0.6 * std::sin(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[2] = 0.0;
 }
-static inline void drilled_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -175,7 +175,7 @@ static inline void drilled_7_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0 + -0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_7_normal(double u, double v, double N[3]) {
+static inline void drilled_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -184,7 +184,7 @@ static inline void drilled_7_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -199,14 +199,14 @@ static inline void drilled_7_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_8_eval(double u, double v, double P[3]) {
+static inline void drilled_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (-0.3 * (1.0 - t1) + 0.3 * t1);
     P[1] = u * (0.6 * std::sin(v)) + -0.3 * t0;
     P[2] = 0.0;
 }
-static inline void drilled_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -217,7 +217,7 @@ static inline void drilled_8_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void drilled_8_normal(double u, double v, double N[3]) {
+static inline void drilled_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -226,7 +226,7 @@ static inline void drilled_8_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -241,12 +241,12 @@ static inline void drilled_8_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_9: x in [-0.3, 0.3], y in [-0.3, 0.3]
-static inline void drilled_9_eval(double u, double v, double P[3]) {
+static inline void drilled_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void drilled_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -254,12 +254,12 @@ static inline void drilled_9_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void drilled_9_normal(double u, double v, double N[3]) {
+static inline void drilled_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void drilled_9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -272,14 +272,14 @@ static inline void drilled_9_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_10_eval(double u, double v, double P[3]) {
+static inline void drilled_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void drilled_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -290,7 +290,7 @@ static inline void drilled_10_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + 0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_10_normal(double u, double v, double N[3]) {
+static inline void drilled_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -299,7 +299,7 @@ static inline void drilled_10_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -314,14 +314,14 @@ static inline void drilled_10_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_11_eval(double u, double v, double P[3]) {
+static inline void drilled_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[1] = 0.3 * t0 + u * (0.6 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void drilled_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -332,7 +332,7 @@ static inline void drilled_11_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void drilled_11_normal(double u, double v, double N[3]) {
+static inline void drilled_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -341,7 +341,7 @@ static inline void drilled_11_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -356,14 +356,14 @@ static inline void drilled_11_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_12_eval(double u, double v, double P[3]) {
+static inline void drilled_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + -0.3 * t0;
     P[1] = u * (0.6 * std::sin(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[2] = 1.0;
 }
-static inline void drilled_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -374,7 +374,7 @@ static inline void drilled_12_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t0 + -0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_12_normal(double u, double v, double N[3]) {
+static inline void drilled_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -383,7 +383,7 @@ static inline void drilled_12_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -398,14 +398,14 @@ static inline void drilled_12_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_13_eval(double u, double v, double P[3]) {
+static inline void drilled_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (-0.3 * (1.0 - t1) + 0.3 * t1);
     P[1] = u * (0.6 * std::sin(v)) + -0.3 * t0;
     P[2] = 1.0;
 }
-static inline void drilled_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -416,7 +416,7 @@ static inline void drilled_13_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void drilled_13_normal(double u, double v, double N[3]) {
+static inline void drilled_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -425,7 +425,7 @@ static inline void drilled_13_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     Puu[0] = 0.0;
@@ -440,12 +440,12 @@ static inline void drilled_13_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_14: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
-static inline void drilled_14_eval(double u, double v, double P[3]) {
+static inline void drilled_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.15 * std::cos(u) + 0.3;
     P[1] = 0.15 * std::sin(u) + 0.05;
     P[2] = v - 0.5;
 }
-static inline void drilled_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.15 * std::sin(u));
     Pu[1] = 0.15 * std::cos(u);
     Pu[2] = 0.0;
@@ -453,7 +453,7 @@ static inline void drilled_14_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void drilled_14_normal(double u, double v, double N[3]) {
+static inline void drilled_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::cos(u);
     const double t1 = 0.15 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -461,7 +461,7 @@ static inline void drilled_14_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void drilled_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.15 * std::cos(u));
     Puu[1] = -(0.15 * std::sin(u));
     Puu[2] = 0.0;
@@ -474,12 +474,12 @@ static inline void drilled_14_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_18: x in [-0.075, 0.075], y in [-0.075, 0.075]
-static inline void drilled_18_eval(double u, double v, double P[3]) {
+static inline void drilled_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.3;
     P[1] = v + 0.05;
     P[2] = -0.5;
 }
-static inline void drilled_18_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -487,12 +487,12 @@ static inline void drilled_18_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void drilled_18_normal(double u, double v, double N[3]) {
+static inline void drilled_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void drilled_18_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_18_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -505,14 +505,14 @@ static inline void drilled_18_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_19_eval(double u, double v, double P[3]) {
+static inline void drilled_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.075 * t1 + u * (0.15 * std::cos(v)) + 0.3;
     P[1] = t1 * (-0.075 * (1.0 - t0) + 0.075 * t0) + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = -0.5;
 }
-static inline void drilled_19_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -523,7 +523,7 @@ static inline void drilled_19_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + 0.09549296585513721 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_19_normal(double u, double v, double N[3]) {
+static inline void drilled_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -532,7 +532,7 @@ static inline void drilled_19_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_19_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -547,14 +547,14 @@ static inline void drilled_19_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_20_eval(double u, double v, double P[3]) {
+static inline void drilled_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + t0 * (0.075 * (1.0 - t1) + -0.075 * t1) + 0.3;
     P[1] = 0.075 * t0 + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = -0.5;
 }
-static inline void drilled_20_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -565,7 +565,7 @@ static inline void drilled_20_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void drilled_20_normal(double u, double v, double N[3]) {
+static inline void drilled_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -574,7 +574,7 @@ static inline void drilled_20_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_20_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -589,14 +589,14 @@ static inline void drilled_20_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_21_eval(double u, double v, double P[3]) {
+static inline void drilled_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + -0.075 * t0 + 0.3;
     P[1] = u * (0.15 * std::sin(v)) + t0 * (0.075 * (1.0 - t1) + -0.075 * t1) + 0.05;
     P[2] = -0.5;
 }
-static inline void drilled_21_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -607,7 +607,7 @@ static inline void drilled_21_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + -0.09549296585513721 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_21_normal(double u, double v, double N[3]) {
+static inline void drilled_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -616,7 +616,7 @@ static inline void drilled_21_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_21_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -631,14 +631,14 @@ static inline void drilled_21_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_22_eval(double u, double v, double P[3]) {
+static inline void drilled_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + t0 * (-0.075 * (1.0 - t1) + 0.075 * t1) + 0.3;
     P[1] = u * (0.15 * std::sin(v)) + -0.075 * t0 + 0.05;
     P[2] = -0.5;
 }
-static inline void drilled_22_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -649,7 +649,7 @@ static inline void drilled_22_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void drilled_22_normal(double u, double v, double N[3]) {
+static inline void drilled_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -658,7 +658,7 @@ static inline void drilled_22_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void drilled_22_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -673,12 +673,12 @@ static inline void drilled_22_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_23: x in [-0.075, 0.075], y in [-0.075, 0.075]
-static inline void drilled_23_eval(double u, double v, double P[3]) {
+static inline void drilled_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.3;
     P[1] = v + 0.05;
     P[2] = 1.5;
 }
-static inline void drilled_23_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -686,12 +686,12 @@ static inline void drilled_23_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void drilled_23_normal(double u, double v, double N[3]) {
+static inline void drilled_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void drilled_23_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_23_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -704,14 +704,14 @@ static inline void drilled_23_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void drilled_24_eval(double u, double v, double P[3]) {
+static inline void drilled_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.075 * t1 + u * (0.15 * std::cos(v)) + 0.3;
     P[1] = t1 * (-0.075 * (1.0 - t0) + 0.075 * t0) + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = 1.5;
 }
-static inline void drilled_24_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -722,7 +722,7 @@ static inline void drilled_24_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + 0.09549296585513721 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_24_normal(double u, double v, double N[3]) {
+static inline void drilled_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -731,7 +731,7 @@ static inline void drilled_24_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_24_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_24_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -746,14 +746,14 @@ static inline void drilled_24_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void drilled_25_eval(double u, double v, double P[3]) {
+static inline void drilled_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + t0 * (0.075 * (1.0 - t1) + -0.075 * t1) + 0.3;
     P[1] = 0.075 * t0 + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = 1.5;
 }
-static inline void drilled_25_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -764,7 +764,7 @@ static inline void drilled_25_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void drilled_25_normal(double u, double v, double N[3]) {
+static inline void drilled_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -773,7 +773,7 @@ static inline void drilled_25_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_25_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -788,14 +788,14 @@ static inline void drilled_25_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void drilled_26_eval(double u, double v, double P[3]) {
+static inline void drilled_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + -0.075 * t0 + 0.3;
     P[1] = u * (0.15 * std::sin(v)) + t0 * (0.075 * (1.0 - t1) + -0.075 * t1) + 0.05;
     P[2] = 1.5;
 }
-static inline void drilled_26_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -806,7 +806,7 @@ static inline void drilled_26_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + -0.09549296585513721 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void drilled_26_normal(double u, double v, double N[3]) {
+static inline void drilled_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -815,7 +815,7 @@ static inline void drilled_26_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_26_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;
@@ -830,14 +830,14 @@ static inline void drilled_26_d2(double u, double v, double Puu[3], double Puv[3
 }
 
 // patch drilled_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void drilled_27_eval(double u, double v, double P[3]) {
+static inline void drilled_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.15 * std::cos(v)) + t0 * (-0.075 * (1.0 - t1) + 0.075 * t1) + 0.3;
     P[1] = u * (0.15 * std::sin(v)) + -0.075 * t0 + 0.05;
     P[2] = 1.5;
 }
-static inline void drilled_27_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void drilled_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -848,7 +848,7 @@ static inline void drilled_27_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void drilled_27_normal(double u, double v, double N[3]) {
+static inline void drilled_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
@@ -857,7 +857,7 @@ static inline void drilled_27_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void drilled_27_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void drilled_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::cos(v);
     const double t1 = 0.15 * std::sin(v);
     Puu[0] = 0.0;

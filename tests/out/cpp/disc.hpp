@@ -8,13 +8,13 @@
 namespace shapes_gen::disc {
 
 // patch frustum_0: a in [-0.7853981633974483, 0.7853981633974483], t in [0.0, 1.0]
-static inline void frustum_0_eval(double u, double v, double P[3]) {
+static inline void frustum_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * (1.0 - v) + 0.3 * v;
     P[0] = t0 * std::cos(u);
     P[1] = t0 * std::sin(u);
     P[2] = 0.8 * v;
 }
-static inline void frustum_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * (1.0 - v) + 0.3 * v;
     const double t1 = std::cos(u);
     const double t2 = std::sin(u);
@@ -25,7 +25,7 @@ static inline void frustum_0_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = -0.3 * t2;
     Pv[2] = 0.8;
 }
-static inline void frustum_0_normal(double u, double v, double N[3]) {
+static inline void frustum_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * (1.0 - v) + 0.3 * v;
     const double t1 = std::cos(u);
     const double t2 = t0 * t1;
@@ -41,12 +41,12 @@ static inline void frustum_0_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_4: x in [-0.3, 0.3], y in [-0.3, 0.3]
-static inline void frustum_4_eval(double u, double v, double P[3]) {
+static inline void frustum_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void frustum_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -54,21 +54,21 @@ static inline void frustum_4_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void frustum_4_normal(double u, double v, double N[3]) {
+static inline void frustum_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
 
 // patch frustum_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void frustum_5_eval(double u, double v, double P[3]) {
+static inline void frustum_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void frustum_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -79,7 +79,7 @@ static inline void frustum_5_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t1 + 0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void frustum_5_normal(double u, double v, double N[3]) {
+static inline void frustum_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
@@ -90,14 +90,14 @@ static inline void frustum_5_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void frustum_6_eval(double u, double v, double P[3]) {
+static inline void frustum_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[1] = 0.3 * t0 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void frustum_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -108,7 +108,7 @@ static inline void frustum_6_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void frustum_6_normal(double u, double v, double N[3]) {
+static inline void frustum_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -119,14 +119,14 @@ static inline void frustum_6_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void frustum_7_eval(double u, double v, double P[3]) {
+static inline void frustum_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + -0.3 * t0;
     P[1] = u * (0.6 * std::sin(v)) + t0 * (0.3 * (1.0 - t1) + -0.3 * t1);
     P[2] = 0.0;
 }
-static inline void frustum_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -137,7 +137,7 @@ static inline void frustum_7_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0 + -0.38197186342054884 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void frustum_7_normal(double u, double v, double N[3]) {
+static inline void frustum_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -148,14 +148,14 @@ static inline void frustum_7_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void frustum_8_eval(double u, double v, double P[3]) {
+static inline void frustum_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.6 * std::cos(v)) + t0 * (-0.3 * (1.0 - t1) + 0.3 * t1);
     P[1] = u * (0.6 * std::sin(v)) + -0.3 * t0;
     P[2] = 0.0;
 }
-static inline void frustum_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -166,7 +166,7 @@ static inline void frustum_8_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void frustum_8_normal(double u, double v, double N[3]) {
+static inline void frustum_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -177,12 +177,12 @@ static inline void frustum_8_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_9: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void frustum_9_eval(double u, double v, double P[3]) {
+static inline void frustum_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.8;
 }
-static inline void frustum_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -190,21 +190,21 @@ static inline void frustum_9_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void frustum_9_normal(double u, double v, double N[3]) {
+static inline void frustum_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
 
 // patch frustum_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void frustum_10_eval(double u, double v, double P[3]) {
+static inline void frustum_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 0.8;
 }
-static inline void frustum_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -215,7 +215,7 @@ static inline void frustum_10_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + 0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void frustum_10_normal(double u, double v, double N[3]) {
+static inline void frustum_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -226,14 +226,14 @@ static inline void frustum_10_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void frustum_11_eval(double u, double v, double P[3]) {
+static inline void frustum_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[1] = 0.15 * t0 + u * (0.3 * std::sin(v));
     P[2] = 0.8;
 }
-static inline void frustum_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -244,7 +244,7 @@ static inline void frustum_11_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void frustum_11_normal(double u, double v, double N[3]) {
+static inline void frustum_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -255,14 +255,14 @@ static inline void frustum_11_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void frustum_12_eval(double u, double v, double P[3]) {
+static inline void frustum_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + -0.15 * t0;
     P[1] = u * (0.3 * std::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[2] = 0.8;
 }
-static inline void frustum_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -273,7 +273,7 @@ static inline void frustum_12_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1 + -0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void frustum_12_normal(double u, double v, double N[3]) {
+static inline void frustum_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -284,14 +284,14 @@ static inline void frustum_12_normal(double u, double v, double N[3]) {
 }
 
 // patch frustum_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void frustum_13_eval(double u, double v, double P[3]) {
+static inline void frustum_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
     P[1] = u * (0.3 * std::sin(v)) + -0.15 * t0;
     P[2] = 0.8;
 }
-static inline void frustum_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frustum_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -302,7 +302,7 @@ static inline void frustum_13_d1(double u, double v, double Pu[3], double Pv[3])
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void frustum_13_normal(double u, double v, double N[3]) {
+static inline void frustum_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);

@@ -8,7 +8,7 @@
 namespace shapes_gen::extrude {
 
 // patch prism_0: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_0_eval(double u, double v, double P[3]) {
+static inline void prism_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -18,7 +18,7 @@ static inline void prism_0_eval(double u, double v, double P[3]) {
     P[1] = 0.4869624864911641 * t1 + 1.7462044143620385 * t2 + 1.729053071846657 * t3 + 0.6368962346159992 * t4;
     P[2] = v;
 }
-static inline void prism_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void prism_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -33,7 +33,7 @@ static inline void prism_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void prism_0_normal(double u, double v, double N[3]) {
+static inline void prism_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -51,7 +51,7 @@ static inline void prism_0_normal(double u, double v, double N[3]) {
 }
 
 // patch prism_1: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_1_eval(double u, double v, double P[3]) {
+static inline void prism_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -61,7 +61,7 @@ static inline void prism_1_eval(double u, double v, double P[3]) {
     P[1] = 0.6368962346159992 * t1 + 2.0923243358493377 * t2 + 2.472746942367399 * t3 + 0.787921854388865 * t4;
     P[2] = v;
 }
-static inline void prism_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void prism_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -76,7 +76,7 @@ static inline void prism_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void prism_1_normal(double u, double v, double N[3]) {
+static inline void prism_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -94,7 +94,7 @@ static inline void prism_1_normal(double u, double v, double N[3]) {
 }
 
 // patch prism_2: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_2_eval(double u, double v, double P[3]) {
+static inline void prism_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -104,7 +104,7 @@ static inline void prism_2_eval(double u, double v, double P[3]) {
     P[1] = 0.787921854388865 * t1 + 2.2547841839657914 * t2 + 1.6563988190461214 * t3 + 0.39362352029951486 * t4;
     P[2] = v;
 }
-static inline void prism_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void prism_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -119,7 +119,7 @@ static inline void prism_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void prism_2_normal(double u, double v, double N[3]) {
+static inline void prism_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -137,7 +137,7 @@ static inline void prism_2_normal(double u, double v, double N[3]) {
 }
 
 // patch prism_3: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_3_eval(double u, double v, double P[3]) {
+static inline void prism_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -147,7 +147,7 @@ static inline void prism_3_eval(double u, double v, double P[3]) {
     P[1] = 0.39362352029951486 * t1 + 0.705342302750968 * t2 + 0.35267115137548416 * t3 + 1.0177044392397268e-16 * t4;
     P[2] = v;
 }
-static inline void prism_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void prism_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -162,7 +162,7 @@ static inline void prism_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void prism_3_normal(double u, double v, double N[3]) {
+static inline void prism_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -181,7 +181,7 @@ static inline void prism_3_normal(double u, double v, double N[3]) {
 
 // patch prism_4: t in [0.0, 1.0], z in [0.0, 0.5]
 // shape0: the kernels of 6 patches that differ only in the constants k[0..9)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -191,7 +191,7 @@ static inline void shape0_eval(double u, double v, double P[3], const double* k)
     P[1] = k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4;
     P[2] = v;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -206,7 +206,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -223,43 +223,43 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[2] = 0.0;
 }
 static constexpr double prism_4_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148, 4.0};
-static inline void prism_4_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_4_k); }
-static inline void prism_4_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_4_k); }
-static inline void prism_4_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_4_k); }
+static inline void prism_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_4_k); }
+static inline void prism_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_4_k); }
+static inline void prism_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_4_k); }
 
 // patch prism_5: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_5_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865, 5.0};
-static inline void prism_5_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_5_k); }
-static inline void prism_5_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_5_k); }
-static inline void prism_5_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_5_k); }
+static inline void prism_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_5_k); }
+static inline void prism_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_5_k); }
+static inline void prism_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_5_k); }
 
 // patch prism_6: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_6_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993, 6.0};
-static inline void prism_6_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_6_k); }
-static inline void prism_6_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_6_k); }
-static inline void prism_6_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_6_k); }
+static inline void prism_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_6_k); }
+static inline void prism_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_6_k); }
+static inline void prism_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_6_k); }
 
 // patch prism_7: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_7_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643, 7.0};
-static inline void prism_7_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_7_k); }
-static inline void prism_7_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_7_k); }
-static inline void prism_7_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_7_k); }
+static inline void prism_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_7_k); }
+static inline void prism_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_7_k); }
+static inline void prism_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_7_k); }
 
 // patch prism_8: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_8_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17, 8.0};
-static inline void prism_8_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_8_k); }
-static inline void prism_8_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_8_k); }
-static inline void prism_8_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_8_k); }
+static inline void prism_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_8_k); }
+static inline void prism_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_8_k); }
+static inline void prism_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_8_k); }
 
 // patch prism_9: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_9_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641, 9.0};
-static inline void prism_9_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, prism_9_k); }
-static inline void prism_9_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_9_k); }
-static inline void prism_9_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, prism_9_k); }
+static inline void prism_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_9_k); }
+static inline void prism_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_9_k); }
+static inline void prism_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_9_k); }
 
 // patch prism_10: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape1: the kernels of 10 patches that differ only in the constants k[0..8)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -269,7 +269,7 @@ static inline void shape1_eval(double u, double v, double P[3], const double* k)
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.0;
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -288,7 +288,7 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[7] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -306,67 +306,67 @@ static inline void shape1_normal(double u, double v, double N[3], const double* 
     N[2] = t11 / std::sqrt(t11 * t11);
 }
 static constexpr double prism_10_k[] = {0.6702463623541264, 1.8034441853748633, 1.1798373876248844, 0.20694013108331233, 0.4869624864911641, 1.7462044143620385, 1.729053071846657, 0.6368962346159992};
-static inline void prism_10_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_10_k); }
-static inline void prism_10_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_10_k); }
-static inline void prism_10_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_10_k); }
+static inline void prism_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_10_k); }
+static inline void prism_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_10_k); }
+static inline void prism_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_10_k); }
 
 // patch prism_11: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_11_k[] = {0.20694013108331233, 0.06180339887498959, -0.4326237921249262, -0.25601132958329825, 0.6368962346159992, 2.0923243358493377, 2.472746942367399, 0.787921854388865};
-static inline void prism_11_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_11_k); }
-static inline void prism_11_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_11_k); }
-static inline void prism_11_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_11_k); }
+static inline void prism_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_11_k); }
+static inline void prism_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_11_k); }
+static inline void prism_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_11_k); }
 
 // patch prism_12: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_12_k[] = {-0.25601132958329825, -1.103444185374863, -1.279837387624884, -0.5417762968124701, 0.787921854388865, 2.2547841839657914, 1.6563988190461214, 0.39362352029951486};
-static inline void prism_12_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_12_k); }
-static inline void prism_12_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_12_k); }
-static inline void prism_12_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_12_k); }
+static inline void prism_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_12_k); }
+static inline void prism_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_12_k); }
+static inline void prism_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_12_k); }
 
 // patch prism_13: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_13_k[] = {-0.5417762968124701, -1.9708203932499369, -2.485410196624968, -0.8284700655416563, 0.39362352029951486, 0.705342302750968, 0.35267115137548416, 1.0177044392397268e-16};
-static inline void prism_13_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_13_k); }
-static inline void prism_13_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_13_k); }
-static inline void prism_13_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_13_k); }
+static inline void prism_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_13_k); }
+static inline void prism_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_13_k); }
+static inline void prism_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_13_k); }
 
 // patch prism_14: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_14_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148};
-static inline void prism_14_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_14_k); }
-static inline void prism_14_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_14_k); }
-static inline void prism_14_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_14_k); }
+static inline void prism_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_14_k); }
+static inline void prism_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_14_k); }
+static inline void prism_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_14_k); }
 
 // patch prism_15: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_15_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865};
-static inline void prism_15_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_15_k); }
-static inline void prism_15_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_15_k); }
-static inline void prism_15_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_15_k); }
+static inline void prism_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_15_k); }
+static inline void prism_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_15_k); }
+static inline void prism_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_15_k); }
 
 // patch prism_16: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_16_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993};
-static inline void prism_16_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_16_k); }
-static inline void prism_16_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_16_k); }
-static inline void prism_16_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_16_k); }
+static inline void prism_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_16_k); }
+static inline void prism_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_16_k); }
+static inline void prism_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_16_k); }
 
 // patch prism_17: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_17_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643};
-static inline void prism_17_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_17_k); }
-static inline void prism_17_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_17_k); }
-static inline void prism_17_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_17_k); }
+static inline void prism_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_17_k); }
+static inline void prism_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_17_k); }
+static inline void prism_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_17_k); }
 
 // patch prism_18: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_18_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17};
-static inline void prism_18_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_18_k); }
-static inline void prism_18_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_18_k); }
-static inline void prism_18_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_18_k); }
+static inline void prism_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_18_k); }
+static inline void prism_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_18_k); }
+static inline void prism_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_18_k); }
 
 // patch prism_19: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_19_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641};
-static inline void prism_19_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, prism_19_k); }
-static inline void prism_19_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_19_k); }
-static inline void prism_19_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, prism_19_k); }
+static inline void prism_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_19_k); }
+static inline void prism_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_19_k); }
+static inline void prism_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_19_k); }
 
 // patch prism_20: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape2: the kernels of 10 patches that differ only in the constants k[0..8)
-static inline void shape2_eval(double u, double v, double P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -376,7 +376,7 @@ static inline void shape2_eval(double u, double v, double P[3], const double* k)
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.5;
 }
-static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -395,7 +395,7 @@ static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[7] * t6;
     Pv[2] = 0.0;
 }
-static inline void shape2_normal(double u, double v, double N[3], const double* k) {
+static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -413,66 +413,66 @@ static inline void shape2_normal(double u, double v, double N[3], const double* 
     N[2] = -(t11 / std::sqrt(t11 * t11));
 }
 static constexpr double prism_20_k[] = {0.6702463623541264, 1.8034441853748633, 1.1798373876248844, 0.20694013108331233, 0.4869624864911641, 1.7462044143620385, 1.729053071846657, 0.6368962346159992};
-static inline void prism_20_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_20_k); }
-static inline void prism_20_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_20_k); }
-static inline void prism_20_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_20_k); }
+static inline void prism_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_20_k); }
+static inline void prism_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_20_k); }
+static inline void prism_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_20_k); }
 
 // patch prism_21: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_21_k[] = {0.20694013108331233, 0.06180339887498959, -0.4326237921249262, -0.25601132958329825, 0.6368962346159992, 2.0923243358493377, 2.472746942367399, 0.787921854388865};
-static inline void prism_21_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_21_k); }
-static inline void prism_21_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_21_k); }
-static inline void prism_21_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_21_k); }
+static inline void prism_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_21_k); }
+static inline void prism_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_21_k); }
+static inline void prism_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_21_k); }
 
 // patch prism_22: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_22_k[] = {-0.25601132958329825, -1.103444185374863, -1.279837387624884, -0.5417762968124701, 0.787921854388865, 2.2547841839657914, 1.6563988190461214, 0.39362352029951486};
-static inline void prism_22_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_22_k); }
-static inline void prism_22_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_22_k); }
-static inline void prism_22_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_22_k); }
+static inline void prism_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_22_k); }
+static inline void prism_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_22_k); }
+static inline void prism_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_22_k); }
 
 // patch prism_23: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_23_k[] = {-0.5417762968124701, -1.9708203932499369, -2.485410196624968, -0.8284700655416563, 0.39362352029951486, 0.705342302750968, 0.35267115137548416, 1.0177044392397268e-16};
-static inline void prism_23_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_23_k); }
-static inline void prism_23_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_23_k); }
-static inline void prism_23_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_23_k); }
+static inline void prism_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_23_k); }
+static inline void prism_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_23_k); }
+static inline void prism_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_23_k); }
 
 // patch prism_24: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_24_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148};
-static inline void prism_24_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_24_k); }
-static inline void prism_24_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_24_k); }
-static inline void prism_24_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_24_k); }
+static inline void prism_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_24_k); }
+static inline void prism_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_24_k); }
+static inline void prism_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_24_k); }
 
 // patch prism_25: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_25_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865};
-static inline void prism_25_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_25_k); }
-static inline void prism_25_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_25_k); }
-static inline void prism_25_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_25_k); }
+static inline void prism_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_25_k); }
+static inline void prism_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_25_k); }
+static inline void prism_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_25_k); }
 
 // patch prism_26: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_26_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993};
-static inline void prism_26_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_26_k); }
-static inline void prism_26_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_26_k); }
-static inline void prism_26_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_26_k); }
+static inline void prism_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_26_k); }
+static inline void prism_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_26_k); }
+static inline void prism_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_26_k); }
 
 // patch prism_27: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_27_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643};
-static inline void prism_27_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_27_k); }
-static inline void prism_27_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_27_k); }
-static inline void prism_27_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_27_k); }
+static inline void prism_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_27_k); }
+static inline void prism_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_27_k); }
+static inline void prism_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_27_k); }
 
 // patch prism_28: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_28_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17};
-static inline void prism_28_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_28_k); }
-static inline void prism_28_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_28_k); }
-static inline void prism_28_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_28_k); }
+static inline void prism_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_28_k); }
+static inline void prism_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_28_k); }
+static inline void prism_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_28_k); }
 
 // patch prism_29: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_29_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641};
-static inline void prism_29_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, prism_29_k); }
-static inline void prism_29_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_29_k); }
-static inline void prism_29_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, prism_29_k); }
+static inline void prism_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_29_k); }
+static inline void prism_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_29_k); }
+static inline void prism_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_29_k); }
 
 // patch wedge_0: t in [0.0, 1.0], z in [0.0, 0.3]
-static inline void wedge_0_eval(double u, double v, double P[3]) {
+static inline void wedge_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -480,7 +480,7 @@ static inline void wedge_0_eval(double u, double v, double P[3]) {
     P[1] = u * u * u + (1.6500000000000001 * t1 + 3.0 * t2);
     P[2] = v;
 }
-static inline void wedge_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -493,7 +493,7 @@ static inline void wedge_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void wedge_0_normal(double u, double v, double N[3]) {
+static inline void wedge_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -509,12 +509,12 @@ static inline void wedge_0_normal(double u, double v, double N[3]) {
 }
 
 // patch wedge_1: t in [0.0, 1.0], z in [0.0, 0.3]
-static inline void wedge_1_eval(double u, double v, double P[3]) {
+static inline void wedge_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 3.0;
     P[1] = 1.0 - u;
     P[2] = v;
 }
-static inline void wedge_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = -1.0;
     Pu[2] = 0.0;
@@ -522,14 +522,14 @@ static inline void wedge_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void wedge_1_normal(double u, double v, double N[3]) {
+static inline void wedge_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.7071067811865475;
     N[1] = -0.7071067811865475;
     N[2] = 0.0;
 }
 
 // patch wedge_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_2_eval(double u, double v, double P[3]) {
+static inline void wedge_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -538,7 +538,7 @@ static inline void wedge_2_eval(double u, double v, double P[3]) {
     P[1] = t3 + v * (u * u * u + (1.6500000000000001 * t1 + 3.0 * t2));
     P[2] = 0.0;
 }
-static inline void wedge_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -553,7 +553,7 @@ static inline void wedge_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * u * u + (1.6500000000000001 * t2 + 3.0 * t4) - 0.6;
     Pv[2] = 0.0;
 }
-static inline void wedge_2_normal(double u, double v, double N[3]) {
+static inline void wedge_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -568,13 +568,13 @@ static inline void wedge_2_normal(double u, double v, double N[3]) {
 }
 
 // patch wedge_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_3_eval(double u, double v, double P[3]) {
+static inline void wedge_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * (1.0 - v);
     P[0] = t0 + u * v + 3.0;
     P[1] = t0 + v * (1.0 - u);
     P[2] = 0.0;
 }
-static inline void wedge_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = v;
     Pu[1] = -v;
     Pu[2] = 0.0;
@@ -582,7 +582,7 @@ static inline void wedge_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0 - u - 0.6;
     Pv[2] = 0.0;
 }
-static inline void wedge_3_normal(double u, double v, double N[3]) {
+static inline void wedge_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = v * (u - 0.6) + v * (1.0 - u - 0.6);
     N[0] = 0.0;
     N[1] = 0.0;
@@ -590,7 +590,7 @@ static inline void wedge_3_normal(double u, double v, double N[3]) {
 }
 
 // patch wedge_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_4_eval(double u, double v, double P[3]) {
+static inline void wedge_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -599,7 +599,7 @@ static inline void wedge_4_eval(double u, double v, double P[3]) {
     P[1] = t3 + v * (u * u * u + (1.6500000000000001 * t1 + 3.0 * t2));
     P[2] = 0.3;
 }
-static inline void wedge_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -614,7 +614,7 @@ static inline void wedge_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * u * u + (1.6500000000000001 * t2 + 3.0 * t4) - 0.6;
     Pv[2] = 0.0;
 }
-static inline void wedge_4_normal(double u, double v, double N[3]) {
+static inline void wedge_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -629,13 +629,13 @@ static inline void wedge_4_normal(double u, double v, double N[3]) {
 }
 
 // patch wedge_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_5_eval(double u, double v, double P[3]) {
+static inline void wedge_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * (1.0 - v);
     P[0] = t0 + u * v + 3.0;
     P[1] = t0 + v * (1.0 - u);
     P[2] = 0.3;
 }
-static inline void wedge_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wedge_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = v;
     Pu[1] = -v;
     Pu[2] = 0.0;
@@ -643,7 +643,7 @@ static inline void wedge_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0 - u - 0.6;
     Pv[2] = 0.0;
 }
-static inline void wedge_5_normal(double u, double v, double N[3]) {
+static inline void wedge_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = v * (u - 0.6) + v * (1.0 - u - 0.6);
     N[0] = -0.0;
     N[1] = -0.0;

@@ -8,7 +8,7 @@
 namespace shapes_gen::flip {
 
 // patch whole_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_0_eval(double u, double v, double P[3]) {
+static inline void whole_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -18,7 +18,7 @@ static inline void whole_0_eval(double u, double v, double P[3]) {
     P[1] = t4 * std::sin(v);
     P[2] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.5 * t2 + -0.3333333333333333 * t3;
 }
-static inline void whole_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void whole_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -36,7 +36,7 @@ static inline void whole_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void whole_0_normal(double u, double v, double N[3]) {
+static inline void whole_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -62,7 +62,7 @@ static inline void whole_0_normal(double u, double v, double N[3]) {
 }
 
 // patch whole_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_1_eval(double u, double v, double P[3]) {
+static inline void whole_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -73,7 +73,7 @@ static inline void whole_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.3333333333333333 * t1 + -0.5 * t2 + 0.5 * t3 + 0.3333333333333333 * t4;
 }
-static inline void whole_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void whole_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -92,7 +92,7 @@ static inline void whole_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void whole_1_normal(double u, double v, double N[3]) {
+static inline void whole_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -119,7 +119,7 @@ static inline void whole_1_normal(double u, double v, double N[3]) {
 }
 
 // patch whole_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_2_eval(double u, double v, double P[3]) {
+static inline void whole_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -129,7 +129,7 @@ static inline void whole_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = 1.5 * t3 + (1.5 * t2 + 0.3333333333333333 * t1) + 0.5 * (u * u * u);
 }
-static inline void whole_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void whole_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -147,7 +147,7 @@ static inline void whole_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void whole_2_normal(double u, double v, double N[3]) {
+static inline void whole_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -173,7 +173,7 @@ static inline void whole_2_normal(double u, double v, double N[3]) {
 }
 
 // patch per_patch_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_0_eval(double u, double v, double P[3]) {
+static inline void per_patch_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -183,7 +183,7 @@ static inline void per_patch_0_eval(double u, double v, double P[3]) {
     P[1] = t4 * std::sin(v);
     P[2] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.5 * t2 + -0.3333333333333333 * t3;
 }
-static inline void per_patch_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void per_patch_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -201,7 +201,7 @@ static inline void per_patch_0_d1(double u, double v, double Pu[3], double Pv[3]
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void per_patch_0_normal(double u, double v, double N[3]) {
+static inline void per_patch_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -227,7 +227,7 @@ static inline void per_patch_0_normal(double u, double v, double N[3]) {
 }
 
 // patch per_patch_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_1_eval(double u, double v, double P[3]) {
+static inline void per_patch_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -238,7 +238,7 @@ static inline void per_patch_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.3333333333333333 * t1 + -0.5 * t2 + 0.5 * t3 + 0.3333333333333333 * t4;
 }
-static inline void per_patch_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void per_patch_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -257,7 +257,7 @@ static inline void per_patch_1_d1(double u, double v, double Pu[3], double Pv[3]
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void per_patch_1_normal(double u, double v, double N[3]) {
+static inline void per_patch_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -284,7 +284,7 @@ static inline void per_patch_1_normal(double u, double v, double N[3]) {
 }
 
 // patch per_patch_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_2_eval(double u, double v, double P[3]) {
+static inline void per_patch_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -294,7 +294,7 @@ static inline void per_patch_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = 1.5 * t3 + (1.5 * t2 + 0.3333333333333333 * t1) + 0.5 * (u * u * u);
 }
-static inline void per_patch_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void per_patch_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -312,7 +312,7 @@ static inline void per_patch_2_d1(double u, double v, double Pu[3], double Pv[3]
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void per_patch_2_normal(double u, double v, double N[3]) {
+static inline void per_patch_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;

@@ -8,12 +8,12 @@
 namespace shapes_gen::if_else {
 
 // patch a_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void a_0_eval(double u, double v, double P[3]) {
+static inline void a_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.4 * std::cos(u);
     P[1] = 0.4 * std::sin(u);
     P[2] = v;
 }
-static inline void a_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.4 * std::sin(u));
     Pu[1] = 0.4 * std::cos(u);
     Pu[2] = 0.0;
@@ -21,7 +21,7 @@ static inline void a_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void a_0_normal(double u, double v, double N[3]) {
+static inline void a_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(u);
     const double t1 = 0.4 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -31,12 +31,12 @@ static inline void a_0_normal(double u, double v, double N[3]) {
 }
 
 // patch a_4: x in [-0.2, 0.2], y in [-0.2, 0.2]
-static inline void a_4_eval(double u, double v, double P[3]) {
+static inline void a_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void a_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -44,21 +44,21 @@ static inline void a_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void a_4_normal(double u, double v, double N[3]) {
+static inline void a_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
 
 // patch a_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void a_5_eval(double u, double v, double P[3]) {
+static inline void a_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void a_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -69,7 +69,7 @@ static inline void a_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void a_5_normal(double u, double v, double N[3]) {
+static inline void a_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -80,14 +80,14 @@ static inline void a_5_normal(double u, double v, double N[3]) {
 }
 
 // patch a_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void a_6_eval(double u, double v, double P[3]) {
+static inline void a_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + t0 * (0.2 * (1.0 - t1) + -0.2 * t1);
     P[1] = 0.2 * t0 + u * (0.4 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void a_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -98,7 +98,7 @@ static inline void a_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void a_6_normal(double u, double v, double N[3]) {
+static inline void a_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -109,14 +109,14 @@ static inline void a_6_normal(double u, double v, double N[3]) {
 }
 
 // patch a_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void a_7_eval(double u, double v, double P[3]) {
+static inline void a_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + -0.2 * t0;
     P[1] = u * (0.4 * std::sin(v)) + t0 * (0.2 * (1.0 - t1) + -0.2 * t1);
     P[2] = 0.0;
 }
-static inline void a_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -127,7 +127,7 @@ static inline void a_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void a_7_normal(double u, double v, double N[3]) {
+static inline void a_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -138,14 +138,14 @@ static inline void a_7_normal(double u, double v, double N[3]) {
 }
 
 // patch a_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void a_8_eval(double u, double v, double P[3]) {
+static inline void a_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + t0 * (-0.2 * (1.0 - t1) + 0.2 * t1);
     P[1] = u * (0.4 * std::sin(v)) + -0.2 * t0;
     P[2] = 0.0;
 }
-static inline void a_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -156,7 +156,7 @@ static inline void a_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void a_8_normal(double u, double v, double N[3]) {
+static inline void a_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -167,12 +167,12 @@ static inline void a_8_normal(double u, double v, double N[3]) {
 }
 
 // patch a_9: x in [-0.2, 0.2], y in [-0.2, 0.2]
-static inline void a_9_eval(double u, double v, double P[3]) {
+static inline void a_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void a_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -180,21 +180,21 @@ static inline void a_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void a_9_normal(double u, double v, double N[3]) {
+static inline void a_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
 
 // patch a_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void a_10_eval(double u, double v, double P[3]) {
+static inline void a_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void a_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -205,7 +205,7 @@ static inline void a_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void a_10_normal(double u, double v, double N[3]) {
+static inline void a_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -216,14 +216,14 @@ static inline void a_10_normal(double u, double v, double N[3]) {
 }
 
 // patch a_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void a_11_eval(double u, double v, double P[3]) {
+static inline void a_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + t0 * (0.2 * (1.0 - t1) + -0.2 * t1);
     P[1] = 0.2 * t0 + u * (0.4 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void a_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -234,7 +234,7 @@ static inline void a_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void a_11_normal(double u, double v, double N[3]) {
+static inline void a_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -245,14 +245,14 @@ static inline void a_11_normal(double u, double v, double N[3]) {
 }
 
 // patch a_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void a_12_eval(double u, double v, double P[3]) {
+static inline void a_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + -0.2 * t0;
     P[1] = u * (0.4 * std::sin(v)) + t0 * (0.2 * (1.0 - t1) + -0.2 * t1);
     P[2] = 1.0;
 }
-static inline void a_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -263,7 +263,7 @@ static inline void a_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void a_12_normal(double u, double v, double N[3]) {
+static inline void a_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -274,14 +274,14 @@ static inline void a_12_normal(double u, double v, double N[3]) {
 }
 
 // patch a_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void a_13_eval(double u, double v, double P[3]) {
+static inline void a_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.4 * std::cos(v)) + t0 * (-0.2 * (1.0 - t1) + 0.2 * t1);
     P[1] = u * (0.4 * std::sin(v)) + -0.2 * t0;
     P[2] = 1.0;
 }
-static inline void a_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void a_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -292,7 +292,7 @@ static inline void a_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void a_13_normal(double u, double v, double N[3]) {
+static inline void a_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -303,13 +303,13 @@ static inline void a_13_normal(double u, double v, double N[3]) {
 }
 
 // patch b_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void b_0_eval(double u, double v, double P[3]) {
+static inline void b_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * std::sin(u);
     P[0] = std::cos(v) * t0 + 2.0;
     P[1] = std::sin(v) * t0;
     P[2] = 0.5 * std::cos(u);
 }
-static inline void b_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void b_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -321,7 +321,7 @@ static inline void b_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void b_0_normal(double u, double v, double N[3]) {
+static inline void b_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -338,13 +338,13 @@ static inline void b_0_normal(double u, double v, double N[3]) {
 }
 
 // patch c_0: a in [-0.7853981633974483, 0.7853981633974483], t in [0.0, 1.0]
-static inline void c_0_eval(double u, double v, double P[3]) {
+static inline void c_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * (1.0 - v);
     P[0] = std::cos(u) * t0 + 4.0;
     P[1] = std::sin(u) * t0;
     P[2] = v;
 }
-static inline void c_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = 0.5 * (1.0 - v);
@@ -355,7 +355,7 @@ static inline void c_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -0.5 * t1;
     Pv[2] = 1.0;
 }
-static inline void c_0_normal(double u, double v, double N[3]) {
+static inline void c_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = 0.5 * (1.0 - v);
@@ -369,12 +369,12 @@ static inline void c_0_normal(double u, double v, double N[3]) {
 }
 
 // patch c_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void c_4_eval(double u, double v, double P[3]) {
+static inline void c_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 4.0;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void c_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -382,21 +382,21 @@ static inline void c_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void c_4_normal(double u, double v, double N[3]) {
+static inline void c_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
 
 // patch c_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void c_5_eval(double u, double v, double P[3]) {
+static inline void c_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v)) + 4.0;
     P[1] = t1 * (-0.25 * (1.0 - t0) + 0.25 * t0) + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void c_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -407,7 +407,7 @@ static inline void c_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.3183098861837907 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void c_5_normal(double u, double v, double N[3]) {
+static inline void c_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -418,14 +418,14 @@ static inline void c_5_normal(double u, double v, double N[3]) {
 }
 
 // patch c_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void c_6_eval(double u, double v, double P[3]) {
+static inline void c_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1) + 4.0;
     P[1] = 0.25 * t0 + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void c_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -436,7 +436,7 @@ static inline void c_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void c_6_normal(double u, double v, double N[3]) {
+static inline void c_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -447,14 +447,14 @@ static inline void c_6_normal(double u, double v, double N[3]) {
 }
 
 // patch c_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void c_7_eval(double u, double v, double P[3]) {
+static inline void c_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + -0.25 * t0 + 4.0;
     P[1] = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[2] = 0.0;
 }
-static inline void c_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -465,7 +465,7 @@ static inline void c_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + -0.3183098861837907 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void c_7_normal(double u, double v, double N[3]) {
+static inline void c_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -476,14 +476,14 @@ static inline void c_7_normal(double u, double v, double N[3]) {
 }
 
 // patch c_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void c_8_eval(double u, double v, double P[3]) {
+static inline void c_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1) + 4.0;
     P[1] = u * (0.5 * std::sin(v)) + -0.25 * t0;
     P[2] = 0.0;
 }
-static inline void c_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void c_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -494,7 +494,7 @@ static inline void c_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void c_8_normal(double u, double v, double N[3]) {
+static inline void c_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);

@@ -8,12 +8,12 @@
 namespace shapes_gen::import_user {
 
 // patch pegs_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void pegs_0_eval(double u, double v, double P[3]) {
+static inline void pegs_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.2 * std::cos(u);
     P[1] = 0.2 * std::sin(u);
     P[2] = v;
 }
-static inline void pegs_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.2 * std::sin(u));
     Pu[1] = 0.2 * std::cos(u);
     Pu[2] = 0.0;
@@ -21,7 +21,7 @@ static inline void pegs_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void pegs_0_normal(double u, double v, double N[3]) {
+static inline void pegs_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(u);
     const double t1 = 0.2 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -29,7 +29,7 @@ static inline void pegs_0_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void pegs_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.2 * std::cos(u));
     Puu[1] = -(0.2 * std::sin(u));
     Puu[2] = 0.0;
@@ -42,12 +42,12 @@ static inline void pegs_0_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_4: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_4_eval(double u, double v, double P[3]) {
+static inline void pegs_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void pegs_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -55,12 +55,12 @@ static inline void pegs_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void pegs_4_normal(double u, double v, double N[3]) {
+static inline void pegs_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void pegs_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -73,14 +73,14 @@ static inline void pegs_4_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_5_eval(double u, double v, double P[3]) {
+static inline void pegs_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void pegs_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -91,7 +91,7 @@ static inline void pegs_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void pegs_5_normal(double u, double v, double N[3]) {
+static inline void pegs_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -100,7 +100,7 @@ static inline void pegs_5_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void pegs_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -115,14 +115,14 @@ static inline void pegs_5_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_6_eval(double u, double v, double P[3]) {
+static inline void pegs_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void pegs_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -133,7 +133,7 @@ static inline void pegs_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void pegs_6_normal(double u, double v, double N[3]) {
+static inline void pegs_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -142,7 +142,7 @@ static inline void pegs_6_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void pegs_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -157,14 +157,14 @@ static inline void pegs_6_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_7_eval(double u, double v, double P[3]) {
+static inline void pegs_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0;
     P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 0.0;
 }
-static inline void pegs_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -175,7 +175,7 @@ static inline void pegs_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void pegs_7_normal(double u, double v, double N[3]) {
+static inline void pegs_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -184,7 +184,7 @@ static inline void pegs_7_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void pegs_7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -199,14 +199,14 @@ static inline void pegs_7_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_8_eval(double u, double v, double P[3]) {
+static inline void pegs_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
     P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
     P[2] = 0.0;
 }
-static inline void pegs_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -217,7 +217,7 @@ static inline void pegs_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void pegs_8_normal(double u, double v, double N[3]) {
+static inline void pegs_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -226,7 +226,7 @@ static inline void pegs_8_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void pegs_8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -241,12 +241,12 @@ static inline void pegs_8_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_9: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_9_eval(double u, double v, double P[3]) {
+static inline void pegs_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void pegs_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -254,12 +254,12 @@ static inline void pegs_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void pegs_9_normal(double u, double v, double N[3]) {
+static inline void pegs_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void pegs_9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -272,14 +272,14 @@ static inline void pegs_9_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_10_eval(double u, double v, double P[3]) {
+static inline void pegs_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void pegs_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -290,7 +290,7 @@ static inline void pegs_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void pegs_10_normal(double u, double v, double N[3]) {
+static inline void pegs_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -299,7 +299,7 @@ static inline void pegs_10_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void pegs_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -314,14 +314,14 @@ static inline void pegs_10_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch pegs_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_11_eval(double u, double v, double P[3]) {
+static inline void pegs_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void pegs_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -332,7 +332,7 @@ static inline void pegs_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void pegs_11_normal(double u, double v, double N[3]) {
+static inline void pegs_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -341,7 +341,7 @@ static inline void pegs_11_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void pegs_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -356,14 +356,14 @@ static inline void pegs_11_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch pegs_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_12_eval(double u, double v, double P[3]) {
+static inline void pegs_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0;
     P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 1.0;
 }
-static inline void pegs_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -374,7 +374,7 @@ static inline void pegs_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void pegs_12_normal(double u, double v, double N[3]) {
+static inline void pegs_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -383,7 +383,7 @@ static inline void pegs_12_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void pegs_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -398,14 +398,14 @@ static inline void pegs_12_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch pegs_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_13_eval(double u, double v, double P[3]) {
+static inline void pegs_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
     P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
     P[2] = 1.0;
 }
-static inline void pegs_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -416,7 +416,7 @@ static inline void pegs_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void pegs_13_normal(double u, double v, double N[3]) {
+static inline void pegs_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -425,7 +425,7 @@ static inline void pegs_13_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void pegs_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -440,13 +440,13 @@ static inline void pegs_13_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch pegs_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pegs_14_eval(double u, double v, double P[3]) {
+static inline void pegs_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.24 * std::sin(u);
     P[0] = std::cos(v) * t0;
     P[1] = std::sin(v) * t0;
     P[2] = 0.24 * std::cos(u) + 1.0;
 }
-static inline void pegs_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pegs_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -458,7 +458,7 @@ static inline void pegs_14_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void pegs_14_normal(double u, double v, double N[3]) {
+static inline void pegs_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -473,7 +473,7 @@ static inline void pegs_14_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void pegs_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pegs_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -493,12 +493,12 @@ static inline void pegs_14_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch pegs_15: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = 0.2 * std::cos(u) + k[0];
     P[1] = 0.2 * std::sin(u);
     P[2] = v;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = -(0.2 * std::sin(u));
     Pu[1] = 0.2 * std::cos(u);
     Pu[2] = 0.0;
@@ -506,7 +506,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(u);
     const double t1 = 0.2 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -514,7 +514,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = -(0.2 * std::cos(u));
     Puu[1] = -(0.2 * std::sin(u));
     Puu[2] = 0.0;
@@ -526,19 +526,19 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_15_k[] = {0.65};
-static inline void pegs_15_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, pegs_15_k); }
-static inline void pegs_15_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
-static inline void pegs_15_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, pegs_15_k); }
-static inline void pegs_15_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
+static inline void pegs_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_15_k); }
+static inline void pegs_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
+static inline void pegs_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pegs_15_k); }
+static inline void pegs_15_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
 
 // patch pegs_19: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -546,12 +546,12 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -563,21 +563,21 @@ static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_19_k[] = {0.65};
-static inline void pegs_19_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, pegs_19_k); }
-static inline void pegs_19_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
-static inline void pegs_19_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, pegs_19_k); }
-static inline void pegs_19_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
+static inline void pegs_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_19_k); }
+static inline void pegs_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
+static inline void pegs_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, pegs_19_k); }
+static inline void pegs_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
 
 // patch pegs_20: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape2_eval(double u, double v, double P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -588,7 +588,7 @@ static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t1 + 0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape2_normal(double u, double v, double N[3], const double* k) {
+static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -597,7 +597,7 @@ static inline void shape2_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -611,21 +611,21 @@ static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_20_k[] = {0.65};
-static inline void pegs_20_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, pegs_20_k); }
-static inline void pegs_20_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
-static inline void pegs_20_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, pegs_20_k); }
-static inline void pegs_20_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
+static inline void pegs_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_20_k); }
+static inline void pegs_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
+static inline void pegs_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, pegs_20_k); }
+static inline void pegs_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
 
 // patch pegs_21: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape3_eval(double u, double v, double P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
     P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -636,7 +636,7 @@ static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape3_normal(double u, double v, double N[3], const double* k) {
+static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -645,7 +645,7 @@ static inline void shape3_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -659,21 +659,21 @@ static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_21_k[] = {0.65};
-static inline void pegs_21_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, pegs_21_k); }
-static inline void pegs_21_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
-static inline void pegs_21_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, pegs_21_k); }
-static inline void pegs_21_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
+static inline void pegs_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_21_k); }
+static inline void pegs_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
+static inline void pegs_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, pegs_21_k); }
+static inline void pegs_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
 
 // patch pegs_22: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape4_eval(double u, double v, double P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0 + k[0];
     P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 0.0;
 }
-static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -684,7 +684,7 @@ static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0 + -0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape4_normal(double u, double v, double N[3], const double* k) {
+static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -693,7 +693,7 @@ static inline void shape4_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -707,21 +707,21 @@ static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_22_k[] = {0.65};
-static inline void pegs_22_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, pegs_22_k); }
-static inline void pegs_22_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
-static inline void pegs_22_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, pegs_22_k); }
-static inline void pegs_22_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
+static inline void pegs_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_22_k); }
+static inline void pegs_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
+static inline void pegs_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, pegs_22_k); }
+static inline void pegs_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
 
 // patch pegs_23: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape5_eval(double u, double v, double P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
     P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
     P[2] = 0.0;
 }
-static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -732,7 +732,7 @@ static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape5_normal(double u, double v, double N[3], const double* k) {
+static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -741,7 +741,7 @@ static inline void shape5_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -755,19 +755,19 @@ static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_23_k[] = {0.65};
-static inline void pegs_23_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, pegs_23_k); }
-static inline void pegs_23_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
-static inline void pegs_23_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, pegs_23_k); }
-static inline void pegs_23_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
+static inline void pegs_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_23_k); }
+static inline void pegs_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
+static inline void pegs_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, pegs_23_k); }
+static inline void pegs_23_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
 
 // patch pegs_24: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape6_eval(double u, double v, double P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -775,12 +775,12 @@ static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void shape6_normal(double u, double v, double N[3], const double* k) {
+static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -792,21 +792,21 @@ static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_24_k[] = {0.65};
-static inline void pegs_24_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, pegs_24_k); }
-static inline void pegs_24_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
-static inline void pegs_24_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, pegs_24_k); }
-static inline void pegs_24_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
+static inline void pegs_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_24_k); }
+static inline void pegs_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
+static inline void pegs_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, pegs_24_k); }
+static inline void pegs_24_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
 
 // patch pegs_25: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape7_eval(double u, double v, double P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -817,7 +817,7 @@ static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t1 + 0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape7_normal(double u, double v, double N[3], const double* k) {
+static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
@@ -826,7 +826,7 @@ static inline void shape7_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -840,21 +840,21 @@ static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_25_k[] = {0.65};
-static inline void pegs_25_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, pegs_25_k); }
-static inline void pegs_25_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
-static inline void pegs_25_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, pegs_25_k); }
-static inline void pegs_25_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
+static inline void pegs_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_25_k); }
+static inline void pegs_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
+static inline void pegs_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, pegs_25_k); }
+static inline void pegs_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
 
 // patch pegs_26: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape8_eval(double u, double v, double P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
     P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -865,7 +865,7 @@ static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape8_normal(double u, double v, double N[3], const double* k) {
+static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -874,7 +874,7 @@ static inline void shape8_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -888,21 +888,21 @@ static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_26_k[] = {0.65};
-static inline void pegs_26_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, pegs_26_k); }
-static inline void pegs_26_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
-static inline void pegs_26_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, pegs_26_k); }
-static inline void pegs_26_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
+static inline void pegs_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_26_k); }
+static inline void pegs_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
+static inline void pegs_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, pegs_26_k); }
+static inline void pegs_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
 
 // patch pegs_27: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape9_eval(double u, double v, double P[3], const double* k) {
+static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0 + k[0];
     P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 1.0;
 }
-static inline void shape9_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -913,7 +913,7 @@ static inline void shape9_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0 + -0.12732395447351627 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape9_normal(double u, double v, double N[3], const double* k) {
+static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -922,7 +922,7 @@ static inline void shape9_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -936,21 +936,21 @@ static inline void shape9_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_27_k[] = {0.65};
-static inline void pegs_27_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, pegs_27_k); }
-static inline void pegs_27_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
-static inline void pegs_27_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, pegs_27_k); }
-static inline void pegs_27_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
+static inline void pegs_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_27_k); }
+static inline void pegs_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
+static inline void pegs_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, pegs_27_k); }
+static inline void pegs_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
 
 // patch pegs_28: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape10_eval(double u, double v, double P[3], const double* k) {
+static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
     P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
     P[2] = 1.0;
 }
-static inline void shape10_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -961,7 +961,7 @@ static inline void shape10_d1(double u, double v, double Pu[3], double Pv[3], co
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape10_normal(double u, double v, double N[3], const double* k) {
+static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -970,7 +970,7 @@ static inline void shape10_normal(double u, double v, double N[3], const double*
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     Puu[0] = 0.0;
@@ -984,20 +984,20 @@ static inline void shape10_d2(double u, double v, double Puu[3], double Puv[3], 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_28_k[] = {0.65};
-static inline void pegs_28_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, pegs_28_k); }
-static inline void pegs_28_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
-static inline void pegs_28_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, pegs_28_k); }
-static inline void pegs_28_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
+static inline void pegs_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_28_k); }
+static inline void pegs_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
+static inline void pegs_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, pegs_28_k); }
+static inline void pegs_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
 
 // patch pegs_29: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape11: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape11_eval(double u, double v, double P[3], const double* k) {
+static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.24 * std::sin(u);
     P[0] = std::cos(v) * t0 + k[0];
     P[1] = std::sin(v) * t0;
     P[2] = 0.24 * std::cos(u) + 1.0;
 }
-static inline void shape11_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -1009,7 +1009,7 @@ static inline void shape11_d1(double u, double v, double Pu[3], double Pv[3], co
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void shape11_normal(double u, double v, double N[3], const double* k) {
+static inline void shape11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -1024,7 +1024,7 @@ static inline void shape11_normal(double u, double v, double N[3], const double*
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void shape11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.24 * std::sin(u);
@@ -1042,94 +1042,94 @@ static inline void shape11_d2(double u, double v, double Puu[3], double Puv[3], 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_29_k[] = {0.65};
-static inline void pegs_29_eval(double u, double v, double P[3]) { shape11_eval(u, v, P, pegs_29_k); }
-static inline void pegs_29_d1(double u, double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
-static inline void pegs_29_normal(double u, double v, double N[3]) { shape11_normal(u, v, N, pegs_29_k); }
-static inline void pegs_29_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
+static inline void pegs_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_29_k); }
+static inline void pegs_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
+static inline void pegs_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, pegs_29_k); }
+static inline void pegs_29_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
 
 // patch pegs_30: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static constexpr double pegs_30_k[] = {1.3};
-static inline void pegs_30_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, pegs_30_k); }
-static inline void pegs_30_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
-static inline void pegs_30_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, pegs_30_k); }
-static inline void pegs_30_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
+static inline void pegs_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_30_k); }
+static inline void pegs_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
+static inline void pegs_30_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pegs_30_k); }
+static inline void pegs_30_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
 
 // patch pegs_34: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_34_k[] = {1.3};
-static inline void pegs_34_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, pegs_34_k); }
-static inline void pegs_34_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
-static inline void pegs_34_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, pegs_34_k); }
-static inline void pegs_34_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
+static inline void pegs_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_34_k); }
+static inline void pegs_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
+static inline void pegs_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, pegs_34_k); }
+static inline void pegs_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
 
 // patch pegs_35: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_35_k[] = {1.3};
-static inline void pegs_35_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, pegs_35_k); }
-static inline void pegs_35_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
-static inline void pegs_35_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, pegs_35_k); }
-static inline void pegs_35_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
+static inline void pegs_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_35_k); }
+static inline void pegs_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
+static inline void pegs_35_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, pegs_35_k); }
+static inline void pegs_35_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
 
 // patch pegs_36: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_36_k[] = {1.3};
-static inline void pegs_36_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, pegs_36_k); }
-static inline void pegs_36_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
-static inline void pegs_36_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, pegs_36_k); }
-static inline void pegs_36_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
+static inline void pegs_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_36_k); }
+static inline void pegs_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
+static inline void pegs_36_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, pegs_36_k); }
+static inline void pegs_36_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
 
 // patch pegs_37: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_37_k[] = {1.3};
-static inline void pegs_37_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, pegs_37_k); }
-static inline void pegs_37_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
-static inline void pegs_37_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, pegs_37_k); }
-static inline void pegs_37_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
+static inline void pegs_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_37_k); }
+static inline void pegs_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
+static inline void pegs_37_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, pegs_37_k); }
+static inline void pegs_37_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
 
 // patch pegs_38: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_38_k[] = {1.3};
-static inline void pegs_38_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, pegs_38_k); }
-static inline void pegs_38_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
-static inline void pegs_38_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, pegs_38_k); }
-static inline void pegs_38_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
+static inline void pegs_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_38_k); }
+static inline void pegs_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
+static inline void pegs_38_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, pegs_38_k); }
+static inline void pegs_38_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
 
 // patch pegs_39: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_39_k[] = {1.3};
-static inline void pegs_39_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, pegs_39_k); }
-static inline void pegs_39_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
-static inline void pegs_39_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, pegs_39_k); }
-static inline void pegs_39_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
+static inline void pegs_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_39_k); }
+static inline void pegs_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
+static inline void pegs_39_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, pegs_39_k); }
+static inline void pegs_39_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
 
 // patch pegs_40: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_40_k[] = {1.3};
-static inline void pegs_40_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, pegs_40_k); }
-static inline void pegs_40_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
-static inline void pegs_40_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, pegs_40_k); }
-static inline void pegs_40_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
+static inline void pegs_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_40_k); }
+static inline void pegs_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
+static inline void pegs_40_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, pegs_40_k); }
+static inline void pegs_40_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
 
 // patch pegs_41: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_41_k[] = {1.3};
-static inline void pegs_41_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, pegs_41_k); }
-static inline void pegs_41_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
-static inline void pegs_41_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, pegs_41_k); }
-static inline void pegs_41_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
+static inline void pegs_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_41_k); }
+static inline void pegs_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
+static inline void pegs_41_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, pegs_41_k); }
+static inline void pegs_41_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
 
 // patch pegs_42: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_42_k[] = {1.3};
-static inline void pegs_42_eval(double u, double v, double P[3]) { shape9_eval(u, v, P, pegs_42_k); }
-static inline void pegs_42_d1(double u, double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
-static inline void pegs_42_normal(double u, double v, double N[3]) { shape9_normal(u, v, N, pegs_42_k); }
-static inline void pegs_42_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
+static inline void pegs_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_42_k); }
+static inline void pegs_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
+static inline void pegs_42_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, pegs_42_k); }
+static inline void pegs_42_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
 
 // patch pegs_43: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_43_k[] = {1.3};
-static inline void pegs_43_eval(double u, double v, double P[3]) { shape10_eval(u, v, P, pegs_43_k); }
-static inline void pegs_43_d1(double u, double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
-static inline void pegs_43_normal(double u, double v, double N[3]) { shape10_normal(u, v, N, pegs_43_k); }
-static inline void pegs_43_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
+static inline void pegs_43_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_43_k); }
+static inline void pegs_43_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
+static inline void pegs_43_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, pegs_43_k); }
+static inline void pegs_43_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
 
 // patch pegs_44: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pegs_44_k[] = {1.3};
-static inline void pegs_44_eval(double u, double v, double P[3]) { shape11_eval(u, v, P, pegs_44_k); }
-static inline void pegs_44_d1(double u, double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
-static inline void pegs_44_normal(double u, double v, double N[3]) { shape11_normal(u, v, N, pegs_44_k); }
-static inline void pegs_44_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
+static inline void pegs_44_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_44_k); }
+static inline void pegs_44_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
+static inline void pegs_44_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, pegs_44_k); }
+static inline void pegs_44_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
 
 struct PatchInfo {
     const char* name;

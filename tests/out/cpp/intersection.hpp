@@ -8,12 +8,12 @@
 namespace shapes_gen::intersection {
 
 // patch rounded_0: y in [-0.5, 0.5], z in [0.0, 1.0]
-static inline void rounded_0_eval(double u, double v, double P[3]) {
+static inline void rounded_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5;
     P[1] = u;
     P[2] = v;
 }
-static inline void rounded_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -21,12 +21,12 @@ static inline void rounded_0_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void rounded_0_normal(double u, double v, double N[3]) {
+static inline void rounded_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
-static inline void rounded_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -39,12 +39,12 @@ static inline void rounded_0_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_1: z in [0.0, 1.0], y in [-0.5, 0.5]
-static inline void rounded_1_eval(double u, double v, double P[3]) {
+static inline void rounded_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = -0.5;
     P[1] = v;
     P[2] = u;
 }
-static inline void rounded_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -52,12 +52,12 @@ static inline void rounded_1_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void rounded_1_normal(double u, double v, double N[3]) {
+static inline void rounded_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
-static inline void rounded_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -70,12 +70,12 @@ static inline void rounded_1_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_2: z in [0.0, 1.0], x in [-0.5, 0.5]
-static inline void rounded_2_eval(double u, double v, double P[3]) {
+static inline void rounded_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.5;
     P[2] = u;
 }
-static inline void rounded_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -83,12 +83,12 @@ static inline void rounded_2_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void rounded_2_normal(double u, double v, double N[3]) {
+static inline void rounded_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 1.0;
     N[2] = 0.0;
 }
-static inline void rounded_2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -101,12 +101,12 @@ static inline void rounded_2_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_3: x in [-0.5, 0.5], z in [0.0, 1.0]
-static inline void rounded_3_eval(double u, double v, double P[3]) {
+static inline void rounded_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.5;
     P[2] = v;
 }
-static inline void rounded_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -114,12 +114,12 @@ static inline void rounded_3_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void rounded_3_normal(double u, double v, double N[3]) {
+static inline void rounded_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = -1.0;
     N[2] = 0.0;
 }
-static inline void rounded_3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -132,12 +132,12 @@ static inline void rounded_3_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void rounded_4_eval(double u, double v, double P[3]) {
+static inline void rounded_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void rounded_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -145,12 +145,12 @@ static inline void rounded_4_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void rounded_4_normal(double u, double v, double N[3]) {
+static inline void rounded_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void rounded_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -163,12 +163,12 @@ static inline void rounded_4_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_5: y in [-0.5, 0.5], x in [-0.5, 0.5]
-static inline void rounded_5_eval(double u, double v, double P[3]) {
+static inline void rounded_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void rounded_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -176,12 +176,12 @@ static inline void rounded_5_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void rounded_5_normal(double u, double v, double N[3]) {
+static inline void rounded_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = -1.0;
 }
-static inline void rounded_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -194,13 +194,13 @@ static inline void rounded_5_d2(double u, double v, double Puu[3], double Puv[3]
 }
 
 // patch rounded_6: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void rounded_6_eval(double u, double v, double P[3]) {
+static inline void rounded_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.65 * std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v);
     P[2] = 0.65 * std::cos(u) + 0.5;
 }
-static inline void rounded_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void rounded_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.65 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -212,7 +212,7 @@ static inline void rounded_6_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void rounded_6_normal(double u, double v, double N[3]) {
+static inline void rounded_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.65 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -227,7 +227,7 @@ static inline void rounded_6_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void rounded_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void rounded_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.65 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);

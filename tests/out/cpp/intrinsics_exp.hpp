@@ -8,7 +8,7 @@
 namespace shapes_gen::intrinsics_exp {
 
 // patch sheared_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void sheared_0_eval(double u, double v, double P[3]) {
+static inline void sheared_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     const double t1 = t0 * std::cos(v);
     const double t2 = t0 * std::sin(v);
@@ -19,7 +19,7 @@ static inline void sheared_0_eval(double u, double v, double P[3]) {
     P[1] = t2;
     P[2] = std::cos(u) + (0.05 * std::exp(t1) + 0.05 * std::log(t3) + 0.05 * std::sqrt(t4 + 1.0) + 0.02 * t4 + 0.02 * (t2 * t2 * t2) + 0.02 * (1.0 / t5) + 0.02 * std::pow(t3, 0.5) + 0.02 * std::pow(t1 + 2.0, t2));
 }
-static inline void sheared_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void sheared_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -49,7 +49,7 @@ static inline void sheared_0_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = t2;
     Pv[2] = 0.05 * (t2 / t7) - 0.05 * (t4 * t6) - 0.05 * (t21 / t16) - 0.02 * t21 + 0.02 * (t2 * t18) + 0.02 * (t4 * t19) + 0.02 * (t9 * (0.5 * t2 / t7)) + 0.02 * (t11 * (t2 * t20 - t17 / t10));
 }
-static inline void sheared_0_normal(double u, double v, double N[3]) {
+static inline void sheared_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;

@@ -8,7 +8,7 @@
 namespace shapes_gen::intrinsics_trig {
 
 // patch wobbly_0: a in [0.0, 6.283185307179586] periodic, b in [0.0, 6.283185307179586] periodic
-static inline void wobbly_0_eval(double u, double v, double P[3]) {
+static inline void wobbly_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(u);
     const double t2 = std::sin(v);
@@ -20,7 +20,7 @@ static inline void wobbly_0_eval(double u, double v, double P[3]) {
     P[1] = t0 * t6;
     P[2] = t4 * std::sin(t5);
 }
-static inline void wobbly_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void wobbly_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::tan(0.3 * t0);
     const double t2 = std::cos(u);
@@ -46,7 +46,7 @@ static inline void wobbly_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t17;
     Pv[2] = t7 * (t10 * t16) + t12 * t15;
 }
-static inline void wobbly_0_normal(double u, double v, double N[3]) {
+static inline void wobbly_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::tan(0.3 * t0);
     const double t2 = std::cos(u);

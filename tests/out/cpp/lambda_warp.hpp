@@ -8,7 +8,7 @@
 namespace shapes_gen::lambda_warp {
 
 // patch twisted_0: y in [-0.5, 0.5], z in [0.0, 2.0]
-static inline void twisted_0_eval(double u, double v, double P[3]) {
+static inline void twisted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -18,7 +18,7 @@ static inline void twisted_0_eval(double u, double v, double P[3]) {
     P[1] = (u * t1 + 0.5 * t2) * t4;
     P[2] = t3 * t4;
 }
-static inline void twisted_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = 0.5 * t1;
@@ -37,7 +37,7 @@ static inline void twisted_0_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = (u * t1 + t4) * t10 + t7 * (0.5 * t2 - u * t4);
     Pv[2] = t6 * t10 + t7 * t9;
 }
-static inline void twisted_0_normal(double u, double v, double N[3]) {
+static inline void twisted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = 0.5 * t1;
@@ -62,7 +62,7 @@ static inline void twisted_0_normal(double u, double v, double N[3]) {
 }
 
 // patch twisted_1: z in [0.0, 2.0], y in [-0.5, 0.5]
-static inline void twisted_1_eval(double u, double v, double P[3]) {
+static inline void twisted_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -72,7 +72,7 @@ static inline void twisted_1_eval(double u, double v, double P[3]) {
     P[1] = (v * t1 + -0.5 * t2) * t4;
     P[2] = t3 * t4;
 }
-static inline void twisted_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -91,7 +91,7 @@ static inline void twisted_1_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = t1 * t6;
     Pv[2] = 0.0;
 }
-static inline void twisted_1_normal(double u, double v, double N[3]) {
+static inline void twisted_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -118,7 +118,7 @@ static inline void twisted_1_normal(double u, double v, double N[3]) {
 }
 
 // patch twisted_2: z in [0.0, 2.0], x in [-0.5, 0.5]
-static inline void twisted_2_eval(double u, double v, double P[3]) {
+static inline void twisted_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -128,7 +128,7 @@ static inline void twisted_2_eval(double u, double v, double P[3]) {
     P[1] = (v * t2 + 0.5 * t1) * t4;
     P[2] = t3 * t4;
 }
-static inline void twisted_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -147,7 +147,7 @@ static inline void twisted_2_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = t2 * t6;
     Pv[2] = 0.0;
 }
-static inline void twisted_2_normal(double u, double v, double N[3]) {
+static inline void twisted_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * u;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -173,7 +173,7 @@ static inline void twisted_2_normal(double u, double v, double N[3]) {
 }
 
 // patch twisted_3: x in [-0.5, 0.5], z in [0.0, 2.0]
-static inline void twisted_3_eval(double u, double v, double P[3]) {
+static inline void twisted_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = std::sin(t0);
@@ -183,7 +183,7 @@ static inline void twisted_3_eval(double u, double v, double P[3]) {
     P[1] = (u * t2 + -0.5 * t1) * t4;
     P[2] = t3 * t4;
 }
-static inline void twisted_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = 0.5 * t1;
@@ -202,7 +202,7 @@ static inline void twisted_3_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = (u * t3 + -0.5 * t1) * t10 + t7 * (u * t2 - -0.5 * t4);
     Pv[2] = t6 * t10 + t7 * t9;
 }
-static inline void twisted_3_normal(double u, double v, double N[3]) {
+static inline void twisted_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
     const double t2 = 0.5 * t1;
@@ -228,12 +228,12 @@ static inline void twisted_3_normal(double u, double v, double N[3]) {
 }
 
 // patch twisted_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void twisted_4_eval(double u, double v, double P[3]) {
+static inline void twisted_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 1.4 * (0.5403023058681398 * u - 0.8414709848078965 * v);
     P[1] = 1.4 * (0.5403023058681398 * v + 0.8414709848078965 * u);
     P[2] = 2.8;
 }
-static inline void twisted_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.7564232282153956;
     Pu[1] = 1.178059378731055;
     Pu[2] = 0.0;
@@ -241,19 +241,19 @@ static inline void twisted_4_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.7564232282153956;
     Pv[2] = 0.0;
 }
-static inline void twisted_4_normal(double u, double v, double N[3]) {
+static inline void twisted_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = -0.0;
     N[2] = 1.0;
 }
 
 // patch twisted_5: y in [-0.5, 0.5], x in [-0.5, 0.5]
-static inline void twisted_5_eval(double u, double v, double P[3]) {
+static inline void twisted_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void twisted_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void twisted_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -261,7 +261,7 @@ static inline void twisted_5_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void twisted_5_normal(double u, double v, double N[3]) {
+static inline void twisted_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = -1.0;

@@ -8,7 +8,7 @@
 namespace shapes_gen::lexical {
 
 // patch tilted_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.25]
-static inline void tilted_0_eval(double u, double v, double P[3]) {
+static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * std::cos(u);
     const double t1 = 0.5 * std::sin(u);
     const double t2 = 0.984807753012208 * t1;
@@ -17,7 +17,7 @@ static inline void tilted_0_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865476 * (t2 - t3) + 0.7071067811865475 * t0;
     P[2] = 0.984807753012208 * v + 0.17364817766693033 * t1;
 }
-static inline void tilted_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(u);
     const double t1 = 0.5 * std::sin(u);
     const double t2 = 0.984807753012208 * t0;
@@ -28,7 +28,7 @@ static inline void tilted_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -0.12278780396897285;
     Pv[2] = 0.984807753012208;
 }
-static inline void tilted_0_normal(double u, double v, double N[3]) {
+static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(u);
     const double t1 = 0.5 * std::sin(u);
     const double t2 = 0.984807753012208 * t0;
@@ -45,13 +45,13 @@ static inline void tilted_0_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void tilted_4_eval(double u, double v, double P[3]) {
+static inline void tilted_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.984807753012208 * v;
     P[0] = 0.7071067811865476 * u - 0.7071067811865475 * t0;
     P[1] = 0.7071067811865476 * t0 + 0.7071067811865475 * u;
     P[2] = 0.17364817766693033 * v;
 }
-static inline void tilted_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.7071067811865476;
     Pu[1] = 0.7071067811865475;
     Pu[2] = 0.0;
@@ -59,14 +59,14 @@ static inline void tilted_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.696364240320019;
     Pv[2] = 0.17364817766693033;
 }
-static inline void tilted_4_normal(double u, double v, double N[3]) {
+static inline void tilted_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.12278780396897283;
     N[1] = 0.12278780396897286;
     N[2] = -0.9848077530122081;
 }
 
 // patch tilted_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void tilted_5_eval(double u, double v, double P[3]) {
+static inline void tilted_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
@@ -76,7 +76,7 @@ static inline void tilted_5_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -93,7 +93,7 @@ static inline void tilted_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t3;
     Pv[2] = 0.17364817766693033 * t7;
 }
-static inline void tilted_5_normal(double u, double v, double N[3]) {
+static inline void tilted_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -119,7 +119,7 @@ static inline void tilted_5_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void tilted_6_eval(double u, double v, double P[3]) {
+static inline void tilted_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
@@ -129,7 +129,7 @@ static inline void tilted_6_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -146,7 +146,7 @@ static inline void tilted_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.7071067811865476 * t8 + 0.7071067811865475 * t7;
     Pv[2] = 0.17364817766693033 * t2;
 }
-static inline void tilted_6_normal(double u, double v, double N[3]) {
+static inline void tilted_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -172,7 +172,7 @@ static inline void tilted_6_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void tilted_7_eval(double u, double v, double P[3]) {
+static inline void tilted_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
@@ -182,7 +182,7 @@ static inline void tilted_7_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t1;
@@ -199,7 +199,7 @@ static inline void tilted_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t2;
     Pv[2] = 0.17364817766693033 * t7;
 }
-static inline void tilted_7_normal(double u, double v, double N[3]) {
+static inline void tilted_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t1;
@@ -225,7 +225,7 @@ static inline void tilted_7_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void tilted_8_eval(double u, double v, double P[3]) {
+static inline void tilted_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
@@ -235,7 +235,7 @@ static inline void tilted_8_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -252,7 +252,7 @@ static inline void tilted_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t8;
     Pv[2] = 0.17364817766693033 * t2;
 }
-static inline void tilted_8_normal(double u, double v, double N[3]) {
+static inline void tilted_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -278,13 +278,13 @@ static inline void tilted_8_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_9: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void tilted_9_eval(double u, double v, double P[3]) {
+static inline void tilted_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.984807753012208 * v;
     P[0] = 0.7071067811865476 * u + 0.7071067811865475 * (0.2170602220836629 - t0);
     P[1] = 0.7071067811865475 * u + 0.7071067811865476 * (t0 - 0.2170602220836629);
     P[2] = 0.17364817766693033 * v + 1.23100969126526;
 }
-static inline void tilted_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.7071067811865476;
     Pu[1] = 0.7071067811865475;
     Pu[2] = 0.0;
@@ -292,14 +292,14 @@ static inline void tilted_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.696364240320019;
     Pv[2] = 0.17364817766693033;
 }
-static inline void tilted_9_normal(double u, double v, double N[3]) {
+static inline void tilted_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.12278780396897283;
     N[1] = -0.12278780396897286;
     N[2] = 0.9848077530122081;
 }
 
 // patch tilted_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void tilted_10_eval(double u, double v, double P[3]) {
+static inline void tilted_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
@@ -309,7 +309,7 @@ static inline void tilted_10_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -326,7 +326,7 @@ static inline void tilted_10_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t3;
     Pv[2] = 0.17364817766693033 * t7;
 }
-static inline void tilted_10_normal(double u, double v, double N[3]) {
+static inline void tilted_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
@@ -352,7 +352,7 @@ static inline void tilted_10_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void tilted_11_eval(double u, double v, double P[3]) {
+static inline void tilted_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
@@ -362,7 +362,7 @@ static inline void tilted_11_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -379,7 +379,7 @@ static inline void tilted_11_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.7071067811865476 * t8 + 0.7071067811865475 * t7;
     Pv[2] = 0.17364817766693033 * t2;
 }
-static inline void tilted_11_normal(double u, double v, double N[3]) {
+static inline void tilted_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -405,7 +405,7 @@ static inline void tilted_11_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void tilted_12_eval(double u, double v, double P[3]) {
+static inline void tilted_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
@@ -415,7 +415,7 @@ static inline void tilted_12_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t1;
@@ -432,7 +432,7 @@ static inline void tilted_12_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t2;
     Pv[2] = 0.17364817766693033 * t7;
 }
-static inline void tilted_12_normal(double u, double v, double N[3]) {
+static inline void tilted_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t1;
@@ -458,7 +458,7 @@ static inline void tilted_12_normal(double u, double v, double N[3]) {
 }
 
 // patch tilted_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void tilted_13_eval(double u, double v, double P[3]) {
+static inline void tilted_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
@@ -468,7 +468,7 @@ static inline void tilted_13_eval(double u, double v, double P[3]) {
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -485,7 +485,7 @@ static inline void tilted_13_d1(double u, double v, double Pu[3], double Pv[3]) 
     Pv[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t8;
     Pv[2] = 0.17364817766693033 * t2;
 }
-static inline void tilted_13_normal(double u, double v, double N[3]) {
+static inline void tilted_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -512,13 +512,13 @@ static inline void tilted_13_normal(double u, double v, double N[3]) {
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 0.2 * std::sin(u);
     P[0] = std::cos(v) * t0 + k[0];
     P[1] = std::sin(v) * t0;
     P[2] = 0.2 * std::cos(u);
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.2 * std::sin(u);
@@ -530,7 +530,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.2 * std::sin(u);
@@ -545,7 +545,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.2 * std::sin(u);
@@ -563,17 +563,17 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pair_0_k[] = {2.0};
-static inline void pair_0_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, pair_0_k); }
-static inline void pair_0_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_0_k); }
-static inline void pair_0_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, pair_0_k); }
-static inline void pair_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_0_k); }
+static inline void pair_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_0_k); }
+static inline void pair_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_0_k); }
+static inline void pair_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pair_0_k); }
+static inline void pair_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_0_k); }
 
 // patch pair_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pair_1_k[] = {3.0};
-static inline void pair_1_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, pair_1_k); }
-static inline void pair_1_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_1_k); }
-static inline void pair_1_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, pair_1_k); }
-static inline void pair_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_1_k); }
+static inline void pair_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_1_k); }
+static inline void pair_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_1_k); }
+static inline void pair_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pair_1_k); }
+static inline void pair_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_1_k); }
 
 struct PatchInfo {
     const char* name;

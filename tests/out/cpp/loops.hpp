@@ -8,13 +8,13 @@
 namespace shapes_gen::loops {
 
 // patch beads_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_0_eval(double u, double v, double P[3]) {
+static inline void beads_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v) + 0.5;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -26,7 +26,7 @@ static inline void beads_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_0_normal(double u, double v, double N[3]) {
+static inline void beads_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -41,7 +41,7 @@ static inline void beads_0_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -60,13 +60,13 @@ static inline void beads_0_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch beads_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_1_eval(double u, double v, double P[3]) {
+static inline void beads_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v) + 1.0;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -78,7 +78,7 @@ static inline void beads_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_1_normal(double u, double v, double N[3]) {
+static inline void beads_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -93,7 +93,7 @@ static inline void beads_1_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -112,13 +112,13 @@ static inline void beads_1_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch beads_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_2_eval(double u, double v, double P[3]) {
+static inline void beads_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v) + 0.5;
     P[1] = t0 * std::sin(v) + 0.5;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -130,7 +130,7 @@ static inline void beads_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_2_normal(double u, double v, double N[3]) {
+static inline void beads_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -145,7 +145,7 @@ static inline void beads_2_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -164,13 +164,13 @@ static inline void beads_2_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch beads_3: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_3_eval(double u, double v, double P[3]) {
+static inline void beads_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v) + 0.5;
     P[1] = t0 * std::sin(v) + 1.0;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -182,7 +182,7 @@ static inline void beads_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_3_normal(double u, double v, double N[3]) {
+static inline void beads_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -197,7 +197,7 @@ static inline void beads_3_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -216,13 +216,13 @@ static inline void beads_3_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch beads_4: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_4_eval(double u, double v, double P[3]) {
+static inline void beads_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v) + 1.0;
     P[1] = t0 * std::sin(v) + 0.5;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -234,7 +234,7 @@ static inline void beads_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_4_normal(double u, double v, double N[3]) {
+static inline void beads_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -249,7 +249,7 @@ static inline void beads_4_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -268,13 +268,13 @@ static inline void beads_4_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch beads_5: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void beads_5_eval(double u, double v, double P[3]) {
+static inline void beads_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.15 * std::sin(u);
     P[0] = t0 * std::cos(v) + 1.0;
     P[1] = t0 * std::sin(v) + 1.0;
     P[2] = 0.15 * std::cos(u);
 }
-static inline void beads_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void beads_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -286,7 +286,7 @@ static inline void beads_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = 0.0;
 }
-static inline void beads_5_normal(double u, double v, double N[3]) {
+static inline void beads_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -301,7 +301,7 @@ static inline void beads_5_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void beads_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void beads_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.15 * std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);

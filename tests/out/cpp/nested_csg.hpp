@@ -8,12 +8,12 @@
 namespace shapes_gen::nested_csg {
 
 // patch part_0: y in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_0_eval(double u, double v, double P[3]) {
+static inline void part_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.6;
     P[1] = u;
     P[2] = v;
 }
-static inline void part_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -21,12 +21,12 @@ static inline void part_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void part_0_normal(double u, double v, double N[3]) {
+static inline void part_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
-static inline void part_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -39,12 +39,12 @@ static inline void part_0_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch part_1: z in [0.0, 0.4], y in [-0.6, 0.6]
-static inline void part_1_eval(double u, double v, double P[3]) {
+static inline void part_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = -0.6;
     P[1] = v;
     P[2] = u;
 }
-static inline void part_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -52,12 +52,12 @@ static inline void part_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void part_1_normal(double u, double v, double N[3]) {
+static inline void part_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -1.0;
     N[1] = 0.0;
     N[2] = 0.0;
 }
-static inline void part_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -70,12 +70,12 @@ static inline void part_1_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch part_2: z in [0.0, 0.4], x in [-0.6, 0.6]
-static inline void part_2_eval(double u, double v, double P[3]) {
+static inline void part_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.6;
     P[2] = u;
 }
-static inline void part_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -83,12 +83,12 @@ static inline void part_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void part_2_normal(double u, double v, double N[3]) {
+static inline void part_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 1.0;
     N[2] = 0.0;
 }
-static inline void part_2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -101,12 +101,12 @@ static inline void part_2_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch part_3: x in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_3_eval(double u, double v, double P[3]) {
+static inline void part_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.6;
     P[2] = v;
 }
-static inline void part_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -114,12 +114,12 @@ static inline void part_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void part_3_normal(double u, double v, double N[3]) {
+static inline void part_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = -1.0;
     N[2] = 0.0;
 }
-static inline void part_3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -132,12 +132,12 @@ static inline void part_3_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch part_4: x in [-0.6, 0.6], y in [-0.6, 0.6]
-static inline void part_4_eval(double u, double v, double P[3]) {
+static inline void part_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.4;
 }
-static inline void part_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -145,12 +145,12 @@ static inline void part_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void part_4_normal(double u, double v, double N[3]) {
+static inline void part_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void part_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -163,12 +163,12 @@ static inline void part_4_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch part_5: y in [-0.6, 0.6], x in [-0.6, 0.6]
-static inline void part_5_eval(double u, double v, double P[3]) {
+static inline void part_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void part_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -176,12 +176,12 @@ static inline void part_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 0.0;
 }
-static inline void part_5_normal(double u, double v, double N[3]) {
+static inline void part_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = -1.0;
 }
-static inline void part_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -195,12 +195,12 @@ static inline void part_5_d2(double u, double v, double Puu[3], double Puv[3], d
 
 // patch part_6: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.8]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = k[0] * std::cos(u);
     P[1] = k[0] * std::sin(u);
     P[2] = v + 0.1;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = -(k[0] * std::sin(u));
     Pu[1] = k[0] * std::cos(u);
     Pu[2] = 0.0;
@@ -208,7 +208,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(u);
     const double t1 = k[0] * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -216,7 +216,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = -(k[0] * std::cos(u));
     Puu[1] = -(k[0] * std::sin(u));
     Puu[2] = 0.0;
@@ -228,19 +228,19 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_6_k[] = {0.4, 0.8};
-static inline void part_6_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, part_6_k); }
-static inline void part_6_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
-static inline void part_6_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, part_6_k); }
-static inline void part_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
+static inline void part_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_6_k); }
+static inline void part_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
+static inline void part_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, part_6_k); }
+static inline void part_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
 
 // patch part_10: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.1;
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -248,12 +248,12 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -265,20 +265,20 @@ static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_10_k[] = {0.8};
-static inline void part_10_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, part_10_k); }
-static inline void part_10_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
-static inline void part_10_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, part_10_k); }
-static inline void part_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
+static inline void part_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_10_k); }
+static inline void part_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
+static inline void part_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, part_10_k); }
+static inline void part_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
 
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_11_eval(double u, double v, double P[3]) {
+static inline void part_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.1;
 }
-static inline void part_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -289,7 +289,7 @@ static inline void part_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void part_11_normal(double u, double v, double N[3]) {
+static inline void part_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -298,7 +298,7 @@ static inline void part_11_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void part_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     Puu[0] = 0.0;
@@ -314,14 +314,14 @@ static inline void part_11_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch part_12: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape2_eval(double u, double v, double P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
     P[1] = k[1] * t0 + u * (k[0] * std::sin(v));
     P[2] = 0.1;
 }
-static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -332,7 +332,7 @@ static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape2_normal(double u, double v, double N[3], const double* k) {
+static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -341,7 +341,7 @@ static inline void shape2_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -355,21 +355,21 @@ static inline void shape2_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_12_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, part_12_k); }
-static inline void part_12_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
-static inline void part_12_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, part_12_k); }
-static inline void part_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
+static inline void part_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_12_k); }
+static inline void part_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
+static inline void part_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_12_k); }
+static inline void part_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape3_eval(double u, double v, double P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + k[1] * t0;
     P[1] = u * (k[0] * std::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
     P[2] = 0.1;
 }
-static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -380,7 +380,7 @@ static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0 + k[3] * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape3_normal(double u, double v, double N[3], const double* k) {
+static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -389,7 +389,7 @@ static inline void shape3_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -403,21 +403,21 @@ static inline void shape3_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_13_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, part_13_k); }
-static inline void part_13_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
-static inline void part_13_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, part_13_k); }
-static inline void part_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
+static inline void part_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_13_k); }
+static inline void part_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
+static inline void part_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_13_k); }
+static inline void part_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
 
 // patch part_14: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..5)
-static inline void shape4_eval(double u, double v, double P[3], const double* k) {
+static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
     P[1] = u * (k[0] * std::sin(v)) + k[1] * t0;
     P[2] = 0.1;
 }
-static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -428,7 +428,7 @@ static inline void shape4_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape4_normal(double u, double v, double N[3], const double* k) {
+static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -437,7 +437,7 @@ static inline void shape4_normal(double u, double v, double N[3], const double* 
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -451,19 +451,19 @@ static inline void shape4_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_14_k[] = {0.4, -0.2, 0.2, 0.25464790894703254, 0.8};
-static inline void part_14_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, part_14_k); }
-static inline void part_14_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
-static inline void part_14_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, part_14_k); }
-static inline void part_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
+static inline void part_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_14_k); }
+static inline void part_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
+static inline void part_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, part_14_k); }
+static inline void part_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
 
 // patch part_15: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape5_eval(double u, double v, double P[3], const double* k) {
+static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u;
     P[1] = v;
     P[2] = k[0];
 }
-static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -471,12 +471,12 @@ static inline void shape5_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void shape5_normal(double u, double v, double N[3], const double* k) {
+static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -488,20 +488,20 @@ static inline void shape5_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_15_k[] = {0.9, 0.8};
-static inline void part_15_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, part_15_k); }
-static inline void part_15_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
-static inline void part_15_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, part_15_k); }
-static inline void part_15_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
+static inline void part_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_15_k); }
+static inline void part_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
+static inline void part_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, part_15_k); }
+static inline void part_15_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
 
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_16_eval(double u, double v, double P[3]) {
+static inline void part_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.9;
 }
-static inline void part_16_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -512,7 +512,7 @@ static inline void part_16_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.25464790894703254 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void part_16_normal(double u, double v, double N[3]) {
+static inline void part_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
@@ -521,7 +521,7 @@ static inline void part_16_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void part_16_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_16_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     Puu[0] = 0.0;
@@ -537,14 +537,14 @@ static inline void part_16_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch part_17: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape6_eval(double u, double v, double P[3], const double* k) {
+static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
     P[1] = k[1] * t0 + u * (k[0] * std::sin(v));
     P[2] = k[3];
 }
-static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -555,7 +555,7 @@ static inline void shape6_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape6_normal(double u, double v, double N[3], const double* k) {
+static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -564,7 +564,7 @@ static inline void shape6_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -578,21 +578,21 @@ static inline void shape6_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_17_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, part_17_k); }
-static inline void part_17_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
-static inline void part_17_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, part_17_k); }
-static inline void part_17_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
+static inline void part_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_17_k); }
+static inline void part_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
+static inline void part_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_17_k); }
+static inline void part_17_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape7_eval(double u, double v, double P[3], const double* k) {
+static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + k[1] * t0;
     P[1] = u * (k[0] * std::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
     P[2] = k[3];
 }
-static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -603,7 +603,7 @@ static inline void shape7_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0 + k[4] * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void shape7_normal(double u, double v, double N[3], const double* k) {
+static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -612,7 +612,7 @@ static inline void shape7_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -626,21 +626,21 @@ static inline void shape7_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
-static inline void part_18_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, part_18_k); }
-static inline void part_18_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
-static inline void part_18_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, part_18_k); }
-static inline void part_18_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
+static inline void part_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_18_k); }
+static inline void part_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
+static inline void part_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_18_k); }
+static inline void part_18_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
 
 // patch part_19: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape8_eval(double u, double v, double P[3], const double* k) {
+static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
     P[1] = u * (k[0] * std::sin(v)) + k[1] * t0;
     P[2] = k[3];
 }
-static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -651,7 +651,7 @@ static inline void shape8_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void shape8_normal(double u, double v, double N[3], const double* k) {
+static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -660,7 +660,7 @@ static inline void shape8_normal(double u, double v, double N[3], const double* 
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     Puu[0] = 0.0;
@@ -674,19 +674,19 @@ static inline void shape8_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double part_19_k[] = {0.4, -0.2, 0.2, 0.9, 0.25464790894703254, 0.8};
-static inline void part_19_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, part_19_k); }
-static inline void part_19_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
-static inline void part_19_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, part_19_k); }
-static inline void part_19_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
+static inline void part_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_19_k); }
+static inline void part_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
+static inline void part_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, part_19_k); }
+static inline void part_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
 
 // patch part_20: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void part_20_eval(double u, double v, double P[3]) {
+static inline void part_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * std::sin(u);
     P[0] = std::cos(v) * t0;
     P[1] = std::sin(v) * t0;
     P[2] = 0.5 * std::cos(u) + 0.9;
 }
-static inline void part_20_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -698,7 +698,7 @@ static inline void part_20_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void part_20_normal(double u, double v, double N[3]) {
+static inline void part_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -713,7 +713,7 @@ static inline void part_20_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void part_20_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -733,27 +733,27 @@ static inline void part_20_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch part_21: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
 static constexpr double part_21_k[] = {0.3, 2.0};
-static inline void part_21_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, part_21_k); }
-static inline void part_21_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
-static inline void part_21_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, part_21_k); }
-static inline void part_21_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
+static inline void part_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_21_k); }
+static inline void part_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
+static inline void part_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, part_21_k); }
+static inline void part_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
 
 // patch part_25: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_25_k[] = {0.6};
-static inline void part_25_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, part_25_k); }
-static inline void part_25_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
-static inline void part_25_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, part_25_k); }
-static inline void part_25_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
+static inline void part_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_25_k); }
+static inline void part_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
+static inline void part_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, part_25_k); }
+static inline void part_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
 
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_26_eval(double u, double v, double P[3]) {
+static inline void part_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 0.1;
 }
-static inline void part_26_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -764,7 +764,7 @@ static inline void part_26_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void part_26_normal(double u, double v, double N[3]) {
+static inline void part_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -773,7 +773,7 @@ static inline void part_26_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void part_26_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -789,41 +789,41 @@ static inline void part_26_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_27_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, part_27_k); }
-static inline void part_27_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
-static inline void part_27_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, part_27_k); }
-static inline void part_27_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
+static inline void part_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_27_k); }
+static inline void part_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
+static inline void part_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_27_k); }
+static inline void part_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_28_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, part_28_k); }
-static inline void part_28_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
-static inline void part_28_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, part_28_k); }
-static inline void part_28_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
+static inline void part_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_28_k); }
+static inline void part_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
+static inline void part_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_28_k); }
+static inline void part_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
 
 // patch part_29: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_29_k[] = {0.3, -0.15, 0.15, 0.19098593171027442, 0.6};
-static inline void part_29_eval(double u, double v, double P[3]) { shape4_eval(u, v, P, part_29_k); }
-static inline void part_29_d1(double u, double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
-static inline void part_29_normal(double u, double v, double N[3]) { shape4_normal(u, v, N, part_29_k); }
-static inline void part_29_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
+static inline void part_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_29_k); }
+static inline void part_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
+static inline void part_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, part_29_k); }
+static inline void part_29_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
 
 // patch part_30: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_30_k[] = {2.1, 0.6};
-static inline void part_30_eval(double u, double v, double P[3]) { shape5_eval(u, v, P, part_30_k); }
-static inline void part_30_d1(double u, double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
-static inline void part_30_normal(double u, double v, double N[3]) { shape5_normal(u, v, N, part_30_k); }
-static inline void part_30_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
+static inline void part_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_30_k); }
+static inline void part_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
+static inline void part_30_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, part_30_k); }
+static inline void part_30_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
 
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_31_eval(double u, double v, double P[3]) {
+static inline void part_31_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 2.1;
 }
-static inline void part_31_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -834,7 +834,7 @@ static inline void part_31_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void part_31_normal(double u, double v, double N[3]) {
+static inline void part_31_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -843,7 +843,7 @@ static inline void part_31_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void part_31_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void part_31_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -859,24 +859,24 @@ static inline void part_31_d2(double u, double v, double Puu[3], double Puv[3], 
 
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_32_eval(double u, double v, double P[3]) { shape6_eval(u, v, P, part_32_k); }
-static inline void part_32_d1(double u, double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
-static inline void part_32_normal(double u, double v, double N[3]) { shape6_normal(u, v, N, part_32_k); }
-static inline void part_32_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
+static inline void part_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_32_k); }
+static inline void part_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
+static inline void part_32_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_32_k); }
+static inline void part_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
-static inline void part_33_eval(double u, double v, double P[3]) { shape7_eval(u, v, P, part_33_k); }
-static inline void part_33_d1(double u, double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
-static inline void part_33_normal(double u, double v, double N[3]) { shape7_normal(u, v, N, part_33_k); }
-static inline void part_33_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
+static inline void part_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_33_k); }
+static inline void part_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
+static inline void part_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_33_k); }
+static inline void part_33_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
 
 // patch part_34: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_34_k[] = {0.3, -0.15, 0.15, 2.1, 0.19098593171027442, 0.6};
-static inline void part_34_eval(double u, double v, double P[3]) { shape8_eval(u, v, P, part_34_k); }
-static inline void part_34_d1(double u, double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
-static inline void part_34_normal(double u, double v, double N[3]) { shape8_normal(u, v, N, part_34_k); }
-static inline void part_34_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
+static inline void part_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_34_k); }
+static inline void part_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
+static inline void part_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, part_34_k); }
+static inline void part_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
 
 struct PatchInfo {
     const char* name;

@@ -8,14 +8,14 @@
 namespace shapes_gen::pipe {
 
 // patch spire_0: a in [-0.7853981633974483, 0.7853981633974483], t in [0.0, 1.0]
-static inline void spire_0_eval(double u, double v, double P[3]) {
+static inline void spire_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * (1.0 - v);
     const double t1 = t0 * std::sin(u);
     P[0] = t0 * std::cos(u) + 0.5;
     P[1] = -t1 - 1.2246467991473532e-16 * v;
     P[2] = 1.2246467991473532e-16 * t1 - v + 2.0;
 }
-static inline void spire_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * (1.0 - v);
     const double t1 = std::cos(u);
     const double t2 = t0 * t1;
@@ -28,7 +28,7 @@ static inline void spire_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -t4 - 1.2246467991473532e-16;
     Pv[2] = 1.2246467991473532e-16 * t4 - 1.0;
 }
-static inline void spire_0_normal(double u, double v, double N[3]) {
+static inline void spire_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * (1.0 - v);
     const double t1 = std::cos(u);
     const double t2 = t0 * t1;
@@ -49,12 +49,12 @@ static inline void spire_0_normal(double u, double v, double N[3]) {
 }
 
 // patch spire_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void spire_4_eval(double u, double v, double P[3]) {
+static inline void spire_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.5;
     P[1] = -v;
     P[2] = 1.2246467991473532e-16 * v + 2.0;
 }
-static inline void spire_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = -0.0;
     Pu[2] = 0.0;
@@ -62,14 +62,14 @@ static inline void spire_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -1.0;
     Pv[2] = 1.2246467991473532e-16;
 }
-static inline void spire_4_normal(double u, double v, double N[3]) {
+static inline void spire_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = 1.2246467991473532e-16;
     N[2] = 1.0;
 }
 
 // patch spire_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void spire_5_eval(double u, double v, double P[3]) {
+static inline void spire_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
@@ -77,7 +77,7 @@ static inline void spire_5_eval(double u, double v, double P[3]) {
     P[1] = -t2;
     P[2] = 1.2246467991473532e-16 * t2 + 2.0;
 }
-static inline void spire_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     const double t2 = 0.5 * std::cos(v);
@@ -90,7 +90,7 @@ static inline void spire_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -t4;
     Pv[2] = 1.2246467991473532e-16 * t4;
 }
-static inline void spire_5_normal(double u, double v, double N[3]) {
+static inline void spire_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     const double t2 = 0.5 * std::cos(v);
@@ -111,7 +111,7 @@ static inline void spire_5_normal(double u, double v, double N[3]) {
 }
 
 // patch spire_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void spire_6_eval(double u, double v, double P[3]) {
+static inline void spire_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 0.25 * t0 + u * (0.5 * std::sin(v));
@@ -119,7 +119,7 @@ static inline void spire_6_eval(double u, double v, double P[3]) {
     P[1] = -t2;
     P[2] = 1.2246467991473532e-16 * t2 + 2.0;
 }
-static inline void spire_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -131,7 +131,7 @@ static inline void spire_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -t2;
     Pv[2] = 1.2246467991473532e-16 * t2;
 }
-static inline void spire_6_normal(double u, double v, double N[3]) {
+static inline void spire_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -151,7 +151,7 @@ static inline void spire_6_normal(double u, double v, double N[3]) {
 }
 
 // patch spire_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void spire_7_eval(double u, double v, double P[3]) {
+static inline void spire_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
@@ -159,7 +159,7 @@ static inline void spire_7_eval(double u, double v, double P[3]) {
     P[1] = -t2;
     P[2] = 1.2246467991473532e-16 * t2 + 2.0;
 }
-static inline void spire_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -172,7 +172,7 @@ static inline void spire_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -t4;
     Pv[2] = 1.2246467991473532e-16 * t4;
 }
-static inline void spire_7_normal(double u, double v, double N[3]) {
+static inline void spire_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t1;
@@ -193,7 +193,7 @@ static inline void spire_7_normal(double u, double v, double N[3]) {
 }
 
 // patch spire_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void spire_8_eval(double u, double v, double P[3]) {
+static inline void spire_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::sin(v)) + -0.25 * t0;
@@ -201,7 +201,7 @@ static inline void spire_8_eval(double u, double v, double P[3]) {
     P[1] = -t2;
     P[2] = 1.2246467991473532e-16 * t2 + 2.0;
 }
-static inline void spire_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void spire_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
@@ -214,7 +214,7 @@ static inline void spire_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -t2;
     Pv[2] = 1.2246467991473532e-16 * t2;
 }
-static inline void spire_8_normal(double u, double v, double N[3]) {
+static inline void spire_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;

@@ -8,7 +8,7 @@
 namespace shapes_gen::revolve {
 
 // patch bulb_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void bulb_0_eval(double u, double v, double P[3]) {
+static inline void bulb_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -18,7 +18,7 @@ static inline void bulb_0_eval(double u, double v, double P[3]) {
     P[1] = t4 * std::sin(v);
     P[2] = -0.6 * (t0 * t0 * t0) + -1.7999999999999998 * t1 + -1.7999999999999998 * t2 + -0.5 * t3;
 }
-static inline void bulb_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bulb_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -36,7 +36,7 @@ static inline void bulb_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
 }
-static inline void bulb_0_normal(double u, double v, double N[3]) {
+static inline void bulb_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -62,7 +62,7 @@ static inline void bulb_0_normal(double u, double v, double N[3]) {
 }
 
 // patch bulb_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void bulb_1_eval(double u, double v, double P[3]) {
+static inline void bulb_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -73,7 +73,7 @@ static inline void bulb_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.5 * t1 + -1.2 * t2 + -0.6 * t3 + -0.016666666666666663 * t4;
 }
-static inline void bulb_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bulb_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -92,7 +92,7 @@ static inline void bulb_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void bulb_1_normal(double u, double v, double N[3]) {
+static inline void bulb_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -119,7 +119,7 @@ static inline void bulb_1_normal(double u, double v, double N[3]) {
 }
 
 // patch bulb_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void bulb_2_eval(double u, double v, double P[3]) {
+static inline void bulb_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -130,7 +130,7 @@ static inline void bulb_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = t3 + (0.5 * t2 + -0.016666666666666663 * t1) + 0.48333333333333334 * t4;
 }
-static inline void bulb_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bulb_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -149,7 +149,7 @@ static inline void bulb_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void bulb_2_normal(double u, double v, double N[3]) {
+static inline void bulb_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -176,7 +176,7 @@ static inline void bulb_2_normal(double u, double v, double N[3]) {
 }
 
 // patch bulb_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void bulb_3_eval(double u, double v, double P[3]) {
+static inline void bulb_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -187,7 +187,7 @@ static inline void bulb_3_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.48333333333333334 * t1 + 1.9 * t2 + 2.3 * t3 + 0.8333333333333334 * t4;
 }
-static inline void bulb_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bulb_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -206,7 +206,7 @@ static inline void bulb_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void bulb_3_normal(double u, double v, double N[3]) {
+static inline void bulb_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -233,7 +233,7 @@ static inline void bulb_3_normal(double u, double v, double N[3]) {
 }
 
 // patch bulb_4: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void bulb_4_eval(double u, double v, double P[3]) {
+static inline void bulb_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -243,7 +243,7 @@ static inline void bulb_4_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t4;
     P[2] = 0.8333333333333334 * t1 + 2.7 * t2 + 2.7 * t3 + 0.9 * (u * u * u);
 }
-static inline void bulb_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bulb_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -261,7 +261,7 @@ static inline void bulb_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void bulb_4_normal(double u, double v, double N[3]) {
+static inline void bulb_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -287,7 +287,7 @@ static inline void bulb_4_normal(double u, double v, double N[3]) {
 }
 
 // patch donut_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void donut_0_eval(double u, double v, double P[3]) {
+static inline void donut_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -298,7 +298,7 @@ static inline void donut_0_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.19999999999999998 * t1 + -0.3 * t2 + 0.3 * t3 + 0.19999999999999998 * t4;
 }
-static inline void donut_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void donut_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -317,7 +317,7 @@ static inline void donut_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void donut_0_normal(double u, double v, double N[3]) {
+static inline void donut_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -344,7 +344,7 @@ static inline void donut_0_normal(double u, double v, double N[3]) {
 }
 
 // patch donut_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void donut_1_eval(double u, double v, double P[3]) {
+static inline void donut_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -355,7 +355,7 @@ static inline void donut_1_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.19999999999999998 * t4 + (0.19999999999999998 * t1 + 0.8999999999999999 * t2 + 0.8999999999999999 * t3);
 }
-static inline void donut_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void donut_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -374,7 +374,7 @@ static inline void donut_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void donut_1_normal(double u, double v, double N[3]) {
+static inline void donut_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -401,7 +401,7 @@ static inline void donut_1_normal(double u, double v, double N[3]) {
 }
 
 // patch donut_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void donut_2_eval(double u, double v, double P[3]) {
+static inline void donut_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -412,7 +412,7 @@ static inline void donut_2_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = 0.19999999999999998 * t1 + 0.3 * t2 + -0.3 * t3 + -0.19999999999999998 * t4;
 }
-static inline void donut_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void donut_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -431,7 +431,7 @@ static inline void donut_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void donut_2_normal(double u, double v, double N[3]) {
+static inline void donut_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -458,7 +458,7 @@ static inline void donut_2_normal(double u, double v, double N[3]) {
 }
 
 // patch donut_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void donut_3_eval(double u, double v, double P[3]) {
+static inline void donut_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -469,7 +469,7 @@ static inline void donut_3_eval(double u, double v, double P[3]) {
     P[1] = std::sin(v) * t5;
     P[2] = -0.19999999999999998 * t4 + (-0.19999999999999998 * t1 + -0.8999999999999999 * t2 + -0.8999999999999999 * t3);
 }
-static inline void donut_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void donut_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -488,7 +488,7 @@ static inline void donut_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
 }
-static inline void donut_3_normal(double u, double v, double N[3]) {
+static inline void donut_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;

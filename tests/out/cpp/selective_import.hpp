@@ -8,12 +8,12 @@
 namespace shapes_gen::selective_import {
 
 // patch post_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void post_0_eval(double u, double v, double P[3]) {
+static inline void post_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.3 * std::cos(u);
     P[1] = 0.3 * std::sin(u);
     P[2] = v;
 }
-static inline void post_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.3 * std::sin(u));
     Pu[1] = 0.3 * std::cos(u);
     Pu[2] = 0.0;
@@ -21,7 +21,7 @@ static inline void post_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void post_0_normal(double u, double v, double N[3]) {
+static inline void post_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(u);
     const double t1 = 0.3 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -29,7 +29,7 @@ static inline void post_0_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void post_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.3 * std::cos(u));
     Puu[1] = -(0.3 * std::sin(u));
     Puu[2] = 0.0;
@@ -42,12 +42,12 @@ static inline void post_0_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_4: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_4_eval(double u, double v, double P[3]) {
+static inline void post_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void post_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -55,12 +55,12 @@ static inline void post_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void post_4_normal(double u, double v, double N[3]) {
+static inline void post_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void post_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -73,14 +73,14 @@ static inline void post_4_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_5_eval(double u, double v, double P[3]) {
+static inline void post_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void post_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -91,7 +91,7 @@ static inline void post_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void post_5_normal(double u, double v, double N[3]) {
+static inline void post_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -100,7 +100,7 @@ static inline void post_5_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void post_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -115,14 +115,14 @@ static inline void post_5_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_6_eval(double u, double v, double P[3]) {
+static inline void post_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[1] = 0.15 * t0 + u * (0.3 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void post_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -133,7 +133,7 @@ static inline void post_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void post_6_normal(double u, double v, double N[3]) {
+static inline void post_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -142,7 +142,7 @@ static inline void post_6_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void post_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -157,14 +157,14 @@ static inline void post_6_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_7_eval(double u, double v, double P[3]) {
+static inline void post_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + -0.15 * t0;
     P[1] = u * (0.3 * std::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[2] = 0.0;
 }
-static inline void post_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -175,7 +175,7 @@ static inline void post_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void post_7_normal(double u, double v, double N[3]) {
+static inline void post_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -184,7 +184,7 @@ static inline void post_7_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void post_7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -199,14 +199,14 @@ static inline void post_7_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_8_eval(double u, double v, double P[3]) {
+static inline void post_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
     P[1] = u * (0.3 * std::sin(v)) + -0.15 * t0;
     P[2] = 0.0;
 }
-static inline void post_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -217,7 +217,7 @@ static inline void post_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void post_8_normal(double u, double v, double N[3]) {
+static inline void post_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -226,7 +226,7 @@ static inline void post_8_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void post_8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -241,12 +241,12 @@ static inline void post_8_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_9: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_9_eval(double u, double v, double P[3]) {
+static inline void post_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void post_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -254,12 +254,12 @@ static inline void post_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void post_9_normal(double u, double v, double N[3]) {
+static inline void post_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void post_9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -272,14 +272,14 @@ static inline void post_9_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_10_eval(double u, double v, double P[3]) {
+static inline void post_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void post_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -290,7 +290,7 @@ static inline void post_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void post_10_normal(double u, double v, double N[3]) {
+static inline void post_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
@@ -299,7 +299,7 @@ static inline void post_10_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void post_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -314,14 +314,14 @@ static inline void post_10_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch post_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_11_eval(double u, double v, double P[3]) {
+static inline void post_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[1] = 0.15 * t0 + u * (0.3 * std::sin(v));
     P[2] = 1.0;
 }
-static inline void post_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -332,7 +332,7 @@ static inline void post_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void post_11_normal(double u, double v, double N[3]) {
+static inline void post_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -341,7 +341,7 @@ static inline void post_11_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void post_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -356,14 +356,14 @@ static inline void post_11_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch post_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_12_eval(double u, double v, double P[3]) {
+static inline void post_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + -0.15 * t0;
     P[1] = u * (0.3 * std::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[2] = 1.0;
 }
-static inline void post_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -374,7 +374,7 @@ static inline void post_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0 + -0.19098593171027442 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void post_12_normal(double u, double v, double N[3]) {
+static inline void post_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -383,7 +383,7 @@ static inline void post_12_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void post_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -398,14 +398,14 @@ static inline void post_12_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch post_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_13_eval(double u, double v, double P[3]) {
+static inline void post_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.3 * std::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
     P[1] = u * (0.3 * std::sin(v)) + -0.15 * t0;
     P[2] = 1.0;
 }
-static inline void post_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -416,7 +416,7 @@ static inline void post_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t0;
     Pv[2] = 0.0;
 }
-static inline void post_13_normal(double u, double v, double N[3]) {
+static inline void post_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -425,7 +425,7 @@ static inline void post_13_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void post_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     Puu[0] = 0.0;
@@ -440,13 +440,13 @@ static inline void post_13_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch post_14: a in [0.0, 6.283185307179586] periodic, b in [0.0, 6.283185307179586] periodic
-static inline void post_14_eval(double u, double v, double P[3]) {
+static inline void post_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.1 * std::cos(v) + 0.35;
     P[0] = std::cos(u) * t0;
     P[1] = std::sin(u) * t0;
     P[2] = 0.1 * std::sin(v) + 0.5;
 }
-static inline void post_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void post_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = 0.1 * std::cos(v);
@@ -459,7 +459,7 @@ static inline void post_14_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(t1 * t4);
     Pv[2] = t2;
 }
-static inline void post_14_normal(double u, double v, double N[3]) {
+static inline void post_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = 0.1 * std::cos(v);
@@ -475,7 +475,7 @@ static inline void post_14_normal(double u, double v, double N[3]) {
     N[1] = t8 / t10;
     N[2] = t9 / t10;
 }
-static inline void post_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void post_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(u);
     const double t1 = std::sin(u);
     const double t2 = 0.1 * std::cos(v);
@@ -493,12 +493,12 @@ static inline void post_14_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.5]
-static inline void stake_0_eval(double u, double v, double P[3]) {
+static inline void stake_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.1 * std::cos(u) + 2.0;
     P[1] = 0.1 * std::sin(u);
     P[2] = v;
 }
-static inline void stake_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.1 * std::sin(u));
     Pu[1] = 0.1 * std::cos(u);
     Pu[2] = 0.0;
@@ -506,7 +506,7 @@ static inline void stake_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void stake_0_normal(double u, double v, double N[3]) {
+static inline void stake_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.1 * std::cos(u);
     const double t1 = 0.1 * std::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
@@ -514,7 +514,7 @@ static inline void stake_0_normal(double u, double v, double N[3]) {
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
-static inline void stake_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = -(0.1 * std::cos(u));
     Puu[1] = -(0.1 * std::sin(u));
     Puu[2] = 0.0;
@@ -527,12 +527,12 @@ static inline void stake_0_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_4: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_4_eval(double u, double v, double P[3]) {
+static inline void stake_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 2.0;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void stake_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -540,12 +540,12 @@ static inline void stake_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void stake_4_normal(double u, double v, double N[3]) {
+static inline void stake_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -1.0;
 }
-static inline void stake_4_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -558,14 +558,14 @@ static inline void stake_4_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_5_eval(double u, double v, double P[3]) {
+static inline void stake_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
     P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void stake_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -576,7 +576,7 @@ static inline void stake_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.06366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void stake_5_normal(double u, double v, double N[3]) {
+static inline void stake_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -585,7 +585,7 @@ static inline void stake_5_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void stake_5_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -600,14 +600,14 @@ static inline void stake_5_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_6_eval(double u, double v, double P[3]) {
+static inline void stake_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
     P[1] = 0.05 * t0 + u * (0.1 * std::sin(v));
     P[2] = 0.0;
 }
-static inline void stake_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -618,7 +618,7 @@ static inline void stake_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void stake_6_normal(double u, double v, double N[3]) {
+static inline void stake_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -627,7 +627,7 @@ static inline void stake_6_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void stake_6_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -642,14 +642,14 @@ static inline void stake_6_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_7_eval(double u, double v, double P[3]) {
+static inline void stake_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + -0.05 * t0 + 2.0;
     P[1] = u * (0.1 * std::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
     P[2] = 0.0;
 }
-static inline void stake_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -660,7 +660,7 @@ static inline void stake_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + -0.06366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void stake_7_normal(double u, double v, double N[3]) {
+static inline void stake_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -669,7 +669,7 @@ static inline void stake_7_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void stake_7_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -684,14 +684,14 @@ static inline void stake_7_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_8_eval(double u, double v, double P[3]) {
+static inline void stake_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
     P[1] = u * (0.1 * std::sin(v)) + -0.05 * t0;
     P[2] = 0.0;
 }
-static inline void stake_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -702,7 +702,7 @@ static inline void stake_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void stake_8_normal(double u, double v, double N[3]) {
+static inline void stake_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -711,7 +711,7 @@ static inline void stake_8_normal(double u, double v, double N[3]) {
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
-static inline void stake_8_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -726,12 +726,12 @@ static inline void stake_8_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_9: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_9_eval(double u, double v, double P[3]) {
+static inline void stake_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 2.0;
     P[1] = v;
     P[2] = 0.5;
 }
-static inline void stake_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -739,12 +739,12 @@ static inline void stake_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 1.0;
     Pv[2] = 0.0;
 }
-static inline void stake_9_normal(double u, double v, double N[3]) {
+static inline void stake_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = 1.0;
 }
-static inline void stake_9_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -757,14 +757,14 @@ static inline void stake_9_d2(double u, double v, double Puu[3], double Puv[3], 
 }
 
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_10_eval(double u, double v, double P[3]) {
+static inline void stake_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
     P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
     P[2] = 0.5;
 }
-static inline void stake_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -775,7 +775,7 @@ static inline void stake_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + 0.06366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void stake_10_normal(double u, double v, double N[3]) {
+static inline void stake_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -784,7 +784,7 @@ static inline void stake_10_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void stake_10_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -799,14 +799,14 @@ static inline void stake_10_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch stake_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_11_eval(double u, double v, double P[3]) {
+static inline void stake_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
     P[1] = 0.05 * t0 + u * (0.1 * std::sin(v));
     P[2] = 0.5;
 }
-static inline void stake_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -817,7 +817,7 @@ static inline void stake_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void stake_11_normal(double u, double v, double N[3]) {
+static inline void stake_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -826,7 +826,7 @@ static inline void stake_11_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void stake_11_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -841,14 +841,14 @@ static inline void stake_11_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch stake_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_12_eval(double u, double v, double P[3]) {
+static inline void stake_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + -0.05 * t0 + 2.0;
     P[1] = u * (0.1 * std::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
     P[2] = 0.5;
 }
-static inline void stake_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -859,7 +859,7 @@ static inline void stake_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1 + -0.06366197723675814 * (1.0 - u);
     Pv[2] = 0.0;
 }
-static inline void stake_12_normal(double u, double v, double N[3]) {
+static inline void stake_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -868,7 +868,7 @@ static inline void stake_12_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void stake_12_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -883,14 +883,14 @@ static inline void stake_12_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch stake_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_13_eval(double u, double v, double P[3]) {
+static inline void stake_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     P[0] = u * (0.1 * std::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
     P[1] = u * (0.1 * std::sin(v)) + -0.05 * t0;
     P[2] = 0.5;
 }
-static inline void stake_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -901,7 +901,7 @@ static inline void stake_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = u * t1;
     Pv[2] = 0.0;
 }
-static inline void stake_13_normal(double u, double v, double N[3]) {
+static inline void stake_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
@@ -910,7 +910,7 @@ static inline void stake_13_normal(double u, double v, double N[3]) {
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
-static inline void stake_13_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = 0.1 * std::cos(v);
     const double t1 = 0.1 * std::sin(v);
     Puu[0] = 0.0;
@@ -925,13 +925,13 @@ static inline void stake_13_d2(double u, double v, double Puu[3], double Puv[3],
 }
 
 // patch stake_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void stake_14_eval(double u, double v, double P[3]) {
+static inline void stake_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.12 * std::sin(u);
     P[0] = std::cos(v) * t0 + 2.0;
     P[1] = std::sin(v) * t0;
     P[2] = 0.12 * std::cos(u) + 0.5;
 }
-static inline void stake_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void stake_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.12 * std::sin(u);
@@ -943,7 +943,7 @@ static inline void stake_14_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void stake_14_normal(double u, double v, double N[3]) {
+static inline void stake_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.12 * std::sin(u);
@@ -958,7 +958,7 @@ static inline void stake_14_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void stake_14_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void stake_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.12 * std::sin(u);

@@ -8,13 +8,13 @@
 namespace shapes_gen::sphere_only_import {
 
 // patch ball_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void ball_0_eval(double u, double v, double P[3]) {
+static inline void ball_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v);
     P[2] = std::cos(u);
 }
-static inline void ball_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void ball_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -26,7 +26,7 @@ static inline void ball_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = -0.0;
 }
-static inline void ball_0_normal(double u, double v, double N[3]) {
+static inline void ball_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;

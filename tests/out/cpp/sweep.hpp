@@ -8,7 +8,7 @@
 namespace shapes_gen::sweep {
 
 // patch frame_0: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_0_eval(double u, double v, double P[3]) {
+static inline void frame_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -27,7 +27,7 @@ static inline void frame_0_eval(double u, double v, double P[3]) {
     P[1] = 0.8333333333333334 * t5 + 3.0 * t7 + 3.0 * t9 + 0.6666666666666666 * t10 + t3 * (t11 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -59,7 +59,7 @@ static inline void frame_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t19 - 0.8333333333333334 * t15 + 3.0 * t20 + 0.6666666666666666 * t18 + t3 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_0_normal(double u, double v, double N[3]) {
+static inline void frame_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -98,7 +98,7 @@ static inline void frame_0_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_1: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_1_eval(double u, double v, double P[3]) {
+static inline void frame_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -117,7 +117,7 @@ static inline void frame_1_eval(double u, double v, double P[3]) {
     P[1] = 0.8333333333333334 * t4 + 3.0 * t6 + 3.0 * t8 + 0.6666666666666666 * t9 + t10 / t12 * t13;
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -149,7 +149,7 @@ static inline void frame_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t18 - 0.8333333333333334 * t14 + 3.0 * t19 + 0.6666666666666666 * t17 + t11 * ((t20 - t9 * t22) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_1_normal(double u, double v, double N[3]) {
+static inline void frame_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -188,7 +188,7 @@ static inline void frame_1_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_2_eval(double u, double v, double P[3]) {
+static inline void frame_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -207,7 +207,7 @@ static inline void frame_2_eval(double u, double v, double P[3]) {
     P[1] = 0.8333333333333334 * t4 + 3.0 * t6 + 3.0 * t8 + 0.6666666666666666 * t9 + t10 / t12 * t13;
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -239,7 +239,7 @@ static inline void frame_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t18 - 0.8333333333333334 * t14 + 3.0 * t19 + 0.6666666666666666 * t17 + t11 * ((t20 - t9 * t22) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_2_normal(double u, double v, double N[3]) {
+static inline void frame_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -278,7 +278,7 @@ static inline void frame_2_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_3_eval(double u, double v, double P[3]) {
+static inline void frame_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -297,7 +297,7 @@ static inline void frame_3_eval(double u, double v, double P[3]) {
     P[1] = 0.8333333333333334 * t5 + 3.0 * t7 + 3.0 * t9 + 0.6666666666666666 * t10 + t3 * (t11 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -329,7 +329,7 @@ static inline void frame_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t19 - 0.8333333333333334 * t14 + 3.0 * t20 + 0.6666666666666666 * t17 + t3 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_3_normal(double u, double v, double N[3]) {
+static inline void frame_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -368,7 +368,7 @@ static inline void frame_3_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_4_eval(double u, double v, double P[3]) {
+static inline void frame_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -387,7 +387,7 @@ static inline void frame_4_eval(double u, double v, double P[3]) {
     P[1] = 0.6666666666666666 * t5 + t7 - t9 + t10 + t3 * (t12 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -419,7 +419,7 @@ static inline void frame_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t18 - 0.6666666666666666 * t15 - t19 + t20 + t3 * ((t22 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_4_normal(double u, double v, double N[3]) {
+static inline void frame_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -458,7 +458,7 @@ static inline void frame_4_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_5_eval(double u, double v, double P[3]) {
+static inline void frame_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -477,7 +477,7 @@ static inline void frame_5_eval(double u, double v, double P[3]) {
     P[1] = 0.6666666666666666 * t4 + t6 - t8 + t9 + t11 * (t12 / t13);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -509,7 +509,7 @@ static inline void frame_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t17 - 0.6666666666666666 * t14 - t18 + t19 + t7 * ((t22 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_5_normal(double u, double v, double N[3]) {
+static inline void frame_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -548,7 +548,7 @@ static inline void frame_5_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_6_eval(double u, double v, double P[3]) {
+static inline void frame_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -567,7 +567,7 @@ static inline void frame_6_eval(double u, double v, double P[3]) {
     P[1] = 0.6666666666666666 * t4 + t6 - t8 + t9 + t11 * (t12 / t13);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -599,7 +599,7 @@ static inline void frame_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t17 - 0.6666666666666666 * t14 - t18 + t19 + t7 * ((t22 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_6_normal(double u, double v, double N[3]) {
+static inline void frame_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -638,7 +638,7 @@ static inline void frame_6_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_7_eval(double u, double v, double P[3]) {
+static inline void frame_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -657,7 +657,7 @@ static inline void frame_7_eval(double u, double v, double P[3]) {
     P[1] = 0.6666666666666666 * t5 + t7 - t9 + t10 + t3 * (t12 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -689,7 +689,7 @@ static inline void frame_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t18 - 0.6666666666666666 * t14 - t19 + t20 + t3 * ((t22 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_7_normal(double u, double v, double N[3]) {
+static inline void frame_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -728,7 +728,7 @@ static inline void frame_7_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_8_eval(double u, double v, double P[3]) {
+static inline void frame_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -747,7 +747,7 @@ static inline void frame_8_eval(double u, double v, double P[3]) {
     P[1] = t10 + -3.0 * t6 + -3.0 * t8 + -0.8333333333333334 * t9 + t3 * (t11 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -779,7 +779,7 @@ static inline void frame_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -3.0 * t18 - t20 + -3.0 * t19 + -0.8333333333333334 * t17 + t3 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_8_normal(double u, double v, double N[3]) {
+static inline void frame_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -818,7 +818,7 @@ static inline void frame_8_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_9: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_9_eval(double u, double v, double P[3]) {
+static inline void frame_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -837,7 +837,7 @@ static inline void frame_9_eval(double u, double v, double P[3]) {
     P[1] = t10 + -3.0 * t5 + -3.0 * t7 + -0.8333333333333334 * t8 + t9 * (t11 / t13);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -869,7 +869,7 @@ static inline void frame_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -3.0 * t17 - t20 + -3.0 * t18 + -0.8333333333333334 * t16 + t6 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_9_normal(double u, double v, double N[3]) {
+static inline void frame_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -908,7 +908,7 @@ static inline void frame_9_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_10_eval(double u, double v, double P[3]) {
+static inline void frame_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -927,7 +927,7 @@ static inline void frame_10_eval(double u, double v, double P[3]) {
     P[1] = t10 + -3.0 * t5 + -3.0 * t7 + -0.8333333333333334 * t8 + t9 * (t11 / t13);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -959,7 +959,7 @@ static inline void frame_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -3.0 * t17 - t20 + -3.0 * t18 + -0.8333333333333334 * t16 + t6 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_10_normal(double u, double v, double N[3]) {
+static inline void frame_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -998,7 +998,7 @@ static inline void frame_10_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_11_eval(double u, double v, double P[3]) {
+static inline void frame_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1017,7 +1017,7 @@ static inline void frame_11_eval(double u, double v, double P[3]) {
     P[1] = t10 + -3.0 * t6 + -3.0 * t8 + -0.8333333333333334 * t9 + t3 * (t11 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1049,7 +1049,7 @@ static inline void frame_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -3.0 * t18 - t20 + -3.0 * t19 + -0.8333333333333334 * t16 + t3 * ((t21 - t10 * t23) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_11_normal(double u, double v, double N[3]) {
+static inline void frame_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1088,7 +1088,7 @@ static inline void frame_11_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_12: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_12_eval(double u, double v, double P[3]) {
+static inline void frame_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1105,7 +1105,7 @@ static inline void frame_12_eval(double u, double v, double P[3]) {
     P[1] = -0.8333333333333334 * t5 + -2.0 * t7 - t9 + t3 * (t6 / t11);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1134,7 +1134,7 @@ static inline void frame_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -2.0 * t17 - -0.8333333333333334 * t14 - t18 + t3 * ((-t15 - t9 * t20) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_12_normal(double u, double v, double N[3]) {
+static inline void frame_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1170,7 +1170,7 @@ static inline void frame_12_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_13: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_13_eval(double u, double v, double P[3]) {
+static inline void frame_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1187,7 +1187,7 @@ static inline void frame_13_eval(double u, double v, double P[3]) {
     P[1] = -0.8333333333333334 * t4 + -2.0 * t6 - t8 + t9 * (t5 / t11);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1216,7 +1216,7 @@ static inline void frame_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -2.0 * t16 - -0.8333333333333334 * t13 - t17 + t6 * ((-t14 - t9 * t20) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_13_normal(double u, double v, double N[3]) {
+static inline void frame_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1252,7 +1252,7 @@ static inline void frame_13_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_14: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_14_eval(double u, double v, double P[3]) {
+static inline void frame_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1269,7 +1269,7 @@ static inline void frame_14_eval(double u, double v, double P[3]) {
     P[1] = -0.8333333333333334 * t4 + -2.0 * t6 - t8 + t9 * (t5 / t11);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_14_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1298,7 +1298,7 @@ static inline void frame_14_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -2.0 * t16 - -0.8333333333333334 * t13 - t17 + t6 * ((-t14 - t9 * t20) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_14_normal(double u, double v, double N[3]) {
+static inline void frame_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1334,7 +1334,7 @@ static inline void frame_14_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_15: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_15_eval(double u, double v, double P[3]) {
+static inline void frame_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1351,7 +1351,7 @@ static inline void frame_15_eval(double u, double v, double P[3]) {
     P[1] = -0.8333333333333334 * t5 + -2.0 * t7 - t9 + t3 * (t6 / t11);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_15_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1380,7 +1380,7 @@ static inline void frame_15_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -2.0 * t17 - -0.8333333333333334 * t13 - t18 + t3 * ((-t14 - t9 * t20) / t8);
     Pv[2] = 0.0;
 }
-static inline void frame_15_normal(double u, double v, double N[3]) {
+static inline void frame_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1416,7 +1416,7 @@ static inline void frame_15_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_16: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_16_eval(double u, double v, double P[3]) {
+static inline void frame_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1434,7 +1434,7 @@ static inline void frame_16_eval(double u, double v, double P[3]) {
     P[1] = t6 + 2.0 * t8 + 0.8333333333333334 * t9 - t3 * (t7 / t12);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_16_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1464,7 +1464,7 @@ static inline void frame_16_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t18 + 2.0 * t19 + 0.8333333333333334 * t17 - t3 * ((t16 - t10 * t21) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_16_normal(double u, double v, double N[3]) {
+static inline void frame_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1501,7 +1501,7 @@ static inline void frame_16_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_17: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_17_eval(double u, double v, double P[3]) {
+static inline void frame_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1519,7 +1519,7 @@ static inline void frame_17_eval(double u, double v, double P[3]) {
     P[1] = t5 + 2.0 * t7 + 0.8333333333333334 * t8 - t10 * (t6 / t12);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_17_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1549,7 +1549,7 @@ static inline void frame_17_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t17 + 2.0 * t18 + 0.8333333333333334 * t16 - t7 * ((t15 - t10 * t21) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_17_normal(double u, double v, double N[3]) {
+static inline void frame_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1586,7 +1586,7 @@ static inline void frame_17_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_18: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_18_eval(double u, double v, double P[3]) {
+static inline void frame_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1604,7 +1604,7 @@ static inline void frame_18_eval(double u, double v, double P[3]) {
     P[1] = t5 + 2.0 * t7 + 0.8333333333333334 * t8 - t10 * (t6 / t12);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_18_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1634,7 +1634,7 @@ static inline void frame_18_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t17 + 2.0 * t18 + 0.8333333333333334 * t16 - t7 * ((t15 - t10 * t21) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_18_normal(double u, double v, double N[3]) {
+static inline void frame_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1671,7 +1671,7 @@ static inline void frame_18_normal(double u, double v, double N[3]) {
 }
 
 // patch frame_19: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_19_eval(double u, double v, double P[3]) {
+static inline void frame_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1689,7 +1689,7 @@ static inline void frame_19_eval(double u, double v, double P[3]) {
     P[1] = t6 + 2.0 * t8 + 0.8333333333333334 * t9 - t3 * (t7 / t12);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_19_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void frame_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1719,7 +1719,7 @@ static inline void frame_19_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t18 + 2.0 * t19 + 0.8333333333333334 * t16 - t3 * ((t15 - t10 * t21) / t9);
     Pv[2] = 0.0;
 }
-static inline void frame_19_normal(double u, double v, double N[3]) {
+static inline void frame_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1756,7 +1756,7 @@ static inline void frame_19_normal(double u, double v, double N[3]) {
 }
 
 // patch bend_0: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_0_eval(double u, double v, double P[3]) {
+static inline void bend_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1774,7 +1774,7 @@ static inline void bend_0_eval(double u, double v, double P[3]) {
     P[1] = v * v * v + (3.0 * t8 + 1.6500000000000001 * t6) + t3 * (t10 / t12);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2 + 1.0;
 }
-static inline void bend_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bend_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1806,7 +1806,7 @@ static inline void bend_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t6 + (3.0 * t19 + 1.6500000000000001 * t18) + t3 * ((t21 - t11 * t23) / t10);
     Pv[2] = 0.0;
 }
-static inline void bend_0_normal(double u, double v, double N[3]) {
+static inline void bend_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1845,7 +1845,7 @@ static inline void bend_0_normal(double u, double v, double N[3]) {
 }
 
 // patch bend_1: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_1_eval(double u, double v, double P[3]) {
+static inline void bend_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1863,7 +1863,7 @@ static inline void bend_1_eval(double u, double v, double P[3]) {
     P[1] = v * v * v + (3.0 * t7 + 1.6500000000000001 * t5) + t9 * (t10 / t12);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u) + 1.0;
 }
-static inline void bend_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bend_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1895,7 +1895,7 @@ static inline void bend_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t5 + (3.0 * t18 + 1.6500000000000001 * t17) + t7 * ((t21 - t11 * t23) / t10);
     Pv[2] = 0.0;
 }
-static inline void bend_1_normal(double u, double v, double N[3]) {
+static inline void bend_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1934,7 +1934,7 @@ static inline void bend_1_normal(double u, double v, double N[3]) {
 }
 
 // patch bend_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_2_eval(double u, double v, double P[3]) {
+static inline void bend_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1952,7 +1952,7 @@ static inline void bend_2_eval(double u, double v, double P[3]) {
     P[1] = v * v * v + (3.0 * t7 + 1.6500000000000001 * t5) + t9 * (t10 / t12);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2 + 1.0;
 }
-static inline void bend_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bend_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1984,7 +1984,7 @@ static inline void bend_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t5 + (3.0 * t18 + 1.6500000000000001 * t17) + t7 * ((t21 - t11 * t23) / t10);
     Pv[2] = 0.0;
 }
-static inline void bend_2_normal(double u, double v, double N[3]) {
+static inline void bend_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -2023,7 +2023,7 @@ static inline void bend_2_normal(double u, double v, double N[3]) {
 }
 
 // patch bend_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_3_eval(double u, double v, double P[3]) {
+static inline void bend_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2041,7 +2041,7 @@ static inline void bend_3_eval(double u, double v, double P[3]) {
     P[1] = v * v * v + (3.0 * t8 + 1.6500000000000001 * t6) + t3 * (t10 / t12);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u) + 1.0;
 }
-static inline void bend_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void bend_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -2073,7 +2073,7 @@ static inline void bend_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 3.0 * t6 + (3.0 * t19 + 1.6500000000000001 * t18) + t3 * ((t21 - t11 * t23) / t10);
     Pv[2] = 0.0;
 }
-static inline void bend_3_normal(double u, double v, double N[3]) {
+static inline void bend_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -2113,7 +2113,7 @@ static inline void bend_3_normal(double u, double v, double N[3]) {
 
 // patch bend_4: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2121,7 +2121,7 @@ static inline void shape0_eval(double u, double v, double P[3], const double* k)
     P[1] = 0.0;
     P[2] = v * (k[3] * (t0 * t0 * t0) + k[4] * t1 + k[5] * t2) + 1.0;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2136,7 +2136,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = k[3] * (t0 * t0 * t0) + k[4] * t2 + k[5] * t4;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2150,13 +2150,13 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[2] = 0.0;
 }
 static constexpr double bend_4_k[] = {-0.1, -0.2, -0.06666666666666667, 0.06666666666666667, 0.2, 0.1};
-static inline void bend_4_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, bend_4_k); }
-static inline void bend_4_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_4_k); }
-static inline void bend_4_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, bend_4_k); }
+static inline void bend_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_4_k); }
+static inline void bend_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_4_k); }
+static inline void bend_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, bend_4_k); }
 
 // patch bend_5: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2164,7 +2164,7 @@ static inline void shape1_eval(double u, double v, double P[3], const double* k)
     P[1] = 0.0;
     P[2] = v * (k[2] * t1 + k[1] * t2 + k[0] * (u * u * u)) + 1.0;
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2179,7 +2179,7 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = 0.0;
     Pv[2] = k[2] * t2 + k[1] * t4 + k[0] * (u * u * u);
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2193,25 +2193,25 @@ static inline void shape1_normal(double u, double v, double N[3], const double* 
     N[2] = 0.0;
 }
 static constexpr double bend_5_k[] = {-0.06666666666666667, -0.2, -0.1};
-static inline void bend_5_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, bend_5_k); }
-static inline void bend_5_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_5_k); }
-static inline void bend_5_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, bend_5_k); }
+static inline void bend_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_5_k); }
+static inline void bend_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_5_k); }
+static inline void bend_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, bend_5_k); }
 
 // patch bend_6: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_6_k[] = {0.1, 0.2, 0.06666666666666667, -0.06666666666666667, -0.2, -0.1};
-static inline void bend_6_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, bend_6_k); }
-static inline void bend_6_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_6_k); }
-static inline void bend_6_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, bend_6_k); }
+static inline void bend_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_6_k); }
+static inline void bend_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_6_k); }
+static inline void bend_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, bend_6_k); }
 
 // patch bend_7: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_7_k[] = {0.06666666666666667, 0.2, 0.1};
-static inline void bend_7_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, bend_7_k); }
-static inline void bend_7_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_7_k); }
-static inline void bend_7_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, bend_7_k); }
+static inline void bend_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_7_k); }
+static inline void bend_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_7_k); }
+static inline void bend_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, bend_7_k); }
 
 // patch bend_8: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape2_eval(double u, double v, double P[3], const double* k) {
+static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2219,7 +2219,7 @@ static inline void shape2_eval(double u, double v, double P[3], const double* k)
     P[1] = 1.0 - v * (k[0] * t1 + k[1] * t2 + k[2] * (u * u * u));
     P[2] = v * (k[3] * (t0 * t0 * t0) + k[4] * t1 + k[5] * t2) + 1.0;
 }
-static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2234,7 +2234,7 @@ static inline void shape2_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = -(k[0] * t2 + k[1] * t4 + k[2] * (u * u * u));
     Pv[2] = k[3] * (t0 * t0 * t0) + k[4] * t2 + k[5] * t4;
 }
-static inline void shape2_normal(double u, double v, double N[3], const double* k) {
+static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2248,13 +2248,13 @@ static inline void shape2_normal(double u, double v, double N[3], const double* 
     N[2] = -0.0;
 }
 static constexpr double bend_8_k[] = {-0.1, -0.2, -0.06666666666666667, 0.06666666666666667, 0.2, 0.1};
-static inline void bend_8_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, bend_8_k); }
-static inline void bend_8_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_8_k); }
-static inline void bend_8_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, bend_8_k); }
+static inline void bend_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_8_k); }
+static inline void bend_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_8_k); }
+static inline void bend_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, bend_8_k); }
 
 // patch bend_9: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape3_eval(double u, double v, double P[3], const double* k) {
+static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2262,7 +2262,7 @@ static inline void shape3_eval(double u, double v, double P[3], const double* k)
     P[1] = 1.0 - v * (k[0] * (t0 * t0 * t0) + k[1] * t1 + k[2] * t2);
     P[2] = v * (k[2] * t1 + k[1] * t2 + k[0] * (u * u * u)) + 1.0;
 }
-static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2277,7 +2277,7 @@ static inline void shape3_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = -(k[0] * (t0 * t0 * t0) + k[1] * t2 + k[2] * t4);
     Pv[2] = k[2] * t2 + k[1] * t4 + k[0] * (u * u * u);
 }
-static inline void shape3_normal(double u, double v, double N[3], const double* k) {
+static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2291,21 +2291,21 @@ static inline void shape3_normal(double u, double v, double N[3], const double* 
     N[2] = -0.0;
 }
 static constexpr double bend_9_k[] = {-0.06666666666666667, -0.2, -0.1};
-static inline void bend_9_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, bend_9_k); }
-static inline void bend_9_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_9_k); }
-static inline void bend_9_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, bend_9_k); }
+static inline void bend_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_9_k); }
+static inline void bend_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_9_k); }
+static inline void bend_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, bend_9_k); }
 
 // patch bend_10: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_10_k[] = {0.1, 0.2, 0.06666666666666667, -0.06666666666666667, -0.2, -0.1};
-static inline void bend_10_eval(double u, double v, double P[3]) { shape2_eval(u, v, P, bend_10_k); }
-static inline void bend_10_d1(double u, double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_10_k); }
-static inline void bend_10_normal(double u, double v, double N[3]) { shape2_normal(u, v, N, bend_10_k); }
+static inline void bend_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_10_k); }
+static inline void bend_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_10_k); }
+static inline void bend_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, bend_10_k); }
 
 // patch bend_11: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_11_k[] = {0.06666666666666667, 0.2, 0.1};
-static inline void bend_11_eval(double u, double v, double P[3]) { shape3_eval(u, v, P, bend_11_k); }
-static inline void bend_11_d1(double u, double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_11_k); }
-static inline void bend_11_normal(double u, double v, double N[3]) { shape3_normal(u, v, N, bend_11_k); }
+static inline void bend_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_11_k); }
+static inline void bend_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_11_k); }
+static inline void bend_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, bend_11_k); }
 
 struct PatchInfo {
     const char* name;

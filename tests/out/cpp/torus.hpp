@@ -8,13 +8,13 @@
 namespace shapes_gen::torus {
 
 // patch donut_0: a in [0.0, 6.283185307179586] periodic, b in [0.0, 6.283185307179586] periodic
-static inline void donut_0_eval(double u, double v, double P[3]) {
+static inline void donut_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.25 * std::cos(v) + 1.0;
     P[0] = t0 * std::cos(u);
     P[1] = t0 * std::sin(u);
     P[2] = 0.25 * std::sin(v);
 }
-static inline void donut_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void donut_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = t0 + 1.0;
     const double t2 = std::cos(u);
@@ -27,7 +27,7 @@ static inline void donut_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = -(t3 * t4);
     Pv[2] = t0;
 }
-static inline void donut_0_normal(double u, double v, double N[3]) {
+static inline void donut_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = t0 + 1.0;
     const double t2 = std::cos(u);

@@ -8,7 +8,7 @@
 namespace shapes_gen::translate_rotate_scale {
 
 // patch moved_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void moved_0_eval(double u, double v, double P[3]) {
+static inline void moved_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.5 * (0.25 * std::cos(u));
     const double t1 = 2.0 * (1.5 * (0.25 * std::sin(u)));
     const double t2 = 0.5 * (1.5 * v);
@@ -22,7 +22,7 @@ static inline void moved_0_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t1 + 0.49999999999999994 * (t7 - t5) + t8 - 1.0;
     P[2] = 0.8660254037844387 * t4 + 0.49999999999999994 * (t6 - t7) + t8 + 2.0;
 }
-static inline void moved_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.5 * (0.25 * std::sin(u));
     const double t1 = 2.0 * (1.5 * (0.25 * std::cos(u)));
     const double t2 = 6.123233995736766e-17 * t0;
@@ -37,7 +37,7 @@ static inline void moved_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.25;
     Pv[2] = -0.18301270189221933;
 }
-static inline void moved_0_normal(double u, double v, double N[3]) {
+static inline void moved_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.5 * (0.25 * std::sin(u));
     const double t1 = 2.0 * (1.5 * (0.25 * std::cos(u)));
     const double t2 = 6.123233995736766e-17 * t0;
@@ -58,7 +58,7 @@ static inline void moved_0_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_4: x in [-0.125, 0.125], y in [-0.125, 0.125]
-static inline void moved_4_eval(double u, double v, double P[3]) {
+static inline void moved_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.5 * u;
     const double t1 = 2.0 * (1.5 * v);
     const double t2 = 6.123233995736766e-17 * t0;
@@ -70,7 +70,7 @@ static inline void moved_4_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t1 + 0.49999999999999994 * (t3 + t5) + t6 - 1.0;
     P[2] = 0.49999999999999994 * (t4 - t5) - 0.8660254037844387 * t0 + t6 + 2.0;
 }
-static inline void moved_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -0.49999999999999994;
     Pu[1] = 0.3660254037844387;
     Pu[2] = -1.3660254037844386;
@@ -78,14 +78,14 @@ static inline void moved_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 2.732050807568877;
     Pv[2] = 1.0;
 }
-static inline void moved_4_normal(double u, double v, double N[3]) {
+static inline void moved_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = -0.9106836025229591;
     N[1] = -0.33333333333333337;
     N[2] = 0.24401693585629236;
 }
 
 // patch moved_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void moved_5_eval(double u, double v, double P[3]) {
+static inline void moved_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 1.5 * (0.125 * t1 + u * (0.25 * std::cos(v)));
@@ -99,7 +99,7 @@ static inline void moved_5_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t5 + t7) + t8 - 1.0;
     P[2] = 0.49999999999999994 * (t6 - t7) - 0.8660254037844387 * t2 + t8 + 2.0;
 }
-static inline void moved_5_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.25 * std::cos(v);
     const double t2 = 0.25 * std::sin(v);
@@ -124,7 +124,7 @@ static inline void moved_5_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t11 + 0.49999999999999994 * (-t13 - t15));
     Pv[2] = t16 + (0.8660254037844387 * t10 + 0.49999999999999994 * (t14 + t15));
 }
-static inline void moved_5_normal(double u, double v, double N[3]) {
+static inline void moved_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.25 * std::cos(v);
     const double t2 = 0.25 * std::sin(v);
@@ -158,7 +158,7 @@ static inline void moved_5_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void moved_6_eval(double u, double v, double P[3]) {
+static inline void moved_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1));
@@ -172,7 +172,7 @@ static inline void moved_6_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t5 + t7) + t8 - 1.0;
     P[2] = 0.49999999999999994 * (t6 - t7) - 0.8660254037844387 * t2 + t8 + 2.0;
 }
-static inline void moved_6_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -197,7 +197,7 @@ static inline void moved_6_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t11 + 0.49999999999999994 * (t13 + t15));
     Pv[2] = t16 + (0.49999999999999994 * (t14 - t15) - 0.8660254037844387 * t10);
 }
-static inline void moved_6_normal(double u, double v, double N[3]) {
+static inline void moved_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -231,7 +231,7 @@ static inline void moved_6_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void moved_7_eval(double u, double v, double P[3]) {
+static inline void moved_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + -0.125 * t0);
@@ -245,7 +245,7 @@ static inline void moved_7_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t5 + t7) + t8 - 1.0;
     P[2] = 0.49999999999999994 * (t6 - t7) - 0.8660254037844387 * t2 + t8 + 2.0;
 }
-static inline void moved_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -270,7 +270,7 @@ static inline void moved_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.49999999999999994 * (-t5 - t6) + 0.8660254037844387 * t14);
     Pv[2] = t16 + (0.8660254037844387 * t3 + 0.49999999999999994 * (t6 + t15));
 }
-static inline void moved_7_normal(double u, double v, double N[3]) {
+static inline void moved_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -304,7 +304,7 @@ static inline void moved_7_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void moved_8_eval(double u, double v, double P[3]) {
+static inline void moved_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1));
@@ -318,7 +318,7 @@ static inline void moved_8_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t5 + t7) + t8 - 1.0;
     P[2] = 0.49999999999999994 * (t6 - t7) - 0.8660254037844387 * t2 + t8 + 2.0;
 }
-static inline void moved_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -343,7 +343,7 @@ static inline void moved_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t3 + 0.49999999999999994 * (t14 + t15));
     Pv[2] = t16 + (0.49999999999999994 * (t4 - t15) - 0.8660254037844387 * t12);
 }
-static inline void moved_8_normal(double u, double v, double N[3]) {
+static inline void moved_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -377,7 +377,7 @@ static inline void moved_8_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_9: x in [-0.125, 0.125], y in [-0.125, 0.125]
-static inline void moved_9_eval(double u, double v, double P[3]) {
+static inline void moved_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.5 * u;
     const double t1 = 2.0 * (1.5 * v);
     const double t2 = 6.123233995736766e-17 * t0 + 0.75;
@@ -390,7 +390,7 @@ static inline void moved_9_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t1 + 0.49999999999999994 * (t6 - t5) + t7 - 1.0;
     P[2] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t4 - t6) + t7 + 2.0;
 }
-static inline void moved_9_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -0.49999999999999994;
     Pu[1] = 0.3660254037844387;
     Pu[2] = -1.3660254037844386;
@@ -398,14 +398,14 @@ static inline void moved_9_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 2.732050807568877;
     Pv[2] = 1.0;
 }
-static inline void moved_9_normal(double u, double v, double N[3]) {
+static inline void moved_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     N[0] = 0.9106836025229591;
     N[1] = 0.33333333333333337;
     N[2] = -0.24401693585629236;
 }
 
 // patch moved_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void moved_10_eval(double u, double v, double P[3]) {
+static inline void moved_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 1.5 * (0.125 * t1 + u * (0.25 * std::cos(v)));
@@ -420,7 +420,7 @@ static inline void moved_10_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t8 - t7) + t9 - 1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_10_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.25 * std::cos(v);
     const double t2 = 0.25 * std::sin(v);
@@ -445,7 +445,7 @@ static inline void moved_10_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t11 + 0.49999999999999994 * (-t15 - t13));
     Pv[2] = t16 + (0.8660254037844387 * t10 + 0.49999999999999994 * (t14 + t15));
 }
-static inline void moved_10_normal(double u, double v, double N[3]) {
+static inline void moved_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.25 * std::cos(v);
     const double t2 = 0.25 * std::sin(v);
@@ -479,7 +479,7 @@ static inline void moved_10_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void moved_11_eval(double u, double v, double P[3]) {
+static inline void moved_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1));
@@ -494,7 +494,7 @@ static inline void moved_11_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t8 - t7) + t9 - 1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -519,7 +519,7 @@ static inline void moved_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t11 + 0.49999999999999994 * (t13 + t15));
     Pv[2] = t16 + (0.49999999999999994 * (t14 - t15) - 0.8660254037844387 * t10);
 }
-static inline void moved_11_normal(double u, double v, double N[3]) {
+static inline void moved_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -553,7 +553,7 @@ static inline void moved_11_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void moved_12_eval(double u, double v, double P[3]) {
+static inline void moved_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + -0.125 * t0);
@@ -568,7 +568,7 @@ static inline void moved_12_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t8 - t7) + t9 - 1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_12_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -593,7 +593,7 @@ static inline void moved_12_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t14 + 0.49999999999999994 * (-t6 - t5));
     Pv[2] = t16 + (0.8660254037844387 * t3 + 0.49999999999999994 * (t6 + t15));
 }
-static inline void moved_12_normal(double u, double v, double N[3]) {
+static inline void moved_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -627,7 +627,7 @@ static inline void moved_12_normal(double u, double v, double N[3]) {
 }
 
 // patch moved_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void moved_13_eval(double u, double v, double P[3]) {
+static inline void moved_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = 1.5 * (u * (0.25 * std::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1));
@@ -642,7 +642,7 @@ static inline void moved_13_eval(double u, double v, double P[3]) {
     P[1] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t8 - t7) + t9 - 1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_13_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void moved_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -667,7 +667,7 @@ static inline void moved_13_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t16 + (0.8660254037844387 * t3 + 0.49999999999999994 * (t14 + t15));
     Pv[2] = t16 + (0.49999999999999994 * (t4 - t15) - 0.8660254037844387 * t12);
 }
-static inline void moved_13_normal(double u, double v, double N[3]) {
+static inline void moved_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.25 * std::cos(v);
     const double t1 = 0.25 * std::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;

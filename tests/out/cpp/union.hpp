@@ -5,16 +5,16 @@
 
 #include <cmath>
 
-namespace shapes_gen::union {
+namespace shapes_gen::union_ {
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pair_0_eval(double u, double v, double P[3]) {
+static inline void pair_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v);
     P[2] = std::cos(u);
 }
-static inline void pair_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pair_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -26,7 +26,7 @@ static inline void pair_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = -0.0;
 }
-static inline void pair_0_normal(double u, double v, double N[3]) {
+static inline void pair_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -41,7 +41,7 @@ static inline void pair_0_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void pair_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pair_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -60,13 +60,13 @@ static inline void pair_0_d2(double u, double v, double Puu[3], double Puv[3], d
 }
 
 // patch pair_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pair_1_eval(double u, double v, double P[3]) {
+static inline void pair_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     P[0] = t0 * std::cos(v) + 0.8;
     P[1] = t0 * std::sin(v);
     P[2] = std::cos(u);
 }
-static inline void pair_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void pair_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -78,7 +78,7 @@ static inline void pair_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t1;
     Pv[2] = -0.0;
 }
-static inline void pair_1_normal(double u, double v, double N[3]) {
+static inline void pair_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -93,7 +93,7 @@ static inline void pair_1_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void pair_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void pair_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -113,13 +113,13 @@ static inline void pair_1_d2(double u, double v, double Puu[3], double Puv[3], d
 
 // patch pair_from_list_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     P[0] = t0 * std::cos(v);
     P[1] = t0 * std::sin(v) + k[0];
     P[2] = std::cos(u);
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -131,7 +131,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = t0 * t1;
     Pv[2] = -0.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -146,7 +146,7 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -164,20 +164,20 @@ static inline void shape0_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pair_from_list_0_k[] = {4.0};
-static inline void pair_from_list_0_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, pair_from_list_0_k); }
-static inline void pair_from_list_0_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_from_list_0_k); }
-static inline void pair_from_list_0_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, pair_from_list_0_k); }
-static inline void pair_from_list_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_from_list_0_k); }
+static inline void pair_from_list_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_from_list_0_k); }
+static inline void pair_from_list_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_from_list_0_k); }
+static inline void pair_from_list_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pair_from_list_0_k); }
+static inline void pair_from_list_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_from_list_0_k); }
 
 // patch pair_from_list_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     P[0] = t0 * std::cos(v) + 0.8;
     P[1] = t0 * std::sin(v) + k[0];
     P[2] = std::cos(u);
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -189,7 +189,7 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = t0 * t1;
     Pv[2] = -0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -204,7 +204,7 @@ static inline void shape1_normal(double u, double v, double N[3], const double* 
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3], const double* k) {
+static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
@@ -222,33 +222,33 @@ static inline void shape1_d2(double u, double v, double Puu[3], double Puv[3], d
     Pvv[2] = 0.0;
 }
 static constexpr double pair_from_list_1_k[] = {4.0};
-static inline void pair_from_list_1_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, pair_from_list_1_k); }
-static inline void pair_from_list_1_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pair_from_list_1_k); }
-static inline void pair_from_list_1_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, pair_from_list_1_k); }
-static inline void pair_from_list_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pair_from_list_1_k); }
+static inline void pair_from_list_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pair_from_list_1_k); }
+static inline void pair_from_list_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pair_from_list_1_k); }
+static inline void pair_from_list_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, pair_from_list_1_k); }
+static inline void pair_from_list_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pair_from_list_1_k); }
 
 // patch triple_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double triple_0_k[] = {8.0};
-static inline void triple_0_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, triple_0_k); }
-static inline void triple_0_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, triple_0_k); }
-static inline void triple_0_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, triple_0_k); }
-static inline void triple_0_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, triple_0_k); }
+static inline void triple_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, triple_0_k); }
+static inline void triple_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, triple_0_k); }
+static inline void triple_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, triple_0_k); }
+static inline void triple_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, triple_0_k); }
 
 // patch triple_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double triple_1_k[] = {8.0};
-static inline void triple_1_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, triple_1_k); }
-static inline void triple_1_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, triple_1_k); }
-static inline void triple_1_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, triple_1_k); }
-static inline void triple_1_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, triple_1_k); }
+static inline void triple_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, triple_1_k); }
+static inline void triple_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, triple_1_k); }
+static inline void triple_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, triple_1_k); }
+static inline void triple_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, triple_1_k); }
 
 // patch triple_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void triple_2_eval(double u, double v, double P[3]) {
+static inline void triple_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * std::sin(u);
     P[0] = std::cos(v) * t0 - 0.9;
     P[1] = std::sin(v) * t0 + 8.0;
     P[2] = 0.5 * std::cos(u);
 }
-static inline void triple_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void triple_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -260,7 +260,7 @@ static inline void triple_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = t0 * t2;
     Pv[2] = 0.0;
 }
-static inline void triple_2_normal(double u, double v, double N[3]) {
+static inline void triple_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -275,7 +275,7 @@ static inline void triple_2_normal(double u, double v, double N[3]) {
     N[1] = t7 / t9;
     N[2] = t8 / t9;
 }
-static inline void triple_2_d2(double u, double v, double Puu[3], double Puv[3], double Pvv[3]) {
+static inline void triple_2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = 0.5 * std::sin(u);
@@ -403,4 +403,4 @@ static inline void pair_D2(int k, const double u[4], double H[3][4][4]) {
     }
 }
 
-} // namespace shapes_gen::union
+} // namespace shapes_gen::union_

@@ -8,7 +8,7 @@
 namespace shapes_gen::vec_ops {
 
 // patch tilted_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void tilted_0_eval(double u, double v, double P[3]) {
+static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sin(u);
     const double t1 = t0 * std::cos(v);
     const double t2 = t0 * std::sin(v);
@@ -19,7 +19,7 @@ static inline void tilted_0_eval(double u, double v, double P[3]) {
     P[1] = 0.6 * (0.7071067811865475 * t1 + t3 + t5) + 0.25;
     P[2] = 0.6 * (-0.7071067811865475 * t1 + t3 + t5) + 0.5;
 }
-static inline void tilted_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -38,7 +38,7 @@ static inline void tilted_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.6 * (t10 - 0.7071067811865475 * t4);
     Pv[2] = 0.6 * (t10 - -0.7071067811865475 * t4);
 }
-static inline void tilted_0_normal(double u, double v, double N[3]) {
+static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = std::sin(u);
     const double t1 = std::cos(v);
     const double t2 = t0 * t1;
@@ -66,7 +66,7 @@ static inline void tilted_0_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_0: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_0_eval(double u, double v, double P[3]) {
+static inline void slab_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -76,7 +76,7 @@ static inline void slab_0_eval(double u, double v, double P[3]) {
     P[1] = 0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4;
     P[2] = v;
 }
-static inline void slab_0_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -91,7 +91,7 @@ static inline void slab_0_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void slab_0_normal(double u, double v, double N[3]) {
+static inline void slab_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -109,7 +109,7 @@ static inline void slab_0_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_1: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_1_eval(double u, double v, double P[3]) {
+static inline void slab_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -119,7 +119,7 @@ static inline void slab_1_eval(double u, double v, double P[3]) {
     P[1] = 0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4;
     P[2] = v;
 }
-static inline void slab_1_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -134,7 +134,7 @@ static inline void slab_1_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void slab_1_normal(double u, double v, double N[3]) {
+static inline void slab_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -152,7 +152,7 @@ static inline void slab_1_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_2: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_2_eval(double u, double v, double P[3]) {
+static inline void slab_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -162,7 +162,7 @@ static inline void slab_2_eval(double u, double v, double P[3]) {
     P[1] = 0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4;
     P[2] = v;
 }
-static inline void slab_2_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -177,7 +177,7 @@ static inline void slab_2_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void slab_2_normal(double u, double v, double N[3]) {
+static inline void slab_2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -195,7 +195,7 @@ static inline void slab_2_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_3: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_3_eval(double u, double v, double P[3]) {
+static inline void slab_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -205,7 +205,7 @@ static inline void slab_3_eval(double u, double v, double P[3]) {
     P[1] = 0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4;
     P[2] = v;
 }
-static inline void slab_3_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -220,7 +220,7 @@ static inline void slab_3_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
-static inline void slab_3_normal(double u, double v, double N[3]) {
+static inline void slab_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -238,7 +238,7 @@ static inline void slab_3_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_4_eval(double u, double v, double P[3]) {
+static inline void slab_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -249,7 +249,7 @@ static inline void slab_4_eval(double u, double v, double P[3]) {
     P[1] = t5 + v * (0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4);
     P[2] = 0.0;
 }
-static inline void slab_4_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -268,7 +268,7 @@ static inline void slab_4_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void slab_4_normal(double u, double v, double N[3]) {
+static inline void slab_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -288,7 +288,7 @@ static inline void slab_4_normal(double u, double v, double N[3]) {
 
 // patch slab_5: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape0_eval(double u, double v, double P[3], const double* k) {
+static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -299,7 +299,7 @@ static inline void shape0_eval(double u, double v, double P[3], const double* k)
     P[1] = t5 + v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[0] * t4);
     P[2] = 0.0;
 }
-static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -318,7 +318,7 @@ static inline void shape0_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void shape0_normal(double u, double v, double N[3], const double* k) {
+static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -336,18 +336,18 @@ static inline void shape0_normal(double u, double v, double N[3], const double* 
     N[2] = t11 / std::sqrt(t11 * t11);
 }
 static constexpr double slab_5_k[] = {0.8333333333333334, 1.9, 0.8, 0.09999999999999999, 0.9, 3.2, 3.1000000000000005};
-static inline void slab_5_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, slab_5_k); }
-static inline void slab_5_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_5_k); }
-static inline void slab_5_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, slab_5_k); }
+static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, slab_5_k); }
+static inline void slab_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_5_k); }
+static inline void slab_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, slab_5_k); }
 
 // patch slab_6: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double slab_6_k[] = {0.09999999999999999, -0.2, -0.1, 0.16666666666666666, 0.8333333333333334, 1.9, 0.8};
-static inline void slab_6_eval(double u, double v, double P[3]) { shape0_eval(u, v, P, slab_6_k); }
-static inline void slab_6_d1(double u, double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_6_k); }
-static inline void slab_6_normal(double u, double v, double N[3]) { shape0_normal(u, v, N, slab_6_k); }
+static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, slab_6_k); }
+static inline void slab_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_6_k); }
+static inline void slab_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, slab_6_k); }
 
 // patch slab_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_7_eval(double u, double v, double P[3]) {
+static inline void slab_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -358,7 +358,7 @@ static inline void slab_7_eval(double u, double v, double P[3]) {
     P[1] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4);
     P[2] = 0.0;
 }
-static inline void slab_7_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -377,7 +377,7 @@ static inline void slab_7_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void slab_7_normal(double u, double v, double N[3]) {
+static inline void slab_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -396,7 +396,7 @@ static inline void slab_7_normal(double u, double v, double N[3]) {
 }
 
 // patch slab_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_8_eval(double u, double v, double P[3]) {
+static inline void slab_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -407,7 +407,7 @@ static inline void slab_8_eval(double u, double v, double P[3]) {
     P[1] = t5 + v * (0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4);
     P[2] = 0.2;
 }
-static inline void slab_8_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -426,7 +426,7 @@ static inline void slab_8_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void slab_8_normal(double u, double v, double N[3]) {
+static inline void slab_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -446,7 +446,7 @@ static inline void slab_8_normal(double u, double v, double N[3]) {
 
 // patch slab_9: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape1_eval(double u, double v, double P[3], const double* k) {
+static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -457,7 +457,7 @@ static inline void shape1_eval(double u, double v, double P[3], const double* k)
     P[1] = t5 + v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[0] * t4);
     P[2] = 0.2;
 }
-static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], const double* k) {
+static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -476,7 +476,7 @@ static inline void shape1_d1(double u, double v, double Pu[3], double Pv[3], con
     Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal(double u, double v, double N[3], const double* k) {
+static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -494,18 +494,18 @@ static inline void shape1_normal(double u, double v, double N[3], const double* 
     N[2] = -(t11 / std::sqrt(t11 * t11));
 }
 static constexpr double slab_9_k[] = {0.8333333333333334, 1.9, 0.8, 0.09999999999999999, 0.9, 3.2, 3.1000000000000005};
-static inline void slab_9_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, slab_9_k); }
-static inline void slab_9_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_9_k); }
-static inline void slab_9_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, slab_9_k); }
+static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, slab_9_k); }
+static inline void slab_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_9_k); }
+static inline void slab_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, slab_9_k); }
 
 // patch slab_10: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double slab_10_k[] = {0.09999999999999999, -0.2, -0.1, 0.16666666666666666, 0.8333333333333334, 1.9, 0.8};
-static inline void slab_10_eval(double u, double v, double P[3]) { shape1_eval(u, v, P, slab_10_k); }
-static inline void slab_10_d1(double u, double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_10_k); }
-static inline void slab_10_normal(double u, double v, double N[3]) { shape1_normal(u, v, N, slab_10_k); }
+static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, slab_10_k); }
+static inline void slab_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_10_k); }
+static inline void slab_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, slab_10_k); }
 
 // patch slab_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_11_eval(double u, double v, double P[3]) {
+static inline void slab_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -516,7 +516,7 @@ static inline void slab_11_eval(double u, double v, double P[3]) {
     P[1] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4);
     P[2] = 0.2;
 }
-static inline void slab_11_d1(double u, double v, double Pu[3], double Pv[3]) {
+static inline void slab_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -535,7 +535,7 @@ static inline void slab_11_d1(double u, double v, double Pu[3], double Pv[3]) {
     Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5;
     Pv[2] = 0.0;
 }
-static inline void slab_11_normal(double u, double v, double N[3]) {
+static inline void slab_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
