@@ -152,8 +152,6 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (zero(b)) return a;
         if (node(b).op == Op::Neg) return sub(a, node(b).a); // a + -c = a - c
         if (node(a).op == Op::Neg) return sub(b, node(a).a); // -c + b = b - c
-        if (is_const(b) && const_value(b) < 0) return sub(a, constant(-const_value(b)));
-        if (is_const(a) && const_value(a) < 0) return sub(b, constant(-const_value(a)));
         if (NodeId f = collect_terms(a, b, +1.0); f != kNoNode) return f;
         if (a > b) std::swap(a, b);
         // Constants last, so x + c has one form whatever was built first.
@@ -165,7 +163,6 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (a == b) return constant(0.0);
         if (node(b).op == Op::Neg) return add(a, node(b).a); // a - -c = a + c
         if (NodeId f = collect_terms(a, b, -1.0); f != kNoNode) return f;
-        if (is_const(b) && const_value(b) < 0) return add(a, constant(-const_value(b)));
         break;
     case Op::Mul:
         if (zero(a) || zero(b)) return constant(0.0); // surfaces are finite: 0*x = 0
@@ -180,6 +177,9 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, double value, int32_t k) {
         if (a > b) std::swap(a, b);
         // Constants first, so c*x and x*c are one node.
         if (is_const(b) && !is_const(a)) std::swap(a, b);
+        // c1 (c2 x) = (c1 c2) x
+        if (is_const(a) && node(b).op == Op::Mul && is_const(node(b).a))
+            return mul(constant(const_value(a) * const_value(node(b).a)), node(b).b);
         break;
     case Op::Div:
         if (is_const(b, 1.0)) return a;

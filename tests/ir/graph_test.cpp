@@ -42,10 +42,10 @@ TEST(Graph, SimplifiesIdentities) {
     EXPECT_EQ(g.powi(x, 1), x);
     EXPECT_TRUE(g.is_const(g.powi(x, 0), 1.0));
     EXPECT_EQ(g.make(Op::Pow, x, g.constant(3.0)), g.powi(x, 3));
-    // x + (-2) is written x - 2, so no backend prints "x + -2".
+    // Signs of constants are left where they are: rotated copies whose sines
+    // differ in sign keep one structure and share a kernel template.
     NodeId s = g.add(x, g.constant(-2.0));
-    EXPECT_EQ(g.node(s).op, Op::Sub);
-    EXPECT_TRUE(g.is_const(g.node(s).b, 2.0));
+    EXPECT_EQ(g.node(s).op, Op::Add);
 }
 
 TEST(Graph, FoldsConstantsButNotDomainErrors) {
@@ -84,4 +84,11 @@ TEST(Graph, CollectsConstantMultiplesOfOneTerm) {
     NodeId c = g.constant(0.5);
     EXPECT_EQ(g.add(c, x), g.add(x, c));
     EXPECT_EQ(g.node(g.add(c, x)).b, c);
+}
+
+TEST(Graph, FoldsConstantFactors) {
+    Graph g;
+    NodeId x = g.unary(Op::Sin, g.var(0));
+    EXPECT_EQ(g.mul(g.constant(3.0), g.mul(g.constant(0.5), x)), g.mul(g.constant(1.5), x));
+    EXPECT_EQ(g.mul(g.mul(x, g.constant(-2.0)), g.constant(4.0)), g.mul(g.constant(-8.0), x));
 }

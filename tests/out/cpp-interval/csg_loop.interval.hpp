@@ -70,7 +70,7 @@ static inline void flange_4_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.5) * t1 + u * shapes::cos(v);
     P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
@@ -78,10 +78,10 @@ static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void flange_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = shapes::cos(v);
     const Interval t2 = shapes::sin(v);
-    Pu[0] = t1 - Interval(0.5);
+    Pu[0] = t1 + Interval(-0.5);
     Pu[1] = t2 - (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -92,7 +92,7 @@ static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    Puu[0] = Interval(-0.0);
+    Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
@@ -118,7 +118,7 @@ static inline void flange_6_d1([[maybe_unused]] const Interval& u, [[maybe_unuse
     const Interval t1 = shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
-    Pu[1] = t1 - Interval(0.5);
+    Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -131,7 +131,7 @@ static inline void flange_6_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
     Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.6366197723675814) - t1;
+    Puv[0] = -t1 - Interval(-0.6366197723675814);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -168,7 +168,7 @@ static inline void flange_7_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.6366197723675814);
+    Puv[1] = t0 - Interval(-0.6366197723675814);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -243,7 +243,7 @@ static inline void flange_9_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.5) * t1 + u * shapes::cos(v);
     P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
@@ -251,10 +251,10 @@ static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = shapes::cos(v);
     const Interval t2 = shapes::sin(v);
-    Pu[0] = t1 - Interval(0.5);
+    Pu[0] = t1 + Interval(-0.5);
     Pu[1] = t2 - (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -265,7 +265,7 @@ static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    Puu[0] = Interval(-0.0);
+    Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
@@ -291,7 +291,7 @@ static inline void flange_11_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t1 = shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
-    Pu[1] = t1 - Interval(0.5);
+    Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -304,7 +304,7 @@ static inline void flange_11_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.6366197723675814) - t1;
+    Puv[0] = -t1 - Interval(-0.6366197723675814);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -341,7 +341,7 @@ static inline void flange_12_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.6366197723675814);
+    Puv[1] = t0 - Interval(-0.6366197723675814);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -389,7 +389,7 @@ static inline void flange_14_eval([[maybe_unused]] const Interval& u, [[maybe_un
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.12) * shapes::cos(u) + Interval(0.6);
     P[1] = Interval(0.12) * shapes::sin(u);
-    P[2] = v - Interval(0.2);
+    P[2] = v + Interval(-0.2);
 }
 static inline void flange_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
@@ -445,7 +445,7 @@ static inline void flange_18_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
     P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
@@ -453,10 +453,10 @@ static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.06);
+    Pu[0] = t1 + Interval(-0.06);
     Pu[1] = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -493,7 +493,7 @@ static inline void flange_20_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    Pu[1] = t2 - Interval(0.06);
+    Pu[1] = t2 + Interval(-0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -506,7 +506,7 @@ static inline void flange_20_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.07639437268410976) - t1;
+    Puv[0] = -t1 - Interval(-0.07639437268410976);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -543,7 +543,7 @@ static inline void flange_21_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.07639437268410976);
+    Puv[1] = t0 - Interval(-0.07639437268410976);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -618,7 +618,7 @@ static inline void flange_23_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
     P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
@@ -626,10 +626,10 @@ static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.06);
+    Pu[0] = t1 + Interval(-0.06);
     Pu[1] = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -666,7 +666,7 @@ static inline void flange_25_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    Pu[1] = t2 - Interval(0.06);
+    Pu[1] = t2 + Interval(-0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -679,7 +679,7 @@ static inline void flange_25_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.07639437268410976) - t1;
+    Puv[0] = -t1 - Interval(-0.07639437268410976);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -716,7 +716,7 @@ static inline void flange_26_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.07639437268410976);
+    Puv[1] = t0 - Interval(-0.07639437268410976);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -760,21 +760,21 @@ static inline void flange_27_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 
 // patch flange_28: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-// shape0: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape0: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::sin(u);
+    const Interval t0 = shapes::sin(u);
     const Interval t1 = Interval(0.12) * shapes::cos(u) + Interval(0.6);
     P[0] = Interval(k[0]) * t1 - Interval(k[1]) * t0;
-    P[1] = Interval(k[0]) * t0 + Interval(k[1]) * t1;
-    P[2] = v - Interval(0.2);
+    P[1] = Interval(k[2]) * t0 + Interval(k[3]) * t1;
+    P[2] = v + Interval(-0.2);
 }
 static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(u);
-    const Interval t1 = Interval(0.12) * shapes::sin(u);
-    Pu[0] = -(Interval(k[0]) * t1) - Interval(k[1]) * t0;
-    Pu[1] = Interval(k[0]) * t0 - Interval(k[1]) * t1;
+    const Interval t0 = shapes::cos(u);
+    const Interval t1 = shapes::sin(u);
+    Pu[0] = -(Interval(k[2]) * t1) - Interval(k[1]) * t0;
+    Pu[1] = Interval(k[2]) * t0 - Interval(k[1]) * t1;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -782,10 +782,10 @@ static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(u);
-    const Interval t1 = Interval(0.12) * shapes::sin(u);
-    Puu[0] = Interval(k[1]) * t1 - Interval(k[0]) * t0;
-    Puu[1] = -(Interval(k[0]) * t1) - Interval(k[1]) * t0;
+    const Interval t0 = shapes::cos(u);
+    const Interval t1 = shapes::sin(u);
+    Puu[0] = Interval(k[1]) * t1 - Interval(k[2]) * t0;
+    Puu[1] = -(Interval(k[2]) * t1) - Interval(k[1]) * t0;
     Puu[2] = Interval(0.0);
     Puv[0] = Interval(-0.0);
     Puv[1] = Interval(0.0);
@@ -794,7 +794,7 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Pvv[1] = Interval(0.0);
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_28_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_28_k[] = {0.5000000000000001, 0.10392304845413262, 0.06000000000000001, 0.8660254037844386};
 static inline void flange_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_28_k); }
 static inline void flange_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
 static inline void flange_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
@@ -835,10 +835,10 @@ static inline void flange_32_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape2: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape2: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -848,11 +848,11 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 - Interval(0.06);
+    const Interval t4 = t1 + Interval(-0.06);
     const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
     const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
@@ -864,28 +864,28 @@ static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
-    const Interval t3 = u * t1;
-    const Interval t4 = t0 - Interval(0.07639437268410976);
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = u * t1;
+    const Interval t3 = u * (Interval(0.12) * t0);
+    const Interval t4 = t1 - Interval(0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = -(Interval(k[0]) * t1) - Interval(k[1]) * t4;
-    Puv[1] = Interval(k[0]) * t4 - Interval(k[1]) * t1;
+    Puv[0] = -(Interval(k[2]) * t0) - Interval(k[1]) * t4;
+    Puv[1] = Interval(k[0]) * t4 - Interval(k[3]) * t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_33_k); }
 static inline void flange_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
 static inline void flange_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape3: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape3: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -903,7 +903,7 @@ static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t5 = t2 - Interval(0.06);
+    const Interval t5 = t2 + Interval(-0.06);
     const Interval t6 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
     Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
     Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
@@ -914,28 +914,28 @@ static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
+    const Interval t0 = shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t2 = u * (Interval(0.12) * t0);
     const Interval t3 = u * t1;
-    const Interval t4 = Interval(0.07639437268410976) - t1;
+    const Interval t4 = -t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[0]) * t4 - Interval(k[1]) * t0;
-    Puv[1] = Interval(k[0]) * t0 + Interval(k[1]) * t4;
+    Puv[0] = Interval(k[0]) * t4 - Interval(k[2]) * t0;
+    Puv[1] = Interval(k[3]) * t0 + Interval(k[1]) * t4;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_34_k); }
 static inline void flange_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
 static inline void flange_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape4: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape4: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -964,28 +964,28 @@ static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
-    const Interval t3 = u * t1;
-    const Interval t4 = t0 + Interval(0.07639437268410976);
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = u * t1;
+    const Interval t3 = u * (Interval(0.12) * t0);
+    const Interval t4 = t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = -(Interval(k[0]) * t1) - Interval(k[1]) * t4;
-    Puv[1] = Interval(k[0]) * t4 - Interval(k[1]) * t1;
+    Puv[0] = -(Interval(k[2]) * t0) - Interval(k[1]) * t4;
+    Puv[1] = Interval(k[0]) * t4 - Interval(k[3]) * t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_35_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_35_k); }
 static inline void flange_35_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
 static inline void flange_35_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape5: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape5: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -1014,22 +1014,22 @@ static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
+    const Interval t0 = shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t2 = u * (Interval(0.12) * t0);
     const Interval t3 = u * t1;
     const Interval t4 = -t1 - Interval(0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[0]) * t4 - Interval(k[1]) * t0;
-    Puv[1] = Interval(k[0]) * t0 + Interval(k[1]) * t4;
+    Puv[0] = Interval(k[0]) * t4 - Interval(k[2]) * t0;
+    Puv[1] = Interval(k[3]) * t0 + Interval(k[1]) * t4;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_36_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_36_k); }
 static inline void flange_36_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
 static inline void flange_36_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
@@ -1070,10 +1070,10 @@ static inline void flange_37_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_37_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape7: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape7: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -1083,11 +1083,11 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 - Interval(0.06);
+    const Interval t4 = t1 + Interval(-0.06);
     const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
     const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
@@ -1099,28 +1099,28 @@ static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
-    const Interval t3 = u * t1;
-    const Interval t4 = t0 - Interval(0.07639437268410976);
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = u * t1;
+    const Interval t3 = u * (Interval(0.12) * t0);
+    const Interval t4 = t1 - Interval(0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = -(Interval(k[0]) * t1) - Interval(k[1]) * t4;
-    Puv[1] = Interval(k[0]) * t4 - Interval(k[1]) * t1;
+    Puv[0] = -(Interval(k[3]) * t0) - Interval(k[1]) * t4;
+    Puv[1] = Interval(k[0]) * t4 - Interval(k[4]) * t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_38_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_38_k); }
 static inline void flange_38_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
 static inline void flange_38_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape8: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape8: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -1138,7 +1138,7 @@ static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t5 = t2 - Interval(0.06);
+    const Interval t5 = t2 + Interval(-0.06);
     const Interval t6 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
     Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
     Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
@@ -1149,28 +1149,28 @@ static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
+    const Interval t0 = shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t2 = u * (Interval(0.12) * t0);
     const Interval t3 = u * t1;
-    const Interval t4 = Interval(0.07639437268410976) - t1;
+    const Interval t4 = -t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[0]) * t4 - Interval(k[1]) * t0;
-    Puv[1] = Interval(k[0]) * t0 + Interval(k[1]) * t4;
+    Puv[0] = Interval(k[0]) * t4 - Interval(k[3]) * t0;
+    Puv[1] = Interval(k[4]) * t0 + Interval(k[1]) * t4;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_39_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_39_k); }
 static inline void flange_39_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
 static inline void flange_39_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape9: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape9: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -1199,28 +1199,28 @@ static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
-    const Interval t3 = u * t1;
-    const Interval t4 = t0 + Interval(0.07639437268410976);
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = u * t1;
+    const Interval t3 = u * (Interval(0.12) * t0);
+    const Interval t4 = t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = -(Interval(k[0]) * t1) - Interval(k[1]) * t4;
-    Puv[1] = Interval(k[0]) * t4 - Interval(k[1]) * t1;
+    Puv[0] = -(Interval(k[3]) * t0) - Interval(k[1]) * t4;
+    Puv[1] = Interval(k[0]) * t4 - Interval(k[4]) * t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_40_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_40_k); }
 static inline void flange_40_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
 static inline void flange_40_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape10: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape10: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -1249,28 +1249,28 @@ static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
+    const Interval t0 = shapes::cos(v);
     const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t2 = u * (Interval(0.12) * t0);
     const Interval t3 = u * t1;
     const Interval t4 = -t1 - Interval(0.07639437268410976);
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[0]) * t4 - Interval(k[1]) * t0;
-    Puv[1] = Interval(k[0]) * t0 + Interval(k[1]) * t4;
+    Puv[0] = Interval(k[0]) * t4 - Interval(k[3]) * t0;
+    Puv[1] = Interval(k[4]) * t0 + Interval(k[1]) * t4;
     Puv[2] = Interval(0.0);
     Pvv[0] = Interval(k[1]) * t3 - Interval(k[0]) * t2;
     Pvv[1] = -(Interval(k[0]) * t3) - Interval(k[1]) * t2;
     Pvv[2] = Interval(0.0);
 }
-static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_41_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_41_k); }
 static inline void flange_41_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
 static inline void flange_41_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_42_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_42_k[] = {-0.4999999999999998, 0.10392304845413264, -0.05999999999999997, 0.8660254037844387};
 static inline void flange_42_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_42_k); }
 static inline void flange_42_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
 static inline void flange_42_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
@@ -1311,25 +1311,25 @@ static inline void flange_46_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_46_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_47_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_47_k); }
 static inline void flange_47_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
 static inline void flange_47_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_48_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_48_k); }
 static inline void flange_48_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
 static inline void flange_48_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_49_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_49_k); }
 static inline void flange_49_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
 static inline void flange_49_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_50_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_50_k); }
 static inline void flange_50_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
 static inline void flange_50_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
@@ -1370,25 +1370,25 @@ static inline void flange_51_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_51_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_52_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_52_k); }
 static inline void flange_52_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
 static inline void flange_52_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_53_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_53_k); }
 static inline void flange_53_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
 static inline void flange_53_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_54_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_54_k); }
 static inline void flange_54_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
 static inline void flange_54_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_55_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_55_k); }
 static inline void flange_55_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
 static inline void flange_55_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
@@ -1396,18 +1396,18 @@ static inline void flange_55_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static inline void flange_56_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::sin(u);
+    const Interval t0 = shapes::sin(u);
     const Interval t1 = Interval(0.12) * shapes::cos(u) + Interval(0.6);
-    P[0] = -t1 - Interval(1.2246467991473532e-16) * t0;
-    P[1] = Interval(1.2246467991473532e-16) * t1 - t0;
-    P[2] = Interval(0.2) - v + Interval(2.0) * (v - Interval(0.2));
+    P[0] = -t1 - Interval(1.4695761589768237e-17) * t0;
+    P[1] = Interval(1.2246467991473532e-16) * t1 - Interval(0.12) * t0;
+    P[2] = v + Interval(-0.2);
 }
 static inline void flange_56_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(u);
-    const Interval t1 = Interval(0.12) * shapes::sin(u);
-    Pu[0] = t1 - Interval(1.2246467991473532e-16) * t0;
-    Pu[1] = -(Interval(1.2246467991473532e-16) * t1) - t0;
+    const Interval t0 = shapes::cos(u);
+    const Interval t1 = shapes::sin(u);
+    Pu[0] = Interval(0.12) * t1 - Interval(1.4695761589768237e-17) * t0;
+    Pu[1] = -(Interval(1.4695761589768237e-17) * t1) - Interval(0.12) * t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.0);
     Pv[1] = Interval(0.0);
@@ -1415,10 +1415,10 @@ static inline void flange_56_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_56_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(u);
-    const Interval t1 = Interval(0.12) * shapes::sin(u);
-    Puu[0] = t0 + Interval(1.2246467991473532e-16) * t1;
-    Puu[1] = t1 - Interval(1.2246467991473532e-16) * t0;
+    const Interval t0 = shapes::cos(u);
+    const Interval t1 = shapes::sin(u);
+    Puu[0] = Interval(0.12) * t0 + Interval(1.4695761589768237e-17) * t1;
+    Puu[1] = Interval(0.12) * t1 - Interval(1.4695761589768237e-17) * t0;
     Puu[2] = Interval(0.0);
     Puv[0] = Interval(0.0);
     Puv[1] = Interval(-0.0);
@@ -1461,7 +1461,7 @@ static inline void flange_60_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -1471,34 +1471,36 @@ static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_61_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t5 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(0.06) - t1 - Interval(1.2246467991473532e-16) * t4;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - Interval(0.06)) - t4;
+    const Interval t4 = t1 + Interval(-0.06);
+    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
+    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t5;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t5;
+    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = Interval(0.12) * t0;
     const Interval t3 = u * t1;
-    const Interval t4 = t0 - Interval(0.07639437268410976);
-    Puu[0] = Interval(0.0);
+    const Interval t4 = u * t2;
+    const Interval t5 = t1 - Interval(0.07639437268410976);
+    Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(1.2246467991473532e-16) * t4;
-    Puv[1] = -(Interval(1.2246467991473532e-16) * t1) - t4;
+    Puv[0] = t2 - Interval(1.2246467991473532e-16) * t5;
+    Puv[1] = -(Interval(1.4695761589768237e-17) * t0) - t5;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1521,7 +1523,7 @@ static inline void flange_62_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
     const Interval t5 = Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0;
-    const Interval t6 = t2 - Interval(0.06);
+    const Interval t6 = t2 + Interval(-0.06);
     const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
     Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t6;
@@ -1532,18 +1534,19 @@ static inline void flange_62_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_62_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::cos(v);
+    const Interval t1 = Interval(0.12) * t0;
+    const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
+    const Interval t4 = u * t2;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(0.07639437268410976) - Interval(1.2246467991473532e-16) * t0;
-    Puv[1] = Interval(1.2246467991473532e-16) * (Interval(0.07639437268410976) - t1) - t0;
+    Puv[0] = t2 + Interval(-0.07639437268410976) - Interval(1.4695761589768237e-17) * t0;
+    Puv[1] = Interval(1.2246467991473532e-16) * (-t2 - Interval(-0.07639437268410976)) - t1;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1576,19 +1579,20 @@ static inline void flange_63_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = Interval(0.12) * t0;
     const Interval t3 = u * t1;
-    const Interval t4 = t0 + Interval(0.07639437268410976);
+    const Interval t4 = u * t2;
+    const Interval t5 = t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(1.2246467991473532e-16) * t4;
-    Puv[1] = -(Interval(1.2246467991473532e-16) * t1) - t4;
+    Puv[0] = t2 - Interval(1.2246467991473532e-16) * t5;
+    Puv[1] = -(Interval(1.4695761589768237e-17) * t0) - t5;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1622,18 +1626,19 @@ static inline void flange_64_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_64_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::cos(v);
+    const Interval t1 = Interval(0.12) * t0;
+    const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
+    const Interval t4 = u * t2;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 + Interval(0.07639437268410976) - Interval(1.2246467991473532e-16) * t0;
-    Puv[1] = Interval(1.2246467991473532e-16) * (-t1 - Interval(0.07639437268410976)) - t0;
+    Puv[0] = t2 + Interval(0.07639437268410976) - Interval(1.4695761589768237e-17) * t0;
+    Puv[1] = Interval(1.2246467991473532e-16) * (-t2 - Interval(0.07639437268410976)) - t1;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1670,7 +1675,7 @@ static inline void flange_65_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
     const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -1680,34 +1685,36 @@ static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_66_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t5 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(0.06) - t1 - Interval(1.2246467991473532e-16) * t4;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - Interval(0.06)) - t4;
+    const Interval t4 = t1 + Interval(-0.06);
+    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
+    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t5;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t5;
+    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = Interval(0.12) * t0;
     const Interval t3 = u * t1;
-    const Interval t4 = t0 - Interval(0.07639437268410976);
-    Puu[0] = Interval(0.0);
+    const Interval t4 = u * t2;
+    const Interval t5 = t1 - Interval(0.07639437268410976);
+    Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(1.2246467991473532e-16) * t4;
-    Puv[1] = -(Interval(1.2246467991473532e-16) * t1) - t4;
+    Puv[0] = t2 - Interval(1.2246467991473532e-16) * t5;
+    Puv[1] = -(Interval(1.4695761589768237e-17) * t0) - t5;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1730,7 +1737,7 @@ static inline void flange_67_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
     const Interval t5 = Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0;
-    const Interval t6 = t2 - Interval(0.06);
+    const Interval t6 = t2 + Interval(-0.06);
     const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
     Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t6;
@@ -1741,18 +1748,19 @@ static inline void flange_67_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_67_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::cos(v);
+    const Interval t1 = Interval(0.12) * t0;
+    const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
+    const Interval t4 = u * t2;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(0.07639437268410976) - Interval(1.2246467991473532e-16) * t0;
-    Puv[1] = Interval(1.2246467991473532e-16) * (Interval(0.07639437268410976) - t1) - t0;
+    Puv[0] = t2 + Interval(-0.07639437268410976) - Interval(1.4695761589768237e-17) * t0;
+    Puv[1] = Interval(1.2246467991473532e-16) * (-t2 - Interval(-0.07639437268410976)) - t1;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1785,19 +1793,20 @@ static inline void flange_68_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::sin(v);
+    const Interval t1 = Interval(0.12) * shapes::cos(v);
+    const Interval t2 = Interval(0.12) * t0;
     const Interval t3 = u * t1;
-    const Interval t4 = t0 + Interval(0.07639437268410976);
+    const Interval t4 = u * t2;
+    const Interval t5 = t1 - Interval(-0.07639437268410976);
     Puu[0] = Interval(-0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 - Interval(1.2246467991473532e-16) * t4;
-    Puv[1] = -(Interval(1.2246467991473532e-16) * t1) - t4;
+    Puv[0] = t2 - Interval(1.2246467991473532e-16) * t5;
+    Puv[1] = -(Interval(1.4695761589768237e-17) * t0) - t5;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
@@ -1831,23 +1840,24 @@ static inline void flange_69_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void flange_69_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = Interval(0.12) * shapes::cos(v);
-    const Interval t1 = Interval(0.12) * shapes::sin(v);
-    const Interval t2 = u * t0;
+    const Interval t0 = shapes::cos(v);
+    const Interval t1 = Interval(0.12) * t0;
+    const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
+    const Interval t4 = u * t2;
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = t1 + Interval(0.07639437268410976) - Interval(1.2246467991473532e-16) * t0;
-    Puv[1] = Interval(1.2246467991473532e-16) * (-t1 - Interval(0.07639437268410976)) - t0;
+    Puv[0] = t2 + Interval(0.07639437268410976) - Interval(1.4695761589768237e-17) * t0;
+    Puv[1] = Interval(1.2246467991473532e-16) * (-t2 - Interval(0.07639437268410976)) - t1;
     Puv[2] = Interval(0.0);
-    Pvv[0] = t2 + Interval(1.2246467991473532e-16) * t3;
-    Pvv[1] = t3 - Interval(1.2246467991473532e-16) * t2;
+    Pvv[0] = t3 + Interval(1.2246467991473532e-16) * t4;
+    Pvv[1] = t4 - Interval(1.2246467991473532e-16) * t3;
     Pvv[2] = Interval(0.0);
 }
 
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_70_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_70_k[] = {-0.5000000000000004, -0.1039230484541326, -0.06000000000000005, -0.8660254037844384};
 static inline void flange_70_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_70_k); }
 static inline void flange_70_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
 static inline void flange_70_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
@@ -1859,25 +1869,25 @@ static inline void flange_74_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_74_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_75_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_75_k); }
 static inline void flange_75_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
 static inline void flange_75_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_76_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_76_k); }
 static inline void flange_76_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
 static inline void flange_76_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_77_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_77_k); }
 static inline void flange_77_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
 static inline void flange_77_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_78_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_78_k); }
 static inline void flange_78_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
 static inline void flange_78_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
@@ -1889,31 +1899,31 @@ static inline void flange_79_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_79_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_80_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_80_k); }
 static inline void flange_80_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
 static inline void flange_80_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_81_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_81_k); }
 static inline void flange_81_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
 static inline void flange_81_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_82_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_82_k); }
 static inline void flange_82_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
 static inline void flange_82_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_83_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_83_k); }
 static inline void flange_83_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
 static inline void flange_83_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_84_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_84_k[] = {0.5000000000000001, -0.10392304845413262, 0.06000000000000001, -0.8660254037844386};
 static inline void flange_84_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_84_k); }
 static inline void flange_84_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
 static inline void flange_84_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
@@ -1925,25 +1935,25 @@ static inline void flange_88_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_88_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_89_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_89_k); }
 static inline void flange_89_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
 static inline void flange_89_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_90_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_90_k); }
 static inline void flange_90_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
 static inline void flange_90_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_91_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_91_k); }
 static inline void flange_91_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
 static inline void flange_91_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_92_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_92_k); }
 static inline void flange_92_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
 static inline void flange_92_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
@@ -1955,25 +1965,25 @@ static inline void flange_93_d1([[maybe_unused]] const Interval& u, [[maybe_unus
 static inline void flange_93_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_94_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_94_k); }
 static inline void flange_94_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
 static inline void flange_94_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_95_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_95_k); }
 static inline void flange_95_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
 static inline void flange_95_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_96_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_96_k); }
 static inline void flange_96_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
 static inline void flange_96_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_97_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_97_k); }
 static inline void flange_97_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
 static inline void flange_97_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }

@@ -70,7 +70,7 @@ static inline void drilled_4_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.3) * t1 + u * (Interval(0.6) * shapes::cos(v));
     P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
@@ -78,10 +78,10 @@ static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void drilled_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.6) * shapes::cos(v);
     const Interval t2 = Interval(0.6) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.3);
+    Pu[0] = t1 + Interval(-0.3);
     Pu[1] = t2 - (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -118,7 +118,7 @@ static inline void drilled_6_d1([[maybe_unused]] const Interval& u, [[maybe_unus
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
-    Pu[1] = t1 - Interval(0.3);
+    Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -131,7 +131,7 @@ static inline void drilled_6_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.38197186342054884) - t1;
+    Puv[0] = -t1 - Interval(-0.38197186342054884);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -168,7 +168,7 @@ static inline void drilled_7_d2([[maybe_unused]] const Interval& u, [[maybe_unus
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.38197186342054884);
+    Puv[1] = t0 - Interval(-0.38197186342054884);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -243,7 +243,7 @@ static inline void drilled_9_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.3) * t1 + u * (Interval(0.6) * shapes::cos(v));
     P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
@@ -251,10 +251,10 @@ static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.6) * shapes::cos(v);
     const Interval t2 = Interval(0.6) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.3);
+    Pu[0] = t1 + Interval(-0.3);
     Pu[1] = t2 - (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -291,7 +291,7 @@ static inline void drilled_11_d1([[maybe_unused]] const Interval& u, [[maybe_unu
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
-    Pu[1] = t1 - Interval(0.3);
+    Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -304,7 +304,7 @@ static inline void drilled_11_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.38197186342054884) - t1;
+    Puv[0] = -t1 - Interval(-0.38197186342054884);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -341,7 +341,7 @@ static inline void drilled_12_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.38197186342054884);
+    Puv[1] = t0 - Interval(-0.38197186342054884);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -389,7 +389,7 @@ static inline void drilled_14_eval([[maybe_unused]] const Interval& u, [[maybe_u
     shapes::RoundingGuard rounding;
     P[0] = Interval(0.15) * shapes::cos(u) + Interval(0.3);
     P[1] = Interval(0.15) * shapes::sin(u) + Interval(0.05);
-    P[2] = v - Interval(0.5);
+    P[2] = v + Interval(-0.5);
 }
 static inline void drilled_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
@@ -445,7 +445,7 @@ static inline void drilled_18_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
     P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
@@ -453,10 +453,10 @@ static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.075);
+    Pu[0] = t1 + Interval(-0.075);
     Pu[1] = t2 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -493,7 +493,7 @@ static inline void drilled_20_d1([[maybe_unused]] const Interval& u, [[maybe_unu
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
-    Pu[1] = t2 - Interval(0.075);
+    Pu[1] = t2 + Interval(-0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -506,7 +506,7 @@ static inline void drilled_20_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.09549296585513721) - t1;
+    Puv[0] = -t1 - Interval(-0.09549296585513721);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -543,7 +543,7 @@ static inline void drilled_21_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.09549296585513721);
+    Puv[1] = t0 - Interval(-0.09549296585513721);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -618,7 +618,7 @@ static inline void drilled_23_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
     P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
@@ -626,10 +626,10 @@ static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.075);
+    Pu[0] = t1 + Interval(-0.075);
     Pu[1] = t2 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -666,7 +666,7 @@ static inline void drilled_25_d1([[maybe_unused]] const Interval& u, [[maybe_unu
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
-    Pu[1] = t2 - Interval(0.075);
+    Pu[1] = t2 + Interval(-0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -679,7 +679,7 @@ static inline void drilled_25_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.09549296585513721) - t1;
+    Puv[0] = -t1 - Interval(-0.09549296585513721);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -716,7 +716,7 @@ static inline void drilled_26_d2([[maybe_unused]] const Interval& u, [[maybe_unu
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.09549296585513721);
+    Puv[1] = t0 - Interval(-0.09549296585513721);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

@@ -70,7 +70,7 @@ static inline void pegs_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v));
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
@@ -78,10 +78,10 @@ static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void pegs_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
     const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.1);
+    Pu[0] = t1 + Interval(-0.1);
     Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -118,7 +118,7 @@ static inline void pegs_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
-    Pu[1] = t1 - Interval(0.1);
+    Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -131,7 +131,7 @@ static inline void pegs_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.12732395447351627) - t1;
+    Puv[0] = -t1 - Interval(-0.12732395447351627);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -168,7 +168,7 @@ static inline void pegs_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.12732395447351627);
+    Puv[1] = t0 - Interval(-0.12732395447351627);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -243,7 +243,7 @@ static inline void pegs_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v));
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
@@ -251,10 +251,10 @@ static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void pegs_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
     const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.1);
+    Pu[0] = t1 + Interval(-0.1);
     Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -291,7 +291,7 @@ static inline void pegs_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
-    Pu[1] = t1 - Interval(0.1);
+    Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -304,7 +304,7 @@ static inline void pegs_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.12732395447351627) - t1;
+    Puv[0] = -t1 - Interval(-0.12732395447351627);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -341,7 +341,7 @@ static inline void pegs_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.12732395447351627);
+    Puv[1] = t0 - Interval(-0.12732395447351627);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -496,7 +496,7 @@ static inline void pegs_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
@@ -504,10 +504,10 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
     const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.1);
+    Pu[0] = t1 + Interval(-0.1);
     Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -549,7 +549,7 @@ static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
-    Pu[1] = t1 - Interval(0.1);
+    Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -562,7 +562,7 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.12732395447351627) - t1;
+    Puv[0] = -t1 - Interval(-0.12732395447351627);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -604,7 +604,7 @@ static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.12732395447351627);
+    Puv[1] = t0 - Interval(-0.12732395447351627);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -694,7 +694,7 @@ static inline void pegs_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
     P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
@@ -702,10 +702,10 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.2) * shapes::cos(v);
     const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.1);
+    Pu[0] = t1 + Interval(-0.1);
     Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -747,7 +747,7 @@ static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
-    Pu[1] = t1 - Interval(0.1);
+    Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -760,7 +760,7 @@ static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.12732395447351627) - t1;
+    Puv[0] = -t1 - Interval(-0.12732395447351627);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -802,7 +802,7 @@ static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.12732395447351627);
+    Puv[1] = t0 - Interval(-0.12732395447351627);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

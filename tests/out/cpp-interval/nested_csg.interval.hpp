@@ -254,7 +254,7 @@ static inline void part_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.2) * t1 + u * (Interval(0.4) * shapes::cos(v));
     P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
@@ -262,10 +262,10 @@ static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.4) * shapes::cos(v);
     const Interval t2 = Interval(0.4) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.2);
+    Pu[0] = t1 + Interval(-0.2);
     Pu[1] = t2 - (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -288,7 +288,7 @@ static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 
 // patch part_12: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape2: the kernels of 2 patches that differ only in the constants k[0..6)
+// shape2: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -303,7 +303,7 @@ static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
-    Pu[1] = t1 - Interval(k[1]);
+    Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[3]) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -316,20 +316,20 @@ static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[4]) - t1;
+    Puv[0] = -t1 - Interval(k[3]);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = Interval(0.0);
 }
-static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.8};
 static inline void part_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_12_k); }
 static inline void part_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
 static inline void part_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape3: the kernels of 2 patches that differ only in the constants k[0..6)
+// shape3: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -358,13 +358,13 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(k[4]);
+    Puv[1] = t0 - Interval(k[3]);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = Interval(0.0);
 }
-static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.8};
 static inline void part_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_13_k); }
 static inline void part_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
 static inline void part_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
@@ -447,7 +447,7 @@ static inline void part_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.2) * t1 + u * (Interval(0.4) * shapes::cos(v));
     P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
@@ -455,10 +455,10 @@ static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_16_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.4) * shapes::cos(v);
     const Interval t2 = Interval(0.4) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.2);
+    Pu[0] = t1 + Interval(-0.2);
     Pu[1] = t2 - (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -481,7 +481,7 @@ static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 
 // patch part_17: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape6: the kernels of 2 patches that differ only in the constants k[0..7)
+// shape6: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -496,7 +496,7 @@ static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
-    Pu[1] = t1 - Interval(k[1]);
+    Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[4]) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -509,20 +509,20 @@ static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(k[5]) - t1;
+    Puv[0] = -t1 - Interval(k[4]);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = Interval(0.0);
 }
-static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_17_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_17_k); }
 static inline void part_17_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
 static inline void part_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape7: the kernels of 2 patches that differ only in the constants k[0..7)
+// shape7: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(1.0) - u;
@@ -551,13 +551,13 @@ static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(k[5]);
+    Puv[1] = t0 - Interval(k[4]);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = Interval(0.0);
 }
-static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_18_k); }
 static inline void part_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
 static inline void part_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
@@ -658,7 +658,7 @@ static inline void part_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
     P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
@@ -666,10 +666,10 @@ static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
     const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.15);
+    Pu[0] = t1 + Interval(-0.15);
     Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -692,13 +692,13 @@ static inline void part_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.6};
 static inline void part_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_27_k); }
 static inline void part_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
 static inline void part_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.6};
 static inline void part_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_28_k); }
 static inline void part_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
 static inline void part_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
@@ -718,7 +718,7 @@ static inline void part_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
     P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
@@ -726,10 +726,10 @@ static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_31_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
     const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.15);
+    Pu[0] = t1 + Interval(-0.15);
     Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -752,13 +752,13 @@ static inline void part_31_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_32_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_32_k); }
 static inline void part_32_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
 static inline void part_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_33_k); }
 static inline void part_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
 static inline void part_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }

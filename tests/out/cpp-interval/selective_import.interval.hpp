@@ -70,7 +70,7 @@ static inline void post_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
     P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
@@ -78,10 +78,10 @@ static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void post_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
     const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.15);
+    Pu[0] = t1 + Interval(-0.15);
     Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -118,7 +118,7 @@ static inline void post_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
-    Pu[1] = t1 - Interval(0.15);
+    Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -131,7 +131,7 @@ static inline void post_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.19098593171027442) - t1;
+    Puv[0] = -t1 - Interval(-0.19098593171027442);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -168,7 +168,7 @@ static inline void post_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.19098593171027442);
+    Puv[1] = t0 - Interval(-0.19098593171027442);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -243,7 +243,7 @@ static inline void post_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
     P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
@@ -251,10 +251,10 @@ static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void post_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.3) * shapes::cos(v);
     const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.15);
+    Pu[0] = t1 + Interval(-0.15);
     Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -291,7 +291,7 @@ static inline void post_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     Pu[0] = t0 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
-    Pu[1] = t1 - Interval(0.15);
+    Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
     Pv[1] = u * t0;
@@ -304,7 +304,7 @@ static inline void post_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.19098593171027442) - t1;
+    Puv[0] = -t1 - Interval(-0.19098593171027442);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -341,7 +341,7 @@ static inline void post_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.19098593171027442);
+    Puv[1] = t0 - Interval(-0.19098593171027442);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -485,7 +485,7 @@ static inline void stake_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
     P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
@@ -493,10 +493,10 @@ static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void stake_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.05);
+    Pu[0] = t1 + Interval(-0.05);
     Pu[1] = t2 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -533,7 +533,7 @@ static inline void stake_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
-    Pu[1] = t2 - Interval(0.05);
+    Pu[1] = t2 + Interval(-0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -546,7 +546,7 @@ static inline void stake_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.06366197723675814) - t1;
+    Puv[0] = -t1 - Interval(-0.06366197723675814);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -583,7 +583,7 @@ static inline void stake_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.06366197723675814);
+    Puv[1] = t0 - Interval(-0.06366197723675814);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -658,7 +658,7 @@ static inline void stake_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
     P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
@@ -666,10 +666,10 @@ static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void stake_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v + Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - Interval(0.05);
+    Pu[0] = t1 + Interval(-0.05);
     Pu[1] = t2 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
@@ -706,7 +706,7 @@ static inline void stake_11_d1([[maybe_unused]] const Interval& u, [[maybe_unuse
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
     Pu[0] = t1 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
-    Pu[1] = t2 - Interval(0.05);
+    Pu[1] = t2 + Interval(-0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
     Pv[1] = u * t1;
@@ -719,7 +719,7 @@ static inline void stake_11_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
     Puu[0] = Interval(0.0);
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
-    Puv[0] = Interval(0.06366197723675814) - t1;
+    Puv[0] = -t1 - Interval(-0.06366197723675814);
     Puv[1] = t0;
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
@@ -756,7 +756,7 @@ static inline void stake_12_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
     Puu[1] = Interval(0.0);
     Puu[2] = Interval(0.0);
     Puv[0] = -t1;
-    Puv[1] = t0 + Interval(0.06366197723675814);
+    Puv[1] = t0 - Interval(-0.06366197723675814);
     Puv[2] = Interval(0.0);
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

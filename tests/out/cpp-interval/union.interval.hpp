@@ -195,7 +195,7 @@ static inline void triple_1_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 static inline void triple_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.5) * shapes::sin(u);
-    P[0] = shapes::cos(v) * t0 - Interval(0.9);
+    P[0] = shapes::cos(v) * t0 + Interval(-0.9);
     P[1] = shapes::sin(v) * t0 + Interval(8.0);
     P[2] = Interval(0.5) * shapes::cos(u);
 }

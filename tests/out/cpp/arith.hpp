@@ -14,7 +14,7 @@ static inline void egg_0_eval([[maybe_unused]] double u, [[maybe_unused]] double
     const double t2 = std::sin(u);
     P[0] = t1 * (t2 * std::cos(v));
     P[1] = t1 * (t2 * std::sin(v));
-    P[2] = t1 * (1.75 * std::cos(u)) + 0.25;
+    P[2] = t1 * (1.75 * std::cos(u)) - -0.25;
 }
 static inline void egg_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 3.141592653589793 - u;

@@ -60,17 +60,17 @@ static inline void spike_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 
 // patch spike_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void spike_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
     P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void spike_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    Pu[0] = t1 - 0.25;
+    Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -78,10 +78,10 @@ static inline void spike_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void spike_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 - 0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -100,7 +100,7 @@ static inline void spike_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.25 * (1.0 - t2) + -0.25 * t2);
-    Pu[1] = t1 - 0.25;
+    Pu[1] = t1 + -0.25;
     Pu[2] = 0.0;
     Pv[0] = -0.3183098861837907 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -110,7 +110,7 @@ static inline void spike_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 - 0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));

@@ -74,17 +74,17 @@ static inline void flange_4_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.5 * t1 + u * std::cos(v);
     P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
     P[2] = 0.0;
 }
 static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
-    Pu[0] = t1 - 0.5;
+    Pu[0] = t1 + -0.5;
     Pu[1] = t2 - (-0.5 * (1.0 - t0) + 0.5 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -92,10 +92,10 @@ static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void flange_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 - 0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 + -0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -103,7 +103,7 @@ static inline void flange_5_normal([[maybe_unused]] double u, [[maybe_unused]] d
 static inline void flange_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
-    Puu[0] = -0.0;
+    Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
@@ -127,7 +127,7 @@ static inline void flange_6_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.5 * (1.0 - t2) + -0.5 * t2);
-    Pu[1] = t1 - 0.5;
+    Pu[1] = t1 + -0.5;
     Pu[2] = 0.0;
     Pv[0] = -0.6366197723675814 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -137,7 +137,7 @@ static inline void flange_6_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 - 0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 + -0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -148,7 +148,7 @@ static inline void flange_6_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.6366197723675814 - t1;
+    Puv[0] = -t1 - -0.6366197723675814;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -191,7 +191,7 @@ static inline void flange_7_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.6366197723675814;
+    Puv[1] = t0 - -0.6366197723675814;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -273,17 +273,17 @@ static inline void flange_9_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.5 * t1 + u * std::cos(v);
     P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
     P[2] = 0.2;
 }
 static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
-    Pu[0] = t1 - 0.5;
+    Pu[0] = t1 + -0.5;
     Pu[1] = t2 - (-0.5 * (1.0 - t0) + 0.5 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -291,10 +291,10 @@ static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = std::cos(v);
     const double t2 = std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 - 0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 + -0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -302,7 +302,7 @@ static inline void flange_10_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
-    Puu[0] = -0.0;
+    Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
@@ -326,7 +326,7 @@ static inline void flange_11_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.5 * (1.0 - t2) + -0.5 * t2);
-    Pu[1] = t1 - 0.5;
+    Pu[1] = t1 + -0.5;
     Pu[2] = 0.0;
     Pv[0] = -0.6366197723675814 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -336,7 +336,7 @@ static inline void flange_11_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t0 = std::cos(v);
     const double t1 = std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 - 0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 + -0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -347,7 +347,7 @@ static inline void flange_11_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.6366197723675814 - t1;
+    Puv[0] = -t1 - -0.6366197723675814;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -390,7 +390,7 @@ static inline void flange_12_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.6366197723675814;
+    Puv[1] = t0 - -0.6366197723675814;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -443,7 +443,7 @@ static inline void flange_13_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 static inline void flange_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.12 * std::cos(u) + 0.6;
     P[1] = 0.12 * std::sin(u);
-    P[2] = v - 0.2;
+    P[2] = v + -0.2;
 }
 static inline void flange_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.12 * std::sin(u));
@@ -506,17 +506,17 @@ static inline void flange_18_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
     P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     P[2] = -0.2;
 }
 static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    Pu[0] = t1 - 0.06;
+    Pu[0] = t1 + -0.06;
     Pu[1] = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -524,10 +524,10 @@ static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 - 0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 + -0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -559,7 +559,7 @@ static inline void flange_20_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     Pu[0] = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    Pu[1] = t2 - 0.06;
+    Pu[1] = t2 + -0.06;
     Pu[2] = 0.0;
     Pv[0] = -0.07639437268410976 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -569,7 +569,7 @@ static inline void flange_20_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 - 0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 + -0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -580,7 +580,7 @@ static inline void flange_20_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.07639437268410976 - t1;
+    Puv[0] = -t1 - -0.07639437268410976;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -623,7 +623,7 @@ static inline void flange_21_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.07639437268410976;
+    Puv[1] = t0 - -0.07639437268410976;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -705,17 +705,17 @@ static inline void flange_23_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
     P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     P[2] = 0.39999999999999997;
 }
 static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    Pu[0] = t1 - 0.06;
+    Pu[0] = t1 + -0.06;
     Pu[1] = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -723,10 +723,10 @@ static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 - 0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 + -0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -758,7 +758,7 @@ static inline void flange_25_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     Pu[0] = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    Pu[1] = t2 - 0.06;
+    Pu[1] = t2 + -0.06;
     Pu[2] = 0.0;
     Pv[0] = -0.07639437268410976 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -768,7 +768,7 @@ static inline void flange_25_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 - 0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 + -0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -779,7 +779,7 @@ static inline void flange_25_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.07639437268410976 - t1;
+    Puv[0] = -t1 - -0.07639437268410976;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -822,7 +822,7 @@ static inline void flange_26_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.07639437268410976;
+    Puv[1] = t0 - -0.07639437268410976;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -872,39 +872,39 @@ static inline void flange_27_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_28: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-// shape0: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape0: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::sin(u);
+    const double t0 = std::sin(u);
     const double t1 = 0.12 * std::cos(u) + 0.6;
     P[0] = k[0] * t1 - k[1] * t0;
-    P[1] = k[0] * t0 + k[1] * t1;
-    P[2] = v - 0.2;
+    P[1] = k[2] * t0 + k[3] * t1;
+    P[2] = v + -0.2;
 }
 static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    Pu[0] = -(k[0] * t1) - k[1] * t0;
-    Pu[1] = k[0] * t0 - k[1] * t1;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    Pu[0] = -(k[2] * t1) - k[1] * t0;
+    Pu[1] = k[2] * t0 - k[1] * t1;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    const double t2 = k[0] * t0 - k[1] * t1;
-    const double t3 = k[0] * t1 + k[1] * t0;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    const double t2 = k[2] * t0 - k[1] * t1;
+    const double t3 = k[2] * t1 + k[1] * t0;
     const double t4 = std::sqrt(t3 * t3 + t2 * t2);
     N[0] = t2 / t4;
     N[1] = t3 / t4;
     N[2] = 0.0;
 }
 static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    Puu[0] = k[1] * t1 - k[0] * t0;
-    Puu[1] = -(k[0] * t1) - k[1] * t0;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    Puu[0] = k[1] * t1 - k[2] * t0;
+    Puu[1] = -(k[2] * t1) - k[1] * t0;
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -913,7 +913,7 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[1] = 0.0;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_28_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_28_k[] = {0.5000000000000001, 0.10392304845413262, 0.06000000000000001, 0.8660254037844386};
 static inline void flange_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_28_k); }
 static inline void flange_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
 static inline void flange_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_28_k); }
@@ -958,9 +958,9 @@ static inline void flange_32_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape2: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape2: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
@@ -969,11 +969,11 @@ static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[2] = -0.2;
 }
 static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.06;
+    const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
     Pu[0] = k[0] * t4 - k[1] * t5;
@@ -984,11 +984,11 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.06;
+    const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
     const double t7 = (k[0] * t4 - k[1] * t5) * (k[0] * t6 - k[1] * t3) - (k[0] * t5 + k[1] * t4) * (-(k[0] * t3) - k[1] * t6);
@@ -997,29 +997,29 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
-    const double t3 = u * t1;
-    const double t4 = t0 - 0.07639437268410976;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = u * t1;
+    const double t3 = u * (0.12 * t0);
+    const double t4 = t1 - 0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = -(k[0] * t1) - k[1] * t4;
-    Puv[1] = k[0] * t4 - k[1] * t1;
+    Puv[0] = -(k[2] * t0) - k[1] * t4;
+    Puv[1] = k[0] * t4 - k[3] * t0;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_33_k); }
 static inline void flange_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
 static inline void flange_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_33_k); }
 static inline void flange_33_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape3: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape3: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -1035,7 +1035,7 @@ static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    const double t5 = t2 - 0.06;
+    const double t5 = t2 + -0.06;
     const double t6 = -0.07639437268410976 * (1.0 - u) - u * t2;
     Pu[0] = k[0] * t4 - k[1] * t5;
     Pu[1] = k[0] * t5 + k[1] * t4;
@@ -1050,7 +1050,7 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    const double t5 = t2 - 0.06;
+    const double t5 = t2 + -0.06;
     const double t6 = -0.07639437268410976 * (1.0 - u) - u * t2;
     const double t7 = (k[0] * t4 - k[1] * t5) * (k[0] * t3 + k[1] * t6) - (k[0] * t5 + k[1] * t4) * (k[0] * t6 - k[1] * t3);
     N[0] = -0.0;
@@ -1058,29 +1058,29 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
+    const double t0 = std::cos(v);
     const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
-    const double t4 = 0.07639437268410976 - t1;
+    const double t4 = -t1 - -0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[0] * t4 - k[1] * t0;
-    Puv[1] = k[0] * t0 + k[1] * t4;
+    Puv[0] = k[0] * t4 - k[2] * t0;
+    Puv[1] = k[3] * t0 + k[1] * t4;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_34_k); }
 static inline void flange_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
 static inline void flange_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_34_k); }
 static inline void flange_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape4: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape4: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -1119,29 +1119,29 @@ static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
-    const double t3 = u * t1;
-    const double t4 = t0 + 0.07639437268410976;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = u * t1;
+    const double t3 = u * (0.12 * t0);
+    const double t4 = t1 - -0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = -(k[0] * t1) - k[1] * t4;
-    Puv[1] = k[0] * t4 - k[1] * t1;
+    Puv[0] = -(k[2] * t0) - k[1] * t4;
+    Puv[1] = k[0] * t4 - k[3] * t0;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_35_k); }
 static inline void flange_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
 static inline void flange_35_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_35_k); }
 static inline void flange_35_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape5: the kernels of 4 patches that differ only in the constants k[0..2)
+// shape5: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -1180,22 +1180,22 @@ static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
+    const double t0 = std::cos(v);
     const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - 0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[0] * t4 - k[1] * t0;
-    Puv[1] = k[0] * t0 + k[1] * t4;
+    Puv[0] = k[0] * t4 - k[2] * t0;
+    Puv[1] = k[3] * t0 + k[1] * t4;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386};
+static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_36_k); }
 static inline void flange_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
 static inline void flange_36_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_36_k); }
@@ -1240,9 +1240,9 @@ static inline void flange_37_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_37_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape7: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape7: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
@@ -1251,11 +1251,11 @@ static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[2] = k[2];
 }
 static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.06;
+    const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
     Pu[0] = k[0] * t4 - k[1] * t5;
@@ -1266,11 +1266,11 @@ static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.06;
+    const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
     const double t7 = (k[0] * t4 - k[1] * t5) * (k[0] * t6 - k[1] * t3) - (k[0] * t5 + k[1] * t4) * (-(k[0] * t3) - k[1] * t6);
@@ -1279,29 +1279,29 @@ static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
-    const double t3 = u * t1;
-    const double t4 = t0 - 0.07639437268410976;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = u * t1;
+    const double t3 = u * (0.12 * t0);
+    const double t4 = t1 - 0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = -(k[0] * t1) - k[1] * t4;
-    Puv[1] = k[0] * t4 - k[1] * t1;
+    Puv[0] = -(k[3] * t0) - k[1] * t4;
+    Puv[1] = k[0] * t4 - k[4] * t0;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_38_k); }
 static inline void flange_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
 static inline void flange_38_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_38_k); }
 static inline void flange_38_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape8: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape8: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -1317,7 +1317,7 @@ static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    const double t5 = t2 - 0.06;
+    const double t5 = t2 + -0.06;
     const double t6 = -0.07639437268410976 * (1.0 - u) - u * t2;
     Pu[0] = k[0] * t4 - k[1] * t5;
     Pu[1] = k[0] * t5 + k[1] * t4;
@@ -1332,7 +1332,7 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
-    const double t5 = t2 - 0.06;
+    const double t5 = t2 + -0.06;
     const double t6 = -0.07639437268410976 * (1.0 - u) - u * t2;
     const double t7 = (k[0] * t4 - k[1] * t5) * (k[0] * t3 + k[1] * t6) - (k[0] * t5 + k[1] * t4) * (k[0] * t6 - k[1] * t3);
     N[0] = 0.0;
@@ -1340,29 +1340,29 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
+    const double t0 = std::cos(v);
     const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
-    const double t4 = 0.07639437268410976 - t1;
+    const double t4 = -t1 - -0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[0] * t4 - k[1] * t0;
-    Puv[1] = k[0] * t0 + k[1] * t4;
+    Puv[0] = k[0] * t4 - k[3] * t0;
+    Puv[1] = k[4] * t0 + k[1] * t4;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_39_k); }
 static inline void flange_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
 static inline void flange_39_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_39_k); }
 static inline void flange_39_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape9: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape9: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -1401,29 +1401,29 @@ static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
-    const double t3 = u * t1;
-    const double t4 = t0 + 0.07639437268410976;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = u * t1;
+    const double t3 = u * (0.12 * t0);
+    const double t4 = t1 - -0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = -(k[0] * t1) - k[1] * t4;
-    Puv[1] = k[0] * t4 - k[1] * t1;
+    Puv[0] = -(k[3] * t0) - k[1] * t4;
+    Puv[1] = k[0] * t4 - k[4] * t0;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_40_k); }
 static inline void flange_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
 static inline void flange_40_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_40_k); }
 static inline void flange_40_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape10: the kernels of 4 patches that differ only in the constants k[0..3)
+// shape10: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
@@ -1462,29 +1462,29 @@ static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.12 * std::cos(v);
+    const double t0 = std::cos(v);
     const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - 0.07639437268410976;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[0] * t4 - k[1] * t0;
-    Puv[1] = k[0] * t0 + k[1] * t4;
+    Puv[0] = k[0] * t4 - k[3] * t0;
+    Puv[1] = k[4] * t0 + k[1] * t4;
     Puv[2] = 0.0;
     Pvv[0] = k[1] * t3 - k[0] * t2;
     Pvv[1] = -(k[0] * t3) - k[1] * t2;
     Pvv[2] = 0.0;
 }
-static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_41_k); }
 static inline void flange_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
 static inline void flange_41_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_41_k); }
 static inline void flange_41_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_42_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_42_k[] = {-0.4999999999999998, 0.10392304845413264, -0.05999999999999997, 0.8660254037844387};
 static inline void flange_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_42_k); }
 static inline void flange_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
 static inline void flange_42_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_42_k); }
@@ -1529,28 +1529,28 @@ static inline void flange_46_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_46_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_47_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_47_k); }
 static inline void flange_47_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
 static inline void flange_47_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_47_k); }
 static inline void flange_47_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_48_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_48_k); }
 static inline void flange_48_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
 static inline void flange_48_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_48_k); }
 static inline void flange_48_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_49_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_49_k); }
 static inline void flange_49_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
 static inline void flange_49_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_49_k); }
 static inline void flange_49_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387};
+static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_50_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_50_k); }
 static inline void flange_50_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
 static inline void flange_50_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_50_k); }
@@ -1595,28 +1595,28 @@ static inline void flange_51_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_51_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_52_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_52_k); }
 static inline void flange_52_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
 static inline void flange_52_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_52_k); }
 static inline void flange_52_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_53_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_53_k); }
 static inline void flange_53_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
 static inline void flange_53_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_53_k); }
 static inline void flange_53_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_54_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_54_k); }
 static inline void flange_54_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
 static inline void flange_54_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_54_k); }
 static inline void flange_54_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997};
+static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_55_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_55_k); }
 static inline void flange_55_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
 static inline void flange_55_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_55_k); }
@@ -1624,37 +1624,37 @@ static inline void flange_55_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static inline void flange_56_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.12 * std::sin(u);
+    const double t0 = std::sin(u);
     const double t1 = 0.12 * std::cos(u) + 0.6;
-    P[0] = -t1 - 1.2246467991473532e-16 * t0;
-    P[1] = 1.2246467991473532e-16 * t1 - t0;
-    P[2] = 0.2 - v + 2.0 * (v - 0.2);
+    P[0] = -t1 - 1.4695761589768237e-17 * t0;
+    P[1] = 1.2246467991473532e-16 * t1 - 0.12 * t0;
+    P[2] = v + -0.2;
 }
 static inline void flange_56_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    Pu[0] = t1 - 1.2246467991473532e-16 * t0;
-    Pu[1] = -(1.2246467991473532e-16 * t1) - t0;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    Pu[0] = 0.12 * t1 - 1.4695761589768237e-17 * t0;
+    Pu[1] = -(1.4695761589768237e-17 * t1) - 0.12 * t0;
     Pu[2] = 0.0;
     Pv[0] = -0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void flange_56_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    const double t2 = -(1.2246467991473532e-16 * t1) - t0;
-    const double t3 = 1.2246467991473532e-16 * t0 - t1;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    const double t2 = -(1.4695761589768237e-17 * t1) - 0.12 * t0;
+    const double t3 = 1.4695761589768237e-17 * t0 - 0.12 * t1;
     const double t4 = std::sqrt(t3 * t3 + t2 * t2);
     N[0] = t2 / t4;
     N[1] = t3 / t4;
     N[2] = 0.0;
 }
 static inline void flange_56_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
-    Puu[0] = t0 + 1.2246467991473532e-16 * t1;
-    Puu[1] = t1 - 1.2246467991473532e-16 * t0;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    Puu[0] = 0.12 * t0 + 1.4695761589768237e-17 * t1;
+    Puu[1] = 0.12 * t1 - 1.4695761589768237e-17 * t0;
     Puu[2] = 0.0;
     Puv[0] = 0.0;
     Puv[1] = -0.0;
@@ -1698,7 +1698,7 @@ static inline void flange_60_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_61_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
@@ -1707,45 +1707,48 @@ static inline void flange_61_eval([[maybe_unused]] double u, [[maybe_unused]] do
     P[2] = -0.2;
 }
 static inline void flange_61_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
-    const double t5 = u * t1 + 0.07639437268410976 * (1.0 - u);
-    Pu[0] = 0.06 - t1 - 1.2246467991473532e-16 * t4;
-    Pu[1] = 1.2246467991473532e-16 * (t1 - 0.06) - t4;
+    const double t4 = t1 + -0.06;
+    const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
+    const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
+    Pu[0] = -t4 - 1.2246467991473532e-16 * t5;
+    Pu[1] = 1.2246467991473532e-16 * t4 - t5;
     Pu[2] = 0.0;
-    Pv[0] = t3 - 1.2246467991473532e-16 * t5;
-    Pv[1] = -(1.2246467991473532e-16 * t3) - t5;
+    Pv[0] = t3 - 1.2246467991473532e-16 * t6;
+    Pv[1] = -(1.2246467991473532e-16 * t3) - t6;
     Pv[2] = 0.0;
 }
 static inline void flange_61_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
-    const double t5 = u * t1 + 0.07639437268410976 * (1.0 - u);
-    const double t6 = (0.06 - t1 - 1.2246467991473532e-16 * t4) * (-(1.2246467991473532e-16 * t3) - t5) - (1.2246467991473532e-16 * (t1 - 0.06) - t4) * (t3 - 1.2246467991473532e-16 * t5);
+    const double t4 = t1 + -0.06;
+    const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
+    const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
+    const double t7 = (-t4 - 1.2246467991473532e-16 * t5) * (-(1.2246467991473532e-16 * t3) - t6) - (1.2246467991473532e-16 * t4 - t5) * (t3 - 1.2246467991473532e-16 * t6);
     N[0] = -0.0;
     N[1] = -0.0;
-    N[2] = -(t6 / std::sqrt(t6 * t6));
+    N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void flange_61_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = 0.12 * t0;
     const double t3 = u * t1;
-    const double t4 = t0 - 0.07639437268410976;
-    Puu[0] = 0.0;
+    const double t4 = u * t2;
+    const double t5 = t1 - 0.07639437268410976;
+    Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 1.2246467991473532e-16 * t4;
-    Puv[1] = -(1.2246467991473532e-16 * t1) - t4;
+    Puv[0] = t2 - 1.2246467991473532e-16 * t5;
+    Puv[1] = -(1.4695761589768237e-17 * t0) - t5;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -1766,7 +1769,7 @@ static inline void flange_62_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
-    const double t6 = t2 - 0.06;
+    const double t6 = t2 + -0.06;
     const double t7 = -0.07639437268410976 * (1.0 - u);
     Pu[0] = t5 - t1 - 1.2246467991473532e-16 * t6;
     Pu[1] = 1.2246467991473532e-16 * (t1 - t5) - t6;
@@ -1782,7 +1785,7 @@ static inline void flange_62_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
-    const double t6 = t2 - 0.06;
+    const double t6 = t2 + -0.06;
     const double t7 = -0.07639437268410976 * (1.0 - u);
     const double t8 = (t5 - t1 - 1.2246467991473532e-16 * t6) * (1.2246467991473532e-16 * (t7 - t4) - t3) - (1.2246467991473532e-16 * (t1 - t5) - t6) * (t4 - t7 - 1.2246467991473532e-16 * t3);
     N[0] = -0.0;
@@ -1790,18 +1793,19 @@ static inline void flange_62_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
 static inline void flange_62_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::cos(v);
+    const double t1 = 0.12 * t0;
+    const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
+    const double t4 = u * t2;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 0.07639437268410976 - 1.2246467991473532e-16 * t0;
-    Puv[1] = 1.2246467991473532e-16 * (0.07639437268410976 - t1) - t0;
+    Puv[0] = t2 + -0.07639437268410976 - 1.4695761589768237e-17 * t0;
+    Puv[1] = 1.2246467991473532e-16 * (-t2 - -0.07639437268410976) - t1;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -1844,19 +1848,20 @@ static inline void flange_63_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void flange_63_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = 0.12 * t0;
     const double t3 = u * t1;
-    const double t4 = t0 + 0.07639437268410976;
+    const double t4 = u * t2;
+    const double t5 = t1 - -0.07639437268410976;
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 1.2246467991473532e-16 * t4;
-    Puv[1] = -(1.2246467991473532e-16 * t1) - t4;
+    Puv[0] = t2 - 1.2246467991473532e-16 * t5;
+    Puv[1] = -(1.4695761589768237e-17 * t0) - t5;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -1901,18 +1906,19 @@ static inline void flange_64_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
 static inline void flange_64_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::cos(v);
+    const double t1 = 0.12 * t0;
+    const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
+    const double t4 = u * t2;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 + 0.07639437268410976 - 1.2246467991473532e-16 * t0;
-    Puv[1] = 1.2246467991473532e-16 * (-t1 - 0.07639437268410976) - t0;
+    Puv[0] = t2 + 0.07639437268410976 - 1.4695761589768237e-17 * t0;
+    Puv[1] = 1.2246467991473532e-16 * (-t2 - 0.07639437268410976) - t1;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -1950,7 +1956,7 @@ static inline void flange_65_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_66_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
     const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
@@ -1959,45 +1965,48 @@ static inline void flange_66_eval([[maybe_unused]] double u, [[maybe_unused]] do
     P[2] = 0.39999999999999997;
 }
 static inline void flange_66_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
-    const double t5 = u * t1 + 0.07639437268410976 * (1.0 - u);
-    Pu[0] = 0.06 - t1 - 1.2246467991473532e-16 * t4;
-    Pu[1] = 1.2246467991473532e-16 * (t1 - 0.06) - t4;
+    const double t4 = t1 + -0.06;
+    const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
+    const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
+    Pu[0] = -t4 - 1.2246467991473532e-16 * t5;
+    Pu[1] = 1.2246467991473532e-16 * t4 - t5;
     Pu[2] = 0.0;
-    Pv[0] = t3 - 1.2246467991473532e-16 * t5;
-    Pv[1] = -(1.2246467991473532e-16 * t3) - t5;
+    Pv[0] = t3 - 1.2246467991473532e-16 * t6;
+    Pv[1] = -(1.2246467991473532e-16 * t3) - t6;
     Pv[2] = 0.0;
 }
 static inline void flange_66_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.12 * std::cos(v);
     const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
-    const double t5 = u * t1 + 0.07639437268410976 * (1.0 - u);
-    const double t6 = (0.06 - t1 - 1.2246467991473532e-16 * t4) * (-(1.2246467991473532e-16 * t3) - t5) - (1.2246467991473532e-16 * (t1 - 0.06) - t4) * (t3 - 1.2246467991473532e-16 * t5);
+    const double t4 = t1 + -0.06;
+    const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
+    const double t6 = u * t1 + 0.07639437268410976 * (1.0 - u);
+    const double t7 = (-t4 - 1.2246467991473532e-16 * t5) * (-(1.2246467991473532e-16 * t3) - t6) - (1.2246467991473532e-16 * t4 - t5) * (t3 - 1.2246467991473532e-16 * t6);
     N[0] = 0.0;
     N[1] = 0.0;
-    N[2] = t6 / std::sqrt(t6 * t6);
+    N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void flange_66_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = 0.12 * t0;
     const double t3 = u * t1;
-    const double t4 = t0 - 0.07639437268410976;
-    Puu[0] = 0.0;
+    const double t4 = u * t2;
+    const double t5 = t1 - 0.07639437268410976;
+    Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 1.2246467991473532e-16 * t4;
-    Puv[1] = -(1.2246467991473532e-16 * t1) - t4;
+    Puv[0] = t2 - 1.2246467991473532e-16 * t5;
+    Puv[1] = -(1.4695761589768237e-17 * t0) - t5;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -2018,7 +2027,7 @@ static inline void flange_67_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
-    const double t6 = t2 - 0.06;
+    const double t6 = t2 + -0.06;
     const double t7 = -0.07639437268410976 * (1.0 - u);
     Pu[0] = t5 - t1 - 1.2246467991473532e-16 * t6;
     Pu[1] = 1.2246467991473532e-16 * (t1 - t5) - t6;
@@ -2034,7 +2043,7 @@ static inline void flange_67_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
-    const double t6 = t2 - 0.06;
+    const double t6 = t2 + -0.06;
     const double t7 = -0.07639437268410976 * (1.0 - u);
     const double t8 = (t5 - t1 - 1.2246467991473532e-16 * t6) * (1.2246467991473532e-16 * (t7 - t4) - t3) - (1.2246467991473532e-16 * (t1 - t5) - t6) * (t4 - t7 - 1.2246467991473532e-16 * t3);
     N[0] = 0.0;
@@ -2042,18 +2051,19 @@ static inline void flange_67_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t8 / std::sqrt(t8 * t8);
 }
 static inline void flange_67_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::cos(v);
+    const double t1 = 0.12 * t0;
+    const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
+    const double t4 = u * t2;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 0.07639437268410976 - 1.2246467991473532e-16 * t0;
-    Puv[1] = 1.2246467991473532e-16 * (0.07639437268410976 - t1) - t0;
+    Puv[0] = t2 + -0.07639437268410976 - 1.4695761589768237e-17 * t0;
+    Puv[1] = 1.2246467991473532e-16 * (-t2 - -0.07639437268410976) - t1;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -2096,19 +2106,20 @@ static inline void flange_68_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void flange_68_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::sin(v);
+    const double t1 = 0.12 * std::cos(v);
+    const double t2 = 0.12 * t0;
     const double t3 = u * t1;
-    const double t4 = t0 + 0.07639437268410976;
+    const double t4 = u * t2;
+    const double t5 = t1 - -0.07639437268410976;
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 - 1.2246467991473532e-16 * t4;
-    Puv[1] = -(1.2246467991473532e-16 * t1) - t4;
+    Puv[0] = t2 - 1.2246467991473532e-16 * t5;
+    Puv[1] = -(1.4695761589768237e-17 * t0) - t5;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
@@ -2153,23 +2164,24 @@ static inline void flange_69_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t8 / std::sqrt(t8 * t8);
 }
 static inline void flange_69_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
-    const double t2 = u * t0;
+    const double t0 = std::cos(v);
+    const double t1 = 0.12 * t0;
+    const double t2 = 0.12 * std::sin(v);
     const double t3 = u * t1;
+    const double t4 = u * t2;
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = t1 + 0.07639437268410976 - 1.2246467991473532e-16 * t0;
-    Puv[1] = 1.2246467991473532e-16 * (-t1 - 0.07639437268410976) - t0;
+    Puv[0] = t2 + 0.07639437268410976 - 1.4695761589768237e-17 * t0;
+    Puv[1] = 1.2246467991473532e-16 * (-t2 - 0.07639437268410976) - t1;
     Puv[2] = 0.0;
-    Pvv[0] = t2 + 1.2246467991473532e-16 * t3;
-    Pvv[1] = t3 - 1.2246467991473532e-16 * t2;
+    Pvv[0] = t3 + 1.2246467991473532e-16 * t4;
+    Pvv[1] = t4 - 1.2246467991473532e-16 * t3;
     Pvv[2] = 0.0;
 }
 
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_70_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_70_k[] = {-0.5000000000000004, -0.1039230484541326, -0.06000000000000005, -0.8660254037844384};
 static inline void flange_70_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_70_k); }
 static inline void flange_70_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
 static inline void flange_70_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_70_k); }
@@ -2183,28 +2195,28 @@ static inline void flange_74_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_74_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_75_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_75_k); }
 static inline void flange_75_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
 static inline void flange_75_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_75_k); }
 static inline void flange_75_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_76_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_76_k); }
 static inline void flange_76_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
 static inline void flange_76_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_76_k); }
 static inline void flange_76_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_77_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_77_k); }
 static inline void flange_77_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
 static inline void flange_77_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_77_k); }
 static inline void flange_77_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384};
+static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_78_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_78_k); }
 static inline void flange_78_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
 static inline void flange_78_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_78_k); }
@@ -2218,35 +2230,35 @@ static inline void flange_79_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_79_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_80_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_80_k); }
 static inline void flange_80_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
 static inline void flange_80_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_80_k); }
 static inline void flange_80_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_81_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_81_k); }
 static inline void flange_81_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
 static inline void flange_81_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_81_k); }
 static inline void flange_81_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_82_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_82_k); }
 static inline void flange_82_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
 static inline void flange_82_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_82_k); }
 static inline void flange_82_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999};
+static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_83_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_83_k); }
 static inline void flange_83_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
 static inline void flange_83_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_83_k); }
 static inline void flange_83_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static constexpr double flange_84_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_84_k[] = {0.5000000000000001, -0.10392304845413262, 0.06000000000000001, -0.8660254037844386};
 static inline void flange_84_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_84_k); }
 static inline void flange_84_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
 static inline void flange_84_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_84_k); }
@@ -2260,28 +2272,28 @@ static inline void flange_88_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_88_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_89_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_89_k); }
 static inline void flange_89_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
 static inline void flange_89_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_89_k); }
 static inline void flange_89_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_90_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_90_k); }
 static inline void flange_90_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
 static inline void flange_90_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_90_k); }
 static inline void flange_90_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_91_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_91_k); }
 static inline void flange_91_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
 static inline void flange_91_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_91_k); }
 static inline void flange_91_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386};
+static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_92_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_92_k); }
 static inline void flange_92_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
 static inline void flange_92_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_92_k); }
@@ -2295,28 +2307,28 @@ static inline void flange_93_normal([[maybe_unused]] double u, [[maybe_unused]] 
 static inline void flange_93_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_94_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_94_k); }
 static inline void flange_94_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
 static inline void flange_94_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_94_k); }
 static inline void flange_94_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_95_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_95_k); }
 static inline void flange_95_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
 static inline void flange_95_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_95_k); }
 static inline void flange_95_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_96_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_96_k); }
 static inline void flange_96_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
 static inline void flange_96_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_96_k); }
 static inline void flange_96_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997};
+static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_97_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_97_k); }
 static inline void flange_97_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
 static inline void flange_97_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_97_k); }

@@ -74,17 +74,17 @@ static inline void drilled_4_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void drilled_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    Pu[0] = t1 - 0.3;
+    Pu[0] = t1 + -0.3;
     Pu[1] = t2 - (-0.3 * (1.0 - t0) + 0.3 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -92,10 +92,10 @@ static inline void drilled_5_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void drilled_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 - 0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 + -0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -127,7 +127,7 @@ static inline void drilled_6_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.3 * (1.0 - t2) + -0.3 * t2);
-    Pu[1] = t1 - 0.3;
+    Pu[1] = t1 + -0.3;
     Pu[2] = 0.0;
     Pv[0] = -0.38197186342054884 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -137,7 +137,7 @@ static inline void drilled_6_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 - 0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 + -0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -148,7 +148,7 @@ static inline void drilled_6_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.38197186342054884 - t1;
+    Puv[0] = -t1 - -0.38197186342054884;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -191,7 +191,7 @@ static inline void drilled_7_d2([[maybe_unused]] double u, [[maybe_unused]] doub
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.38197186342054884;
+    Puv[1] = t0 - -0.38197186342054884;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -273,17 +273,17 @@ static inline void drilled_9_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 1.0;
 }
 static inline void drilled_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    Pu[0] = t1 - 0.3;
+    Pu[0] = t1 + -0.3;
     Pu[1] = t2 - (-0.3 * (1.0 - t0) + 0.3 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -291,10 +291,10 @@ static inline void drilled_10_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     Pv[2] = 0.0;
 }
 static inline void drilled_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 - 0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 + -0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -326,7 +326,7 @@ static inline void drilled_11_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.3 * (1.0 - t2) + -0.3 * t2);
-    Pu[1] = t1 - 0.3;
+    Pu[1] = t1 + -0.3;
     Pu[2] = 0.0;
     Pv[0] = -0.38197186342054884 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -336,7 +336,7 @@ static inline void drilled_11_normal([[maybe_unused]] double u, [[maybe_unused]]
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 - 0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 + -0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -347,7 +347,7 @@ static inline void drilled_11_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.38197186342054884 - t1;
+    Puv[0] = -t1 - -0.38197186342054884;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -390,7 +390,7 @@ static inline void drilled_12_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.38197186342054884;
+    Puv[1] = t0 - -0.38197186342054884;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -443,7 +443,7 @@ static inline void drilled_13_d2([[maybe_unused]] double u, [[maybe_unused]] dou
 static inline void drilled_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.15 * std::cos(u) + 0.3;
     P[1] = 0.15 * std::sin(u) + 0.05;
-    P[2] = v - 0.5;
+    P[2] = v + -0.5;
 }
 static inline void drilled_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -(0.15 * std::sin(u));
@@ -506,17 +506,17 @@ static inline void drilled_18_d2([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.075 * t1 + u * (0.15 * std::cos(v)) + 0.3;
     P[1] = t1 * (-0.075 * (1.0 - t0) + 0.075 * t0) + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = -0.5;
 }
 static inline void drilled_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    Pu[0] = t1 - 0.075;
+    Pu[0] = t1 + -0.075;
     Pu[1] = t2 - (-0.075 * (1.0 - t0) + 0.075 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -524,10 +524,10 @@ static inline void drilled_19_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     Pv[2] = 0.0;
 }
 static inline void drilled_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.075 * (1.0 - t0) + 0.075 * t0)) + (t1 - 0.075) * (u * t1 + 0.09549296585513721 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.075 * (1.0 - t0) + 0.075 * t0)) + (t1 + -0.075) * (u * t1 + 0.09549296585513721 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -559,7 +559,7 @@ static inline void drilled_20_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
     Pu[0] = t1 - (0.075 * (1.0 - t0) + -0.075 * t0);
-    Pu[1] = t2 - 0.075;
+    Pu[1] = t2 + -0.075;
     Pu[2] = 0.0;
     Pv[0] = -0.09549296585513721 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -569,7 +569,7 @@ static inline void drilled_20_normal([[maybe_unused]] double u, [[maybe_unused]]
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.075 * (1.0 - t0) + -0.075 * t0)) - (t2 - 0.075) * (-0.09549296585513721 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.075 * (1.0 - t0) + -0.075 * t0)) - (t2 + -0.075) * (-0.09549296585513721 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -580,7 +580,7 @@ static inline void drilled_20_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.09549296585513721 - t1;
+    Puv[0] = -t1 - -0.09549296585513721;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -623,7 +623,7 @@ static inline void drilled_21_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.09549296585513721;
+    Puv[1] = t0 - -0.09549296585513721;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -705,17 +705,17 @@ static inline void drilled_23_d2([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.075 * t1 + u * (0.15 * std::cos(v)) + 0.3;
     P[1] = t1 * (-0.075 * (1.0 - t0) + 0.075 * t0) + u * (0.15 * std::sin(v)) + 0.05;
     P[2] = 1.5;
 }
 static inline void drilled_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    Pu[0] = t1 - 0.075;
+    Pu[0] = t1 + -0.075;
     Pu[1] = t2 - (-0.075 * (1.0 - t0) + 0.075 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -723,10 +723,10 @@ static inline void drilled_24_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     Pv[2] = 0.0;
 }
 static inline void drilled_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.075 * (1.0 - t0) + 0.075 * t0)) + (t1 - 0.075) * (u * t1 + 0.09549296585513721 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.075 * (1.0 - t0) + 0.075 * t0)) + (t1 + -0.075) * (u * t1 + 0.09549296585513721 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -758,7 +758,7 @@ static inline void drilled_25_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
     Pu[0] = t1 - (0.075 * (1.0 - t0) + -0.075 * t0);
-    Pu[1] = t2 - 0.075;
+    Pu[1] = t2 + -0.075;
     Pu[2] = 0.0;
     Pv[0] = -0.09549296585513721 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -768,7 +768,7 @@ static inline void drilled_25_normal([[maybe_unused]] double u, [[maybe_unused]]
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.15 * std::cos(v);
     const double t2 = 0.15 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.075 * (1.0 - t0) + -0.075 * t0)) - (t2 - 0.075) * (-0.09549296585513721 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.075 * (1.0 - t0) + -0.075 * t0)) - (t2 + -0.075) * (-0.09549296585513721 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -779,7 +779,7 @@ static inline void drilled_25_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.09549296585513721 - t1;
+    Puv[0] = -t1 - -0.09549296585513721;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -822,7 +822,7 @@ static inline void drilled_26_d2([[maybe_unused]] double u, [[maybe_unused]] dou
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.09549296585513721;
+    Puv[1] = t0 - -0.09549296585513721;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

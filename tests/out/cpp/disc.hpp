@@ -62,17 +62,17 @@ static inline void frustum_4_normal([[maybe_unused]] double u, [[maybe_unused]] 
 
 // patch frustum_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void frustum_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.3 * t1 + u * (0.6 * std::cos(v));
     P[1] = (-0.3 * (1.0 - t0) + 0.3 * t0) * t1 + u * (0.6 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void frustum_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    Pu[0] = t1 - 0.3;
+    Pu[0] = t1 + -0.3;
     Pu[1] = t2 - (-0.3 * (1.0 - t0) + 0.3 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -80,10 +80,10 @@ static inline void frustum_5_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void frustum_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.6 * std::cos(v);
     const double t2 = 0.6 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 - 0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.3 * (1.0 - t0) + 0.3 * t0)) + (t1 + -0.3) * (u * t1 + 0.38197186342054884 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -102,7 +102,7 @@ static inline void frustum_6_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.3 * (1.0 - t2) + -0.3 * t2);
-    Pu[1] = t1 - 0.3;
+    Pu[1] = t1 + -0.3;
     Pu[2] = 0.0;
     Pv[0] = -0.38197186342054884 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -112,7 +112,7 @@ static inline void frustum_6_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t0 = 0.6 * std::cos(v);
     const double t1 = 0.6 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 - 0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.3 * (1.0 - t2) + -0.3 * t2)) - (t1 + -0.3) * (-0.38197186342054884 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -198,17 +198,17 @@ static inline void frustum_9_normal([[maybe_unused]] double u, [[maybe_unused]] 
 
 // patch frustum_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void frustum_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 0.8;
 }
 static inline void frustum_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    Pu[0] = t1 - 0.15;
+    Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -216,10 +216,10 @@ static inline void frustum_10_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     Pv[2] = 0.0;
 }
 static inline void frustum_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 - 0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -238,7 +238,7 @@ static inline void frustum_11_d1([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
     Pu[0] = t1 - (0.15 * (1.0 - t0) + -0.15 * t0);
-    Pu[1] = t2 - 0.15;
+    Pu[1] = t2 + -0.15;
     Pu[2] = 0.0;
     Pv[0] = -0.19098593171027442 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -248,7 +248,7 @@ static inline void frustum_11_normal([[maybe_unused]] double u, [[maybe_unused]]
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.15 * (1.0 - t0) + -0.15 * t0)) - (t2 - 0.15) * (-0.19098593171027442 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.15 * (1.0 - t0) + -0.15 * t0)) - (t2 + -0.15) * (-0.19098593171027442 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);

@@ -27,11 +27,10 @@ static inline void whole_0_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = std::sin(v);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 0.5 * t6 + t7 + 0.4166666666666667 * t8;
-    Pu[0] = t4 * t9;
-    Pu[1] = t5 * t9;
-    Pu[2] = -1.5 * t6 - -0.5 * (3.0 * t1) + -1.5 * t7 + -0.3333333333333333 * t8;
+    const double t8 = 0.5 * t6 + t7 + 1.25 * t2;
+    Pu[0] = t4 * t8;
+    Pu[1] = t5 * t8;
+    Pu[2] = -1.5 * t6 - -1.5 * t1 + -1.5 * t7 - t2;
     Pv[0] = -(t3 * t5);
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
@@ -47,18 +46,17 @@ static inline void whole_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t3 * t6;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 0.5 * t8 + t9 + 0.4166666666666667 * t10;
-    const double t12 = -1.5 * t8 - -0.5 * (3.0 * t1) + -1.5 * t9 + -0.3333333333333333 * t10;
-    const double t13 = t5 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t6 * t11) + t5 * (t4 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.5 * t8 + t9 + 1.25 * t2;
+    const double t11 = -1.5 * t8 - -1.5 * t1 + -1.5 * t9 - t2;
+    const double t12 = t5 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t6 * t10) + t5 * (t4 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch whole_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -82,12 +80,10 @@ static inline void whole_1_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 0.4166666666666667 * t8 + (1.5 * t6 - 0.4166666666666667 * t9 + 1.5 * t7);
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = -0.5 * t6 - -0.3333333333333333 * t9 + 0.5 * t7 + 0.3333333333333333 * t8;
+    const double t8 = 1.25 * t2 + (1.5 * t6 - 1.25 * t1 + 1.5 * t7);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = t2 + (t1 + -0.5 * t6 + 0.5 * t7);
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -103,19 +99,17 @@ static inline void whole_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 0.4166666666666667 * t10 + (1.5 * t8 - 0.4166666666666667 * t11 + 1.5 * t9);
-    const double t13 = -0.5 * t8 - -0.3333333333333333 * t11 + 0.5 * t9 + 0.3333333333333333 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 1.25 * t2 + (1.5 * t8 - 1.25 * t1 + 1.5 * t9);
+    const double t11 = t2 + (t1 + -0.5 * t8 + 0.5 * t9);
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch whole_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -138,11 +132,10 @@ static inline void whole_2_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t1;
-    const double t9 = 0.5 * t7 + (t6 - 0.4166666666666667 * t8);
-    Pu[0] = t3 * t9;
-    Pu[1] = t4 * t9;
-    Pu[2] = 1.5 * t7 + (1.5 * t6 - 0.3333333333333333 * t8) + 0.5 * (3.0 * t2);
+    const double t8 = 0.5 * t7 + (t6 - 1.25 * t1);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 1.5 * t7 + (1.5 * t6 - t1) + 1.5 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -158,18 +151,17 @@ static inline void whole_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t1;
-    const double t11 = 0.5 * t9 + (t8 - 0.4166666666666667 * t10);
-    const double t12 = 1.5 * t9 + (1.5 * t8 - 0.3333333333333333 * t10) + 0.5 * (3.0 * t2);
-    const double t13 = t6 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t4 * t11) + t6 * (t3 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.5 * t9 + (t8 - 1.25 * t1);
+    const double t11 = 1.5 * t9 + (1.5 * t8 - t1) + 1.5 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch per_patch_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -192,11 +184,10 @@ static inline void per_patch_0_d1([[maybe_unused]] double u, [[maybe_unused]] do
     const double t5 = std::sin(v);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 0.5 * t6 + t7 + 0.4166666666666667 * t8;
-    Pu[0] = t4 * t9;
-    Pu[1] = t5 * t9;
-    Pu[2] = -1.5 * t6 - -0.5 * (3.0 * t1) + -1.5 * t7 + -0.3333333333333333 * t8;
+    const double t8 = 0.5 * t6 + t7 + 1.25 * t2;
+    Pu[0] = t4 * t8;
+    Pu[1] = t5 * t8;
+    Pu[2] = -1.5 * t6 - -1.5 * t1 + -1.5 * t7 - t2;
     Pv[0] = -(t3 * t5);
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
@@ -212,18 +203,17 @@ static inline void per_patch_0_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t7 = t3 * t6;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 0.5 * t8 + t9 + 0.4166666666666667 * t10;
-    const double t12 = -1.5 * t8 - -0.5 * (3.0 * t1) + -1.5 * t9 + -0.3333333333333333 * t10;
-    const double t13 = t5 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t6 * t11) + t5 * (t4 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.5 * t8 + t9 + 1.25 * t2;
+    const double t11 = -1.5 * t8 - -1.5 * t1 + -1.5 * t9 - t2;
+    const double t12 = t5 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t6 * t10) + t5 * (t4 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch per_patch_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -247,12 +237,10 @@ static inline void per_patch_1_d1([[maybe_unused]] double u, [[maybe_unused]] do
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 0.4166666666666667 * t8 + (1.5 * t6 - 0.4166666666666667 * t9 + 1.5 * t7);
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = -0.5 * t6 - -0.3333333333333333 * t9 + 0.5 * t7 + 0.3333333333333333 * t8;
+    const double t8 = 1.25 * t2 + (1.5 * t6 - 1.25 * t1 + 1.5 * t7);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = t2 + (t1 + -0.5 * t6 + 0.5 * t7);
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -268,19 +256,17 @@ static inline void per_patch_1_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 0.4166666666666667 * t10 + (1.5 * t8 - 0.4166666666666667 * t11 + 1.5 * t9);
-    const double t13 = -0.5 * t8 - -0.3333333333333333 * t11 + 0.5 * t9 + 0.3333333333333333 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 1.25 * t2 + (1.5 * t8 - 1.25 * t1 + 1.5 * t9);
+    const double t11 = t2 + (t1 + -0.5 * t8 + 0.5 * t9);
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch per_patch_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -303,11 +289,10 @@ static inline void per_patch_2_d1([[maybe_unused]] double u, [[maybe_unused]] do
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t1;
-    const double t9 = 0.5 * t7 + (t6 - 0.4166666666666667 * t8);
-    Pu[0] = t3 * t9;
-    Pu[1] = t4 * t9;
-    Pu[2] = 1.5 * t7 + (1.5 * t6 - 0.3333333333333333 * t8) + 0.5 * (3.0 * t2);
+    const double t8 = 0.5 * t7 + (t6 - 1.25 * t1);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 1.5 * t7 + (1.5 * t6 - t1) + 1.5 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -323,18 +308,17 @@ static inline void per_patch_2_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t1;
-    const double t11 = 0.5 * t9 + (t8 - 0.4166666666666667 * t10);
-    const double t12 = 1.5 * t9 + (1.5 * t8 - 0.3333333333333333 * t10) + 0.5 * (3.0 * t2);
-    const double t13 = t6 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t4 * t11) + t6 * (t3 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.5 * t9 + (t8 - 1.25 * t1);
+    const double t11 = 1.5 * t9 + (1.5 * t8 - t1) + 1.5 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 struct PatchInfo {

@@ -52,17 +52,17 @@ static inline void a_4_normal([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch a_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void a_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void a_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    Pu[0] = t1 - 0.2;
+    Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -70,10 +70,10 @@ static inline void a_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, 
     Pv[2] = 0.0;
 }
 static inline void a_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 - 0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -92,7 +92,7 @@ static inline void a_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, 
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.2 * (1.0 - t2) + -0.2 * t2);
-    Pu[1] = t1 - 0.2;
+    Pu[1] = t1 + -0.2;
     Pu[2] = 0.0;
     Pv[0] = -0.25464790894703254 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -102,7 +102,7 @@ static inline void a_6_normal([[maybe_unused]] double u, [[maybe_unused]] double
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.2 * (1.0 - t2) + -0.2 * t2)) - (t1 - 0.2) * (-0.25464790894703254 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.2 * (1.0 - t2) + -0.2 * t2)) - (t1 + -0.2) * (-0.25464790894703254 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -188,17 +188,17 @@ static inline void a_9_normal([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch a_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void a_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 1.0;
 }
 static inline void a_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    Pu[0] = t1 - 0.2;
+    Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -206,10 +206,10 @@ static inline void a_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v,
     Pv[2] = 0.0;
 }
 static inline void a_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 - 0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -228,7 +228,7 @@ static inline void a_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v,
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.2 * (1.0 - t2) + -0.2 * t2);
-    Pu[1] = t1 - 0.2;
+    Pu[1] = t1 + -0.2;
     Pu[2] = 0.0;
     Pv[0] = -0.25464790894703254 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -238,7 +238,7 @@ static inline void a_11_normal([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t0 = 0.4 * std::cos(v);
     const double t1 = 0.4 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.2 * (1.0 - t2) + -0.2 * t2)) - (t1 - 0.2) * (-0.25464790894703254 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.2 * (1.0 - t2) + -0.2 * t2)) - (t1 + -0.2) * (-0.25464790894703254 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -390,17 +390,17 @@ static inline void c_4_normal([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch c_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void c_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v)) + 4.0;
     P[1] = t1 * (-0.25 * (1.0 - t0) + 0.25 * t0) + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void c_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    Pu[0] = t1 - 0.25;
+    Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -408,10 +408,10 @@ static inline void c_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, 
     Pv[2] = 0.0;
 }
 static inline void c_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 - 0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -430,7 +430,7 @@ static inline void c_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, 
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
     Pu[0] = t1 - (0.25 * (1.0 - t0) + -0.25 * t0);
-    Pu[1] = t2 - 0.25;
+    Pu[1] = t2 + -0.25;
     Pu[2] = 0.0;
     Pv[0] = -0.3183098861837907 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -440,7 +440,7 @@ static inline void c_6_normal([[maybe_unused]] double u, [[maybe_unused]] double
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.25 * (1.0 - t0) + -0.25 * t0)) - (t2 - 0.25) * (-0.3183098861837907 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.25 * (1.0 - t0) + -0.25 * t0)) - (t2 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));

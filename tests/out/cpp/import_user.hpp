@@ -74,17 +74,17 @@ static inline void pegs_4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    Pu[0] = t1 - 0.1;
+    Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -92,10 +92,10 @@ static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void pegs_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 - 0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -127,7 +127,7 @@ static inline void pegs_6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
-    Pu[1] = t1 - 0.1;
+    Pu[1] = t1 + -0.1;
     Pu[2] = 0.0;
     Pv[0] = -0.12732395447351627 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -137,7 +137,7 @@ static inline void pegs_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 - 0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -148,7 +148,7 @@ static inline void pegs_6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.12732395447351627 - t1;
+    Puv[0] = -t1 - -0.12732395447351627;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -191,7 +191,7 @@ static inline void pegs_7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.12732395447351627;
+    Puv[1] = t0 - -0.12732395447351627;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -273,17 +273,17 @@ static inline void pegs_9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
 static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    Pu[0] = t1 - 0.1;
+    Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -291,10 +291,10 @@ static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void pegs_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 - 0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -326,7 +326,7 @@ static inline void pegs_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
-    Pu[1] = t1 - 0.1;
+    Pu[1] = t1 + -0.1;
     Pu[2] = 0.0;
     Pv[0] = -0.12732395447351627 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -336,7 +336,7 @@ static inline void pegs_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 - 0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -347,7 +347,7 @@ static inline void pegs_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.12732395447351627 - t1;
+    Puv[0] = -t1 - -0.12732395447351627;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -390,7 +390,7 @@ static inline void pegs_12_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.12732395447351627;
+    Puv[1] = t0 - -0.12732395447351627;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -571,17 +571,17 @@ static inline void pegs_19_d2([[maybe_unused]] double u, [[maybe_unused]] double
 // patch pegs_20: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    Pu[0] = t1 - 0.1;
+    Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -589,10 +589,10 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 - 0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -630,7 +630,7 @@ static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
-    Pu[1] = t1 - 0.1;
+    Pu[1] = t1 + -0.1;
     Pu[2] = 0.0;
     Pv[0] = -0.12732395447351627 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -640,7 +640,7 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 - 0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -651,7 +651,7 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.12732395447351627 - t1;
+    Puv[0] = -t1 - -0.12732395447351627;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -700,7 +700,7 @@ static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.12732395447351627;
+    Puv[1] = t0 - -0.12732395447351627;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -800,17 +800,17 @@ static inline void pegs_24_d2([[maybe_unused]] double u, [[maybe_unused]] double
 // patch pegs_25: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
     P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
     P[2] = 1.0;
 }
 static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    Pu[0] = t1 - 0.1;
+    Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -818,10 +818,10 @@ static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.2 * std::cos(v);
     const double t2 = 0.2 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 - 0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -859,7 +859,7 @@ static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
-    Pu[1] = t1 - 0.1;
+    Pu[1] = t1 + -0.1;
     Pu[2] = 0.0;
     Pv[0] = -0.12732395447351627 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -869,7 +869,7 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 0.2 * std::cos(v);
     const double t1 = 0.2 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 - 0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -880,7 +880,7 @@ static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.12732395447351627 - t1;
+    Puv[0] = -t1 - -0.12732395447351627;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -929,7 +929,7 @@ static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.12732395447351627;
+    Puv[1] = t0 - -0.12732395447351627;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

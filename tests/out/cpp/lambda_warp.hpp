@@ -33,8 +33,8 @@ static inline void twisted_0_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pu[0] = -(t3 * t7);
     Pu[1] = t1 * t7;
     Pu[2] = 0.0;
-    Pv[0] = (t2 - u * t3) * t10 + t7 * (-(0.5 * t4) - u * t2);
-    Pv[1] = (u * t1 + t4) * t10 + t7 * (0.5 * t2 - u * t4);
+    Pv[0] = (t2 - u * t3) * t10 + t7 * (-(0.25 * t3) - u * t2);
+    Pv[1] = (u * t1 + t4) * t10 + t7 * (0.25 * t1 - u * t4);
     Pv[2] = t6 * t10 + t7 * t9;
 }
 static inline void twisted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -54,7 +54,7 @@ static inline void twisted_0_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t13 = t6 * t12 + t7 * t11;
     const double t14 = t9 * t13;
     const double t15 = t8 * t13;
-    const double t16 = -(t8 * ((u * t1 + t4) * t12 + t7 * (0.5 * t2 - u * t4))) - t9 * ((t2 - u * t3) * t12 + t7 * (-(0.5 * t4) - u * t2));
+    const double t16 = -(t8 * ((u * t1 + t4) * t12 + t7 * (0.25 * t1 - u * t4))) - t9 * ((t2 - u * t3) * t12 + t7 * (-(0.25 * t3) - u * t2));
     const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t14 * t14));
     N[0] = t14 / t17;
     N[1] = t15 / t17;
@@ -78,17 +78,16 @@ static inline void twisted_1_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t2 = std::sin(t0);
     const double t3 = 1.0 - t1;
     const double t4 = u * t1 + u * t3;
-    const double t5 = 0.5 * t1;
-    const double t6 = 0.1 * (t4 * t4) + 1.0;
-    const double t7 = 0.5 * t2;
-    const double t8 = u * t7;
-    const double t9 = t1 - t8 + (t3 + t8);
-    const double t10 = 0.1 * (t9 * (2.0 * t4));
-    Pu[0] = (-0.5 * t1 - v * t2) * t10 + t6 * (-(-0.5 * t7) - v * t5);
-    Pu[1] = (v * t1 + -0.5 * t2) * t10 + t6 * (-0.5 * t5 - v * t7);
-    Pu[2] = t4 * t10 + t6 * t9;
-    Pv[0] = -(t2 * t6);
-    Pv[1] = t1 * t6;
+    const double t5 = 0.1 * (t4 * t4) + 1.0;
+    const double t6 = 0.5 * t2;
+    const double t7 = u * t6;
+    const double t8 = t1 - t7 + (t3 + t7);
+    const double t9 = 0.1 * (t8 * (2.0 * t4));
+    Pu[0] = (-0.5 * t1 - v * t2) * t9 + t5 * (-(-0.25 * t2) - v * (0.5 * t1));
+    Pu[1] = (v * t1 + -0.5 * t2) * t9 + t5 * (-0.25 * t1 - v * t6);
+    Pu[2] = t4 * t9 + t5 * t8;
+    Pv[0] = -(t2 * t5);
+    Pv[1] = t1 * t5;
     Pv[2] = 0.0;
 }
 static inline void twisted_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -97,24 +96,23 @@ static inline void twisted_1_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t2 = std::sin(t0);
     const double t3 = 1.0 - t1;
     const double t4 = u * t1 + u * t3;
-    const double t5 = 0.5 * t1;
-    const double t6 = 0.1 * (t4 * t4) + 1.0;
-    const double t7 = 0.5 * t2;
-    const double t8 = u * t7;
-    const double t9 = t1 - t8 + (t3 + t8);
-    const double t10 = 0.1 * (t9 * (2.0 * t4));
-    const double t11 = t4 * t10 + t6 * t9;
-    const double t12 = t2 * t6;
-    const double t13 = t1 * t6;
-    const double t14 = t11 * t13;
-    const double t15 = -t14;
-    const double t16 = t11 * t12;
-    const double t17 = -t16;
-    const double t18 = ((v * t1 + -0.5 * t2) * t10 + t6 * (-0.5 * t5 - v * t7)) * t12 + ((-0.5 * t1 - v * t2) * t10 + t6 * (-(-0.5 * t7) - v * t5)) * t13;
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = -(t14 / t19);
-    N[1] = -(t16 / t19);
-    N[2] = t18 / t19;
+    const double t5 = 0.1 * (t4 * t4) + 1.0;
+    const double t6 = 0.5 * t2;
+    const double t7 = u * t6;
+    const double t8 = t1 - t7 + (t3 + t7);
+    const double t9 = 0.1 * (t8 * (2.0 * t4));
+    const double t10 = t4 * t9 + t5 * t8;
+    const double t11 = t2 * t5;
+    const double t12 = t1 * t5;
+    const double t13 = t10 * t12;
+    const double t14 = -t13;
+    const double t15 = t10 * t11;
+    const double t16 = -t15;
+    const double t17 = ((v * t1 + -0.5 * t2) * t9 + t5 * (-0.25 * t1 - v * t6)) * t11 + ((-0.5 * t1 - v * t2) * t9 + t5 * (-(-0.25 * t2) - v * (0.5 * t1))) * t12;
+    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
+    N[0] = -(t13 / t18);
+    N[1] = -(t15 / t18);
+    N[2] = t17 / t18;
 }
 
 // patch twisted_2: z in [0.0, 2.0], x in [-0.5, 0.5]
@@ -140,8 +138,8 @@ static inline void twisted_2_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t8 = u * t7;
     const double t9 = t1 - t8 + (t3 + t8);
     const double t10 = 0.1 * (t9 * (2.0 * t4));
-    Pu[0] = (v * t1 + -0.5 * t2) * t10 + t6 * (-0.5 * t5 - v * t7);
-    Pu[1] = (v * t2 + t5) * t10 + t6 * (v * t5 - 0.5 * t7);
+    Pu[0] = (v * t1 + -0.5 * t2) * t10 + t6 * (-0.25 * t1 - v * t7);
+    Pu[1] = (v * t2 + t5) * t10 + t6 * (v * t5 - 0.25 * t2);
     Pu[2] = t4 * t10 + t6 * t9;
     Pv[0] = t1 * t6;
     Pv[1] = t2 * t6;
@@ -165,7 +163,7 @@ static inline void twisted_2_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t14 = t11 * t13;
     const double t15 = t11 * t12;
     const double t16 = -t15;
-    const double t17 = ((v * t1 + -0.5 * t2) * t10 + t6 * (-0.5 * t5 - v * t7)) * t12 - t13 * ((v * t2 + t5) * t10 + t6 * (v * t5 - 0.5 * t7));
+    const double t17 = ((v * t1 + -0.5 * t2) * t10 + t6 * (-0.25 * t1 - v * t7)) * t12 - t13 * ((v * t2 + t5) * t10 + t6 * (v * t5 - 0.25 * t2));
     const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
     N[0] = -(t15 / t18);
     N[1] = t14 / t18;
@@ -186,45 +184,43 @@ static inline void twisted_3_eval([[maybe_unused]] double u, [[maybe_unused]] do
 static inline void twisted_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
-    const double t2 = 0.5 * t1;
-    const double t3 = std::sin(t0);
-    const double t4 = 0.5 * t3;
-    const double t5 = 1.0 - t1;
-    const double t6 = v * t1 + v * t5;
-    const double t7 = 0.1 * (t6 * t6) + 1.0;
-    const double t8 = v * t4;
-    const double t9 = t1 - t8 + (t5 + t8);
-    const double t10 = 0.1 * (2.0 * t6 * t9);
-    Pu[0] = t1 * t7;
-    Pu[1] = t3 * t7;
+    const double t2 = std::sin(t0);
+    const double t3 = 0.5 * t2;
+    const double t4 = 1.0 - t1;
+    const double t5 = v * t1 + v * t4;
+    const double t6 = 0.1 * (t5 * t5) + 1.0;
+    const double t7 = v * t3;
+    const double t8 = t1 - t7 + (t4 + t7);
+    const double t9 = 0.1 * (2.0 * t5 * t8);
+    Pu[0] = t1 * t6;
+    Pu[1] = t2 * t6;
     Pu[2] = 0.0;
-    Pv[0] = (u * t1 + t4) * t10 + t7 * (0.5 * t2 - u * t4);
-    Pv[1] = (u * t3 + -0.5 * t1) * t10 + t7 * (u * t2 - -0.5 * t4);
-    Pv[2] = t6 * t10 + t7 * t9;
+    Pv[0] = (u * t1 + t3) * t9 + t6 * (0.25 * t1 - u * t3);
+    Pv[1] = (u * t2 + -0.5 * t1) * t9 + t6 * (u * (0.5 * t1) - -0.25 * t2);
+    Pv[2] = t5 * t9 + t6 * t8;
 }
 static inline void twisted_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * v;
     const double t1 = std::cos(t0);
-    const double t2 = 0.5 * t1;
-    const double t3 = std::sin(t0);
-    const double t4 = 0.5 * t3;
-    const double t5 = 1.0 - t1;
-    const double t6 = v * t1 + v * t5;
-    const double t7 = 0.1 * (t6 * t6) + 1.0;
-    const double t8 = t3 * t7;
-    const double t9 = t1 * t7;
-    const double t10 = v * t4;
-    const double t11 = t1 - t10 + (t5 + t10);
-    const double t12 = 0.1 * (2.0 * t6 * t11);
-    const double t13 = t6 * t12 + t7 * t11;
-    const double t14 = t9 * t13;
-    const double t15 = t8 * t13;
-    const double t16 = -t14;
-    const double t17 = t9 * ((u * t3 + -0.5 * t1) * t12 + t7 * (u * t2 - -0.5 * t4)) - t8 * ((u * t1 + t4) * t12 + t7 * (0.5 * t2 - u * t4));
-    const double t18 = std::sqrt(t17 * t17 + (t15 * t15 + t16 * t16));
-    N[0] = t15 / t18;
-    N[1] = -(t14 / t18);
-    N[2] = t17 / t18;
+    const double t2 = std::sin(t0);
+    const double t3 = 0.5 * t2;
+    const double t4 = 1.0 - t1;
+    const double t5 = v * t1 + v * t4;
+    const double t6 = 0.1 * (t5 * t5) + 1.0;
+    const double t7 = t2 * t6;
+    const double t8 = t1 * t6;
+    const double t9 = v * t3;
+    const double t10 = t1 - t9 + (t4 + t9);
+    const double t11 = 0.1 * (2.0 * t5 * t10);
+    const double t12 = t5 * t11 + t6 * t10;
+    const double t13 = t8 * t12;
+    const double t14 = t7 * t12;
+    const double t15 = -t13;
+    const double t16 = t8 * ((u * t2 + -0.5 * t1) * t11 + t6 * (u * (0.5 * t1) - -0.25 * t2)) - t7 * ((u * t1 + t3) * t11 + t6 * (0.25 * t1 - u * t3));
+    const double t17 = std::sqrt(t16 * t16 + (t14 * t14 + t15 * t15));
+    N[0] = t14 / t17;
+    N[1] = -(t13 / t17);
+    N[2] = t16 / t17;
 }
 
 // patch twisted_4: x in [-0.5, 0.5], y in [-0.5, 0.5]

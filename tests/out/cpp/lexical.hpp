@@ -9,46 +9,42 @@ namespace shapes_gen::lexical {
 
 // patch tilted_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.25]
 static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.5 * std::cos(u);
-    const double t1 = 0.5 * std::sin(u);
-    const double t2 = 0.984807753012208 * t1;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    const double t2 = 0.492403876506104 * t1;
     const double t3 = 0.17364817766693033 * v;
-    P[0] = 0.7071067811865476 * t0 + 0.7071067811865475 * (t3 - t2);
-    P[1] = 0.7071067811865476 * (t2 - t3) + 0.7071067811865475 * t0;
-    P[2] = 0.984807753012208 * v + 0.17364817766693033 * t1;
+    P[0] = 0.3535533905932738 * t0 + 0.7071067811865475 * (t3 - t2);
+    P[1] = 0.7071067811865476 * (t2 - t3) + 0.35355339059327373 * t0;
+    P[2] = 0.984807753012208 * v + 0.08682408883346517 * t1;
 }
 static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(u);
-    const double t1 = 0.5 * std::sin(u);
-    const double t2 = 0.984807753012208 * t0;
-    Pu[0] = -(0.7071067811865476 * t1) - 0.7071067811865475 * t2;
-    Pu[1] = 0.7071067811865476 * t2 - 0.7071067811865475 * t1;
-    Pu[2] = 0.17364817766693033 * t0;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    Pu[0] = -(0.3535533905932738 * t1) - 0.34818212016000943 * t0;
+    Pu[1] = 0.3481821201600095 * t0 - 0.35355339059327373 * t1;
+    Pu[2] = 0.08682408883346517 * t0;
     Pv[0] = 0.12278780396897282;
     Pv[1] = -0.12278780396897285;
     Pv[2] = 0.984807753012208;
 }
 static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(u);
-    const double t1 = 0.5 * std::sin(u);
-    const double t2 = 0.984807753012208 * t0;
-    const double t3 = -(0.7071067811865476 * t1) - 0.7071067811865475 * t2;
-    const double t4 = 0.7071067811865476 * t2 - 0.7071067811865475 * t1;
-    const double t5 = 0.17364817766693033 * t0;
-    const double t6 = 0.984807753012208 * t4 - -0.12278780396897285 * t5;
-    const double t7 = 0.12278780396897282 * t5 - 0.984807753012208 * t3;
-    const double t8 = -0.12278780396897285 * t3 - 0.12278780396897282 * t4;
-    const double t9 = std::sqrt(t8 * t8 + (t7 * t7 + t6 * t6));
-    N[0] = t6 / t9;
-    N[1] = t7 / t9;
-    N[2] = t8 / t9;
+    const double t0 = std::cos(u);
+    const double t1 = std::sin(u);
+    const double t2 = -(0.3535533905932738 * t1) - 0.34818212016000943 * t0;
+    const double t3 = 0.3481821201600095 * t0 - 0.35355339059327373 * t1;
+    const double t4 = 0.984807753012208 * t3 - -0.010660939199468205 * t0;
+    const double t5 = 0.010660939199468202 * t0 - 0.984807753012208 * t2;
+    const double t6 = -0.12278780396897285 * t2 - 0.12278780396897282 * t3;
+    const double t7 = std::sqrt(t6 * t6 + (t5 * t5 + t4 * t4));
+    N[0] = t4 / t7;
+    N[1] = t5 / t7;
+    N[2] = t6 / t7;
 }
 
 // patch tilted_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
 static inline void tilted_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.984807753012208 * v;
-    P[0] = 0.7071067811865476 * u - 0.7071067811865475 * t0;
-    P[1] = 0.7071067811865476 * t0 + 0.7071067811865475 * u;
+    P[0] = 0.7071067811865476 * u - 0.6963642403200189 * v;
+    P[1] = 0.696364240320019 * v + 0.7071067811865475 * u;
     P[2] = 0.17364817766693033 * v;
 }
 static inline void tilted_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -67,55 +63,50 @@ static inline void tilted_4_normal([[maybe_unused]] double u, [[maybe_unused]] d
 
 // patch tilted_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void tilted_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
     const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
-    P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
+    P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
+    P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
 static inline void tilted_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.25;
+    const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = u * t1 + 0.3183098861837907 * (1.0 - u);
-    const double t8 = 0.984807753012208 * t7;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t6 = u * t1 + 0.3183098861837907 * (1.0 - u);
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = -(0.7071067811865476 * t3) - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t3;
-    Pv[2] = 0.17364817766693033 * t7;
+    Pv[0] = -(0.7071067811865476 * t3) - 0.6963642403200189 * t6;
+    Pv[1] = 0.696364240320019 * t6 - 0.7071067811865475 * t3;
+    Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.25;
+    const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = u * t1 + 0.3183098861837907 * (1.0 - u);
-    const double t11 = 0.984807753012208 * t10;
-    const double t12 = -(0.7071067811865476 * t3) - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 - 0.7071067811865475 * t3;
-    const double t14 = 0.17364817766693033 * t10;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = -(t15 / t18);
-    N[1] = -(t16 / t18);
-    N[2] = -(t17 / t18);
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = u * t1 + 0.3183098861837907 * (1.0 - u);
+    const double t10 = -(0.7071067811865476 * t3) - 0.6963642403200189 * t9;
+    const double t11 = 0.696364240320019 * t9 - 0.7071067811865475 * t3;
+    const double t12 = 0.17364817766693033 * t9;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = -(t13 / t16);
+    N[1] = -(t14 / t16);
+    N[2] = -(t15 / t16);
 }
 
 // patch tilted_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -124,9 +115,8 @@ static inline void tilted_6_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     const double t3 = 0.25 * t0 + u * (0.5 * std::sin(v));
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
-    P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
+    P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
+    P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
 static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -135,15 +125,13 @@ static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t5 = t1 - 0.25;
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = -0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t8 = 0.984807753012208 * t2;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t5 = t1 + -0.25;
+    const double t6 = -0.3183098861837907 * (1.0 - u) - u * t1;
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = 0.7071067811865476 * t7 - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 + 0.7071067811865475 * t7;
+    Pv[0] = 0.7071067811865476 * t6 - 0.6963642403200189 * t2;
+    Pv[1] = 0.696364240320019 * t2 + 0.7071067811865475 * t6;
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -152,23 +140,21 @@ static inline void tilted_6_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t5 = t1 - 0.25;
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = -0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t11 = 0.984807753012208 * t2;
-    const double t12 = 0.7071067811865476 * t10 - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 + 0.7071067811865475 * t10;
-    const double t14 = 0.17364817766693033 * t2;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = -(t15 / t18);
-    N[1] = -(t16 / t18);
-    N[2] = -(t17 / t18);
+    const double t5 = t1 + -0.25;
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = -0.3183098861837907 * (1.0 - u) - u * t1;
+    const double t10 = 0.7071067811865476 * t9 - 0.6963642403200189 * t2;
+    const double t11 = 0.696364240320019 * t2 + 0.7071067811865475 * t9;
+    const double t12 = 0.17364817766693033 * t2;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = -(t13 / t16);
+    N[1] = -(t14 / t16);
+    N[2] = -(t15 / t16);
 }
 
 // patch tilted_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -177,9 +163,8 @@ static inline void tilted_7_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
     const double t3 = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
-    P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
+    P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
+    P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
 static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -189,15 +174,13 @@ static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
     const double t5 = t1 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = u * t0 + -0.3183098861837907 * (1.0 - u);
-    const double t8 = 0.984807753012208 * t7;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t6 = u * t0 + -0.3183098861837907 * (1.0 - u);
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = -(0.7071067811865476 * t2) - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t2;
-    Pv[2] = 0.17364817766693033 * t7;
+    Pv[0] = -(0.7071067811865476 * t2) - 0.6963642403200189 * t6;
+    Pv[1] = 0.696364240320019 * t6 - 0.7071067811865475 * t2;
+    Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
@@ -206,22 +189,20 @@ static inline void tilted_7_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
     const double t5 = t1 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = u * t0 + -0.3183098861837907 * (1.0 - u);
-    const double t11 = 0.984807753012208 * t10;
-    const double t12 = -(0.7071067811865476 * t2) - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 - 0.7071067811865475 * t2;
-    const double t14 = 0.17364817766693033 * t10;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = -(t15 / t18);
-    N[1] = -(t16 / t18);
-    N[2] = -(t17 / t18);
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = u * t0 + -0.3183098861837907 * (1.0 - u);
+    const double t10 = -(0.7071067811865476 * t2) - 0.6963642403200189 * t9;
+    const double t11 = 0.696364240320019 * t9 - 0.7071067811865475 * t2;
+    const double t12 = 0.17364817766693033 * t9;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = -(t13 / t16);
+    N[1] = -(t14 / t16);
+    N[2] = -(t15 / t16);
 }
 
 // patch tilted_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -230,9 +211,8 @@ static inline void tilted_8_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
     const double t3 = u * (0.5 * std::sin(v)) + -0.25 * t0;
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
-    P[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t2;
+    P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
+    P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
 static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -240,16 +220,14 @@ static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t4 = 0.984807753012208 * t2;
-    const double t5 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
-    const double t6 = t1 + 0.25;
-    const double t7 = 0.984807753012208 * t6;
-    const double t8 = 0.3183098861837907 * (1.0 - u) - u * t1;
-    Pu[0] = 0.7071067811865476 * t5 - 0.7071067811865475 * t7;
-    Pu[1] = 0.7071067811865476 * t7 + 0.7071067811865475 * t5;
-    Pu[2] = 0.17364817766693033 * t6;
-    Pv[0] = 0.7071067811865476 * t8 - 0.7071067811865475 * t4;
-    Pv[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t8;
+    const double t4 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
+    const double t5 = t1 + 0.25;
+    const double t6 = 0.3183098861837907 * (1.0 - u) - u * t1;
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    Pu[2] = 0.17364817766693033 * t5;
+    Pv[0] = 0.7071067811865476 * t6 - 0.6963642403200189 * t2;
+    Pv[1] = 0.696364240320019 * t2 + 0.7071067811865475 * t6;
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -257,31 +235,29 @@ static inline void tilted_8_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t4 = 0.984807753012208 * t2;
-    const double t5 = 0.17364817766693033 * t2;
-    const double t6 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
-    const double t7 = t1 + 0.25;
-    const double t8 = 0.984807753012208 * t7;
-    const double t9 = 0.7071067811865476 * t6 - 0.7071067811865475 * t8;
-    const double t10 = 0.7071067811865476 * t8 + 0.7071067811865475 * t6;
-    const double t11 = 0.17364817766693033 * t7;
-    const double t12 = 0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t13 = 0.7071067811865476 * t12 - 0.7071067811865475 * t4;
-    const double t14 = 0.7071067811865476 * t4 + 0.7071067811865475 * t12;
-    const double t15 = t5 * t10 - t11 * t14;
-    const double t16 = t11 * t13 - t5 * t9;
-    const double t17 = t9 * t14 - t10 * t13;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = -(t15 / t18);
-    N[1] = -(t16 / t18);
-    N[2] = -(t17 / t18);
+    const double t4 = 0.17364817766693033 * t2;
+    const double t5 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
+    const double t6 = t1 + 0.25;
+    const double t7 = 0.7071067811865476 * t5 - 0.6963642403200189 * t6;
+    const double t8 = 0.696364240320019 * t6 + 0.7071067811865475 * t5;
+    const double t9 = 0.17364817766693033 * t6;
+    const double t10 = 0.3183098861837907 * (1.0 - u) - u * t1;
+    const double t11 = 0.7071067811865476 * t10 - 0.6963642403200189 * t2;
+    const double t12 = 0.696364240320019 * t2 + 0.7071067811865475 * t10;
+    const double t13 = t4 * t8 - t9 * t12;
+    const double t14 = t9 * t11 - t4 * t7;
+    const double t15 = t7 * t12 - t8 * t11;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = -(t13 / t16);
+    N[1] = -(t14 / t16);
+    N[2] = -(t15 / t16);
 }
 
 // patch tilted_9: x in [-0.25, 0.25], y in [-0.25, 0.25]
 static inline void tilted_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.984807753012208 * v;
-    P[0] = 0.7071067811865476 * u + 0.7071067811865475 * (0.2170602220836629 - t0);
-    P[1] = 0.7071067811865475 * u + 0.7071067811865476 * (t0 - 0.2170602220836629);
+    const double t0 = 0.984807753012208 * v + -0.2170602220836629;
+    P[0] = 0.7071067811865476 * u - 0.7071067811865475 * t0;
+    P[1] = 0.7071067811865475 * u + 0.7071067811865476 * t0;
     P[2] = 0.17364817766693033 * v + 1.23100969126526;
 }
 static inline void tilted_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -300,55 +276,51 @@ static inline void tilted_9_normal([[maybe_unused]] double u, [[maybe_unused]] d
 
 // patch tilted_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void tilted_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
     const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 + 0.7071067811865475 * (0.2170602220836629 - t4);
-    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
+    const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
+    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
+    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
 static inline void tilted_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.25;
+    const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = u * t1 + 0.3183098861837907 * (1.0 - u);
-    const double t8 = 0.984807753012208 * t7;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t6 = u * t1 + 0.3183098861837907 * (1.0 - u);
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = -(0.7071067811865476 * t3) - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t3;
-    Pv[2] = 0.17364817766693033 * t7;
+    Pv[0] = -(0.7071067811865476 * t3) - 0.6963642403200189 * t6;
+    Pv[1] = 0.696364240320019 * t6 - 0.7071067811865475 * t3;
+    Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
     const double t3 = u * t2;
-    const double t4 = t1 - 0.25;
+    const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = u * t1 + 0.3183098861837907 * (1.0 - u);
-    const double t11 = 0.984807753012208 * t10;
-    const double t12 = -(0.7071067811865476 * t3) - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 - 0.7071067811865475 * t3;
-    const double t14 = 0.17364817766693033 * t10;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = t15 / t18;
-    N[1] = t16 / t18;
-    N[2] = t17 / t18;
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = u * t1 + 0.3183098861837907 * (1.0 - u);
+    const double t10 = -(0.7071067811865476 * t3) - 0.6963642403200189 * t9;
+    const double t11 = 0.696364240320019 * t9 - 0.7071067811865475 * t3;
+    const double t12 = 0.17364817766693033 * t9;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = t13 / t16;
+    N[1] = t14 / t16;
+    N[2] = t15 / t16;
 }
 
 // patch tilted_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -357,9 +329,9 @@ static inline void tilted_11_eval([[maybe_unused]] double u, [[maybe_unused]] do
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     const double t3 = 0.25 * t0 + u * (0.5 * std::sin(v));
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 + 0.7071067811865475 * (0.2170602220836629 - t4);
-    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
+    const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
+    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
+    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
 static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -368,15 +340,13 @@ static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t5 = t1 - 0.25;
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = -0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t8 = 0.984807753012208 * t2;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t5 = t1 + -0.25;
+    const double t6 = -0.3183098861837907 * (1.0 - u) - u * t1;
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = 0.7071067811865476 * t7 - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 + 0.7071067811865475 * t7;
+    Pv[0] = 0.7071067811865476 * t6 - 0.6963642403200189 * t2;
+    Pv[1] = 0.696364240320019 * t2 + 0.7071067811865475 * t6;
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -385,23 +355,21 @@ static inline void tilted_11_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t5 = t1 - 0.25;
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = -0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t11 = 0.984807753012208 * t2;
-    const double t12 = 0.7071067811865476 * t10 - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 + 0.7071067811865475 * t10;
-    const double t14 = 0.17364817766693033 * t2;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = t15 / t18;
-    N[1] = t16 / t18;
-    N[2] = t17 / t18;
+    const double t5 = t1 + -0.25;
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = -0.3183098861837907 * (1.0 - u) - u * t1;
+    const double t10 = 0.7071067811865476 * t9 - 0.6963642403200189 * t2;
+    const double t11 = 0.696364240320019 * t2 + 0.7071067811865475 * t9;
+    const double t12 = 0.17364817766693033 * t2;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = t13 / t16;
+    N[1] = t14 / t16;
+    N[2] = t15 / t16;
 }
 
 // patch tilted_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -410,9 +378,9 @@ static inline void tilted_12_eval([[maybe_unused]] double u, [[maybe_unused]] do
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
     const double t3 = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 + 0.7071067811865475 * (0.2170602220836629 - t4);
-    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
+    const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
+    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
+    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
 static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -422,15 +390,13 @@ static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
     const double t5 = t1 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = u * t0 + -0.3183098861837907 * (1.0 - u);
-    const double t8 = 0.984807753012208 * t7;
-    Pu[0] = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    Pu[1] = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
+    const double t6 = u * t0 + -0.3183098861837907 * (1.0 - u);
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
     Pu[2] = 0.17364817766693033 * t5;
-    Pv[0] = -(0.7071067811865476 * t2) - 0.7071067811865475 * t8;
-    Pv[1] = 0.7071067811865476 * t8 - 0.7071067811865475 * t2;
-    Pv[2] = 0.17364817766693033 * t7;
+    Pv[0] = -(0.7071067811865476 * t2) - 0.6963642403200189 * t6;
+    Pv[1] = 0.696364240320019 * t6 - 0.7071067811865475 * t2;
+    Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * std::cos(v);
@@ -439,22 +405,20 @@ static inline void tilted_12_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
     const double t5 = t1 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t6 = 0.984807753012208 * t5;
-    const double t7 = 0.7071067811865476 * t4 - 0.7071067811865475 * t6;
-    const double t8 = 0.7071067811865476 * t6 + 0.7071067811865475 * t4;
-    const double t9 = 0.17364817766693033 * t5;
-    const double t10 = u * t0 + -0.3183098861837907 * (1.0 - u);
-    const double t11 = 0.984807753012208 * t10;
-    const double t12 = -(0.7071067811865476 * t2) - 0.7071067811865475 * t11;
-    const double t13 = 0.7071067811865476 * t11 - 0.7071067811865475 * t2;
-    const double t14 = 0.17364817766693033 * t10;
-    const double t15 = t8 * t14 - t9 * t13;
-    const double t16 = t9 * t12 - t7 * t14;
-    const double t17 = t7 * t13 - t8 * t12;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = t15 / t18;
-    N[1] = t16 / t18;
-    N[2] = t17 / t18;
+    const double t6 = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    const double t7 = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    const double t8 = 0.17364817766693033 * t5;
+    const double t9 = u * t0 + -0.3183098861837907 * (1.0 - u);
+    const double t10 = -(0.7071067811865476 * t2) - 0.6963642403200189 * t9;
+    const double t11 = 0.696364240320019 * t9 - 0.7071067811865475 * t2;
+    const double t12 = 0.17364817766693033 * t9;
+    const double t13 = t7 * t12 - t8 * t11;
+    const double t14 = t8 * t10 - t6 * t12;
+    const double t15 = t6 * t11 - t7 * t10;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = t13 / t16;
+    N[1] = t14 / t16;
+    N[2] = t15 / t16;
 }
 
 // patch tilted_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -463,9 +427,9 @@ static inline void tilted_13_eval([[maybe_unused]] double u, [[maybe_unused]] do
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
     const double t3 = u * (0.5 * std::sin(v)) + -0.25 * t0;
-    const double t4 = 0.984807753012208 * t3;
-    P[0] = 0.7071067811865476 * t2 + 0.7071067811865475 * (0.2170602220836629 - t4);
-    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * (t4 - 0.2170602220836629);
+    const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
+    P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
+    P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
 static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
@@ -473,16 +437,14 @@ static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t4 = 0.984807753012208 * t2;
-    const double t5 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
-    const double t6 = t1 + 0.25;
-    const double t7 = 0.984807753012208 * t6;
-    const double t8 = 0.3183098861837907 * (1.0 - u) - u * t1;
-    Pu[0] = 0.7071067811865476 * t5 - 0.7071067811865475 * t7;
-    Pu[1] = 0.7071067811865476 * t7 + 0.7071067811865475 * t5;
-    Pu[2] = 0.17364817766693033 * t6;
-    Pv[0] = 0.7071067811865476 * t8 - 0.7071067811865475 * t4;
-    Pv[1] = 0.7071067811865476 * t4 + 0.7071067811865475 * t8;
+    const double t4 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
+    const double t5 = t1 + 0.25;
+    const double t6 = 0.3183098861837907 * (1.0 - u) - u * t1;
+    Pu[0] = 0.7071067811865476 * t4 - 0.6963642403200189 * t5;
+    Pu[1] = 0.696364240320019 * t5 + 0.7071067811865475 * t4;
+    Pu[2] = 0.17364817766693033 * t5;
+    Pv[0] = 0.7071067811865476 * t6 - 0.6963642403200189 * t2;
+    Pv[1] = 0.696364240320019 * t2 + 0.7071067811865475 * t6;
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -490,24 +452,22 @@ static inline void tilted_13_normal([[maybe_unused]] double u, [[maybe_unused]] 
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t4 = 0.984807753012208 * t2;
-    const double t5 = 0.17364817766693033 * t2;
-    const double t6 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
-    const double t7 = t1 + 0.25;
-    const double t8 = 0.984807753012208 * t7;
-    const double t9 = 0.7071067811865476 * t6 - 0.7071067811865475 * t8;
-    const double t10 = 0.7071067811865476 * t8 + 0.7071067811865475 * t6;
-    const double t11 = 0.17364817766693033 * t7;
-    const double t12 = 0.3183098861837907 * (1.0 - u) - u * t1;
-    const double t13 = 0.7071067811865476 * t12 - 0.7071067811865475 * t4;
-    const double t14 = 0.7071067811865476 * t4 + 0.7071067811865475 * t12;
-    const double t15 = t5 * t10 - t11 * t14;
-    const double t16 = t11 * t13 - t5 * t9;
-    const double t17 = t9 * t14 - t10 * t13;
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t15 * t15));
-    N[0] = t15 / t18;
-    N[1] = t16 / t18;
-    N[2] = t17 / t18;
+    const double t4 = 0.17364817766693033 * t2;
+    const double t5 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
+    const double t6 = t1 + 0.25;
+    const double t7 = 0.7071067811865476 * t5 - 0.6963642403200189 * t6;
+    const double t8 = 0.696364240320019 * t6 + 0.7071067811865475 * t5;
+    const double t9 = 0.17364817766693033 * t6;
+    const double t10 = 0.3183098861837907 * (1.0 - u) - u * t1;
+    const double t11 = 0.7071067811865476 * t10 - 0.6963642403200189 * t2;
+    const double t12 = 0.696364240320019 * t2 + 0.7071067811865475 * t10;
+    const double t13 = t4 * t8 - t9 * t12;
+    const double t14 = t9 * t11 - t4 * t7;
+    const double t15 = t7 * t12 - t8 * t11;
+    const double t16 = std::sqrt(t15 * t15 + (t14 * t14 + t13 * t13));
+    N[0] = t13 / t16;
+    N[1] = t14 / t16;
+    N[2] = t15 / t16;
 }
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic

@@ -52,17 +52,17 @@ static inline void tube_4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch tube_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void tube_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
     P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void tube_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    Pu[0] = t1 - 0.25;
+    Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -70,10 +70,10 @@ static inline void tube_5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void tube_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 - 0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -92,7 +92,7 @@ static inline void tube_6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.25 * (1.0 - t2) + -0.25 * t2);
-    Pu[1] = t1 - 0.25;
+    Pu[1] = t1 + -0.25;
     Pu[2] = 0.0;
     Pv[0] = -0.3183098861837907 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -102,7 +102,7 @@ static inline void tube_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 - 0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -188,17 +188,17 @@ static inline void tube_9_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch tube_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void tube_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
     P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
     P[2] = 2.0;
 }
 static inline void tube_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    Pu[0] = t1 - 0.25;
+    Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -206,10 +206,10 @@ static inline void tube_10_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void tube_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.5 * std::cos(v);
     const double t2 = 0.5 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 - 0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -228,7 +228,7 @@ static inline void tube_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.25 * (1.0 - t2) + -0.25 * t2);
-    Pu[1] = t1 - 0.25;
+    Pu[1] = t1 + -0.25;
     Pu[2] = 0.0;
     Pv[0] = -0.3183098861837907 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -238,7 +238,7 @@ static inline void tube_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 0.5 * std::cos(v);
     const double t1 = 0.5 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 - 0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -344,31 +344,32 @@ static inline void pill_0_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t0 = 0.3 * std::sin(u);
     P[0] = std::cos(v) * t0;
     P[1] = 0.5 * (std::sin(v) * t0);
-    P[2] = 3.3333333333333335 * (0.3 * std::cos(u));
+    P[2] = std::cos(u);
 }
 static inline void pill_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.3 * std::sin(u);
-    const double t3 = 0.3 * std::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = 0.5 * (t1 * t3);
-    Pu[2] = -(3.3333333333333335 * t2);
-    Pv[0] = -(t1 * t2);
-    Pv[1] = 0.5 * (t0 * t2);
-    Pv[2] = 0.0;
+    const double t0 = std::sin(u);
+    const double t1 = std::cos(v);
+    const double t2 = std::sin(v);
+    const double t3 = 0.3 * t0;
+    const double t4 = 0.3 * std::cos(u);
+    Pu[0] = t1 * t4;
+    Pu[1] = 0.5 * (t2 * t4);
+    Pu[2] = -t0;
+    Pv[0] = -(t2 * t3);
+    Pv[1] = 0.5 * (t1 * t3);
+    Pv[2] = -0.0;
 }
 static inline void pill_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.3 * std::sin(u);
-    const double t3 = t1 * t2;
-    const double t4 = 0.3 * std::cos(u);
-    const double t5 = 3.3333333333333335 * t2;
-    const double t6 = 0.5 * (t0 * t2);
-    const double t7 = t5 * t6;
-    const double t8 = t3 * t5;
-    const double t9 = t3 * (0.5 * (t1 * t4)) + t0 * t4 * t6;
+    const double t0 = std::sin(u);
+    const double t1 = std::cos(v);
+    const double t2 = std::sin(v);
+    const double t3 = 0.3 * t0;
+    const double t4 = t2 * t3;
+    const double t5 = 0.3 * std::cos(u);
+    const double t6 = 0.5 * (t1 * t3);
+    const double t7 = t0 * t6;
+    const double t8 = t0 * t4;
+    const double t9 = t4 * (0.5 * (t2 * t5)) + t1 * t5 * t6;
     const double t10 = std::sqrt(t9 * t9 + (t8 * t8 + t7 * t7));
     N[0] = t7 / t10;
     N[1] = t8 / t10;

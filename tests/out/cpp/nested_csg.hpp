@@ -272,17 +272,17 @@ static inline void part_10_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.1;
 }
 static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    Pu[0] = t1 - 0.2;
+    Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -290,10 +290,10 @@ static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void part_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 - 0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -313,7 +313,7 @@ static inline void part_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch part_12: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape2: the kernels of 2 patches that differ only in the constants k[0..6)
+// shape2: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -326,7 +326,7 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
-    Pu[1] = t1 - k[1];
+    Pu[1] = t1 + k[2];
     Pu[2] = 0.0;
     Pv[0] = k[3] * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -336,7 +336,7 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 - k[1]) * (k[3] * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[3] * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -347,21 +347,21 @@ static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[4] - t1;
+    Puv[0] = -t1 - k[3];
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = 0.0;
 }
-static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.8};
 static inline void part_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_12_k); }
 static inline void part_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
 static inline void part_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_12_k); }
 static inline void part_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape3: the kernels of 2 patches that differ only in the constants k[0..6)
+// shape3: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -396,13 +396,13 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + k[4];
+    Puv[1] = t0 - k[3];
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = 0.0;
 }
-static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.8};
 static inline void part_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_13_k); }
 static inline void part_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
 static inline void part_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_13_k); }
@@ -495,17 +495,17 @@ static inline void part_15_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
     P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
     P[2] = 0.9;
 }
 static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    Pu[0] = t1 - 0.2;
+    Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -513,10 +513,10 @@ static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void part_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.4 * std::cos(v);
     const double t2 = 0.4 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 - 0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -536,7 +536,7 @@ static inline void part_16_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch part_17: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape6: the kernels of 2 patches that differ only in the constants k[0..7)
+// shape6: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
@@ -549,7 +549,7 @@ static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
-    Pu[1] = t1 - k[1];
+    Pu[1] = t1 + k[2];
     Pu[2] = 0.0;
     Pv[0] = k[4] * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -559,7 +559,7 @@ static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = k[0] * std::cos(v);
     const double t1 = k[0] * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 - k[1]) * (k[4] * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[4] * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -570,21 +570,21 @@ static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = k[5] - t1;
+    Puv[0] = -t1 - k[4];
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = 0.0;
 }
-static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_17_k); }
 static inline void part_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
 static inline void part_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_17_k); }
 static inline void part_17_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape7: the kernels of 2 patches that differ only in the constants k[0..7)
+// shape7: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
@@ -619,13 +619,13 @@ static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + k[5];
+    Puv[1] = t0 - k[4];
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
     Pvv[2] = 0.0;
 }
-static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.25464790894703254, 0.8};
+static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_18_k); }
 static inline void part_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
 static inline void part_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_18_k); }
@@ -747,17 +747,17 @@ static inline void part_25_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 0.1;
 }
 static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    Pu[0] = t1 - 0.15;
+    Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -765,10 +765,10 @@ static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void part_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 - 0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -788,14 +788,14 @@ static inline void part_26_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.6};
 static inline void part_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_27_k); }
 static inline void part_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
 static inline void part_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_27_k); }
 static inline void part_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.6};
 static inline void part_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_28_k); }
 static inline void part_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
 static inline void part_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_28_k); }
@@ -817,17 +817,17 @@ static inline void part_30_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_31_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
     P[2] = 2.1;
 }
 static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    Pu[0] = t1 - 0.15;
+    Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -835,10 +835,10 @@ static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void part_31_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 - 0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -858,14 +858,14 @@ static inline void part_31_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_32_k); }
 static inline void part_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
 static inline void part_32_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_32_k); }
 static inline void part_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.19098593171027442, 0.6};
+static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_33_k); }
 static inline void part_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
 static inline void part_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_33_k); }

@@ -20,13 +20,12 @@ static inline void spire_0_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = std::cos(u);
     const double t2 = t0 * t1;
     const double t3 = std::sin(u);
-    const double t4 = -0.5 * t3;
     Pu[0] = -(t0 * t3);
     Pu[1] = -t2;
     Pu[2] = 1.2246467991473532e-16 * t2;
     Pv[0] = -0.5 * t1;
-    Pv[1] = -t4 - 1.2246467991473532e-16;
-    Pv[2] = 1.2246467991473532e-16 * t4 - 1.0;
+    Pv[1] = -(-0.5 * t3) - 1.2246467991473532e-16;
+    Pv[2] = -6.123233995736766e-17 * t3 - 1.0;
 }
 static inline void spire_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 0.5 * (1.0 - v);
@@ -36,16 +35,15 @@ static inline void spire_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = 1.2246467991473532e-16 * t2;
     const double t6 = -0.5 * t1;
-    const double t7 = -0.5 * t3;
-    const double t8 = -t7 - 1.2246467991473532e-16;
-    const double t9 = 1.2246467991473532e-16 * t7 - 1.0;
-    const double t10 = -(t2 * t9) - t5 * t8;
-    const double t11 = t4 * t9 + t5 * t6;
-    const double t12 = t2 * t6 - t4 * t8;
-    const double t13 = std::sqrt(t12 * t12 + (t11 * t11 + t10 * t10));
-    N[0] = t10 / t13;
-    N[1] = t11 / t13;
-    N[2] = t12 / t13;
+    const double t7 = -(-0.5 * t3) - 1.2246467991473532e-16;
+    const double t8 = -6.123233995736766e-17 * t3 - 1.0;
+    const double t9 = -(t2 * t8) - t5 * t7;
+    const double t10 = t4 * t8 + t5 * t6;
+    const double t11 = t2 * t6 - t4 * t7;
+    const double t12 = std::sqrt(t11 * t11 + (t10 * t10 + t9 * t9));
+    N[0] = t9 / t12;
+    N[1] = t10 / t12;
+    N[2] = t11 / t12;
 }
 
 // patch spire_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
@@ -70,7 +68,7 @@ static inline void spire_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 
 // patch spire_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void spire_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     const double t2 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
     P[0] = 0.25 * t1 + u * (0.5 * std::cos(v)) + 0.5;
@@ -78,12 +76,12 @@ static inline void spire_5_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[2] = 1.2246467991473532e-16 * t2 + 2.0;
 }
 static inline void spire_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     const double t2 = 0.5 * std::cos(v);
     const double t3 = 0.5 * std::sin(v);
     const double t4 = u * t2 + 0.3183098861837907 * (1.0 - u);
-    Pu[0] = t2 - 0.25;
+    Pu[0] = t2 + -0.25;
     Pu[1] = t1 - t3;
     Pu[2] = 1.2246467991473532e-16 * (t3 - t1);
     Pv[0] = -(u * t3);
@@ -91,12 +89,12 @@ static inline void spire_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 1.2246467991473532e-16 * t4;
 }
 static inline void spire_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     const double t2 = 0.5 * std::cos(v);
     const double t3 = 0.5 * std::sin(v);
     const double t4 = u * t3;
-    const double t5 = t2 - 0.25;
+    const double t5 = t2 + -0.25;
     const double t6 = t1 - t3;
     const double t7 = 1.2246467991473532e-16 * (t3 - t1);
     const double t8 = u * t2 + 0.3183098861837907 * (1.0 - u);
@@ -124,9 +122,10 @@ static inline void spire_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.5 * std::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
+    const double t4 = t1 + -0.25;
     Pu[0] = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    Pu[1] = 0.25 - t1;
-    Pu[2] = 1.2246467991473532e-16 * (t1 - 0.25);
+    Pu[1] = -t4;
+    Pu[2] = 1.2246467991473532e-16 * t4;
     Pv[0] = -0.3183098861837907 * (1.0 - u) - u * t1;
     Pv[1] = -t2;
     Pv[2] = 1.2246467991473532e-16 * t2;
@@ -137,13 +136,13 @@ static inline void spire_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
-    const double t5 = 0.25 - t1;
-    const double t6 = 1.2246467991473532e-16 * (t1 - 0.25);
+    const double t5 = t1 + -0.25;
+    const double t6 = 1.2246467991473532e-16 * t5;
     const double t7 = -0.3183098861837907 * (1.0 - u) - u * t1;
     const double t8 = 1.2246467991473532e-16 * t2;
-    const double t9 = t2 * t6 + t5 * t8;
+    const double t9 = t2 * t6 - t5 * t8;
     const double t10 = t6 * t7 - t4 * t8;
-    const double t11 = -(t2 * t4) - t5 * t7;
+    const double t11 = t5 * t7 - t2 * t4;
     const double t12 = std::sqrt(t11 * t11 + (t10 * t10 + t9 * t9));
     N[0] = -(t9 / t12);
     N[1] = -(t10 / t12);

@@ -23,7 +23,7 @@ static inline void plate_0_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t1 + -3.0 * t3 + -1.35 * t4;
-    Pu[1] = -1.6500000000000001 * t3 + -1.5 * t4 + -0.5 * (3.0 * t2);
+    Pu[1] = -1.6500000000000001 * t3 + -1.5 * t4 + -1.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -36,7 +36,7 @@ static inline void plate_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     const double t5 = 3.0 * t1 + -3.0 * t3 + -1.35 * t4;
-    const double t6 = -1.6500000000000001 * t3 + -1.5 * t4 + -0.5 * (3.0 * t2);
+    const double t6 = -1.6500000000000001 * t3 + -1.5 * t4 + -1.5 * t2;
     const double t7 = -t5;
     const double t8 = std::sqrt(t7 * t7 + t6 * t6);
     N[0] = t6 / t8;
@@ -60,7 +60,7 @@ static inline void plate_1_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t2 + (1.35 * t3 + 3.0 * t4);
-    Pu[1] = -1.5 * t3 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t4;
+    Pu[1] = -1.5 * t3 - -1.5 * t1 + -1.6500000000000001 * t4;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -73,7 +73,7 @@ static inline void plate_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     const double t5 = 3.0 * t2 + (1.35 * t3 + 3.0 * t4);
-    const double t6 = -1.5 * t3 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t4;
+    const double t6 = -1.5 * t3 - -1.5 * t1 + -1.6500000000000001 * t4;
     const double t7 = -t5;
     const double t8 = std::sqrt(t7 * t7 + t6 * t6);
     N[0] = t6 / t8;
@@ -97,7 +97,7 @@ static inline void plate_2_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t3 - 3.0 * t1 + 1.35 * t4;
-    Pu[1] = 1.6500000000000001 * t3 + 1.5 * t4 + 0.5 * (3.0 * t2);
+    Pu[1] = 1.6500000000000001 * t3 + 1.5 * t4 + 1.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -110,7 +110,7 @@ static inline void plate_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     const double t5 = 3.0 * t3 - 3.0 * t1 + 1.35 * t4;
-    const double t6 = 1.6500000000000001 * t3 + 1.5 * t4 + 0.5 * (3.0 * t2);
+    const double t6 = 1.6500000000000001 * t3 + 1.5 * t4 + 1.5 * t2;
     const double t7 = -t5;
     const double t8 = std::sqrt(t7 * t7 + t6 * t6);
     N[0] = t6 / t8;
@@ -134,7 +134,7 @@ static inline void plate_3_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = -1.35 * t3 + -3.0 * t4 - 3.0 * t2;
-    Pu[1] = 1.5 * t3 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t4;
+    Pu[1] = 1.5 * t3 - 1.5 * t1 + 1.6500000000000001 * t4;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -146,7 +146,7 @@ static inline void plate_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t2 = u * u;
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
-    const double t5 = 1.5 * t3 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t4;
+    const double t5 = 1.5 * t3 - 1.5 * t1 + 1.6500000000000001 * t4;
     const double t6 = 3.0 * t2 - (-1.35 * t3 + -3.0 * t4);
     const double t7 = std::sqrt(t6 * t6 + t5 * t5);
     N[0] = t5 / t7;
@@ -172,7 +172,7 @@ static inline void plate_4_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6);
-    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3));
+    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     Pv[1] = -1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u);
@@ -186,7 +186,7 @@ static inline void plate_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3)));
+    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -210,7 +210,7 @@ static inline void plate_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6));
-    Pu[1] = v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6);
+    Pu[1] = v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = u * u * u + (1.35 * t2 + 3.0 * t4);
     Pv[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4;
@@ -224,7 +224,7 @@ static inline void plate_5_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6));
+    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -248,7 +248,7 @@ static inline void plate_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6);
-    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3));
+    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
     Pv[1] = 1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u);
@@ -262,7 +262,7 @@ static inline void plate_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3)));
+    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -286,7 +286,7 @@ static inline void plate_7_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3);
-    Pu[1] = v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6);
+    Pu[1] = v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = -1.35 * t2 + -3.0 * t4 - u * u * u;
     Pv[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4;
@@ -300,7 +300,7 @@ static inline void plate_7_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6));
+    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -324,7 +324,7 @@ static inline void plate_8_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6);
-    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3));
+    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     Pv[1] = -1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u);
@@ -338,7 +338,7 @@ static inline void plate_8_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3)));
+    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -362,7 +362,7 @@ static inline void plate_9_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6));
-    Pu[1] = v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6);
+    Pu[1] = v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = u * u * u + (1.35 * t2 + 3.0 * t4);
     Pv[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4;
@@ -376,7 +376,7 @@ static inline void plate_9_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6));
+    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -400,7 +400,7 @@ static inline void plate_10_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6);
-    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3));
+    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
     Pv[1] = 1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u);
@@ -414,7 +414,7 @@ static inline void plate_10_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3)));
+    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -438,7 +438,7 @@ static inline void plate_11_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3);
-    Pu[1] = v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6);
+    Pu[1] = v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = -1.35 * t2 + -3.0 * t4 - u * u * u;
     Pv[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4;
@@ -452,7 +452,7 @@ static inline void plate_11_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6));
+    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -474,7 +474,7 @@ static inline void mirror_plate_0_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t1 + -3.0 * t3 + -1.35 * t4;
-    Pu[1] = 1.6500000000000001 * t3 + 1.5 * t4 + 0.5 * (3.0 * t2);
+    Pu[1] = 1.6500000000000001 * t3 + 1.5 * t4 + 1.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -488,7 +488,7 @@ static inline void mirror_plate_0_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * (2.0 * u) - t2;
     const double t5 = 3.0 * t1 + -3.0 * t3 + -1.35 * t4;
     const double t6 = -t5;
-    const double t7 = 1.6500000000000001 * t3 + 1.5 * t4 + 0.5 * (3.0 * t2);
+    const double t7 = 1.6500000000000001 * t3 + 1.5 * t4 + 1.5 * t2;
     const double t8 = std::sqrt(t6 * t6 + t7 * t7);
     N[0] = -(t7 / t8);
     N[1] = t5 / t8;
@@ -511,7 +511,7 @@ static inline void mirror_plate_1_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t2 + (1.35 * t3 + 3.0 * t4);
-    Pu[1] = 1.5 * t3 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t4;
+    Pu[1] = 1.5 * t3 - 1.5 * t1 + 1.6500000000000001 * t4;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -525,7 +525,7 @@ static inline void mirror_plate_1_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * (2.0 * u) - t2;
     const double t5 = 3.0 * t2 + (1.35 * t3 + 3.0 * t4);
     const double t6 = -t5;
-    const double t7 = 1.5 * t3 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t4;
+    const double t7 = 1.5 * t3 - 1.5 * t1 + 1.6500000000000001 * t4;
     const double t8 = std::sqrt(t6 * t6 + t7 * t7);
     N[0] = -(t7 / t8);
     N[1] = t5 / t8;
@@ -548,7 +548,7 @@ static inline void mirror_plate_2_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = 3.0 * t3 - 3.0 * t1 + 1.35 * t4;
-    Pu[1] = -1.6500000000000001 * t3 + -1.5 * t4 + -0.5 * (3.0 * t2);
+    Pu[1] = -1.6500000000000001 * t3 + -1.5 * t4 + -1.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -560,7 +560,7 @@ static inline void mirror_plate_2_normal([[maybe_unused]] double u, [[maybe_unus
     const double t2 = u * u;
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
-    const double t5 = -1.6500000000000001 * t3 + -1.5 * t4 + -0.5 * (3.0 * t2);
+    const double t5 = -1.6500000000000001 * t3 + -1.5 * t4 + -1.5 * t2;
     const double t6 = 3.0 * t3 - 3.0 * t1 + 1.35 * t4;
     const double t7 = -t6;
     const double t8 = std::sqrt(t5 * t5 + t7 * t7);
@@ -585,7 +585,7 @@ static inline void mirror_plate_3_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
     Pu[0] = -1.35 * t3 + -3.0 * t4 - 3.0 * t2;
-    Pu[1] = -1.5 * t3 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t4;
+    Pu[1] = -1.5 * t3 - -1.5 * t1 + -1.6500000000000001 * t4;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -597,7 +597,7 @@ static inline void mirror_plate_3_normal([[maybe_unused]] double u, [[maybe_unus
     const double t2 = u * u;
     const double t3 = t1 - u * (2.0 * t0);
     const double t4 = t0 * (2.0 * u) - t2;
-    const double t5 = -1.5 * t3 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t4;
+    const double t5 = -1.5 * t3 - -1.5 * t1 + -1.6500000000000001 * t4;
     const double t6 = 3.0 * t2 - (-1.35 * t3 + -3.0 * t4);
     const double t7 = std::sqrt(t5 * t5 + t6 * t6);
     N[0] = -(t5 / t7);
@@ -623,7 +623,7 @@ static inline void mirror_plate_4_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6);
-    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3));
+    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     Pv[1] = 1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u);
@@ -637,7 +637,7 @@ static inline void mirror_plate_4_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3)));
+    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -661,7 +661,7 @@ static inline void mirror_plate_5_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6));
-    Pu[1] = v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6);
+    Pu[1] = v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = u * u * u + (1.35 * t2 + 3.0 * t4);
     Pv[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4;
@@ -675,7 +675,7 @@ static inline void mirror_plate_5_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6));
+    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -699,7 +699,7 @@ static inline void mirror_plate_6_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6);
-    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3));
+    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
     Pv[1] = -1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u);
@@ -713,7 +713,7 @@ static inline void mirror_plate_6_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3)));
+    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -737,7 +737,7 @@ static inline void mirror_plate_7_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3);
-    Pu[1] = v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6);
+    Pu[1] = v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = -1.35 * t2 + -3.0 * t4 - u * u * u;
     Pv[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4;
@@ -751,7 +751,7 @@ static inline void mirror_plate_7_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6));
+    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t7 / std::sqrt(t7 * t7));
@@ -775,7 +775,7 @@ static inline void mirror_plate_8_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6);
-    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3));
+    Pu[1] = v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     Pv[1] = 1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u);
@@ -789,7 +789,7 @@ static inline void mirror_plate_8_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3)));
+    const double t7 = (1.6500000000000001 * t2 + 1.5 * t4 + 0.5 * (u * u * u)) * (v * (3.0 * t1 + -3.0 * t5 + -1.35 * t6)) - (-3.0 * t2 - t0 * t0 * t0 + -1.35 * t4) * (v * (1.6500000000000001 * t5 + 1.5 * t6 + 1.5 * t3));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -813,7 +813,7 @@ static inline void mirror_plate_9_d1([[maybe_unused]] double u, [[maybe_unused]]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6));
-    Pu[1] = v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6);
+    Pu[1] = v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = u * u * u + (1.35 * t2 + 3.0 * t4);
     Pv[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4;
@@ -827,7 +827,7 @@ static inline void mirror_plate_9_normal([[maybe_unused]] double u, [[maybe_unus
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (1.5 * t5 - 0.5 * (3.0 * t1) + 1.6500000000000001 * t6));
+    const double t7 = (0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.6500000000000001 * t4) * (v * (3.0 * t3 + (1.35 * t5 + 3.0 * t6))) - (u * u * u + (1.35 * t2 + 3.0 * t4)) * (v * (1.5 * t5 - 1.5 * t1 + 1.6500000000000001 * t6));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -851,7 +851,7 @@ static inline void mirror_plate_10_d1([[maybe_unused]] double u, [[maybe_unused]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6);
-    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3));
+    Pu[1] = v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3);
     Pu[2] = 0.0;
     Pv[0] = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
     Pv[1] = -1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u);
@@ -865,7 +865,7 @@ static inline void mirror_plate_10_normal([[maybe_unused]] double u, [[maybe_unu
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3)));
+    const double t7 = (-1.6500000000000001 * t2 + -1.5 * t4 + -0.5 * (u * u * u)) * (v * (3.0 * t5 - 3.0 * t1 + 1.35 * t6)) - (t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4) * (v * (-1.6500000000000001 * t5 + -1.5 * t6 + -1.5 * t3));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);
@@ -889,7 +889,7 @@ static inline void mirror_plate_11_d1([[maybe_unused]] double u, [[maybe_unused]
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
     Pu[0] = v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3);
-    Pu[1] = v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6);
+    Pu[1] = v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6);
     Pu[2] = 0.0;
     Pv[0] = -1.35 * t2 + -3.0 * t4 - u * u * u;
     Pv[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4;
@@ -903,7 +903,7 @@ static inline void mirror_plate_11_normal([[maybe_unused]] double u, [[maybe_unu
     const double t4 = t0 * t3;
     const double t5 = t1 - u * (2.0 * t0);
     const double t6 = t0 * (2.0 * u) - t3;
-    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (-1.5 * t5 - -0.5 * (3.0 * t1) + -1.6500000000000001 * t6));
+    const double t7 = (-0.5 * (t0 * t0 * t0) + -1.5 * t2 + -1.6500000000000001 * t4) * (v * (-1.35 * t5 + -3.0 * t6 - 3.0 * t3)) - (-1.35 * t2 + -3.0 * t4 - u * u * u) * (v * (-1.5 * t5 - -1.5 * t1 + -1.6500000000000001 * t6));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t7 / std::sqrt(t7 * t7);

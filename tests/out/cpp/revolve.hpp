@@ -27,11 +27,10 @@ static inline void bulb_0_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t5 = std::sin(v);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 0.5 * t6 + t7 + 0.45 * t8;
-    Pu[0] = t4 * t9;
-    Pu[1] = t5 * t9;
-    Pu[2] = -1.7999999999999998 * t6 - -0.6 * (3.0 * t1) + -1.7999999999999998 * t7 + -0.5 * t8;
+    const double t8 = 0.5 * t6 + t7 + 1.35 * t2;
+    Pu[0] = t4 * t8;
+    Pu[1] = t5 * t8;
+    Pu[2] = -1.7999999999999998 * t6 - -1.7999999999999998 * t1 + -1.7999999999999998 * t7 + -1.5 * t2;
     Pv[0] = -(t3 * t5);
     Pv[1] = t3 * t4;
     Pv[2] = 0.0;
@@ -47,18 +46,17 @@ static inline void bulb_0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t7 = t3 * t6;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 0.5 * t8 + t9 + 0.45 * t10;
-    const double t12 = -1.7999999999999998 * t8 - -0.6 * (3.0 * t1) + -1.7999999999999998 * t9 + -0.5 * t10;
-    const double t13 = t5 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t6 * t11) + t5 * (t4 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.5 * t8 + t9 + 1.35 * t2;
+    const double t11 = -1.7999999999999998 * t8 - -1.7999999999999998 * t1 + -1.7999999999999998 * t9 + -1.5 * t2;
+    const double t12 = t5 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t6 * t10) + t5 * (t4 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch bulb_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -82,12 +80,10 @@ static inline void bulb_1_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t5 = 0.45 * (t0 * t0 * t0) + 1.7 * (u * t1) + 1.9 * (t0 * t2) + 0.6166666666666666 * (u * u * u);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 1.7 * t6 - 0.45 * t9 + 1.9 * t7 + 0.6166666666666666 * t8;
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = -1.2 * t6 - -0.5 * t9 + -0.6 * t7 + -0.016666666666666663 * t8;
+    const double t8 = 1.7 * t6 - 1.35 * t1 + 1.9 * t7 + 1.8499999999999996 * t2;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = -1.2 * t6 - -1.5 * t1 + -0.6 * t7 + -0.04999999999999999 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -103,19 +99,17 @@ static inline void bulb_1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 1.7 * t8 - 0.45 * t11 + 1.9 * t9 + 0.6166666666666666 * t10;
-    const double t13 = -1.2 * t8 - -0.5 * t11 + -0.6 * t9 + -0.016666666666666663 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 1.7 * t8 - 1.35 * t1 + 1.9 * t9 + 1.8499999999999996 * t2;
+    const double t11 = -1.2 * t8 - -1.5 * t1 + -0.6 * t9 + -0.04999999999999999 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch bulb_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -139,12 +133,10 @@ static inline void bulb_2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t5 = 0.6166666666666666 * (t0 * t0 * t0) + 1.7999999999999998 * (u * t1) + 1.5 * (t0 * t2) + 0.4166666666666667 * (u * u * u);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 1.7999999999999998 * t6 - 0.6166666666666666 * t9 + 1.5 * t7 + 0.4166666666666667 * t8;
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = t7 + (0.5 * t6 - -0.016666666666666663 * t9) + 0.48333333333333334 * t8;
+    const double t8 = 1.7999999999999998 * t6 - 1.8499999999999996 * t1 + 1.5 * t7 + 1.25 * t2;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = t7 + (0.5 * t6 - -0.04999999999999999 * t1) + 1.45 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -160,19 +152,17 @@ static inline void bulb_2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 1.7999999999999998 * t8 - 0.6166666666666666 * t11 + 1.5 * t9 + 0.4166666666666667 * t10;
-    const double t13 = t9 + (0.5 * t8 - -0.016666666666666663 * t11) + 0.48333333333333334 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 1.7999999999999998 * t8 - 1.8499999999999996 * t1 + 1.5 * t9 + 1.25 * t2;
+    const double t11 = t9 + (0.5 * t8 - -0.04999999999999999 * t1) + 1.45 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch bulb_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -196,12 +186,10 @@ static inline void bulb_3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t5 = u * t1 + 0.4166666666666667 * (t0 * t0 * t0) + 0.8 * (t0 * t2) + 0.20000000000000004 * (u * u * u);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = t6 - 0.4166666666666667 * t9 + 0.8 * t7 + 0.20000000000000004 * t8;
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = 1.9 * t6 - 0.48333333333333334 * t9 + 2.3 * t7 + 0.8333333333333334 * t8;
+    const double t8 = t6 - 1.25 * t1 + 0.8 * t7 + 0.6000000000000001 * t2;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 1.9 * t6 - 1.45 * t1 + 2.3 * t7 + 2.5 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -217,19 +205,17 @@ static inline void bulb_3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = t8 - 0.4166666666666667 * t11 + 0.8 * t9 + 0.20000000000000004 * t10;
-    const double t13 = 1.9 * t8 - 0.48333333333333334 * t11 + 2.3 * t9 + 0.8333333333333334 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = t8 - 1.25 * t1 + 0.8 * t9 + 0.6000000000000001 * t2;
+    const double t11 = 1.9 * t8 - 1.45 * t1 + 2.3 * t9 + 2.5 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch bulb_4: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -252,11 +238,10 @@ static inline void bulb_4_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t5 = 0.20000000000000004 * (t0 * t0 * t0) + 0.4 * (u * t1) + 0.2 * (t0 * t2);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t1;
-    const double t9 = 0.4 * t6 - 0.20000000000000004 * t8 + 0.2 * t7;
-    Pu[0] = t3 * t9;
-    Pu[1] = t4 * t9;
-    Pu[2] = 2.7 * t6 - 0.8333333333333334 * t8 + 2.7 * t7 + 0.9 * (3.0 * t2);
+    const double t8 = 0.4 * t6 - 0.6000000000000001 * t1 + 0.2 * t7;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 2.7 * t6 - 2.5 * t1 + 2.7 * t7 + 2.7 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -272,18 +257,17 @@ static inline void bulb_4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t1;
-    const double t11 = 0.4 * t8 - 0.20000000000000004 * t10 + 0.2 * t9;
-    const double t12 = 2.7 * t8 - 0.8333333333333334 * t10 + 2.7 * t9 + 0.9 * (3.0 * t2);
-    const double t13 = t6 * t12;
-    const double t14 = -t13;
-    const double t15 = t7 * t12;
-    const double t16 = -t15;
-    const double t17 = t7 * (t4 * t11) + t6 * (t3 * t11);
-    const double t18 = std::sqrt(t17 * t17 + (t16 * t16 + t14 * t14));
-    N[0] = t13 / t18;
-    N[1] = t15 / t18;
-    N[2] = -(t17 / t18);
+    const double t10 = 0.4 * t8 - 0.6000000000000001 * t1 + 0.2 * t9;
+    const double t11 = 2.7 * t8 - 2.5 * t1 + 2.7 * t9 + 2.7 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
+    const double t15 = -t14;
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch donut_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -307,12 +291,10 @@ static inline void donut_0_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 2.0 * (t0 * t0 * t0) + 6.300000000000001 * (u * t1) + 6.300000000000001 * (t0 * t2) + 2.0 * (u * u * u);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 6.300000000000001 * t6 - 2.0 * t9 + 6.300000000000001 * t7 + 2.0 * t8;
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = -0.3 * t6 - -0.19999999999999998 * t9 + 0.3 * t7 + 0.19999999999999998 * t8;
+    const double t8 = 6.300000000000001 * t6 - 6.0 * t1 + 6.300000000000001 * t7 + 6.0 * t2;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = -0.3 * t6 - -0.6 * t1 + 0.3 * t7 + 0.6 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -328,19 +310,17 @@ static inline void donut_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 6.300000000000001 * t8 - 2.0 * t11 + 6.300000000000001 * t9 + 2.0 * t10;
-    const double t13 = -0.3 * t8 - -0.19999999999999998 * t11 + 0.3 * t9 + 0.19999999999999998 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 6.300000000000001 * t8 - 6.0 * t1 + 6.300000000000001 * t9 + 6.0 * t2;
+    const double t11 = -0.3 * t8 - -0.6 * t1 + 0.3 * t9 + 0.6 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch donut_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -364,12 +344,10 @@ static inline void donut_1_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 2.0 * (t0 * t0 * t0) + 5.7 * (u * t1) + 5.1 * (t0 * t2) + 1.5999999999999999 * (u * u * u);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 5.7 * t6 - 2.0 * t9 + 5.1 * t7 + 1.5999999999999999 * t8;
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = 0.19999999999999998 * t8 + (0.8999999999999999 * t6 - 0.19999999999999998 * t9 + 0.8999999999999999 * t7);
+    const double t8 = 5.7 * t6 - 6.0 * t1 + 5.1 * t7 + 4.8 * t2;
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 0.6 * t2 + (0.8999999999999999 * t6 - 0.6 * t1 + 0.8999999999999999 * t7);
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -385,19 +363,17 @@ static inline void donut_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 5.7 * t8 - 2.0 * t11 + 5.1 * t9 + 1.5999999999999999 * t10;
-    const double t13 = 0.19999999999999998 * t10 + (0.8999999999999999 * t8 - 0.19999999999999998 * t11 + 0.8999999999999999 * t9);
-    const double t14 = t6 * t13;
+    const double t10 = 5.7 * t8 - 6.0 * t1 + 5.1 * t9 + 4.8 * t2;
+    const double t11 = 0.6 * t2 + (0.8999999999999999 * t8 - 0.6 * t1 + 0.8999999999999999 * t9);
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch donut_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -421,12 +397,10 @@ static inline void donut_2_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 1.5999999999999999 * (u * u * u) + (1.5999999999999999 * (t0 * t0 * t0) + 4.5 * (u * t1) + 4.5 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 1.5999999999999999 * t8 + (4.5 * t6 - 1.5999999999999999 * t9 + 4.5 * t7);
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = 0.3 * t6 - 0.19999999999999998 * t9 + -0.3 * t7 + -0.19999999999999998 * t8;
+    const double t8 = 4.8 * t2 + (4.5 * t6 - 4.8 * t1 + 4.5 * t7);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = 0.3 * t6 - 0.6 * t1 + -0.3 * t7 + -0.6 * t2;
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -442,19 +416,17 @@ static inline void donut_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 1.5999999999999999 * t10 + (4.5 * t8 - 1.5999999999999999 * t11 + 4.5 * t9);
-    const double t13 = 0.3 * t8 - 0.19999999999999998 * t11 + -0.3 * t9 + -0.19999999999999998 * t10;
-    const double t14 = t6 * t13;
+    const double t10 = 4.8 * t2 + (4.5 * t8 - 4.8 * t1 + 4.5 * t9);
+    const double t11 = 0.3 * t8 - 0.6 * t1 + -0.3 * t9 + -0.6 * t2;
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 // patch donut_3: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
@@ -478,12 +450,10 @@ static inline void donut_3_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t5 = 2.0 * (u * u * u) + (1.5999999999999999 * (t0 * t0 * t0) + 5.1 * (u * t1) + 5.7 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
-    const double t8 = 3.0 * t2;
-    const double t9 = 3.0 * t1;
-    const double t10 = 2.0 * t8 + (5.1 * t6 - 1.5999999999999999 * t9 + 5.7 * t7);
-    Pu[0] = t3 * t10;
-    Pu[1] = t4 * t10;
-    Pu[2] = -0.19999999999999998 * t8 + (-0.8999999999999999 * t6 - -0.19999999999999998 * t9 + -0.8999999999999999 * t7);
+    const double t8 = 6.0 * t2 + (5.1 * t6 - 4.8 * t1 + 5.7 * t7);
+    Pu[0] = t3 * t8;
+    Pu[1] = t4 * t8;
+    Pu[2] = -0.6 * t2 + (-0.8999999999999999 * t6 - -0.6 * t1 + -0.8999999999999999 * t7);
     Pv[0] = -(t4 * t5);
     Pv[1] = t3 * t5;
     Pv[2] = 0.0;
@@ -499,19 +469,17 @@ static inline void donut_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t7 = t4 * t5;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
-    const double t10 = 3.0 * t2;
-    const double t11 = 3.0 * t1;
-    const double t12 = 2.0 * t10 + (5.1 * t8 - 1.5999999999999999 * t11 + 5.7 * t9);
-    const double t13 = -0.19999999999999998 * t10 + (-0.8999999999999999 * t8 - -0.19999999999999998 * t11 + -0.8999999999999999 * t9);
-    const double t14 = t6 * t13;
+    const double t10 = 6.0 * t2 + (5.1 * t8 - 4.8 * t1 + 5.7 * t9);
+    const double t11 = -0.6 * t2 + (-0.8999999999999999 * t8 - -0.6 * t1 + -0.8999999999999999 * t9);
+    const double t12 = t6 * t11;
+    const double t13 = -t12;
+    const double t14 = t7 * t11;
     const double t15 = -t14;
-    const double t16 = t7 * t13;
-    const double t17 = -t16;
-    const double t18 = t7 * (t4 * t12) + t6 * (t3 * t12);
-    const double t19 = std::sqrt(t18 * t18 + (t17 * t17 + t15 * t15));
-    N[0] = t14 / t19;
-    N[1] = t16 / t19;
-    N[2] = -(t18 / t19);
+    const double t16 = t7 * (t4 * t10) + t6 * (t3 * t10);
+    const double t17 = std::sqrt(t16 * t16 + (t15 * t15 + t13 * t13));
+    N[0] = t12 / t17;
+    N[1] = t14 / t17;
+    N[2] = -(t16 / t17);
 }
 
 struct PatchInfo {

@@ -74,17 +74,17 @@ static inline void post_4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    Pu[0] = t1 - 0.15;
+    Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -92,10 +92,10 @@ static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void post_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 - 0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -127,7 +127,7 @@ static inline void post_6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.15 * (1.0 - t2) + -0.15 * t2);
-    Pu[1] = t1 - 0.15;
+    Pu[1] = t1 + -0.15;
     Pu[2] = 0.0;
     Pv[0] = -0.19098593171027442 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -137,7 +137,7 @@ static inline void post_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 - 0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 + -0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -148,7 +148,7 @@ static inline void post_6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.19098593171027442 - t1;
+    Puv[0] = -t1 - -0.19098593171027442;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -191,7 +191,7 @@ static inline void post_7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.19098593171027442;
+    Puv[1] = t0 - -0.19098593171027442;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -273,17 +273,17 @@ static inline void post_9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
     P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
     P[2] = 1.0;
 }
 static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    Pu[0] = t1 - 0.15;
+    Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -291,10 +291,10 @@ static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void post_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.3 * std::cos(v);
     const double t2 = 0.3 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 - 0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -326,7 +326,7 @@ static inline void post_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.15 * (1.0 - t2) + -0.15 * t2);
-    Pu[1] = t1 - 0.15;
+    Pu[1] = t1 + -0.15;
     Pu[2] = 0.0;
     Pv[0] = -0.19098593171027442 * (1.0 - u) - u * t1;
     Pv[1] = u * t0;
@@ -336,7 +336,7 @@ static inline void post_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 0.3 * std::cos(v);
     const double t1 = 0.3 * std::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 - 0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
+    const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 + -0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -347,7 +347,7 @@ static inline void post_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.19098593171027442 - t1;
+    Puv[0] = -t1 - -0.19098593171027442;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -390,7 +390,7 @@ static inline void post_12_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.19098593171027442;
+    Puv[1] = t0 - -0.19098593171027442;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -559,17 +559,17 @@ static inline void stake_4_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
     P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
     P[2] = 0.0;
 }
 static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    Pu[0] = t1 - 0.05;
+    Pu[0] = t1 + -0.05;
     Pu[1] = t2 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -577,10 +577,10 @@ static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void stake_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 - 0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 + -0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -612,7 +612,7 @@ static inline void stake_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
     Pu[0] = t1 - (0.05 * (1.0 - t0) + -0.05 * t0);
-    Pu[1] = t2 - 0.05;
+    Pu[1] = t2 + -0.05;
     Pu[2] = 0.0;
     Pv[0] = -0.06366197723675814 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -622,7 +622,7 @@ static inline void stake_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 - 0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 + -0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
@@ -633,7 +633,7 @@ static inline void stake_6_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.06366197723675814 - t1;
+    Puv[0] = -t1 - -0.06366197723675814;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -676,7 +676,7 @@ static inline void stake_7_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.06366197723675814;
+    Puv[1] = t0 - -0.06366197723675814;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);
@@ -758,17 +758,17 @@ static inline void stake_9_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
     P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
     P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
     P[2] = 0.5;
 }
 static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    Pu[0] = t1 - 0.05;
+    Pu[0] = t1 + -0.05;
     Pu[1] = t2 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[2] = 0.0;
     Pv[0] = -(u * t2);
@@ -776,10 +776,10 @@ static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void stake_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = (v + 0.7853981633974483) / 1.5707963267948966;
+    const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 - 0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
+    const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 + -0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -811,7 +811,7 @@ static inline void stake_11_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
     Pu[0] = t1 - (0.05 * (1.0 - t0) + -0.05 * t0);
-    Pu[1] = t2 - 0.05;
+    Pu[1] = t2 + -0.05;
     Pu[2] = 0.0;
     Pv[0] = -0.06366197723675814 * (1.0 - u) - u * t2;
     Pv[1] = u * t1;
@@ -821,7 +821,7 @@ static inline void stake_11_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t1 = 0.1 * std::cos(v);
     const double t2 = 0.1 * std::sin(v);
-    const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 - 0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
+    const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 + -0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
@@ -832,7 +832,7 @@ static inline void stake_11_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
-    Puv[0] = 0.06366197723675814 - t1;
+    Puv[0] = -t1 - -0.06366197723675814;
     Puv[1] = t0;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
@@ -875,7 +875,7 @@ static inline void stake_12_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
     Puu[1] = 0.0;
     Puu[2] = 0.0;
     Puv[0] = -t1;
-    Puv[1] = t0 + 0.06366197723675814;
+    Puv[1] = t0 - -0.06366197723675814;
     Puv[2] = 0.0;
     Pvv[0] = -(u * t0);
     Pvv[1] = -(u * t1);

@@ -244,7 +244,7 @@ static inline void triple_1_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 // patch triple_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static inline void triple_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.5 * std::sin(u);
-    P[0] = std::cos(v) * t0 - 0.9;
+    P[0] = std::cos(v) * t0 + -0.9;
     P[1] = std::sin(v) * t0 + 8.0;
     P[2] = 0.5 * std::cos(u);
 }

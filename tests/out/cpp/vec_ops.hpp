@@ -34,7 +34,7 @@ static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pu[0] = 0.6 * (-0.9428090415820632 * t6 - 0.3333333333333333 * t0);
     Pu[1] = 0.6 * (0.7071067811865475 * t7 + t8 - t9);
     Pu[2] = 0.6 * (t8 + -0.7071067811865475 * t7 - t9);
-    Pv[0] = 0.6 * (-0.9428090415820632 * t2);
+    Pv[0] = -0.5656854249492379 * t2;
     Pv[1] = 0.6 * (t10 - 0.7071067811865475 * t4);
     Pv[2] = 0.6 * (t10 - -0.7071067811865475 * t4);
 }
@@ -52,7 +52,7 @@ static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] d
     const double t10 = 0.6666666666666666 * t0;
     const double t11 = 0.6 * (0.7071067811865475 * t8 + t9 - t10);
     const double t12 = 0.6 * (t9 + -0.7071067811865475 * t8 - t10);
-    const double t13 = 0.6 * (-0.9428090415820632 * t2);
+    const double t13 = -0.5656854249492379 * t2;
     const double t14 = 0.2357022603955158 * t2;
     const double t15 = 0.6 * (t14 - 0.7071067811865475 * t4);
     const double t16 = 0.6 * (t14 - -0.7071067811865475 * t4);
@@ -80,12 +80,10 @@ static inline void slab_0_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    Pu[0] = 3.2 * t4 - 0.9 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6;
-    Pu[1] = 1.1 * t4 - 0.16666666666666666 * t3 + 2.2 * t5 + 0.9 * t6;
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    Pu[0] = 3.2 * t3 - 2.7 * t1 + 3.1000000000000005 * t4 + 2.5 * t2;
+    Pu[1] = 1.1 * t3 - 0.5 * t1 + 2.2 * t4 + 2.7 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -95,16 +93,14 @@ static inline void slab_0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    const double t7 = 3.2 * t4 - 0.9 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6;
-    const double t8 = 1.1 * t4 - 0.16666666666666666 * t3 + 2.2 * t5 + 0.9 * t6;
-    const double t9 = -t7;
-    const double t10 = std::sqrt(t9 * t9 + t8 * t8);
-    N[0] = t8 / t10;
-    N[1] = -(t7 / t10);
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    const double t5 = 3.2 * t3 - 2.7 * t1 + 3.1000000000000005 * t4 + 2.5 * t2;
+    const double t6 = 1.1 * t3 - 0.5 * t1 + 2.2 * t4 + 2.7 * t2;
+    const double t7 = -t5;
+    const double t8 = std::sqrt(t7 * t7 + t6 * t6);
+    N[0] = t6 / t8;
+    N[1] = -(t5 / t8);
     N[2] = 0.0;
 }
 
@@ -123,12 +119,10 @@ static inline void slab_1_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    Pu[0] = 1.9 * t4 - 0.8333333333333334 * t3 + 0.8 * t5 + 0.09999999999999999 * t6;
-    Pu[1] = 3.2 * t4 - 0.9 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6;
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    Pu[0] = 1.9 * t3 - 2.5 * t1 + 0.8 * t4 + 0.3 * t2;
+    Pu[1] = 3.2 * t3 - 2.7 * t1 + 3.1000000000000005 * t4 + 2.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -138,16 +132,14 @@ static inline void slab_1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    const double t7 = 3.2 * t4 - 0.9 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6;
-    const double t8 = 1.9 * t4 - 0.8333333333333334 * t3 + 0.8 * t5 + 0.09999999999999999 * t6;
-    const double t9 = -t8;
-    const double t10 = std::sqrt(t9 * t9 + t7 * t7);
-    N[0] = t7 / t10;
-    N[1] = -(t8 / t10);
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    const double t5 = 3.2 * t3 - 2.7 * t1 + 3.1000000000000005 * t4 + 2.5 * t2;
+    const double t6 = 1.9 * t3 - 2.5 * t1 + 0.8 * t4 + 0.3 * t2;
+    const double t7 = -t6;
+    const double t8 = std::sqrt(t7 * t7 + t5 * t5);
+    N[0] = t5 / t8;
+    N[1] = -(t6 / t8);
     N[2] = 0.0;
 }
 
@@ -166,12 +158,10 @@ static inline void slab_2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    Pu[0] = -0.2 * t4 - 0.09999999999999999 * t3 + -0.1 * t5 + 0.16666666666666666 * t6;
-    Pu[1] = 1.9 * t4 - 0.8333333333333334 * t3 + 0.8 * t5 + 0.09999999999999999 * t6;
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    Pu[0] = -0.2 * t3 - 0.3 * t1 + -0.1 * t4 + 0.5 * t2;
+    Pu[1] = 1.9 * t3 - 2.5 * t1 + 0.8 * t4 + 0.3 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -181,16 +171,14 @@ static inline void slab_2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    const double t7 = 1.9 * t4 - 0.8333333333333334 * t3 + 0.8 * t5 + 0.09999999999999999 * t6;
-    const double t8 = -0.2 * t4 - 0.09999999999999999 * t3 + -0.1 * t5 + 0.16666666666666666 * t6;
-    const double t9 = -t8;
-    const double t10 = std::sqrt(t9 * t9 + t7 * t7);
-    N[0] = t7 / t10;
-    N[1] = -(t8 / t10);
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    const double t5 = 1.9 * t3 - 2.5 * t1 + 0.8 * t4 + 0.3 * t2;
+    const double t6 = -0.2 * t3 - 0.3 * t1 + -0.1 * t4 + 0.5 * t2;
+    const double t7 = -t6;
+    const double t8 = std::sqrt(t7 * t7 + t5 * t5);
+    N[0] = t5 / t8;
+    N[1] = -(t6 / t8);
     N[2] = 0.0;
 }
 
@@ -209,12 +197,10 @@ static inline void slab_3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    Pu[0] = 1.1 * t4 - 0.16666666666666666 * t3 + 2.2 * t5 + 0.9 * t6;
-    Pu[1] = -0.2 * t4 - 0.09999999999999999 * t3 + -0.1 * t5 + 0.16666666666666666 * t6;
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    Pu[0] = 1.1 * t3 - 0.5 * t1 + 2.2 * t4 + 2.7 * t2;
+    Pu[1] = -0.2 * t3 - 0.3 * t1 + -0.1 * t4 + 0.5 * t2;
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
@@ -224,16 +210,14 @@ static inline void slab_3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = 3.0 * t1;
-    const double t4 = t1 - u * (2.0 * t0);
-    const double t5 = t0 * (2.0 * u) - t2;
-    const double t6 = 3.0 * t2;
-    const double t7 = 1.1 * t4 - 0.16666666666666666 * t3 + 2.2 * t5 + 0.9 * t6;
-    const double t8 = -0.2 * t4 - 0.09999999999999999 * t3 + -0.1 * t5 + 0.16666666666666666 * t6;
-    const double t9 = -t7;
-    const double t10 = std::sqrt(t9 * t9 + t8 * t8);
-    N[0] = t8 / t10;
-    N[1] = -(t7 / t10);
+    const double t3 = t1 - u * (2.0 * t0);
+    const double t4 = t0 * (2.0 * u) - t2;
+    const double t5 = 1.1 * t3 - 0.5 * t1 + 2.2 * t4 + 2.7 * t2;
+    const double t6 = -0.2 * t3 - 0.3 * t1 + -0.1 * t4 + 0.5 * t2;
+    const double t7 = -t5;
+    const double t8 = std::sqrt(t7 * t7 + t6 * t6);
+    N[0] = t6 / t8;
+    N[1] = -(t5 / t8);
     N[2] = 0.0;
 }
 
@@ -257,15 +241,13 @@ static inline void slab_4_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (3.2 * t8 - 0.9 * t7 + 3.1000000000000005 * t9 + 0.8333333333333334 * t10);
-    Pu[1] = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4);
+    Pu[1] = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4);
     Pu[2] = 0.0;
-    Pv[0] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 - 0.5;
-    Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
+    Pv[0] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5;
+    Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5;
     Pv[2] = 0.0;
 }
 static inline void slab_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -276,30 +258,27 @@ static inline void slab_4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = v * (3.2 * t8 - 0.9 * t7 + 3.1000000000000005 * t9 + 0.8333333333333334 * t10) * (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5) - v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10) * (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 - 0.5);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4) * (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5) - v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4) * (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5);
     N[0] = 0.0;
     N[1] = 0.0;
-    N[2] = t11 / std::sqrt(t11 * t11);
+    N[2] = t9 / std::sqrt(t9 * t9);
 }
 
 // patch slab_5: t in [0.0, 1.0], s in [0.0, 1.0]
-// shape0: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = u * u * u;
     const double t5 = 0.5 * (1.0 - v);
-    P[0] = t5 + v * (k[0] * t1 + k[1] * t2 + k[2] * t3 + k[3] * t4) + 3.0;
-    P[1] = t5 + v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[0] * t4);
+    P[0] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4) + 3.0;
+    P[1] = t5 + v * (0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4);
     P[2] = 0.0;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+static inline void slab_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -307,18 +286,16 @@ static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (k[1] * t8 - k[0] * t7 + k[2] * t9 + k[3] * t10);
-    Pu[1] = v * (k[5] * t8 - k[4] * t7 + k[6] * t9 + k[0] * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4);
+    Pu[1] = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4);
     Pu[2] = 0.0;
-    Pv[0] = k[0] * t1 + k[1] * t3 + k[2] * t5 + k[3] * t6 - 0.5;
-    Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5;
+    Pv[0] = 0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5;
+    Pv[1] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5;
     Pv[2] = 0.0;
 }
-static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
+static inline void slab_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -326,25 +303,58 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = (k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5) * (v * (k[1] * t8 - k[0] * t7 + k[2] * t9 + k[3] * t10)) - v * (k[5] * t8 - k[4] * t7 + k[6] * t9 + k[0] * t10) * (k[0] * t1 + k[1] * t3 + k[2] * t5 + k[3] * t6 - 0.5);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5) * (v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4)) - v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4) * (0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5);
     N[0] = 0.0;
     N[1] = 0.0;
-    N[2] = t11 / std::sqrt(t11 * t11);
+    N[2] = t9 / std::sqrt(t9 * t9);
 }
-static constexpr double slab_5_k[] = {0.8333333333333334, 1.9, 0.8, 0.09999999999999999, 0.9, 3.2, 3.1000000000000005};
-static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, slab_5_k); }
-static inline void slab_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_5_k); }
-static inline void slab_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, slab_5_k); }
 
 // patch slab_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static constexpr double slab_6_k[] = {0.09999999999999999, -0.2, -0.1, 0.16666666666666666, 0.8333333333333334, 1.9, 0.8};
-static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, slab_6_k); }
-static inline void slab_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, slab_6_k); }
-static inline void slab_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, slab_6_k); }
+static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = u * (t0 * t0);
+    const double t3 = t0 * (u * u);
+    const double t4 = u * u * u;
+    const double t5 = 0.5 * (1.0 - v);
+    P[0] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4) + 3.0;
+    P[1] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4);
+    P[2] = 0.0;
+}
+static inline void slab_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = t0 * t0;
+    const double t3 = u * t2;
+    const double t4 = u * u;
+    const double t5 = t0 * t4;
+    const double t6 = u * u * u;
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4);
+    Pu[1] = v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4);
+    Pu[2] = 0.0;
+    Pv[0] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5;
+    Pv[1] = 0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5;
+    Pv[2] = 0.0;
+}
+static inline void slab_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = t0 * t0;
+    const double t3 = u * t2;
+    const double t4 = u * u;
+    const double t5 = t0 * t4;
+    const double t6 = u * u * u;
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = (0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5) * (v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4)) - v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5);
+    N[0] = 0.0;
+    N[1] = 0.0;
+    N[2] = t9 / std::sqrt(t9 * t9);
+}
 
 // patch slab_7: t in [0.0, 1.0], s in [0.0, 1.0]
 static inline void slab_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
@@ -366,15 +376,13 @@ static inline void slab_7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10);
-    Pu[1] = v * (-0.2 * t8 - 0.09999999999999999 * t7 + -0.1 * t9 + 0.16666666666666666 * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4);
+    Pu[1] = v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4);
     Pu[2] = 0.0;
-    Pv[0] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
-    Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5;
+    Pv[0] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5;
+    Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5;
     Pv[2] = 0.0;
 }
 static inline void slab_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -385,14 +393,12 @@ static inline void slab_7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5) - (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5) * (v * (-0.2 * t8 - 0.09999999999999999 * t7 + -0.1 * t9 + 0.16666666666666666 * t10));
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5) - (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5) * (v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4));
     N[0] = 0.0;
     N[1] = 0.0;
-    N[2] = t11 / std::sqrt(t11 * t11);
+    N[2] = t9 / std::sqrt(t9 * t9);
 }
 
 // patch slab_8: t in [0.0, 1.0], s in [0.0, 1.0]
@@ -415,15 +421,13 @@ static inline void slab_8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (3.2 * t8 - 0.9 * t7 + 3.1000000000000005 * t9 + 0.8333333333333334 * t10);
-    Pu[1] = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4);
+    Pu[1] = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4);
     Pu[2] = 0.0;
-    Pv[0] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 - 0.5;
-    Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
+    Pv[0] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5;
+    Pv[1] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5;
     Pv[2] = 0.0;
 }
 static inline void slab_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -434,30 +438,27 @@ static inline void slab_8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = v * (3.2 * t8 - 0.9 * t7 + 3.1000000000000005 * t9 + 0.8333333333333334 * t10) * (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5) - v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10) * (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 - 0.5);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4) * (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5) - v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4) * (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5);
     N[0] = -0.0;
     N[1] = -0.0;
-    N[2] = -(t11 / std::sqrt(t11 * t11));
+    N[2] = -(t9 / std::sqrt(t9 * t9));
 }
 
 // patch slab_9: t in [0.0, 1.0], s in [0.0, 1.0]
-// shape1: the kernels of 2 patches that differ only in the constants k[0..7)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = u * u * u;
     const double t5 = 0.5 * (1.0 - v);
-    P[0] = t5 + v * (k[0] * t1 + k[1] * t2 + k[2] * t3 + k[3] * t4) + 3.0;
-    P[1] = t5 + v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[0] * t4);
+    P[0] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4) + 3.0;
+    P[1] = t5 + v * (0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4);
     P[2] = 0.2;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+static inline void slab_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -465,18 +466,16 @@ static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (k[1] * t8 - k[0] * t7 + k[2] * t9 + k[3] * t10);
-    Pu[1] = v * (k[5] * t8 - k[4] * t7 + k[6] * t9 + k[0] * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4);
+    Pu[1] = v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4);
     Pu[2] = 0.0;
-    Pv[0] = k[0] * t1 + k[1] * t3 + k[2] * t5 + k[3] * t6 - 0.5;
-    Pv[1] = k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5;
+    Pv[0] = 0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5;
+    Pv[1] = 0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5;
     Pv[2] = 0.0;
 }
-static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
+static inline void slab_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -484,25 +483,58 @@ static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = (k[4] * t1 + k[5] * t3 + k[6] * t5 + k[0] * t6 - 0.5) * (v * (k[1] * t8 - k[0] * t7 + k[2] * t9 + k[3] * t10)) - v * (k[5] * t8 - k[4] * t7 + k[6] * t9 + k[0] * t10) * (k[0] * t1 + k[1] * t3 + k[2] * t5 + k[3] * t6 - 0.5);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = (0.9 * t1 + 3.2 * t3 + 3.1000000000000005 * t5 + 0.8333333333333334 * t6 + -0.5) * (v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4)) - v * (3.2 * t7 - 2.7 * t2 + 3.1000000000000005 * t8 + 2.5 * t4) * (0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5);
     N[0] = -0.0;
     N[1] = -0.0;
-    N[2] = -(t11 / std::sqrt(t11 * t11));
+    N[2] = -(t9 / std::sqrt(t9 * t9));
 }
-static constexpr double slab_9_k[] = {0.8333333333333334, 1.9, 0.8, 0.09999999999999999, 0.9, 3.2, 3.1000000000000005};
-static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, slab_9_k); }
-static inline void slab_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_9_k); }
-static inline void slab_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, slab_9_k); }
 
 // patch slab_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static constexpr double slab_10_k[] = {0.09999999999999999, -0.2, -0.1, 0.16666666666666666, 0.8333333333333334, 1.9, 0.8};
-static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, slab_10_k); }
-static inline void slab_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, slab_10_k); }
-static inline void slab_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, slab_10_k); }
+static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = u * (t0 * t0);
+    const double t3 = t0 * (u * u);
+    const double t4 = u * u * u;
+    const double t5 = 0.5 * (1.0 - v);
+    P[0] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4) + 3.0;
+    P[1] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4);
+    P[2] = 0.2;
+}
+static inline void slab_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = t0 * t0;
+    const double t3 = u * t2;
+    const double t4 = u * u;
+    const double t5 = t0 * t4;
+    const double t6 = u * u * u;
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4);
+    Pu[1] = v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4);
+    Pu[2] = 0.0;
+    Pv[0] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5;
+    Pv[1] = 0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5;
+    Pv[2] = 0.0;
+}
+static inline void slab_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
+    const double t0 = 1.0 - u;
+    const double t1 = t0 * t0 * t0;
+    const double t2 = t0 * t0;
+    const double t3 = u * t2;
+    const double t4 = u * u;
+    const double t5 = t0 * t4;
+    const double t6 = u * u * u;
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = (0.8333333333333334 * t1 + 1.9 * t3 + 0.8 * t5 + 0.09999999999999999 * t6 + -0.5) * (v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4)) - v * (1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5);
+    N[0] = -0.0;
+    N[1] = -0.0;
+    N[2] = -(t9 / std::sqrt(t9 * t9));
+}
 
 // patch slab_11: t in [0.0, 1.0], s in [0.0, 1.0]
 static inline void slab_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
@@ -524,15 +556,13 @@ static inline void slab_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    Pu[0] = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10);
-    Pu[1] = v * (-0.2 * t8 - 0.09999999999999999 * t7 + -0.1 * t9 + 0.16666666666666666 * t10);
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    Pu[0] = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4);
+    Pu[1] = v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4);
     Pu[2] = 0.0;
-    Pv[0] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5;
-    Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5;
+    Pv[0] = 0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5;
+    Pv[1] = 0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5;
     Pv[2] = 0.0;
 }
 static inline void slab_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
@@ -543,14 +573,12 @@ static inline void slab_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t4 = u * u;
     const double t5 = t0 * t4;
     const double t6 = u * u * u;
-    const double t7 = 3.0 * t2;
-    const double t8 = t2 - u * (2.0 * t0);
-    const double t9 = t0 * (2.0 * u) - t4;
-    const double t10 = 3.0 * t4;
-    const double t11 = v * (1.1 * t8 - 0.16666666666666666 * t7 + 2.2 * t9 + 0.9 * t10) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 - 0.5) - (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 - 0.5) * (v * (-0.2 * t8 - 0.09999999999999999 * t7 + -0.1 * t9 + 0.16666666666666666 * t10));
+    const double t7 = t2 - u * (2.0 * t0);
+    const double t8 = t0 * (2.0 * u) - t4;
+    const double t9 = v * (1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4) * (0.09999999999999999 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666666666666666 * t6 + -0.5) - (0.16666666666666666 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + -0.5) * (v * (-0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4));
     N[0] = -0.0;
     N[1] = -0.0;
-    N[2] = -(t11 / std::sqrt(t11 * t11));
+    N[2] = -(t9 / std::sqrt(t9 * t9));
 }
 
 struct PatchInfo {

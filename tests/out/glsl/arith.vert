@@ -46,7 +46,7 @@ void patch_egg_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t21 = sqrt(t20 * t20 + (t19 * t19 + t17 * t17));
     P.x = t11;
     P.y = t12;
-    P.z = t3 * t10 + 0.25;
+    P.z = t3 * t10 - -0.25;
     N.x = -(t16 / t21);
     N.y = -(t18 / t21);
     N.z = t20 / t21;

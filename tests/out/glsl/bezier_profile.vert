@@ -35,7 +35,7 @@ void patch_pot_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out float a_slop
     float t8 = sin(d.y);
     float t9 = t5 * t8;
     float t10 = t0 * (2.0 * d.x) - t2;
-    float t11 = 0.5 * (3.0 * t2);
+    float t11 = 1.5 * t2;
     float t12 = 1.5 * (t1 - d.x * (2.0 * t0)) + 1.8 * t10 + t11;
     float t13 = t11 + 0.6 * t10;
     float t14 = t7 * t13;
@@ -68,11 +68,11 @@ void patch_pot_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out float a_slop
     float t8 = t7 + 1.2 * t2 + 0.9 * t4;
     float t9 = t5 * t8;
     float t10 = t6 * t8;
-    float t11 = t1 - d.x * (2.0 * t0);
-    float t12 = t0 * (2.0 * d.x) - t3;
-    float t13 = 0.5 * (3.0 * t1);
-    float t14 = 1.2 * t11 - t13 + 0.9 * t12;
-    float t15 = 3.0 * t3 + (2.4 * t11 - t13 + 3.0 * t12);
+    float t11 = 1.5 * t1;
+    float t12 = t1 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t3;
+    float t14 = 1.2 * t12 - t11 + 0.9 * t13;
+    float t15 = 3.0 * t3 + (2.4 * t12 - t11 + 3.0 * t13);
     float t16 = t9 * t15;
     float t17 = -t16;
     float t18 = t10 * t15;
@@ -106,7 +106,7 @@ void patch_pot_by_hand_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out floa
     float t11 = 1.5 * t1 + 0.6 * t10 + -0.3 * t2;
     float t12 = 1.2 * t10 + 0.9 * t2;
     float t13 = t0 * (2.0 * d.x) - t2;
-    float t14 = 0.5 * (3.0 * t2);
+    float t14 = 1.5 * t2;
     float t15 = 1.5 * (t1 - d.x * (2.0 * t0)) + 1.8 * t13 + t14;
     float t16 = t14 + 0.6 * t13;
     float t17 = t7 * t16;
@@ -139,14 +139,14 @@ void patch_pot_by_hand_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out floa
     float t8 = t7 + 1.2 * t2 + 0.9 * t4;
     float t9 = t5 * t8;
     float t10 = t6 * t8;
-    float t11 = d.x * t0;
-    float t12 = -0.3 * t1 + -0.6 * t11 + -0.9 * t3;
-    float t13 = 0.9 * t1 + 1.2 * t11;
-    float t14 = t1 - d.x * (2.0 * t0);
-    float t15 = t0 * (2.0 * d.x) - t3;
-    float t16 = 0.5 * (3.0 * t1);
-    float t17 = 1.2 * t14 - t16 + 0.9 * t15;
-    float t18 = 3.0 * t3 + (2.4 * t14 - t16 + 3.0 * t15);
+    float t11 = 1.5 * t1;
+    float t12 = d.x * t0;
+    float t13 = -0.3 * t1 + -0.6 * t12 + -0.9 * t3;
+    float t14 = 0.9 * t1 + 1.2 * t12;
+    float t15 = t1 - d.x * (2.0 * t0);
+    float t16 = t0 * (2.0 * d.x) - t3;
+    float t17 = 1.2 * t15 - t11 + 0.9 * t16;
+    float t18 = 3.0 * t3 + (2.4 * t15 - t11 + 3.0 * t16);
     float t19 = t9 * t18;
     float t20 = -t19;
     float t21 = t10 * t18;
@@ -161,7 +161,7 @@ void patch_pot_by_hand_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out floa
     N.z = -(t23 / t24);
     a_uv.x = (d.x + 1.0) / 2.0;
     a_uv.y = d.y / 6.2831855;
-    a_slope = t12 / sqrt(t12 * t12 + t13 * t13);
+    a_slope = t13 / sqrt(t13 * t13 + t14 * t14);
 }
 
 void main() {

@@ -50,7 +50,7 @@ void patch_flange_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.5 * (1.0 - t0) + 0.5 * t0;
     float t2 = cos(d.y);
     float t3 = sin(d.y);
@@ -59,7 +59,7 @@ void patch_flange_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.5 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.5) * (t5 + 0.63661975 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.5) * (t5 + 0.63661975 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -81,7 +81,7 @@ void patch_flange_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.5 * (1.0 - t5) + -0.5 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.5 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.5) * (-0.63661975 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.5) * (-0.63661975 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -150,7 +150,7 @@ void patch_flange_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.5 * (1.0 - t0) + 0.5 * t0;
     float t2 = cos(d.y);
     float t3 = sin(d.y);
@@ -159,7 +159,7 @@ void patch_flange_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.5 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.5) * (t5 + 0.63661975 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.5) * (t5 + 0.63661975 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.2;
@@ -181,7 +181,7 @@ void patch_flange_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.5 * (1.0 - t5) + -0.5 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.5 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.5) * (-0.63661975 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.5) * (-0.63661975 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.2;
@@ -243,7 +243,7 @@ void patch_flange_14(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t2 = sqrt(t1 * t1 + t0 * t0);
     P.x = t0 + 0.6;
     P.y = t1;
-    P.z = d.y - 0.2;
+    P.z = d.y + -0.2;
     N.x = t0 / t2;
     N.y = t1 / t2;
     N.z = 0.0;
@@ -265,7 +265,7 @@ void patch_flange_18(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_19(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -274,7 +274,7 @@ void patch_flange_19(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.06) * (t5 + 0.07639437 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.06) * (t5 + 0.07639437 * t1);
     P.x = t7 + 0.6;
     P.y = t8;
     P.z = -0.2;
@@ -296,7 +296,7 @@ void patch_flange_20(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.06 * (1.0 - t1) + -0.06 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.06 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.06) * (-0.07639437 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.06) * (-0.07639437 * t0 - t5);
     P.x = t7 + 0.6;
     P.y = t8;
     P.z = -0.2;
@@ -365,7 +365,7 @@ void patch_flange_23(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_24(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -374,7 +374,7 @@ void patch_flange_24(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.06) * (t5 + 0.07639437 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.06) * (t5 + 0.07639437 * t1);
     P.x = t7 + 0.6;
     P.y = t8;
     P.z = 0.4;
@@ -396,7 +396,7 @@ void patch_flange_25(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.06 * (1.0 - t1) + -0.06 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.06 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.06) * (-0.07639437 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.06) * (-0.07639437 * t0 - t5);
     P.x = t7 + 0.6;
     P.y = t8;
     P.z = 0.4;
@@ -452,19 +452,19 @@ void patch_flange_27(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 }
 
 // a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-// shape0: 4 patches that differ only in the constants k0..2
-void patch_shape0(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = 0.12 * cos(d.x);
-    float t1 = 0.12 * sin(d.x);
-    float t2 = t0 + 0.6;
-    float t3 = k0 * t1;
+// shape0: 4 patches that differ only in the constants k0..4
+void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = cos(d.x);
+    float t1 = sin(d.x);
+    float t2 = 0.12 * t0 + 0.6;
+    float t3 = k2 * t1;
     float t4 = k1 * t1;
-    float t5 = k0 * t0 - t4;
+    float t5 = k2 * t0 - t4;
     float t6 = t3 + k1 * t0;
     float t7 = sqrt(t6 * t6 + t5 * t5);
     P.x = k0 * t2 - t4;
-    P.y = t3 + k1 * t2;
-    P.z = d.y - 0.2;
+    P.y = t3 + k3 * t2;
+    P.z = d.y + -0.2;
     N.x = t5 / t7;
     N.y = t6 / t7;
     N.z = 0.0;
@@ -487,9 +487,9 @@ void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, ou
 }
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape2: 4 patches that differ only in the constants k0..2
-void patch_shape2(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+// shape2: 4 patches that differ only in the constants k0..4
+void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -499,7 +499,7 @@ void patch_shape2(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
     float t9 = t7 + 0.6;
-    float t10 = t3 - 0.06;
+    float t10 = t3 + -0.06;
     float t11 = t4 - t2;
     float t12 = t5 + 0.07639437 * t1;
     float t13 = (k0 * t10 - k1 * t11) * (k0 * t12 - k1 * t6) - (k0 * t11 + k1 * t10) * (-(k0 * t6) - k1 * t12);
@@ -514,8 +514,8 @@ void patch_shape2(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
 }
 
 // t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape3: 4 patches that differ only in the constants k0..2
-void patch_shape3(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape3: 4 patches that differ only in the constants k0..4
+void patch_shape3(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 0.7853982) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -527,7 +527,7 @@ void patch_shape3(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     float t8 = 0.06 * t0 + t5;
     float t9 = t7 + 0.6;
     float t10 = t2 - t6;
-    float t11 = t3 - 0.06;
+    float t11 = t3 + -0.06;
     float t12 = -0.07639437 * t0 - t5;
     float t13 = (k0 * t10 - k1 * t11) * (k0 * t4 + k1 * t12) - (k0 * t11 + k1 * t10) * (k0 * t12 - k1 * t4);
     P.x = k0 * t9 - k1 * t8;
@@ -541,8 +541,8 @@ void patch_shape3(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
 }
 
 // t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape4: 4 patches that differ only in the constants k0..2
-void patch_shape4(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape4: 4 patches that differ only in the constants k0..4
+void patch_shape4(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 2.3561945) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -568,8 +568,8 @@ void patch_shape4(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
 }
 
 // t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape5: 4 patches that differ only in the constants k0..2
-void patch_shape5(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape5: 4 patches that differ only in the constants k0..4
+void patch_shape5(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 3.9269907) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -609,9 +609,9 @@ void patch_shape6(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, ou
 }
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-// shape7: 4 patches that differ only in the constants k0..3
-void patch_shape7(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+// shape7: 4 patches that differ only in the constants k0..5
+void patch_shape7(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -621,7 +621,7 @@ void patch_shape7(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, 
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
     float t9 = t7 + 0.6;
-    float t10 = t3 - 0.06;
+    float t10 = t3 + -0.06;
     float t11 = t4 - t2;
     float t12 = t5 + 0.07639437 * t1;
     float t13 = (k0 * t10 - k1 * t11) * (k0 * t12 - k1 * t6) - (k0 * t11 + k1 * t10) * (-(k0 * t6) - k1 * t12);
@@ -636,8 +636,8 @@ void patch_shape7(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, 
 }
 
 // t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape8: 4 patches that differ only in the constants k0..3
-void patch_shape8(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape8: 4 patches that differ only in the constants k0..5
+void patch_shape8(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 0.7853982) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -649,7 +649,7 @@ void patch_shape8(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, 
     float t8 = 0.06 * t0 + t5;
     float t9 = t7 + 0.6;
     float t10 = t2 - t6;
-    float t11 = t3 - 0.06;
+    float t11 = t3 + -0.06;
     float t12 = -0.07639437 * t0 - t5;
     float t13 = (k0 * t10 - k1 * t11) * (k0 * t4 + k1 * t12) - (k0 * t11 + k1 * t10) * (k0 * t12 - k1 * t4);
     P.x = k0 * t9 - k1 * t8;
@@ -663,8 +663,8 @@ void patch_shape8(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, 
 }
 
 // t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape9: 4 patches that differ only in the constants k0..3
-void patch_shape9(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape9: 4 patches that differ only in the constants k0..5
+void patch_shape9(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 2.3561945) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -690,8 +690,8 @@ void patch_shape9(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, 
 }
 
 // t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-// shape10: 4 patches that differ only in the constants k0..3
-void patch_shape10(vec2 d, float k0, float k1, float k2, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape10: 4 patches that differ only in the constants k0..5
+void patch_shape10(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = (d.y - 3.9269907) / 1.5707964;
     float t2 = 0.12 * cos(d.y);
@@ -746,18 +746,20 @@ void patch_shape12(vec2 d, float k0, float k1, float k2, float k3, out vec3 P, o
 
 // a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 void patch_flange_56(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = 0.12 * cos(d.x);
-    float t1 = 0.12 * sin(d.x);
-    float t2 = t0 + 0.6;
-    float t3 = 1.2246469e-16 * t1;
-    float t4 = -t3 - t0;
-    float t5 = 1.2246469e-16 * t0 - t1;
-    float t6 = sqrt(t5 * t5 + t4 * t4);
-    P.x = -t2 - t3;
-    P.y = 1.2246469e-16 * t2 - t1;
-    P.z = 0.2 - d.y + 2.0 * (d.y - 0.2);
-    N.x = t4 / t6;
-    N.y = t5 / t6;
+    float t0 = cos(d.x);
+    float t1 = sin(d.x);
+    float t2 = 0.12 * t0;
+    float t3 = 0.12 * t1;
+    float t4 = t2 + 0.6;
+    float t5 = 1.4695762e-17 * t1;
+    float t6 = -t5 - t2;
+    float t7 = 1.4695762e-17 * t0 - t3;
+    float t8 = sqrt(t7 * t7 + t6 * t6);
+    P.x = -t4 - t5;
+    P.y = 1.2246469e-16 * t4 - t3;
+    P.z = d.y + -0.2;
+    N.x = t6 / t8;
+    N.y = t7 / t8;
     N.z = 0.0;
     a_uv.x = (d.x + 0.7853982) / 6.2831855;
     a_uv.y = d.y / 0.6;
@@ -778,7 +780,7 @@ void patch_flange_60(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_61(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -788,15 +790,16 @@ void patch_flange_61(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
     float t9 = t7 + 0.6;
-    float t10 = t4 - t2;
-    float t11 = t5 + 0.07639437 * t1;
-    float t12 = (0.06 - t3 - 1.2246469e-16 * t10) * (-(1.2246469e-16 * t6) - t11) - (1.2246469e-16 * (t3 - 0.06) - t10) * (t6 - 1.2246469e-16 * t11);
+    float t10 = t3 + -0.06;
+    float t11 = t4 - t2;
+    float t12 = t5 + 0.07639437 * t1;
+    float t13 = (-t10 - 1.2246469e-16 * t11) * (-(1.2246469e-16 * t6) - t12) - (1.2246469e-16 * t10 - t11) * (t6 - 1.2246469e-16 * t12);
     P.x = -t9 - 1.2246469e-16 * t8;
     P.y = 1.2246469e-16 * t9 - t8;
     P.z = -0.2;
     N.x = -0.0;
     N.y = -0.0;
-    N.z = -(t12 / sqrt(t12 * t12));
+    N.z = -(t13 / sqrt(t13 * t13));
     a_uv.x = t7 / 0.24 + 0.5;
     a_uv.y = t8 / 0.24 + 0.5;
 }
@@ -813,7 +816,7 @@ void patch_flange_62(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = t4 + t0 * t6;
     float t8 = 0.06 * t0 + t5;
     float t9 = t7 + 0.6;
-    float t10 = t3 - 0.06;
+    float t10 = t3 + -0.06;
     float t11 = -0.07639437 * t0;
     float t12 = (t6 - t2 - 1.2246469e-16 * t10) * (1.2246469e-16 * (t11 - t5) - t4) - (1.2246469e-16 * (t2 - t6) - t10) * (t5 - t11 - 1.2246469e-16 * t4);
     P.x = -t9 - 1.2246469e-16 * t8;
@@ -892,7 +895,7 @@ void patch_flange_65(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_flange_66(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.06 * (1.0 - t0) + 0.06 * t0;
     float t3 = 0.12 * cos(d.y);
@@ -902,15 +905,16 @@ void patch_flange_66(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = 0.06 * t1 + t5;
     float t8 = t1 * t2 + t6;
     float t9 = t7 + 0.6;
-    float t10 = t4 - t2;
-    float t11 = t5 + 0.07639437 * t1;
-    float t12 = (0.06 - t3 - 1.2246469e-16 * t10) * (-(1.2246469e-16 * t6) - t11) - (1.2246469e-16 * (t3 - 0.06) - t10) * (t6 - 1.2246469e-16 * t11);
+    float t10 = t3 + -0.06;
+    float t11 = t4 - t2;
+    float t12 = t5 + 0.07639437 * t1;
+    float t13 = (-t10 - 1.2246469e-16 * t11) * (-(1.2246469e-16 * t6) - t12) - (1.2246469e-16 * t10 - t11) * (t6 - 1.2246469e-16 * t12);
     P.x = -t9 - 1.2246469e-16 * t8;
     P.y = 1.2246469e-16 * t9 - t8;
     P.z = 0.4;
     N.x = 0.0;
     N.y = 0.0;
-    N.z = t12 / sqrt(t12 * t12);
+    N.z = t13 / sqrt(t13 * t13);
     a_uv.x = t7 / 0.24 + 0.5;
     a_uv.y = t8 / 0.24 + 0.5;
 }
@@ -927,7 +931,7 @@ void patch_flange_67(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = t4 + t0 * t6;
     float t8 = 0.06 * t0 + t5;
     float t9 = t7 + 0.6;
-    float t10 = t3 - 0.06;
+    float t10 = t3 + -0.06;
     float t11 = -0.07639437 * t0;
     float t12 = (t6 - t2 - 1.2246469e-16 * t10) * (1.2246469e-16 * (t11 - t5) - t4) - (1.2246469e-16 * (t2 - t6) - t10) * (t5 - t11 - 1.2246469e-16 * t4);
     P.x = -t9 - 1.2246469e-16 * t8;
@@ -1066,70 +1070,70 @@ void main() {
         patch_flange_27(d, P, N, a_uv);
         break;
     case 28: case 29: case 30: case 31:
-        patch_shape0(d, 0.5, 0.8660254, P, N, a_uv);
+        patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
         break;
     case 32:
         patch_shape1(d, 0.8660254, -0.2, -0.8660254, -1.0, P, N, a_uv);
         break;
     case 33:
-        patch_shape2(d, 0.5, 0.8660254, P, N, a_uv);
+        patch_shape2(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
         break;
     case 34:
-        patch_shape3(d, 0.5, 0.8660254, P, N, a_uv);
+        patch_shape3(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
         break;
     case 35:
-        patch_shape4(d, 0.5, 0.8660254, P, N, a_uv);
+        patch_shape4(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
         break;
     case 36:
-        patch_shape5(d, 0.5, 0.8660254, P, N, a_uv);
+        patch_shape5(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
         break;
     case 37:
         patch_shape6(d, 0.8660254, 0.4, -0.8660254, 1.0, P, N, a_uv);
         break;
     case 38:
-        patch_shape7(d, 0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape7(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
         break;
     case 39:
-        patch_shape8(d, 0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape8(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
         break;
     case 40:
-        patch_shape9(d, 0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape9(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
         break;
     case 41:
-        patch_shape10(d, 0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape10(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
         break;
     case 42: case 43: case 44: case 45:
-        patch_shape0(d, -0.5, 0.8660254, P, N, a_uv);
+        patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
         break;
     case 46:
         patch_shape11(d, -0.5, 0.8660254, -0.8660254, P, N, a_uv);
         break;
     case 47:
-        patch_shape2(d, -0.5, 0.8660254, P, N, a_uv);
+        patch_shape2(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
         break;
     case 48:
-        patch_shape3(d, -0.5, 0.8660254, P, N, a_uv);
+        patch_shape3(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
         break;
     case 49:
-        patch_shape4(d, -0.5, 0.8660254, P, N, a_uv);
+        patch_shape4(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
         break;
     case 50:
-        patch_shape5(d, -0.5, 0.8660254, P, N, a_uv);
+        patch_shape5(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
         break;
     case 51:
         patch_shape12(d, -0.5, 0.8660254, 0.4, -0.8660254, P, N, a_uv);
         break;
     case 52:
-        patch_shape7(d, -0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape7(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
         break;
     case 53:
-        patch_shape8(d, -0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape8(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
         break;
     case 54:
-        patch_shape9(d, -0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape9(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
         break;
     case 55:
-        patch_shape10(d, -0.5, 0.8660254, 0.4, P, N, a_uv);
+        patch_shape10(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
         break;
     case 56: case 57: case 58: case 59:
         patch_flange_56(d, P, N, a_uv);
@@ -1165,70 +1169,70 @@ void main() {
         patch_flange_69(d, P, N, a_uv);
         break;
     case 70: case 71: case 72: case 73:
-        patch_shape0(d, -0.5, -0.8660254, P, N, a_uv);
+        patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
         break;
     case 74:
         patch_shape11(d, -0.5, -0.8660254, 0.8660254, P, N, a_uv);
         break;
     case 75:
-        patch_shape2(d, -0.5, -0.8660254, P, N, a_uv);
+        patch_shape2(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
         break;
     case 76:
-        patch_shape3(d, -0.5, -0.8660254, P, N, a_uv);
+        patch_shape3(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
         break;
     case 77:
-        patch_shape4(d, -0.5, -0.8660254, P, N, a_uv);
+        patch_shape4(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
         break;
     case 78:
-        patch_shape5(d, -0.5, -0.8660254, P, N, a_uv);
+        patch_shape5(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
         break;
     case 79:
         patch_shape12(d, -0.5, -0.8660254, 0.4, 0.8660254, P, N, a_uv);
         break;
     case 80:
-        patch_shape7(d, -0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape7(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
         break;
     case 81:
-        patch_shape8(d, -0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape8(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
         break;
     case 82:
-        patch_shape9(d, -0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape9(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
         break;
     case 83:
-        patch_shape10(d, -0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape10(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
         break;
     case 84: case 85: case 86: case 87:
-        patch_shape0(d, 0.5, -0.8660254, P, N, a_uv);
+        patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
         break;
     case 88:
         patch_shape6(d, -0.8660254, -0.2, 0.8660254, -1.0, P, N, a_uv);
         break;
     case 89:
-        patch_shape2(d, 0.5, -0.8660254, P, N, a_uv);
+        patch_shape2(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
         break;
     case 90:
-        patch_shape3(d, 0.5, -0.8660254, P, N, a_uv);
+        patch_shape3(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
         break;
     case 91:
-        patch_shape4(d, 0.5, -0.8660254, P, N, a_uv);
+        patch_shape4(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
         break;
     case 92:
-        patch_shape5(d, 0.5, -0.8660254, P, N, a_uv);
+        patch_shape5(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
         break;
     case 93:
         patch_shape1(d, -0.8660254, 0.4, 0.8660254, 1.0, P, N, a_uv);
         break;
     case 94:
-        patch_shape7(d, 0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape7(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
         break;
     case 95:
-        patch_shape8(d, 0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape8(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
         break;
     case 96:
-        patch_shape9(d, 0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape9(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
         break;
     case 97: default:
-        patch_shape10(d, 0.5, -0.8660254, 0.4, P, N, a_uv);
+        patch_shape10(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
         break;
     }
     vec4 world = model * vec4(P, 1.0);

@@ -30,19 +30,17 @@ void patch_prism_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 1.8034441 * t8 - 0.67024636 * t7 + 1.1798373 * t9 + 0.20694013 * t10;
-    float t12 = 1.7462044 * t8 - 0.4869625 * t7 + 1.729053 * t9 + 0.63689625 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 1.8034441 * t7 - 2.010739 * t2 + 1.1798373 * t8 + 0.6208204 * t4;
+    float t10 = 1.7462044 * t7 - 1.4608874 * t2 + 1.729053 * t8 + 1.9106888 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = 0.67024636 * t1 + 1.8034441 * t3 + 1.1798373 * t5 + 0.20694013 * t6;
     P.y = 0.4869625 * t1 + 1.7462044 * t3 + 1.729053 * t5 + 0.63689625 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
     a_uv.x = d.x / 10.0;
     a_uv.y = d.y / 0.5;
@@ -57,19 +55,17 @@ void patch_prism_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 0.0618034 * t8 - 0.20694013 * t7 + -0.4326238 * t9 + -0.25601134 * t10;
-    float t12 = 2.0923243 * t8 - 0.63689625 * t7 + 2.4727468 * t9 + 0.78792185 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 0.0618034 * t7 - 0.6208204 * t2 + -0.4326238 * t8 + -0.768034 * t4;
+    float t10 = 2.0923243 * t7 - 1.9106888 * t2 + 2.4727468 * t8 + 2.3637655 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = 0.20694013 * t1 + 0.0618034 * t3 + -0.4326238 * t5 + -0.25601134 * t6;
     P.y = 0.63689625 * t1 + 2.0923243 * t3 + 2.4727468 * t5 + 0.78792185 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
     a_uv.x = (d.x + 1.0) / 10.0;
     a_uv.y = d.y / 0.5;
@@ -84,26 +80,25 @@ void patch_prism_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = -1.1034442 * t8 - -0.25601134 * t7 + -1.2798374 * t9 + -0.5417763 * t10;
-    float t12 = 2.254784 * t8 - 0.78792185 * t7 + 1.6563988 * t9 + 0.39362353 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = -1.1034442 * t7 - -0.768034 * t2 + -1.2798374 * t8 + -1.6253289 * t4;
+    float t10 = 2.254784 * t7 - 2.3637655 * t2 + 1.6563988 * t8 + 1.1808705 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = -0.25601134 * t1 + -1.1034442 * t3 + -1.2798374 * t5 + -0.5417763 * t6;
     P.y = 0.78792185 * t1 + 2.254784 * t3 + 1.6563988 * t5 + 0.39362353 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
     a_uv.x = (d.x + 2.0) / 10.0;
     a_uv.y = d.y / 0.5;
 }
 
 // t in [0.0, 1.0], z in [0.0, 0.5]
-void patch_prism_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape0: 5 patches that differ only in the constants k0..13
+void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, float k11, float k12, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -111,27 +106,25 @@ void patch_prism_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = -1.9708204 * t8 - -0.5417763 * t7 + -2.4854102 * t9 + -0.82847005 * t10;
-    float t12 = 0.7053423 * t8 - 0.39362353 * t7 + 0.35267115 * t9 + 1.01770446e-16 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
-    P.x = -0.5417763 * t1 + -1.9708204 * t3 + -2.4854102 * t5 + -0.82847005 * t6;
-    P.y = 0.39362353 * t1 + 0.7053423 * t3 + 0.35267115 * t5 + 1.01770446e-16 * t6;
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = k1 * t7 - k8 * t2 + k2 * t8 + k9 * t4;
+    float t10 = k5 * t7 - k10 * t2 + k6 * t8 + k11 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
+    P.x = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
+    P.y = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
-    a_uv.x = (d.x + 3.0) / 10.0;
+    a_uv.x = (d.x + k12) / 10.0;
     a_uv.y = d.y / 0.5;
 }
 
 // t in [0.0, 1.0], z in [0.0, 0.5]
-// shape0: 6 patches that differ only in the constants k0..9
-void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape1: 2 patches that differ only in the constants k0..12
+void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, float k11, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -139,27 +132,25 @@ void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = k1 * t8 - k0 * t7 + k2 * t9 + k3 * t10;
-    float t12 = k5 * t8 - k4 * t7 + k6 * t9 + k7 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = k1 * t7 - k1 * t2 + k2 * t8 + k8 * t4;
+    float t10 = k5 * t7 - k9 * t2 + k6 * t8 + k10 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
     P.y = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
-    a_uv.x = (d.x + k8) / 10.0;
+    a_uv.x = (d.x + k11) / 10.0;
     a_uv.y = d.y / 0.5;
 }
 
 // t in [0.0, 1.0], s in [0.0, 1.0]
-// shape1: 10 patches that differ only in the constants k0..8
-void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape2: 8 patches that differ only in the constants k0..12
+void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, float k11, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -171,24 +162,22 @@ void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t8 = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
     float t9 = d.y * t7;
     float t10 = d.y * t8;
-    float t11 = 3.0 * t2;
-    float t12 = t2 - d.x * (2.0 * t0);
-    float t13 = t0 * (2.0 * d.x) - t4;
-    float t14 = 3.0 * t4;
-    float t15 = t8 * (d.y * (k1 * t12 - k0 * t11 + k2 * t13 + k3 * t14)) - t7 * (d.y * (k5 * t12 - k4 * t11 + k6 * t13 + k7 * t14));
+    float t11 = t2 - d.x * (2.0 * t0);
+    float t12 = t0 * (2.0 * d.x) - t4;
+    float t13 = t8 * (d.y * (k1 * t11 - k8 * t2 + k2 * t12 + k9 * t4)) - t7 * (d.y * (k5 * t11 - k10 * t2 + k6 * t12 + k11 * t4));
     P.x = t9;
     P.y = t10;
     P.z = 0.0;
     N.x = 0.0;
     N.y = 0.0;
-    N.z = t15 / sqrt(t15 * t15);
+    N.z = t13 / sqrt(t13 * t13);
     a_uv.x = t9;
     a_uv.y = t10;
 }
 
 // t in [0.0, 1.0], s in [0.0, 1.0]
-// shape2: 10 patches that differ only in the constants k0..8
-void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape3: 2 patches that differ only in the constants k0..11
+void patch_shape3(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -200,17 +189,69 @@ void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t8 = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
     float t9 = d.y * t7;
     float t10 = d.y * t8;
-    float t11 = 3.0 * t2;
-    float t12 = t2 - d.x * (2.0 * t0);
-    float t13 = t0 * (2.0 * d.x) - t4;
-    float t14 = 3.0 * t4;
-    float t15 = t8 * (d.y * (k1 * t12 - k0 * t11 + k2 * t13 + k3 * t14)) - t7 * (d.y * (k5 * t12 - k4 * t11 + k6 * t13 + k7 * t14));
+    float t11 = t2 - d.x * (2.0 * t0);
+    float t12 = t0 * (2.0 * d.x) - t4;
+    float t13 = t8 * (d.y * (k1 * t11 - k1 * t2 + k2 * t12 + k8 * t4)) - t7 * (d.y * (k5 * t11 - k9 * t2 + k6 * t12 + k10 * t4));
+    P.x = t9;
+    P.y = t10;
+    P.z = 0.0;
+    N.x = 0.0;
+    N.y = 0.0;
+    N.z = t13 / sqrt(t13 * t13);
+    a_uv.x = t9;
+    a_uv.y = t10;
+}
+
+// t in [0.0, 1.0], s in [0.0, 1.0]
+// shape4: 8 patches that differ only in the constants k0..12
+void patch_shape4(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, float k11, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = 1.0 - d.x;
+    float t1 = t0 * t0 * t0;
+    float t2 = t0 * t0;
+    float t3 = d.x * t2;
+    float t4 = d.x * d.x;
+    float t5 = t0 * t4;
+    float t6 = d.x * d.x * d.x;
+    float t7 = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
+    float t8 = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
+    float t9 = d.y * t7;
+    float t10 = d.y * t8;
+    float t11 = t2 - d.x * (2.0 * t0);
+    float t12 = t0 * (2.0 * d.x) - t4;
+    float t13 = t8 * (d.y * (k1 * t11 - k8 * t2 + k2 * t12 + k9 * t4)) - t7 * (d.y * (k5 * t11 - k10 * t2 + k6 * t12 + k11 * t4));
     P.x = t9;
     P.y = t10;
     P.z = 0.5;
     N.x = -0.0;
     N.y = -0.0;
-    N.z = -(t15 / sqrt(t15 * t15));
+    N.z = -(t13 / sqrt(t13 * t13));
+    a_uv.x = t9;
+    a_uv.y = t10;
+}
+
+// t in [0.0, 1.0], s in [0.0, 1.0]
+// shape5: 2 patches that differ only in the constants k0..11
+void patch_shape5(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, float k7, float k8, float k9, float k10, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = 1.0 - d.x;
+    float t1 = t0 * t0 * t0;
+    float t2 = t0 * t0;
+    float t3 = d.x * t2;
+    float t4 = d.x * d.x;
+    float t5 = t0 * t4;
+    float t6 = d.x * d.x * d.x;
+    float t7 = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
+    float t8 = k4 * t1 + k5 * t3 + k6 * t5 + k7 * t6;
+    float t9 = d.y * t7;
+    float t10 = d.y * t8;
+    float t11 = t2 - d.x * (2.0 * t0);
+    float t12 = t0 * (2.0 * d.x) - t4;
+    float t13 = t8 * (d.y * (k1 * t11 - k1 * t2 + k2 * t12 + k8 * t4)) - t7 * (d.y * (k5 * t11 - k9 * t2 + k6 * t12 + k10 * t4));
+    P.x = t9;
+    P.y = t10;
+    P.z = 0.5;
+    N.x = -0.0;
+    N.y = -0.0;
+    N.z = -(t13 / sqrt(t13 * t13));
     a_uv.x = t9;
     a_uv.y = t10;
 }
@@ -264,7 +305,7 @@ void patch_wedge_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = t7 + d.y * t6;
     float t10 = t1 - d.x * (2.0 * t0);
     float t11 = t0 * (2.0 * d.x) - t3;
-    float t12 = d.y * (3.0 * t10 - 3.0 * t1 + 1.65 * t11) * (t6 - 0.6) - d.y * (3.0 * t3 + (1.65 * t10 + 3.0 * t11)) * (t5 - 0.6);
+    float t12 = d.y * (3.0 * t10 - 3.0 * t1 + 1.65 * t11) * (t6 + -0.6) - d.y * (3.0 * t3 + (1.65 * t10 + 3.0 * t11)) * (t5 + -0.6);
     P.x = t8 + 3.0;
     P.y = t9;
     P.z = 0.0;
@@ -281,7 +322,7 @@ void patch_wedge_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t1 = 0.6 * (1.0 - d.y);
     float t2 = t1 + d.x * d.y;
     float t3 = t1 + d.y * t0;
-    float t4 = d.y * (d.x - 0.6) + d.y * (t0 - 0.6);
+    float t4 = d.y * (d.x + -0.6) + d.y * (t0 + -0.6);
     P.x = t2 + 3.0;
     P.y = t3;
     P.z = 0.0;
@@ -306,7 +347,7 @@ void patch_wedge_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = t7 + d.y * t6;
     float t10 = t1 - d.x * (2.0 * t0);
     float t11 = t0 * (2.0 * d.x) - t3;
-    float t12 = d.y * (3.0 * t10 - 3.0 * t1 + 1.65 * t11) * (t6 - 0.6) - d.y * (3.0 * t3 + (1.65 * t10 + 3.0 * t11)) * (t5 - 0.6);
+    float t12 = d.y * (3.0 * t10 - 3.0 * t1 + 1.65 * t11) * (t6 + -0.6) - d.y * (3.0 * t3 + (1.65 * t10 + 3.0 * t11)) * (t5 + -0.6);
     P.x = t8 + 3.0;
     P.y = t9;
     P.z = 0.3;
@@ -323,7 +364,7 @@ void patch_wedge_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t1 = 0.6 * (1.0 - d.y);
     float t2 = t1 + d.x * d.y;
     float t3 = t1 + d.y * t0;
-    float t4 = d.y * (d.x - 0.6) + d.y * (t0 - 0.6);
+    float t4 = d.y * (d.x + -0.6) + d.y * (t0 + -0.6);
     P.x = t2 + 3.0;
     P.y = t3;
     P.z = 0.3;
@@ -352,85 +393,85 @@ void main() {
         patch_prism_2(d, P, N, a_uv);
         break;
     case 3:
-        patch_prism_3(d, P, N, a_uv);
+        patch_shape0(d, -0.5417763, -1.9708204, -2.4854102, -0.82847005, 0.39362353, 0.7053423, 0.35267115, 1.01770446e-16, -1.6253289, -2.4854102, 1.1808705, 3.0531133e-16, 3.0, P, N, a_uv);
         break;
     case 4:
-        patch_shape0(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, 4.0, P, N, a_uv);
+        patch_shape1(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, -1.6253289, 3.0531133e-16, -1.1808705, 4.0, P, N, a_uv);
         break;
     case 5:
-        patch_shape0(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, 5.0, P, N, a_uv);
+        patch_shape0(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, -1.6253289, -0.768034, -1.1808705, -2.3637655, 5.0, P, N, a_uv);
         break;
     case 6:
-        patch_shape0(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, 6.0, P, N, a_uv);
+        patch_shape0(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, -0.768034, 0.6208204, -2.3637655, -1.9106888, 6.0, P, N, a_uv);
         break;
     case 7:
-        patch_shape0(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, 7.0, P, N, a_uv);
+        patch_shape0(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, 0.6208204, 2.010739, -1.9106888, -1.4608874, 7.0, P, N, a_uv);
         break;
     case 8:
-        patch_shape0(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, 8.0, P, N, a_uv);
+        patch_shape0(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, 2.010739, 2.009017, -1.4608874, -1.110223e-16, 8.0, P, N, a_uv);
         break;
     case 9:
-        patch_shape0(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, 9.0, P, N, a_uv);
+        patch_shape1(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, 2.010739, -1.110223e-16, 1.4608874, 9.0, P, N, a_uv);
         break;
     case 10:
-        patch_shape1(d, 0.67024636, 1.8034441, 1.1798373, 0.20694013, 0.4869625, 1.7462044, 1.729053, 0.63689625, P, N, a_uv);
+        patch_shape2(d, 0.67024636, 1.8034441, 1.1798373, 0.20694013, 0.4869625, 1.7462044, 1.729053, 0.63689625, 2.010739, 0.6208204, 1.4608874, 1.9106888, P, N, a_uv);
         break;
     case 11:
-        patch_shape1(d, 0.20694013, 0.0618034, -0.4326238, -0.25601134, 0.63689625, 2.0923243, 2.4727468, 0.78792185, P, N, a_uv);
+        patch_shape2(d, 0.20694013, 0.0618034, -0.4326238, -0.25601134, 0.63689625, 2.0923243, 2.4727468, 0.78792185, 0.6208204, -0.768034, 1.9106888, 2.3637655, P, N, a_uv);
         break;
     case 12:
-        patch_shape1(d, -0.25601134, -1.1034442, -1.2798374, -0.5417763, 0.78792185, 2.254784, 1.6563988, 0.39362353, P, N, a_uv);
+        patch_shape2(d, -0.25601134, -1.1034442, -1.2798374, -0.5417763, 0.78792185, 2.254784, 1.6563988, 0.39362353, -0.768034, -1.6253289, 2.3637655, 1.1808705, P, N, a_uv);
         break;
     case 13:
-        patch_shape1(d, -0.5417763, -1.9708204, -2.4854102, -0.82847005, 0.39362353, 0.7053423, 0.35267115, 1.01770446e-16, P, N, a_uv);
+        patch_shape2(d, -0.5417763, -1.9708204, -2.4854102, -0.82847005, 0.39362353, 0.7053423, 0.35267115, 1.01770446e-16, -1.6253289, -2.4854102, 1.1808705, 3.0531133e-16, P, N, a_uv);
         break;
     case 14:
-        patch_shape1(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, P, N, a_uv);
+        patch_shape3(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, -1.6253289, 3.0531133e-16, -1.1808705, P, N, a_uv);
         break;
     case 15:
-        patch_shape1(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, P, N, a_uv);
+        patch_shape2(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, -1.6253289, -0.768034, -1.1808705, -2.3637655, P, N, a_uv);
         break;
     case 16:
-        patch_shape1(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, P, N, a_uv);
+        patch_shape2(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, -0.768034, 0.6208204, -2.3637655, -1.9106888, P, N, a_uv);
         break;
     case 17:
-        patch_shape1(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, P, N, a_uv);
+        patch_shape2(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, 0.6208204, 2.010739, -1.9106888, -1.4608874, P, N, a_uv);
         break;
     case 18:
-        patch_shape1(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, P, N, a_uv);
+        patch_shape2(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, 2.010739, 2.009017, -1.4608874, -1.110223e-16, P, N, a_uv);
         break;
     case 19:
-        patch_shape1(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, P, N, a_uv);
+        patch_shape3(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, 2.010739, -1.110223e-16, 1.4608874, P, N, a_uv);
         break;
     case 20:
-        patch_shape2(d, 0.67024636, 1.8034441, 1.1798373, 0.20694013, 0.4869625, 1.7462044, 1.729053, 0.63689625, P, N, a_uv);
+        patch_shape4(d, 0.67024636, 1.8034441, 1.1798373, 0.20694013, 0.4869625, 1.7462044, 1.729053, 0.63689625, 2.010739, 0.6208204, 1.4608874, 1.9106888, P, N, a_uv);
         break;
     case 21:
-        patch_shape2(d, 0.20694013, 0.0618034, -0.4326238, -0.25601134, 0.63689625, 2.0923243, 2.4727468, 0.78792185, P, N, a_uv);
+        patch_shape4(d, 0.20694013, 0.0618034, -0.4326238, -0.25601134, 0.63689625, 2.0923243, 2.4727468, 0.78792185, 0.6208204, -0.768034, 1.9106888, 2.3637655, P, N, a_uv);
         break;
     case 22:
-        patch_shape2(d, -0.25601134, -1.1034442, -1.2798374, -0.5417763, 0.78792185, 2.254784, 1.6563988, 0.39362353, P, N, a_uv);
+        patch_shape4(d, -0.25601134, -1.1034442, -1.2798374, -0.5417763, 0.78792185, 2.254784, 1.6563988, 0.39362353, -0.768034, -1.6253289, 2.3637655, 1.1808705, P, N, a_uv);
         break;
     case 23:
-        patch_shape2(d, -0.5417763, -1.9708204, -2.4854102, -0.82847005, 0.39362353, 0.7053423, 0.35267115, 1.01770446e-16, P, N, a_uv);
+        patch_shape4(d, -0.5417763, -1.9708204, -2.4854102, -0.82847005, 0.39362353, 0.7053423, 0.35267115, 1.01770446e-16, -1.6253289, -2.4854102, 1.1808705, 3.0531133e-16, P, N, a_uv);
         break;
     case 24:
-        patch_shape2(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, P, N, a_uv);
+        patch_shape5(d, -0.82847005, -2.4854102, -1.9708204, -0.5417763, 1.01770446e-16, -0.35267115, -0.7053423, -0.39362353, -1.6253289, 3.0531133e-16, -1.1808705, P, N, a_uv);
         break;
     case 25:
-        patch_shape2(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, P, N, a_uv);
+        patch_shape4(d, -0.5417763, -1.2798374, -1.1034442, -0.25601134, -0.39362353, -1.6563988, -2.254784, -0.78792185, -1.6253289, -0.768034, -1.1808705, -2.3637655, P, N, a_uv);
         break;
     case 26:
-        patch_shape2(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, P, N, a_uv);
+        patch_shape4(d, -0.25601134, -0.4326238, 0.0618034, 0.20694013, -0.78792185, -2.4727468, -2.0923243, -0.63689625, -0.768034, 0.6208204, -2.3637655, -1.9106888, P, N, a_uv);
         break;
     case 27:
-        patch_shape2(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, P, N, a_uv);
+        patch_shape4(d, 0.20694013, 1.1798373, 1.8034441, 0.67024636, -0.63689625, -1.729053, -1.7462044, -0.4869625, 0.6208204, 2.010739, -1.9106888, -1.4608874, P, N, a_uv);
         break;
     case 28:
-        patch_shape2(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, P, N, a_uv);
+        patch_shape4(d, 0.67024636, 2.218034, 2.009017, 0.6696723, -0.4869625, -1.1755705, -0.58778524, -3.7007435e-17, 2.010739, 2.009017, -1.4608874, -1.110223e-16, P, N, a_uv);
         break;
     case 29:
-        patch_shape2(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, P, N, a_uv);
+        patch_shape5(d, 0.6696723, 2.009017, 2.218034, 0.67024636, -3.7007435e-17, 0.58778524, 1.1755705, 0.4869625, 2.010739, -1.110223e-16, 1.4608874, P, N, a_uv);
         break;
     case 30:
         patch_wedge_0(d, P, N, a_uv);

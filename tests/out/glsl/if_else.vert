@@ -50,7 +50,7 @@ void patch_a_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_a_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -59,7 +59,7 @@ void patch_a_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -81,7 +81,7 @@ void patch_a_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.2 * (1.0 - t5) + -0.2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.2 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.2) * (-0.2546479 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.2) * (-0.2546479 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -150,7 +150,7 @@ void patch_a_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_a_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -159,7 +159,7 @@ void patch_a_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -181,7 +181,7 @@ void patch_a_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.2 * (1.0 - t5) + -0.2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.2 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.2) * (-0.2546479 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.2) * (-0.2546479 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -291,7 +291,7 @@ void patch_c_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_c_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.25 * (1.0 - t0) + 0.25 * t0;
     float t3 = 0.5 * cos(d.y);
@@ -300,7 +300,7 @@ void patch_c_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.25 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.25) * (t5 + 0.31830987 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.25) * (t5 + 0.31830987 * t1);
     P.x = t7 + 4.0;
     P.y = t8;
     P.z = 0.0;
@@ -322,7 +322,7 @@ void patch_c_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.25 * (1.0 - t1) + -0.25 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.25 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.25) * (-0.31830987 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.25) * (-0.31830987 * t0 - t5);
     P.x = t7 + 4.0;
     P.y = t8;
     P.z = 0.0;

@@ -29,7 +29,7 @@ void patch_rounded_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 1.0;
     N.y = 0.0;
     N.z = 0.0;
-    a_uv.x = d.x + 0.5;
+    a_uv.x = d.x - -0.5;
     a_uv.y = d.y;
 }
 
@@ -42,7 +42,7 @@ void patch_rounded_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = 0.0;
     N.z = 0.0;
     a_uv.x = d.x;
-    a_uv.y = d.y + 0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // z in [0.0, 1.0], x in [-0.5, 0.5]
@@ -54,7 +54,7 @@ void patch_rounded_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x;
-    a_uv.y = d.y + 0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // x in [-0.5, 0.5], z in [0.0, 1.0]
@@ -65,7 +65,7 @@ void patch_rounded_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = d.x + 0.5;
+    a_uv.x = d.x - -0.5;
     a_uv.y = d.y;
 }
 
@@ -77,8 +77,8 @@ void patch_rounded_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = d.x + 0.5;
-    a_uv.y = d.y + 0.5;
+    a_uv.x = d.x - -0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // y in [-0.5, 0.5], x in [-0.5, 0.5]
@@ -89,8 +89,8 @@ void patch_rounded_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = d.x + 0.5;
-    a_uv.y = d.y + 0.5;
+    a_uv.x = d.x - -0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic

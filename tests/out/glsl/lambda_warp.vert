@@ -41,7 +41,7 @@ void patch_twisted_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t15 = t8 * t14 + t9 * t13;
     float t16 = t11 * t15;
     float t17 = t10 * t15;
-    float t18 = -(t10 * (t6 * t14 + t9 * (0.5 * t2 - d.x * t4))) - t11 * (t5 * t14 + t9 * (-(0.5 * t4) - d.x * t2));
+    float t18 = -(t10 * (t6 * t14 + t9 * (0.25 * t1 - d.x * t4))) - t11 * (t5 * t14 + t9 * (-(0.25 * t3) - d.x * t2));
     float t19 = sqrt(t18 * t18 + (t17 * t17 + t16 * t16));
     P.x = t5 * t9;
     P.y = t6 * t9;
@@ -49,7 +49,7 @@ void patch_twisted_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = t16 / t19;
     N.y = t17 / t19;
     N.z = t18 / t19;
-    a_uv.x = d.x + 0.5;
+    a_uv.x = d.x - -0.5;
     a_uv.y = d.y / 2.0;
 }
 
@@ -62,29 +62,28 @@ void patch_twisted_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.y * t1 + -0.5 * t2;
     float t5 = 1.0 - t1;
     float t6 = d.x * t1 + d.x * t5;
-    float t7 = 0.5 * t1;
-    float t8 = 0.1 * (t6 * t6) + 1.0;
-    float t9 = 0.5 * t2;
-    float t10 = d.x * t9;
-    float t11 = t1 - t10 + (t5 + t10);
-    float t12 = 0.1 * (t11 * (2.0 * t6));
-    float t13 = t6 * t12 + t8 * t11;
-    float t14 = t2 * t8;
-    float t15 = t1 * t8;
-    float t16 = t13 * t15;
-    float t17 = -t16;
-    float t18 = t13 * t14;
-    float t19 = -t18;
-    float t20 = (t4 * t12 + t8 * (-0.5 * t7 - d.y * t9)) * t14 + (t3 * t12 + t8 * (-(-0.5 * t9) - d.y * t7)) * t15;
-    float t21 = sqrt(t20 * t20 + (t19 * t19 + t17 * t17));
-    P.x = t3 * t8;
-    P.y = t4 * t8;
-    P.z = t6 * t8;
-    N.x = -(t16 / t21);
-    N.y = -(t18 / t21);
-    N.z = t20 / t21;
+    float t7 = 0.1 * (t6 * t6) + 1.0;
+    float t8 = 0.5 * t2;
+    float t9 = d.x * t8;
+    float t10 = t1 - t9 + (t5 + t9);
+    float t11 = 0.1 * (t10 * (2.0 * t6));
+    float t12 = t6 * t11 + t7 * t10;
+    float t13 = t2 * t7;
+    float t14 = t1 * t7;
+    float t15 = t12 * t14;
+    float t16 = -t15;
+    float t17 = t12 * t13;
+    float t18 = -t17;
+    float t19 = (t4 * t11 + t7 * (-0.25 * t1 - d.y * t8)) * t13 + (t3 * t11 + t7 * (-(-0.25 * t2) - d.y * (0.5 * t1))) * t14;
+    float t20 = sqrt(t19 * t19 + (t18 * t18 + t16 * t16));
+    P.x = t3 * t7;
+    P.y = t4 * t7;
+    P.z = t6 * t7;
+    N.x = -(t15 / t20);
+    N.y = -(t17 / t20);
+    N.z = t19 / t20;
     a_uv.x = d.x / 2.0;
-    a_uv.y = d.y + 0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // z in [0.0, 2.0], x in [-0.5, 0.5]
@@ -108,7 +107,7 @@ void patch_twisted_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t16 = t13 * t15;
     float t17 = t13 * t14;
     float t18 = -t17;
-    float t19 = (t3 * t12 + t8 * (-0.5 * t6 - d.y * t9)) * t14 - t15 * (t7 * t12 + t8 * (d.y * t6 - 0.5 * t9));
+    float t19 = (t3 * t12 + t8 * (-0.25 * t1 - d.y * t9)) * t14 - t15 * (t7 * t12 + t8 * (d.y * t6 - 0.25 * t2));
     float t20 = sqrt(t19 * t19 + (t18 * t18 + t16 * t16));
     P.x = t3 * t8;
     P.y = t7 * t8;
@@ -117,39 +116,38 @@ void patch_twisted_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = t16 / t20;
     N.z = t19 / t20;
     a_uv.x = d.x / 2.0;
-    a_uv.y = d.y + 0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // x in [-0.5, 0.5], z in [0.0, 2.0]
 void patch_twisted_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 0.5 * d.y;
     float t1 = cos(t0);
-    float t2 = 0.5 * t1;
-    float t3 = sin(t0);
-    float t4 = 0.5 * t3;
-    float t5 = d.x * t1 + t4;
-    float t6 = 1.0 - t1;
-    float t7 = d.y * t1 + d.y * t6;
-    float t8 = d.x * t3 + -0.5 * t1;
-    float t9 = 0.1 * (t7 * t7) + 1.0;
-    float t10 = t3 * t9;
-    float t11 = t1 * t9;
-    float t12 = d.y * t4;
-    float t13 = t1 - t12 + (t6 + t12);
-    float t14 = 0.1 * (2.0 * t7 * t13);
-    float t15 = t7 * t14 + t9 * t13;
-    float t16 = t11 * t15;
-    float t17 = t10 * t15;
-    float t18 = -t16;
-    float t19 = t11 * (t8 * t14 + t9 * (d.x * t2 - -0.5 * t4)) - t10 * (t5 * t14 + t9 * (0.5 * t2 - d.x * t4));
-    float t20 = sqrt(t19 * t19 + (t17 * t17 + t18 * t18));
-    P.x = t5 * t9;
-    P.y = t8 * t9;
-    P.z = t7 * t9;
-    N.x = t17 / t20;
-    N.y = -(t16 / t20);
-    N.z = t19 / t20;
-    a_uv.x = d.x + 0.5;
+    float t2 = sin(t0);
+    float t3 = 0.5 * t2;
+    float t4 = d.x * t1 + t3;
+    float t5 = 1.0 - t1;
+    float t6 = d.y * t1 + d.y * t5;
+    float t7 = d.x * t2 + -0.5 * t1;
+    float t8 = 0.1 * (t6 * t6) + 1.0;
+    float t9 = t2 * t8;
+    float t10 = t1 * t8;
+    float t11 = d.y * t3;
+    float t12 = t1 - t11 + (t5 + t11);
+    float t13 = 0.1 * (2.0 * t6 * t12);
+    float t14 = t6 * t13 + t8 * t12;
+    float t15 = t10 * t14;
+    float t16 = t9 * t14;
+    float t17 = -t15;
+    float t18 = t10 * (t7 * t13 + t8 * (d.x * (0.5 * t1) - -0.25 * t2)) - t9 * (t4 * t13 + t8 * (0.25 * t1 - d.x * t3));
+    float t19 = sqrt(t18 * t18 + (t16 * t16 + t17 * t17));
+    P.x = t4 * t8;
+    P.y = t7 * t8;
+    P.z = t6 * t8;
+    N.x = t16 / t19;
+    N.y = -(t15 / t19);
+    N.z = t18 / t19;
+    a_uv.x = d.x - -0.5;
     a_uv.y = d.y / 2.0;
 }
 
@@ -161,8 +159,8 @@ void patch_twisted_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = -0.0;
     N.z = 1.0;
-    a_uv.x = d.x + 0.5;
-    a_uv.y = d.y + 0.5;
+    a_uv.x = d.x - -0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // y in [-0.5, 0.5], x in [-0.5, 0.5]
@@ -173,8 +171,8 @@ void patch_twisted_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = d.x + 0.5;
-    a_uv.y = d.y + 0.5;
+    a_uv.x = d.x - -0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 void main() {

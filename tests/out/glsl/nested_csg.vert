@@ -29,7 +29,7 @@ void patch_part_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 1.0;
     N.y = 0.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.6) / 1.2;
+    a_uv.x = (d.x - -0.6) / 1.2;
     a_uv.y = d.y / 0.4;
 }
 
@@ -42,7 +42,7 @@ void patch_part_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = 0.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.4;
-    a_uv.y = (d.y + 0.6) / 1.2;
+    a_uv.y = (d.y - -0.6) / 1.2;
 }
 
 // z in [0.0, 0.4], x in [-0.6, 0.6]
@@ -54,7 +54,7 @@ void patch_part_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.4;
-    a_uv.y = (d.y + 0.6) / 1.2;
+    a_uv.y = (d.y - -0.6) / 1.2;
 }
 
 // x in [-0.6, 0.6], z in [0.0, 0.4]
@@ -65,7 +65,7 @@ void patch_part_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.6) / 1.2;
+    a_uv.x = (d.x - -0.6) / 1.2;
     a_uv.y = d.y / 0.4;
 }
 
@@ -77,8 +77,8 @@ void patch_part_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 0.6) / 1.2;
-    a_uv.y = (d.y + 0.6) / 1.2;
+    a_uv.x = (d.x - -0.6) / 1.2;
+    a_uv.y = (d.y - -0.6) / 1.2;
 }
 
 // y in [-0.6, 0.6], x in [-0.6, 0.6]
@@ -89,8 +89,8 @@ void patch_part_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = (d.x + 0.6) / 1.2;
-    a_uv.y = (d.y + 0.6) / 1.2;
+    a_uv.x = (d.x - -0.6) / 1.2;
+    a_uv.y = (d.y - -0.6) / 1.2;
 }
 
 // a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.8]
@@ -124,7 +124,7 @@ void patch_shape1(vec2 d, float k0, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_part_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -133,7 +133,7 @@ void patch_part_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.1;
@@ -145,8 +145,8 @@ void patch_part_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 }
 
 // t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape2: 2 patches that differ only in the constants k0..6
-void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape2: 2 patches that differ only in the constants k0..5
+void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = k0 * cos(d.y);
     float t1 = k0 * sin(d.y);
     float t2 = 1.0 - d.x;
@@ -156,20 +156,20 @@ void patch_shape2(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t6 = k1 * (1.0 - t5) + k2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = k1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - k1) * (k3 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + k2) * (k3 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.1;
     N.x = -0.0;
     N.y = -0.0;
     N.z = -(t9 / sqrt(t9 * t9));
-    a_uv.x = t7 / k5 + 0.5;
-    a_uv.y = t8 / k5 + 0.5;
+    a_uv.x = t7 / k4 + 0.5;
+    a_uv.y = t8 / k4 + 0.5;
 }
 
 // t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape3: 2 patches that differ only in the constants k0..6
-void patch_shape3(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape3: 2 patches that differ only in the constants k0..5
+void patch_shape3(vec2 d, float k0, float k1, float k2, float k3, float k4, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = k0 * cos(d.y);
     float t1 = k0 * sin(d.y);
     float t2 = 1.0 - d.x;
@@ -186,8 +186,8 @@ void patch_shape3(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     N.x = -0.0;
     N.y = -0.0;
     N.z = -(t9 / sqrt(t9 * t9));
-    a_uv.x = t7 / k5 + 0.5;
-    a_uv.y = t8 / k5 + 0.5;
+    a_uv.x = t7 / k4 + 0.5;
+    a_uv.y = t8 / k4 + 0.5;
 }
 
 // t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -228,7 +228,7 @@ void patch_shape5(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_part_16(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -237,7 +237,7 @@ void patch_part_16(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.9;
@@ -249,8 +249,8 @@ void patch_part_16(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 }
 
 // t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-// shape6: 2 patches that differ only in the constants k0..7
-void patch_shape6(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape6: 2 patches that differ only in the constants k0..6
+void patch_shape6(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = k0 * cos(d.y);
     float t1 = k0 * sin(d.y);
     float t2 = 1.0 - d.x;
@@ -260,20 +260,20 @@ void patch_shape6(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t6 = k1 * (1.0 - t5) + k2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = k1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - k1) * (k4 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + k2) * (k4 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = k3;
     N.x = 0.0;
     N.y = 0.0;
     N.z = t9 / sqrt(t9 * t9);
-    a_uv.x = t7 / k6 + 0.5;
-    a_uv.y = t8 / k6 + 0.5;
+    a_uv.x = t7 / k5 + 0.5;
+    a_uv.y = t8 / k5 + 0.5;
 }
 
 // t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-// shape7: 2 patches that differ only in the constants k0..7
-void patch_shape7(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, out vec3 P, out vec3 N, out vec2 a_uv) {
+// shape7: 2 patches that differ only in the constants k0..6
+void patch_shape7(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = k0 * cos(d.y);
     float t1 = k0 * sin(d.y);
     float t2 = 1.0 - d.x;
@@ -290,8 +290,8 @@ void patch_shape7(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     N.x = 0.0;
     N.y = 0.0;
     N.z = t9 / sqrt(t9 * t9);
-    a_uv.x = t7 / k6 + 0.5;
-    a_uv.y = t8 / k6 + 0.5;
+    a_uv.x = t7 / k5 + 0.5;
+    a_uv.y = t8 / k5 + 0.5;
 }
 
 // t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -341,7 +341,7 @@ void patch_part_20(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_part_26(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.15 * (1.0 - t0) + 0.15 * t0;
     float t3 = 0.3 * cos(d.y);
@@ -350,7 +350,7 @@ void patch_part_26(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.15 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.15) * (t5 + 0.19098593 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.15) * (t5 + 0.19098593 * t1);
     P.x = t7;
     P.y = t8;
     P.z = 0.1;
@@ -363,7 +363,7 @@ void patch_part_26(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_part_31(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.15 * (1.0 - t0) + 0.15 * t0;
     float t3 = 0.3 * cos(d.y);
@@ -372,7 +372,7 @@ void patch_part_31(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.15 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.15) * (t5 + 0.19098593 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.15) * (t5 + 0.19098593 * t1);
     P.x = t7;
     P.y = t8;
     P.z = 2.1;
@@ -419,10 +419,10 @@ void main() {
         patch_part_11(d, P, N, a_uv);
         break;
     case 12:
-        patch_shape2(d, 0.4, 0.2, -0.2, -0.2546479, 0.2546479, 0.8, P, N, a_uv);
+        patch_shape2(d, 0.4, 0.2, -0.2, -0.2546479, 0.8, P, N, a_uv);
         break;
     case 13:
-        patch_shape3(d, 0.4, -0.2, 0.2, -0.2546479, 0.2546479, 0.8, P, N, a_uv);
+        patch_shape3(d, 0.4, -0.2, 0.2, -0.2546479, 0.8, P, N, a_uv);
         break;
     case 14:
         patch_shape4(d, 0.4, -0.2, 0.2, 0.2546479, 0.8, P, N, a_uv);
@@ -434,10 +434,10 @@ void main() {
         patch_part_16(d, P, N, a_uv);
         break;
     case 17:
-        patch_shape6(d, 0.4, 0.2, -0.2, 0.9, -0.2546479, 0.2546479, 0.8, P, N, a_uv);
+        patch_shape6(d, 0.4, 0.2, -0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
         break;
     case 18:
-        patch_shape7(d, 0.4, -0.2, 0.2, 0.9, -0.2546479, 0.2546479, 0.8, P, N, a_uv);
+        patch_shape7(d, 0.4, -0.2, 0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
         break;
     case 19:
         patch_shape8(d, 0.4, -0.2, 0.2, 0.9, 0.2546479, 0.8, P, N, a_uv);
@@ -455,10 +455,10 @@ void main() {
         patch_part_26(d, P, N, a_uv);
         break;
     case 27:
-        patch_shape2(d, 0.3, 0.15, -0.15, -0.19098593, 0.19098593, 0.6, P, N, a_uv);
+        patch_shape2(d, 0.3, 0.15, -0.15, -0.19098593, 0.6, P, N, a_uv);
         break;
     case 28:
-        patch_shape3(d, 0.3, -0.15, 0.15, -0.19098593, 0.19098593, 0.6, P, N, a_uv);
+        patch_shape3(d, 0.3, -0.15, 0.15, -0.19098593, 0.6, P, N, a_uv);
         break;
     case 29:
         patch_shape4(d, 0.3, -0.15, 0.15, 0.19098593, 0.6, P, N, a_uv);
@@ -470,10 +470,10 @@ void main() {
         patch_part_31(d, P, N, a_uv);
         break;
     case 32:
-        patch_shape6(d, 0.3, 0.15, -0.15, 2.1, -0.19098593, 0.19098593, 0.6, P, N, a_uv);
+        patch_shape6(d, 0.3, 0.15, -0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
         break;
     case 33:
-        patch_shape7(d, 0.3, -0.15, 0.15, 2.1, -0.19098593, 0.19098593, 0.6, P, N, a_uv);
+        patch_shape7(d, 0.3, -0.15, 0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
         break;
     case 34: default:
         patch_shape8(d, 0.3, -0.15, 0.15, 2.1, 0.19098593, 0.6, P, N, a_uv);

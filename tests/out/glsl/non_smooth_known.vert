@@ -30,7 +30,7 @@ void patch_shape0(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     N.x = 1.0;
     N.y = 0.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.15) / 0.3;
     a_uv.y = d.y / k1;
 }
 
@@ -44,7 +44,7 @@ void patch_shape1(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     N.y = 0.0;
     N.z = 0.0;
     a_uv.x = d.x / k1;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // z in [0.0, 0.35], x in [-0.225, 0.225]
@@ -56,7 +56,7 @@ void patch_blocks_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.35;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // x in [-0.225, 0.225], z in [0.0, 0.35]
@@ -67,7 +67,7 @@ void patch_blocks_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.225) / 0.45;
     a_uv.y = d.y / 0.35;
 }
 
@@ -79,8 +79,8 @@ void patch_blocks_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.225) / 0.45;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // y in [-0.15, 0.15], x in [-0.225, 0.225]
@@ -91,8 +91,8 @@ void patch_blocks_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.15) / 0.3;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // z in [0.0, 0.44999999999999996], x in [-0.225, 0.225]
@@ -105,7 +105,7 @@ void patch_shape2(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / k1;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // x in [-0.225, 0.225], z in [0.0, 0.44999999999999996]
@@ -117,7 +117,7 @@ void patch_shape3(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.225) / 0.45;
     a_uv.y = d.y / k1;
 }
 
@@ -130,8 +130,8 @@ void patch_shape4(vec2 d, float k0, float k1, out vec3 P, out vec3 N, out vec2 a
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.225) / 0.45;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // y in [-0.15, 0.15], x in [-0.225, 0.225]
@@ -143,8 +143,8 @@ void patch_shape5(vec2 d, float k0, out vec3 P, out vec3 N, out vec2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.15) / 0.3;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 void main() {

@@ -30,19 +30,18 @@ void patch_spire_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = t0 * t3;
     float t5 = 1.2246469e-16 * t2;
     float t6 = -0.5 * t1;
-    float t7 = -0.5 * t3;
-    float t8 = -t7 - 1.2246469e-16;
-    float t9 = 1.2246469e-16 * t7 - 1.0;
-    float t10 = -(t2 * t9) - t5 * t8;
-    float t11 = t4 * t9 + t5 * t6;
-    float t12 = t2 * t6 - t4 * t8;
-    float t13 = sqrt(t12 * t12 + (t11 * t11 + t10 * t10));
+    float t7 = -(-0.5 * t3) - 1.2246469e-16;
+    float t8 = -6.123234e-17 * t3 - 1.0;
+    float t9 = -(t2 * t8) - t5 * t7;
+    float t10 = t4 * t8 + t5 * t6;
+    float t11 = t2 * t6 - t4 * t7;
+    float t12 = sqrt(t11 * t11 + (t10 * t10 + t9 * t9));
     P.x = t2 + 0.5;
     P.y = -t4 - 1.2246469e-16 * d.y;
     P.z = 1.2246469e-16 * t4 - d.y + 2.0;
-    N.x = t10 / t13;
-    N.y = t11 / t13;
-    N.z = t12 / t13;
+    N.x = t9 / t12;
+    N.y = t10 / t12;
+    N.z = t11 / t12;
     a_uv.x = (d.x + 0.7853982) / 6.2831855;
     a_uv.y = d.y;
 }
@@ -62,7 +61,7 @@ void patch_spire_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_spire_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     float t2 = 0.5 * cos(d.y);
     float t3 = 0.5 * sin(d.y);
@@ -71,7 +70,7 @@ void patch_spire_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = t1 * t4 + t6;
     float t8 = 0.25 * t4 + t5 + 0.5;
-    float t9 = t2 - 0.25;
+    float t9 = t2 + -0.25;
     float t10 = t1 - t3;
     float t11 = 1.2246469e-16 * (t3 - t1);
     float t12 = t5 + 0.31830987 * t4;
@@ -102,13 +101,13 @@ void patch_spire_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = 0.25 * t2 + t4;
     float t8 = t3 + t2 * t6 + 0.5;
     float t9 = t0 - t6;
-    float t10 = 0.25 - t1;
-    float t11 = 1.2246469e-16 * (t1 - 0.25);
+    float t10 = t1 + -0.25;
+    float t11 = 1.2246469e-16 * t10;
     float t12 = -0.31830987 * t2 - t4;
     float t13 = 1.2246469e-16 * t3;
-    float t14 = t3 * t11 + t10 * t13;
+    float t14 = t3 * t11 - t10 * t13;
     float t15 = t11 * t12 - t9 * t13;
-    float t16 = -(t3 * t9) - t10 * t12;
+    float t16 = t10 * t12 - t3 * t9;
     float t17 = sqrt(t16 * t16 + (t15 * t15 + t14 * t14));
     P.x = t8;
     P.y = -t7;

@@ -31,7 +31,7 @@ void patch_plate_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t1 + -3.0 * t5 + -1.35 * t6;
-    float t8 = -1.65 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3);
+    float t8 = -1.65 * t5 + -1.5 * t6 + -1.5 * t3;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
@@ -54,7 +54,7 @@ void patch_plate_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t3 + (1.35 * t5 + 3.0 * t6);
-    float t8 = -1.5 * t5 - -0.5 * (3.0 * t1) + -1.65 * t6;
+    float t8 = -1.5 * t5 - -1.5 * t1 + -1.65 * t6;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = d.x * d.x * d.x + (1.35 * t2 + 3.0 * t4);
@@ -77,7 +77,7 @@ void patch_plate_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t5 - 3.0 * t1 + 1.35 * t6;
-    float t8 = 1.65 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3);
+    float t8 = 1.65 * t5 + 1.5 * t6 + 1.5 * t3;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
@@ -99,7 +99,7 @@ void patch_plate_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = 1.5 * t5 - 0.5 * (3.0 * t1) + 1.65 * t6;
+    float t7 = 1.5 * t5 - 1.5 * t1 + 1.65 * t6;
     float t8 = 3.0 * t3 - (-1.35 * t5 + -3.0 * t6);
     float t9 = sqrt(t8 * t8 + t7 * t7);
     P.x = -1.35 * t2 + -3.0 * t4 - d.x * d.x * d.x;
@@ -125,7 +125,7 @@ void patch_plate_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -149,7 +149,7 @@ void patch_plate_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -173,7 +173,7 @@ void patch_plate_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -197,7 +197,7 @@ void patch_plate_7(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -221,7 +221,7 @@ void patch_plate_8(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -245,7 +245,7 @@ void patch_plate_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -269,7 +269,7 @@ void patch_plate_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -293,7 +293,7 @@ void patch_plate_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -315,7 +315,7 @@ void patch_mirror_plate_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t1 + -3.0 * t5 + -1.35 * t6;
     float t8 = -t7;
-    float t9 = 1.65 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3);
+    float t9 = 1.65 * t5 + 1.5 * t6 + 1.5 * t3;
     float t10 = sqrt(t8 * t8 + t9 * t9);
     P.x = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     P.y = 1.65 * t2 + 1.5 * t4 + 0.5 * (d.x * d.x * d.x) + 2.0;
@@ -338,7 +338,7 @@ void patch_mirror_plate_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t3 + (1.35 * t5 + 3.0 * t6);
     float t8 = -t7;
-    float t9 = 1.5 * t5 - 0.5 * (3.0 * t1) + 1.65 * t6;
+    float t9 = 1.5 * t5 - 1.5 * t1 + 1.65 * t6;
     float t10 = sqrt(t8 * t8 + t9 * t9);
     P.x = d.x * d.x * d.x + (1.35 * t2 + 3.0 * t4);
     P.y = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.65 * t4 + 2.0;
@@ -359,7 +359,7 @@ void patch_mirror_plate_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = -1.65 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3);
+    float t7 = -1.65 * t5 + -1.5 * t6 + -1.5 * t3;
     float t8 = 3.0 * t5 - 3.0 * t1 + 1.35 * t6;
     float t9 = -t8;
     float t10 = sqrt(t7 * t7 + t9 * t9);
@@ -382,7 +382,7 @@ void patch_mirror_plate_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = -1.5 * t5 - -0.5 * (3.0 * t1) + -1.65 * t6;
+    float t7 = -1.5 * t5 - -1.5 * t1 + -1.65 * t6;
     float t8 = 3.0 * t3 - (-1.35 * t5 + -3.0 * t6);
     float t9 = sqrt(t7 * t7 + t8 * t8);
     P.x = -1.35 * t2 + -3.0 * t4 - d.x * d.x * d.x;
@@ -408,7 +408,7 @@ void patch_mirror_plate_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.0;
@@ -432,7 +432,7 @@ void patch_mirror_plate_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.0;
@@ -456,7 +456,7 @@ void patch_mirror_plate_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.0;
@@ -480,7 +480,7 @@ void patch_mirror_plate_7(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.0;
@@ -504,7 +504,7 @@ void patch_mirror_plate_8(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.2;
@@ -528,7 +528,7 @@ void patch_mirror_plate_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.2;
@@ -552,7 +552,7 @@ void patch_mirror_plate_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.2;
@@ -576,7 +576,7 @@ void patch_mirror_plate_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.2;

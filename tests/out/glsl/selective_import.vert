@@ -50,7 +50,7 @@ void patch_post_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_post_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.15 * (1.0 - t0) + 0.15 * t0;
     float t2 = 0.3 * cos(d.y);
     float t3 = 0.3 * sin(d.y);
@@ -59,7 +59,7 @@ void patch_post_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.15 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.15) * (t5 + 0.19098593 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.15) * (t5 + 0.19098593 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -81,7 +81,7 @@ void patch_post_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.15 * (1.0 - t5) + -0.15 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.15 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.15) * (-0.19098593 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.15) * (-0.19098593 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -150,7 +150,7 @@ void patch_post_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_post_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.15 * (1.0 - t0) + 0.15 * t0;
     float t2 = 0.3 * cos(d.y);
     float t3 = 0.3 * sin(d.y);
@@ -159,7 +159,7 @@ void patch_post_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.15 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.15) * (t5 + 0.19098593 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.15) * (t5 + 0.19098593 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -181,7 +181,7 @@ void patch_post_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.15 * (1.0 - t5) + -0.15 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.15 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.15) * (-0.19098593 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.15) * (-0.19098593 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -288,7 +288,7 @@ void patch_stake_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_stake_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = 0.1 * cos(d.y);
     float t3 = 0.1 * sin(d.y);
@@ -297,7 +297,7 @@ void patch_stake_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.05 * t1 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t4) + (t2 - 0.05) * (t5 + 0.06366198 * t1);
+    float t9 = t6 * (t3 - t4) + (t2 + -0.05) * (t5 + 0.06366198 * t1);
     P.x = t7 + 2.0;
     P.y = t8;
     P.z = 0.0;
@@ -319,7 +319,7 @@ void patch_stake_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.05 * (1.0 - t1) + -0.05 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.05 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.05) * (-0.06366198 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.05) * (-0.06366198 * t0 - t5);
     P.x = t7 + 2.0;
     P.y = t8;
     P.z = 0.0;
@@ -388,7 +388,7 @@ void patch_stake_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_stake_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = 0.1 * cos(d.y);
     float t3 = 0.1 * sin(d.y);
@@ -397,7 +397,7 @@ void patch_stake_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.05 * t1 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t4) + (t2 - 0.05) * (t5 + 0.06366198 * t1);
+    float t9 = t6 * (t3 - t4) + (t2 + -0.05) * (t5 + 0.06366198 * t1);
     P.x = t7 + 2.0;
     P.y = t8;
     P.z = 0.5;
@@ -419,7 +419,7 @@ void patch_stake_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t6 = 0.05 * (1.0 - t1) + -0.05 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.05 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.05) * (-0.06366198 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.05) * (-0.06366198 * t0 - t5);
     P.x = t7 + 2.0;
     P.y = t8;
     P.z = 0.5;

@@ -123,7 +123,7 @@ void patch_triple_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t7 = t2 * t4;
     float t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
     float t9 = sqrt(t8 * t8 + (t7 * t7 + t6 * t6));
-    P.x = t3 - 0.9;
+    P.x = t3 + -0.9;
     P.y = t4 + 8.0;
     P.z = t5;
     N.x = t6 / t9;

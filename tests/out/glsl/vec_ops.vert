@@ -38,7 +38,7 @@ void patch_tilted_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t12 = 0.6666667 * t0;
     float t13 = 0.6 * (0.70710677 * t10 + t11 - t12);
     float t14 = 0.6 * (t11 + -0.70710677 * t10 - t12);
-    float t15 = 0.6 * (-0.94280905 * t2);
+    float t15 = -0.56568545 * t2;
     float t16 = 0.23570226 * t2;
     float t17 = 0.6 * (t16 - 0.70710677 * t4);
     float t18 = 0.6 * (t16 - -0.70710677 * t4);
@@ -65,19 +65,17 @@ void patch_slab_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 3.2 * t8 - 0.9 * t7 + 3.1 * t9 + 0.8333333 * t10;
-    float t12 = 1.1 * t8 - 0.16666667 * t7 + 2.2 * t9 + 0.9 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 3.2 * t7 - 2.7 * t2 + 3.1 * t8 + 2.5 * t4;
+    float t10 = 1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = 0.9 * t1 + 3.2 * t3 + 3.1 * t5 + 0.8333333 * t6 + 3.0;
     P.y = 0.16666667 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
     a_uv.x = d.x / 4.0;
     a_uv.y = d.y / 0.2;
@@ -92,19 +90,17 @@ void patch_slab_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 3.2 * t8 - 0.9 * t7 + 3.1 * t9 + 0.8333333 * t10;
-    float t12 = 1.9 * t8 - 0.8333333 * t7 + 0.8 * t9 + 0.1 * t10;
-    float t13 = -t12;
-    float t14 = sqrt(t13 * t13 + t11 * t11);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 3.2 * t7 - 2.7 * t2 + 3.1 * t8 + 2.5 * t4;
+    float t10 = 1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4;
+    float t11 = -t10;
+    float t12 = sqrt(t11 * t11 + t9 * t9);
     P.x = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6 + 3.0;
     P.y = 0.9 * t1 + 3.2 * t3 + 3.1 * t5 + 0.8333333 * t6;
     P.z = d.y;
-    N.x = t11 / t14;
-    N.y = -(t12 / t14);
+    N.x = t9 / t12;
+    N.y = -(t10 / t12);
     N.z = 0.0;
     a_uv.x = (d.x + 1.0) / 4.0;
     a_uv.y = d.y / 0.2;
@@ -119,19 +115,17 @@ void patch_slab_2(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 1.9 * t8 - 0.8333333 * t7 + 0.8 * t9 + 0.1 * t10;
-    float t12 = -0.2 * t8 - 0.1 * t7 + -0.1 * t9 + 0.16666667 * t10;
-    float t13 = -t12;
-    float t14 = sqrt(t13 * t13 + t11 * t11);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 1.9 * t7 - 2.5 * t2 + 0.8 * t8 + 0.3 * t4;
+    float t10 = -0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4;
+    float t11 = -t10;
+    float t12 = sqrt(t11 * t11 + t9 * t9);
     P.x = 0.1 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666667 * t6 + 3.0;
     P.y = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6;
     P.z = d.y;
-    N.x = t11 / t14;
-    N.y = -(t12 / t14);
+    N.x = t9 / t12;
+    N.y = -(t10 / t12);
     N.z = 0.0;
     a_uv.x = (d.x + 2.0) / 4.0;
     a_uv.y = d.y / 0.2;
@@ -146,19 +140,17 @@ void patch_slab_3(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = 3.0 * t2;
-    float t8 = t2 - d.x * (2.0 * t0);
-    float t9 = t0 * (2.0 * d.x) - t4;
-    float t10 = 3.0 * t4;
-    float t11 = 1.1 * t8 - 0.16666667 * t7 + 2.2 * t9 + 0.9 * t10;
-    float t12 = -0.2 * t8 - 0.1 * t7 + -0.1 * t9 + 0.16666667 * t10;
-    float t13 = -t11;
-    float t14 = sqrt(t13 * t13 + t12 * t12);
+    float t7 = t2 - d.x * (2.0 * t0);
+    float t8 = t0 * (2.0 * d.x) - t4;
+    float t9 = 1.1 * t7 - 0.5 * t2 + 2.2 * t8 + 2.7 * t4;
+    float t10 = -0.2 * t7 - 0.3 * t2 + -0.1 * t8 + 0.5 * t4;
+    float t11 = -t9;
+    float t12 = sqrt(t11 * t11 + t10 * t10);
     P.x = 0.16666667 * t1 + 1.1 * t3 + 2.2 * t5 + 0.9 * t6 + 3.0;
     P.y = 0.1 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666667 * t6;
     P.z = d.y;
-    N.x = t12 / t14;
-    N.y = -(t11 / t14);
+    N.x = t10 / t12;
+    N.y = -(t9 / t12);
     N.z = 0.0;
     a_uv.x = (d.x + 3.0) / 4.0;
     a_uv.y = d.y / 0.2;
@@ -178,24 +170,21 @@ void patch_slab_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = d.y * (3.2 * t13 - 0.9 * t12 + 3.1 * t14 + 0.8333333 * t15) * (t8 - 0.5) - d.y * (1.1 * t13 - 0.16666667 * t12 + 2.2 * t14 + 0.9 * t15) * (t7 - 0.5);
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = d.y * (3.2 * t12 - 2.7 * t2 + 3.1 * t13 + 2.5 * t4) * (t8 + -0.5) - d.y * (1.1 * t12 - 0.5 * t2 + 2.2 * t13 + 2.7 * t4) * (t7 + -0.5);
     P.x = t10 + 3.0;
     P.y = t11;
     P.z = 0.0;
     N.x = 0.0;
     N.y = 0.0;
-    N.z = t16 / sqrt(t16 * t16);
+    N.z = t14 / sqrt(t14 * t14);
     a_uv.x = t10;
     a_uv.y = t11;
 }
 
 // t in [0.0, 1.0], s in [0.0, 1.0]
-// shape0: 2 patches that differ only in the constants k0..7
-void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, out vec3 P, out vec3 N, out vec2 a_uv) {
+void patch_slab_5(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -203,22 +192,47 @@ void patch_shape0(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = k4 * t1 + k5 * t3 + k6 * t5 + k0 * t6;
-    float t8 = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
+    float t7 = 0.9 * t1 + 3.2 * t3 + 3.1 * t5 + 0.8333333 * t6;
+    float t8 = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6;
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = (t7 - 0.5) * (d.y * (k1 * t13 - k0 * t12 + k2 * t14 + k3 * t15)) - d.y * (k5 * t13 - k4 * t12 + k6 * t14 + k0 * t15) * (t8 - 0.5);
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = (t7 + -0.5) * (d.y * (1.9 * t12 - 2.5 * t2 + 0.8 * t13 + 0.3 * t4)) - d.y * (3.2 * t12 - 2.7 * t2 + 3.1 * t13 + 2.5 * t4) * (t8 + -0.5);
     P.x = t11 + 3.0;
     P.y = t10;
     P.z = 0.0;
     N.x = 0.0;
     N.y = 0.0;
-    N.z = t16 / sqrt(t16 * t16);
+    N.z = t14 / sqrt(t14 * t14);
+    a_uv.x = t11;
+    a_uv.y = t10;
+}
+
+// t in [0.0, 1.0], s in [0.0, 1.0]
+void patch_slab_6(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = 1.0 - d.x;
+    float t1 = t0 * t0 * t0;
+    float t2 = t0 * t0;
+    float t3 = d.x * t2;
+    float t4 = d.x * d.x;
+    float t5 = t0 * t4;
+    float t6 = d.x * d.x * d.x;
+    float t7 = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6;
+    float t8 = 0.1 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666667 * t6;
+    float t9 = 0.5 * (1.0 - d.y);
+    float t10 = t9 + d.y * t7;
+    float t11 = t9 + d.y * t8;
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = (t7 + -0.5) * (d.y * (-0.2 * t12 - 0.3 * t2 + -0.1 * t13 + 0.5 * t4)) - d.y * (1.9 * t12 - 2.5 * t2 + 0.8 * t13 + 0.3 * t4) * (t8 + -0.5);
+    P.x = t11 + 3.0;
+    P.y = t10;
+    P.z = 0.0;
+    N.x = 0.0;
+    N.y = 0.0;
+    N.z = t14 / sqrt(t14 * t14);
     a_uv.x = t11;
     a_uv.y = t10;
 }
@@ -237,17 +251,15 @@ void patch_slab_7(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = d.y * (1.1 * t13 - 0.16666667 * t12 + 2.2 * t14 + 0.9 * t15) * (t8 - 0.5) - (t7 - 0.5) * (d.y * (-0.2 * t13 - 0.1 * t12 + -0.1 * t14 + 0.16666667 * t15));
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = d.y * (1.1 * t12 - 0.5 * t2 + 2.2 * t13 + 2.7 * t4) * (t8 + -0.5) - (t7 + -0.5) * (d.y * (-0.2 * t12 - 0.3 * t2 + -0.1 * t13 + 0.5 * t4));
     P.x = t10 + 3.0;
     P.y = t11;
     P.z = 0.0;
     N.x = 0.0;
     N.y = 0.0;
-    N.z = t16 / sqrt(t16 * t16);
+    N.z = t14 / sqrt(t14 * t14);
     a_uv.x = t10;
     a_uv.y = t11;
 }
@@ -266,24 +278,21 @@ void patch_slab_8(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = d.y * (3.2 * t13 - 0.9 * t12 + 3.1 * t14 + 0.8333333 * t15) * (t8 - 0.5) - d.y * (1.1 * t13 - 0.16666667 * t12 + 2.2 * t14 + 0.9 * t15) * (t7 - 0.5);
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = d.y * (3.2 * t12 - 2.7 * t2 + 3.1 * t13 + 2.5 * t4) * (t8 + -0.5) - d.y * (1.1 * t12 - 0.5 * t2 + 2.2 * t13 + 2.7 * t4) * (t7 + -0.5);
     P.x = t10 + 3.0;
     P.y = t11;
     P.z = 0.2;
     N.x = -0.0;
     N.y = -0.0;
-    N.z = -(t16 / sqrt(t16 * t16));
+    N.z = -(t14 / sqrt(t14 * t14));
     a_uv.x = t10;
     a_uv.y = t11;
 }
 
 // t in [0.0, 1.0], s in [0.0, 1.0]
-// shape1: 2 patches that differ only in the constants k0..7
-void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, float k4, float k5, float k6, out vec3 P, out vec3 N, out vec2 a_uv) {
+void patch_slab_9(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t0 = 1.0 - d.x;
     float t1 = t0 * t0 * t0;
     float t2 = t0 * t0;
@@ -291,22 +300,47 @@ void patch_shape1(vec2 d, float k0, float k1, float k2, float k3, float k4, floa
     float t4 = d.x * d.x;
     float t5 = t0 * t4;
     float t6 = d.x * d.x * d.x;
-    float t7 = k4 * t1 + k5 * t3 + k6 * t5 + k0 * t6;
-    float t8 = k0 * t1 + k1 * t3 + k2 * t5 + k3 * t6;
+    float t7 = 0.9 * t1 + 3.2 * t3 + 3.1 * t5 + 0.8333333 * t6;
+    float t8 = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6;
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = (t7 - 0.5) * (d.y * (k1 * t13 - k0 * t12 + k2 * t14 + k3 * t15)) - d.y * (k5 * t13 - k4 * t12 + k6 * t14 + k0 * t15) * (t8 - 0.5);
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = (t7 + -0.5) * (d.y * (1.9 * t12 - 2.5 * t2 + 0.8 * t13 + 0.3 * t4)) - d.y * (3.2 * t12 - 2.7 * t2 + 3.1 * t13 + 2.5 * t4) * (t8 + -0.5);
     P.x = t11 + 3.0;
     P.y = t10;
     P.z = 0.2;
     N.x = -0.0;
     N.y = -0.0;
-    N.z = -(t16 / sqrt(t16 * t16));
+    N.z = -(t14 / sqrt(t14 * t14));
+    a_uv.x = t11;
+    a_uv.y = t10;
+}
+
+// t in [0.0, 1.0], s in [0.0, 1.0]
+void patch_slab_10(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
+    float t0 = 1.0 - d.x;
+    float t1 = t0 * t0 * t0;
+    float t2 = t0 * t0;
+    float t3 = d.x * t2;
+    float t4 = d.x * d.x;
+    float t5 = t0 * t4;
+    float t6 = d.x * d.x * d.x;
+    float t7 = 0.8333333 * t1 + 1.9 * t3 + 0.8 * t5 + 0.1 * t6;
+    float t8 = 0.1 * t1 + -0.2 * t3 + -0.1 * t5 + 0.16666667 * t6;
+    float t9 = 0.5 * (1.0 - d.y);
+    float t10 = t9 + d.y * t7;
+    float t11 = t9 + d.y * t8;
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = (t7 + -0.5) * (d.y * (-0.2 * t12 - 0.3 * t2 + -0.1 * t13 + 0.5 * t4)) - d.y * (1.9 * t12 - 2.5 * t2 + 0.8 * t13 + 0.3 * t4) * (t8 + -0.5);
+    P.x = t11 + 3.0;
+    P.y = t10;
+    P.z = 0.2;
+    N.x = -0.0;
+    N.y = -0.0;
+    N.z = -(t14 / sqrt(t14 * t14));
     a_uv.x = t11;
     a_uv.y = t10;
 }
@@ -325,17 +359,15 @@ void patch_slab_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     float t9 = 0.5 * (1.0 - d.y);
     float t10 = t9 + d.y * t7;
     float t11 = t9 + d.y * t8;
-    float t12 = 3.0 * t2;
-    float t13 = t2 - d.x * (2.0 * t0);
-    float t14 = t0 * (2.0 * d.x) - t4;
-    float t15 = 3.0 * t4;
-    float t16 = d.y * (1.1 * t13 - 0.16666667 * t12 + 2.2 * t14 + 0.9 * t15) * (t8 - 0.5) - (t7 - 0.5) * (d.y * (-0.2 * t13 - 0.1 * t12 + -0.1 * t14 + 0.16666667 * t15));
+    float t12 = t2 - d.x * (2.0 * t0);
+    float t13 = t0 * (2.0 * d.x) - t4;
+    float t14 = d.y * (1.1 * t12 - 0.5 * t2 + 2.2 * t13 + 2.7 * t4) * (t8 + -0.5) - (t7 + -0.5) * (d.y * (-0.2 * t12 - 0.3 * t2 + -0.1 * t13 + 0.5 * t4));
     P.x = t10 + 3.0;
     P.y = t11;
     P.z = 0.2;
     N.x = -0.0;
     N.y = -0.0;
-    N.z = -(t16 / sqrt(t16 * t16));
+    N.z = -(t14 / sqrt(t14 * t14));
     a_uv.x = t10;
     a_uv.y = t11;
 }
@@ -367,10 +399,10 @@ void main() {
         patch_slab_4(d, P, N, a_uv);
         break;
     case 6:
-        patch_shape0(d, 0.8333333, 1.9, 0.8, 0.1, 0.9, 3.2, 3.1, P, N, a_uv);
+        patch_slab_5(d, P, N, a_uv);
         break;
     case 7:
-        patch_shape0(d, 0.1, -0.2, -0.1, 0.16666667, 0.8333333, 1.9, 0.8, P, N, a_uv);
+        patch_slab_6(d, P, N, a_uv);
         break;
     case 8:
         patch_slab_7(d, P, N, a_uv);
@@ -379,10 +411,10 @@ void main() {
         patch_slab_8(d, P, N, a_uv);
         break;
     case 10:
-        patch_shape1(d, 0.8333333, 1.9, 0.8, 0.1, 0.9, 3.2, 3.1, P, N, a_uv);
+        patch_slab_9(d, P, N, a_uv);
         break;
     case 11:
-        patch_shape1(d, 0.1, -0.2, -0.1, 0.16666667, 0.8333333, 1.9, 0.8, P, N, a_uv);
+        patch_slab_10(d, P, N, a_uv);
         break;
     case 12: default:
         patch_slab_11(d, P, N, a_uv);

@@ -47,7 +47,7 @@ void patch_egg_0(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t21 = sqrt(t20 * t20 + (t19 * t19 + t17 * t17));
     P.x = t11;
     P.y = t12;
-    P.z = t3 * t10 + 0.25;
+    P.z = t3 * t10 - -0.25;
     N.x = -(t16 / t21);
     N.y = -(t18 / t21);
     N.z = t20 / t21;

@@ -30,7 +30,7 @@ void patch_brick_0(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 1.0;
     N.y = 0.0;
     N.z = 0.0;
-    a_uv.x = d.x + 0.5;
+    a_uv.x = d.x - -0.5;
     a_uv.y = d.y / 0.5;
 }
 
@@ -43,7 +43,7 @@ void patch_brick_1(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.y = 0.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.5;
-    a_uv.y = d.y + 0.5;
+    a_uv.y = d.y - -0.5;
 }
 
 // z in [0.0, 0.5], x in [-1.0, 1.0]
@@ -55,7 +55,7 @@ void patch_brick_2(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.5;
-    a_uv.y = (d.y + 1.0) / 2.0;
+    a_uv.y = (d.y - -1.0) / 2.0;
 }
 
 // x in [-1.0, 1.0], z in [0.0, 0.5]
@@ -66,7 +66,7 @@ void patch_brick_3(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 1.0) / 2.0;
+    a_uv.x = (d.x - -1.0) / 2.0;
     a_uv.y = d.y / 0.5;
 }
 
@@ -78,8 +78,8 @@ void patch_brick_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 1.0) / 2.0;
-    a_uv.y = d.y + 0.5;
+    a_uv.x = (d.x - -1.0) / 2.0;
+    a_uv.y = d.y - -0.5;
 }
 
 // y in [-0.5, 0.5], x in [-1.0, 1.0]
@@ -90,8 +90,8 @@ void patch_brick_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = d.x + 0.5;
-    a_uv.y = (d.y + 1.0) / 2.0;
+    a_uv.x = d.x - -0.5;
+    a_uv.y = (d.y - -1.0) / 2.0;
 }
 
 VS_OUT main(VS_IN input) {

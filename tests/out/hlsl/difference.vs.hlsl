@@ -51,7 +51,7 @@ void patch_drilled_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_drilled_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.3 * (1.0 - t0) + 0.3 * t0;
     float t2 = 0.6 * cos(d.y);
     float t3 = 0.6 * sin(d.y);
@@ -60,7 +60,7 @@ void patch_drilled_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.3 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.3) * (t5 + 0.38197187 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.3) * (t5 + 0.38197187 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -82,7 +82,7 @@ void patch_drilled_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.3 * (1.0 - t5) + -0.3 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.3 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.3) * (-0.38197187 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.3) * (-0.38197187 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -151,7 +151,7 @@ void patch_drilled_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_drilled_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.3 * (1.0 - t0) + 0.3 * t0;
     float t2 = 0.6 * cos(d.y);
     float t3 = 0.6 * sin(d.y);
@@ -160,7 +160,7 @@ void patch_drilled_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.3 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.3) * (t5 + 0.38197187 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.3) * (t5 + 0.38197187 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -182,7 +182,7 @@ void patch_drilled_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.3 * (1.0 - t5) + -0.3 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.3 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.3) * (-0.38197187 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.3) * (-0.38197187 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -244,7 +244,7 @@ void patch_drilled_14(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t2 = sqrt(t1 * t1 + t0 * t0);
     P.x = t0 + 0.3;
     P.y = t1 + 0.05;
-    P.z = d.y - 0.5;
+    P.z = d.y + -0.5;
     N.x = t0 / t2;
     N.y = t1 / t2;
     N.z = 0.0;
@@ -266,7 +266,7 @@ void patch_drilled_18(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_drilled_19(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.075 * (1.0 - t0) + 0.075 * t0;
     float t3 = 0.15 * cos(d.y);
@@ -275,7 +275,7 @@ void patch_drilled_19(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.075 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.075) * (t5 + 0.09549297 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.075) * (t5 + 0.09549297 * t1);
     P.x = t7 + 0.3;
     P.y = t8 + 0.05;
     P.z = -0.5;
@@ -297,7 +297,7 @@ void patch_drilled_20(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.075 * (1.0 - t1) + -0.075 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.075 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.075) * (-0.09549297 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.075) * (-0.09549297 * t0 - t5);
     P.x = t7 + 0.3;
     P.y = t8 + 0.05;
     P.z = -0.5;
@@ -366,7 +366,7 @@ void patch_drilled_23(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_drilled_24(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.075 * (1.0 - t0) + 0.075 * t0;
     float t3 = 0.15 * cos(d.y);
@@ -375,7 +375,7 @@ void patch_drilled_24(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.075 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.075) * (t5 + 0.09549297 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.075) * (t5 + 0.09549297 * t1);
     P.x = t7 + 0.3;
     P.y = t8 + 0.05;
     P.z = 1.5;
@@ -397,7 +397,7 @@ void patch_drilled_25(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.075 * (1.0 - t1) + -0.075 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.075 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.075) * (-0.09549297 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.075) * (-0.09549297 * t0 - t5);
     P.x = t7 + 0.3;
     P.y = t8 + 0.05;
     P.z = 1.5;

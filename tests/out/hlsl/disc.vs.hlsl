@@ -57,7 +57,7 @@ void patch_frustum_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_frustum_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.3 * (1.0 - t0) + 0.3 * t0;
     float t2 = 0.6 * cos(d.y);
     float t3 = 0.6 * sin(d.y);
@@ -66,7 +66,7 @@ void patch_frustum_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.3 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.3) * (t5 + 0.38197187 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.3) * (t5 + 0.38197187 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -88,7 +88,7 @@ void patch_frustum_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.3 * (1.0 - t5) + -0.3 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.3 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.3) * (-0.38197187 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.3) * (-0.38197187 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -157,7 +157,7 @@ void patch_frustum_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_frustum_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = 1.0 - d.x;
     float t2 = -0.15 * (1.0 - t0) + 0.15 * t0;
     float t3 = 0.3 * cos(d.y);
@@ -166,7 +166,7 @@ void patch_frustum_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t4;
     float t7 = 0.15 * t1 + t5;
     float t8 = t1 * t2 + t6;
-    float t9 = t6 * (t4 - t2) + (t3 - 0.15) * (t5 + 0.19098593 * t1);
+    float t9 = t6 * (t4 - t2) + (t3 + -0.15) * (t5 + 0.19098593 * t1);
     P.x = t7;
     P.y = t8;
     P.z = 0.8;
@@ -188,7 +188,7 @@ void patch_frustum_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.15 * (1.0 - t1) + -0.15 * t1;
     float t7 = t4 + t0 * t6;
     float t8 = 0.15 * t0 + t5;
-    float t9 = t4 * (t2 - t6) - (t3 - 0.15) * (-0.19098593 * t0 - t5);
+    float t9 = t4 * (t2 - t6) - (t3 + -0.15) * (-0.19098593 * t0 - t5);
     P.x = t7;
     P.y = t8;
     P.z = 0.8;

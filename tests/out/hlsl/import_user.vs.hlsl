@@ -51,7 +51,7 @@ void patch_pegs_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_pegs_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.1 * (1.0 - t0) + 0.1 * t0;
     float t2 = 0.2 * cos(d.y);
     float t3 = 0.2 * sin(d.y);
@@ -60,7 +60,7 @@ void patch_pegs_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.1 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.1) * (t5 + 0.12732396 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.1) * (t5 + 0.12732396 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -82,7 +82,7 @@ void patch_pegs_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.1 * (1.0 - t5) + -0.1 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.1) * (-0.12732396 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.1) * (-0.12732396 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -151,7 +151,7 @@ void patch_pegs_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_pegs_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.1 * (1.0 - t0) + 0.1 * t0;
     float t2 = 0.2 * cos(d.y);
     float t3 = 0.2 * sin(d.y);
@@ -160,7 +160,7 @@ void patch_pegs_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.1 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.1) * (t5 + 0.12732396 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.1) * (t5 + 0.12732396 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -182,7 +182,7 @@ void patch_pegs_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.1 * (1.0 - t5) + -0.1 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.1) * (-0.12732396 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.1) * (-0.12732396 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.0;
@@ -291,7 +291,7 @@ void patch_shape1(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: 2 patches that differ only in the constants k0..1
 void patch_shape2(float2 d, float k0, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.1 * (1.0 - t0) + 0.1 * t0;
     float t2 = 0.2 * cos(d.y);
     float t3 = 0.2 * sin(d.y);
@@ -300,7 +300,7 @@ void patch_shape2(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
     float t6 = d.x * t3;
     float t7 = 0.1 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.1) * (t5 + 0.12732396 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.1) * (t5 + 0.12732396 * t4);
     P.x = t7 + k0;
     P.y = t8;
     P.z = 0.0;
@@ -323,7 +323,7 @@ void patch_shape3(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
     float t6 = 0.1 * (1.0 - t5) + -0.1 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.1) * (-0.12732396 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.1) * (-0.12732396 * t2 - t4);
     P.x = t7 + k0;
     P.y = t8;
     P.z = 0.0;
@@ -396,7 +396,7 @@ void patch_shape6(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: 2 patches that differ only in the constants k0..1
 void patch_shape7(float2 d, float k0, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.1 * (1.0 - t0) + 0.1 * t0;
     float t2 = 0.2 * cos(d.y);
     float t3 = 0.2 * sin(d.y);
@@ -405,7 +405,7 @@ void patch_shape7(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
     float t6 = d.x * t3;
     float t7 = 0.1 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.1) * (t5 + 0.12732396 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.1) * (t5 + 0.12732396 * t4);
     P.x = t7 + k0;
     P.y = t8;
     P.z = 1.0;
@@ -428,7 +428,7 @@ void patch_shape8(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
     float t6 = 0.1 * (1.0 - t5) + -0.1 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.1 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.1) * (-0.12732396 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.1) * (-0.12732396 * t2 - t4);
     P.x = t7 + k0;
     P.y = t8;
     P.z = 1.0;

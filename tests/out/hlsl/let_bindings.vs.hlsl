@@ -51,7 +51,7 @@ void patch_can_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_can_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -60,7 +60,7 @@ void patch_can_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -82,7 +82,7 @@ void patch_can_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.2 * (1.0 - t5) + -0.2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.2 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.2) * (-0.2546479 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.2) * (-0.2546479 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -151,7 +151,7 @@ void patch_can_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_can_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.2 * (1.0 - t0) + 0.2 * t0;
     float t2 = 0.4 * cos(d.y);
     float t3 = 0.4 * sin(d.y);
@@ -160,7 +160,7 @@ void patch_can_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.2 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.2) * (t5 + 0.2546479 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.2) * (t5 + 0.2546479 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.5;
@@ -182,7 +182,7 @@ void patch_can_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.2 * (1.0 - t5) + -0.2 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.2 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.2) * (-0.2546479 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.2) * (-0.2546479 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 1.5;

@@ -51,7 +51,7 @@ void patch_tube_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_tube_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     float t2 = 0.5 * cos(d.y);
     float t3 = 0.5 * sin(d.y);
@@ -60,7 +60,7 @@ void patch_tube_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.25 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.25) * (t5 + 0.31830987 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.25) * (t5 + 0.31830987 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -82,7 +82,7 @@ void patch_tube_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.25 * (1.0 - t5) + -0.25 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.25 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.25) * (-0.31830987 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.25) * (-0.31830987 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 0.0;
@@ -151,7 +151,7 @@ void patch_tube_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 void patch_tube_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = (d.y + 0.7853982) / 1.5707964;
+    float t0 = (d.y - -0.7853982) / 1.5707964;
     float t1 = -0.25 * (1.0 - t0) + 0.25 * t0;
     float t2 = 0.5 * cos(d.y);
     float t3 = 0.5 * sin(d.y);
@@ -160,7 +160,7 @@ void patch_tube_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = d.x * t3;
     float t7 = 0.25 * t4 + t5;
     float t8 = t1 * t4 + t6;
-    float t9 = t6 * (t3 - t1) + (t2 - 0.25) * (t5 + 0.31830987 * t4);
+    float t9 = t6 * (t3 - t1) + (t2 + -0.25) * (t5 + 0.31830987 * t4);
     P.x = t7;
     P.y = t8;
     P.z = 2.0;
@@ -182,7 +182,7 @@ void patch_tube_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t6 = 0.25 * (1.0 - t5) + -0.25 * t5;
     float t7 = t3 + t2 * t6;
     float t8 = 0.25 * t2 + t4;
-    float t9 = t3 * (t0 - t6) - (t1 - 0.25) * (-0.31830987 * t2 - t4);
+    float t9 = t3 * (t0 - t6) - (t1 + -0.25) * (-0.31830987 * t2 - t4);
     P.x = t7;
     P.y = t8;
     P.z = 2.0;
@@ -262,24 +262,25 @@ void patch_ring_0(float2 d, out float3 P, out float3 N, out float2 a_uv) {
 
 // theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 void patch_pill_0(float2 d, out float3 P, out float3 N, out float2 a_uv) {
-    float t0 = cos(d.y);
-    float t1 = sin(d.y);
-    float t2 = 0.3 * sin(d.x);
-    float t3 = t0 * t2;
-    float t4 = t1 * t2;
-    float t5 = 0.3 * cos(d.x);
-    float t6 = 3.3333333 * t2;
-    float t7 = 0.5 * t3;
-    float t8 = t6 * t7;
-    float t9 = t4 * t6;
-    float t10 = t4 * (0.5 * (t1 * t5)) + t0 * t5 * t7;
-    float t11 = sqrt(t10 * t10 + (t9 * t9 + t8 * t8));
-    P.x = t3;
-    P.y = 0.5 * t4;
-    P.z = 3.3333333 * t5;
-    N.x = t8 / t11;
-    N.y = t9 / t11;
-    N.z = t10 / t11;
+    float t0 = cos(d.x);
+    float t1 = sin(d.x);
+    float t2 = cos(d.y);
+    float t3 = sin(d.y);
+    float t4 = 0.3 * t1;
+    float t5 = t2 * t4;
+    float t6 = t3 * t4;
+    float t7 = 0.3 * t0;
+    float t8 = 0.5 * t5;
+    float t9 = t1 * t8;
+    float t10 = t1 * t6;
+    float t11 = t6 * (0.5 * (t3 * t7)) + t2 * t7 * t8;
+    float t12 = sqrt(t11 * t11 + (t10 * t10 + t9 * t9));
+    P.x = t5;
+    P.y = 0.5 * t6;
+    P.z = t0;
+    N.x = t9 / t12;
+    N.y = t10 / t12;
+    N.z = t11 / t12;
     a_uv.x = d.y / 6.2831855;
     a_uv.y = 1.0 - d.x / 3.1415927;
 }

@@ -31,7 +31,7 @@ void patch_shape0(float2 d, float k0, float k1, out float3 P, out float3 N, out 
     N.x = 1.0;
     N.y = 0.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.15) / 0.3;
     a_uv.y = d.y / k1;
 }
 
@@ -45,7 +45,7 @@ void patch_shape1(float2 d, float k0, float k1, out float3 P, out float3 N, out 
     N.y = 0.0;
     N.z = 0.0;
     a_uv.x = d.x / k1;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // z in [0.0, 0.35], x in [-0.225, 0.225]
@@ -57,7 +57,7 @@ void patch_blocks_2(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / 0.35;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // x in [-0.225, 0.225], z in [0.0, 0.35]
@@ -68,7 +68,7 @@ void patch_blocks_3(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.225) / 0.45;
     a_uv.y = d.y / 0.35;
 }
 
@@ -80,8 +80,8 @@ void patch_blocks_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.225) / 0.45;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // y in [-0.15, 0.15], x in [-0.225, 0.225]
@@ -92,8 +92,8 @@ void patch_blocks_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.15) / 0.3;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // z in [0.0, 0.44999999999999996], x in [-0.225, 0.225]
@@ -106,7 +106,7 @@ void patch_shape2(float2 d, float k0, float k1, out float3 P, out float3 N, out 
     N.y = 1.0;
     N.z = 0.0;
     a_uv.x = d.x / k1;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 // x in [-0.225, 0.225], z in [0.0, 0.44999999999999996]
@@ -118,7 +118,7 @@ void patch_shape3(float2 d, float k0, float k1, out float3 P, out float3 N, out 
     N.x = 0.0;
     N.y = -1.0;
     N.z = 0.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.225) / 0.45;
     a_uv.y = d.y / k1;
 }
 
@@ -131,8 +131,8 @@ void patch_shape4(float2 d, float k0, float k1, out float3 P, out float3 N, out 
     N.x = 0.0;
     N.y = 0.0;
     N.z = 1.0;
-    a_uv.x = (d.x + 0.225) / 0.45;
-    a_uv.y = (d.y + 0.15) / 0.3;
+    a_uv.x = (d.x - -0.225) / 0.45;
+    a_uv.y = (d.y - -0.15) / 0.3;
 }
 
 // y in [-0.15, 0.15], x in [-0.225, 0.225]
@@ -144,8 +144,8 @@ void patch_shape5(float2 d, float k0, out float3 P, out float3 N, out float2 a_u
     N.x = 0.0;
     N.y = 0.0;
     N.z = -1.0;
-    a_uv.x = (d.x + 0.15) / 0.3;
-    a_uv.y = (d.y + 0.225) / 0.45;
+    a_uv.x = (d.x - -0.15) / 0.3;
+    a_uv.y = (d.y - -0.225) / 0.45;
 }
 
 VS_OUT main(VS_IN input) {

@@ -32,7 +32,7 @@ void patch_plate_0(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t1 + -3.0 * t5 + -1.35 * t6;
-    float t8 = -1.65 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3);
+    float t8 = -1.65 * t5 + -1.5 * t6 + -1.5 * t3;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
@@ -55,7 +55,7 @@ void patch_plate_1(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t3 + (1.35 * t5 + 3.0 * t6);
-    float t8 = -1.5 * t5 - -0.5 * (3.0 * t1) + -1.65 * t6;
+    float t8 = -1.5 * t5 - -1.5 * t1 + -1.65 * t6;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = d.x * d.x * d.x + (1.35 * t2 + 3.0 * t4);
@@ -78,7 +78,7 @@ void patch_plate_2(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t5 - 3.0 * t1 + 1.35 * t6;
-    float t8 = 1.65 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3);
+    float t8 = 1.65 * t5 + 1.5 * t6 + 1.5 * t3;
     float t9 = -t7;
     float t10 = sqrt(t9 * t9 + t8 * t8);
     P.x = t0 * t0 * t0 + 3.0 * t2 + 1.35 * t4;
@@ -100,7 +100,7 @@ void patch_plate_3(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = 1.5 * t5 - 0.5 * (3.0 * t1) + 1.65 * t6;
+    float t7 = 1.5 * t5 - 1.5 * t1 + 1.65 * t6;
     float t8 = 3.0 * t3 - (-1.35 * t5 + -3.0 * t6);
     float t9 = sqrt(t8 * t8 + t7 * t7);
     P.x = -1.35 * t2 + -3.0 * t4 - d.x * d.x * d.x;
@@ -126,7 +126,7 @@ void patch_plate_4(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -150,7 +150,7 @@ void patch_plate_5(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -174,7 +174,7 @@ void patch_plate_6(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -198,7 +198,7 @@ void patch_plate_7(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.0;
@@ -222,7 +222,7 @@ void patch_plate_8(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -246,7 +246,7 @@ void patch_plate_9(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -270,7 +270,7 @@ void patch_plate_10(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -294,7 +294,7 @@ void patch_plate_11(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 0.04375;
     P.z = 0.2;
@@ -316,7 +316,7 @@ void patch_mirror_plate_0(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t1 + -3.0 * t5 + -1.35 * t6;
     float t8 = -t7;
-    float t9 = 1.65 * t5 + 1.5 * t6 + 0.5 * (3.0 * t3);
+    float t9 = 1.65 * t5 + 1.5 * t6 + 1.5 * t3;
     float t10 = sqrt(t8 * t8 + t9 * t9);
     P.x = -3.0 * t2 - t0 * t0 * t0 + -1.35 * t4;
     P.y = 1.65 * t2 + 1.5 * t4 + 0.5 * (d.x * d.x * d.x) + 2.0;
@@ -339,7 +339,7 @@ void patch_mirror_plate_1(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t6 = t0 * (2.0 * d.x) - t3;
     float t7 = 3.0 * t3 + (1.35 * t5 + 3.0 * t6);
     float t8 = -t7;
-    float t9 = 1.5 * t5 - 0.5 * (3.0 * t1) + 1.65 * t6;
+    float t9 = 1.5 * t5 - 1.5 * t1 + 1.65 * t6;
     float t10 = sqrt(t8 * t8 + t9 * t9);
     P.x = d.x * d.x * d.x + (1.35 * t2 + 3.0 * t4);
     P.y = 0.5 * (t0 * t0 * t0) + 1.5 * t2 + 1.65 * t4 + 2.0;
@@ -360,7 +360,7 @@ void patch_mirror_plate_2(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = -1.65 * t5 + -1.5 * t6 + -0.5 * (3.0 * t3);
+    float t7 = -1.65 * t5 + -1.5 * t6 + -1.5 * t3;
     float t8 = 3.0 * t5 - 3.0 * t1 + 1.35 * t6;
     float t9 = -t8;
     float t10 = sqrt(t7 * t7 + t9 * t9);
@@ -383,7 +383,7 @@ void patch_mirror_plate_3(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t4 = t0 * t3;
     float t5 = t1 - d.x * (2.0 * t0);
     float t6 = t0 * (2.0 * d.x) - t3;
-    float t7 = -1.5 * t5 - -0.5 * (3.0 * t1) + -1.65 * t6;
+    float t7 = -1.5 * t5 - -1.5 * t1 + -1.65 * t6;
     float t8 = 3.0 * t3 - (-1.35 * t5 + -3.0 * t6);
     float t9 = sqrt(t7 * t7 + t8 * t8);
     P.x = -1.35 * t2 + -3.0 * t4 - d.x * d.x * d.x;
@@ -409,7 +409,7 @@ void patch_mirror_plate_4(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.0;
@@ -433,7 +433,7 @@ void patch_mirror_plate_5(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.0;
@@ -457,7 +457,7 @@ void patch_mirror_plate_6(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.0;
@@ -481,7 +481,7 @@ void patch_mirror_plate_7(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.0;
@@ -505,7 +505,7 @@ void patch_mirror_plate_8(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 0.5 * (3.0 * t3)));
+    float t11 = t6 * (d.y * (3.0 * t1 + -3.0 * t9 + -1.35 * t10)) - t5 * (d.y * (1.65 * t9 + 1.5 * t10 + 1.5 * t3));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.2;
@@ -529,7 +529,7 @@ void patch_mirror_plate_9(float2 d, out float3 P, out float3 N, out float2 a_uv)
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 0.5 * (3.0 * t1) + 1.65 * t10));
+    float t11 = t6 * (d.y * (3.0 * t3 + (1.35 * t9 + 3.0 * t10))) - t5 * (d.y * (1.5 * t9 - 1.5 * t1 + 1.65 * t10));
     P.x = t7;
     P.y = t8 + 2.0;
     P.z = 0.2;
@@ -553,7 +553,7 @@ void patch_mirror_plate_10(float2 d, out float3 P, out float3 N, out float2 a_uv
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -0.5 * (3.0 * t3)));
+    float t11 = t5 * (d.y * (3.0 * t9 - 3.0 * t1 + 1.35 * t10)) - t6 * (d.y * (-1.65 * t9 + -1.5 * t10 + -1.5 * t3));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.2;
@@ -577,7 +577,7 @@ void patch_mirror_plate_11(float2 d, out float3 P, out float3 N, out float2 a_uv
     float t8 = d.y * t6;
     float t9 = t1 - d.x * (2.0 * t0);
     float t10 = t0 * (2.0 * d.x) - t3;
-    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -0.5 * (3.0 * t1) + -1.65 * t10));
+    float t11 = t5 * (d.y * (-1.35 * t9 + -3.0 * t10 - 3.0 * t3)) - t6 * (d.y * (-1.5 * t9 - -1.5 * t1 + -1.65 * t10));
     P.x = t8;
     P.y = t7 + 2.0;
     P.z = 0.2;

@@ -124,7 +124,7 @@ void patch_triple_2(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     float t7 = t2 * t4;
     float t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
     float t9 = sqrt(t8 * t8 + (t7 * t7 + t6 * t6));
-    P.x = t3 - 0.9;
+    P.x = t3 + -0.9;
     P.y = t4 + 8.0;
     P.z = t5;
     N.x = t6 / t9;
