@@ -1,0 +1,64 @@
+// The baked representation of CSG intersection curves (paper section 4.1):
+// what the bake writes, the .shobj stores and the run-time Newton evaluator
+// reads. Standard library only.
+//
+// A curve of CSG pair k lives in the 4D space u = (u0, u1, u2, u3), where
+// (u0, u1) are patch a's parameters and (u2, u3) patch b's, and
+// F(u) = f_a(u0, u1) - f_b(u2, u3) = 0 (the generated pair_F / pair_FJ).
+// It is cut into parameterization regions, each parameterized by one
+// variable u_var over [lo, hi]; each region is cut into convergence regions
+// over sub-intervals of [lo, hi], each with a start point for the three
+// dependent variables, from which plain Newton iteration (paper eq. 10) is
+// proven to converge to the unique curve point for every parameter value in
+// the sub-interval.
+//
+// Invariants:
+//  - a ParamRegion's convergence regions are contiguous in `conv`, sorted by
+//    lo, and tile [lo, hi] without gaps (each one's hi is the next one's lo);
+//  - a Curve's parameterization regions are contiguous in `regions`, in
+//    order along the curve;
+//  - `dependent` lists the three variables other than `var`, ascending, and
+//    ConvergenceRegion::start is in that order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace shapes::curve {
+
+struct ConvergenceRegion {
+    double lo = 0, hi = 0;         // sub-interval of the parameterizing variable
+    std::array<double, 3> start{}; // start values of the dependent variables
+};
+
+struct ParamRegion {
+    uint8_t var = 0;                         // parameterizing variable, 0..3
+    double lo = 0, hi = 0;                   // its interval
+    uint32_t first_conv = 0, conv_count = 0; // range in CurveSet::conv
+    std::array<uint8_t, 3> dependent() const {
+        std::array<uint8_t, 3> d{};
+        int n = 0;
+        for (uint8_t i = 0; i < 4; ++i)
+            if (i != var) d[n++] = i;
+        return d;
+    }
+};
+
+struct Curve {
+    uint32_t pair = 0; // CSG pair index in the generated code's pair table
+    uint32_t first_region = 0, region_count = 0; // range in CurveSet::regions
+    bool closed = false; // the curve returns to its start (else it ends on the solid's boundary)
+};
+
+struct CurveSet {
+    // Model coordinates are (x - origin) / scale during the bake, so that its
+    // tolerances mean the same for a 1e-6 and a 1e6 sized model.
+    double scale = 1.0;
+    std::array<double, 3> origin{};
+    std::vector<Curve> curves;
+    std::vector<ParamRegion> regions;
+    std::vector<ConvergenceRegion> conv;
+};
+
+} // namespace shapes::curve
