@@ -1,3 +1,4 @@
 # Header-only runtime pieces that generated code includes.
 add_library(shapes_runtime INTERFACE)
 target_include_directories(shapes_runtime INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_subdirectory(object)

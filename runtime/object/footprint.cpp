@@ -1,0 +1,95 @@
+// Byte accounting and the `shapesc info` report: data bytes per section and
+// in total (the paper's Table 1 "data" column counts convergence regions,
+// static domain triangles and splines; here every section is listed, so the
+// curve and region descriptors the paper leaves implicit are visible too),
+// plus the distribution of regions (paper Figs. 10 and 11).
+#include <cstdio>
+#include <map>
+
+#include "format.hpp"
+
+namespace shapes::shobj {
+
+Footprint footprint(std::span<const SectionInfo> sections) {
+    Footprint f;
+    f.overhead = format::header_size + sections.size() * format::entry_size_bytes;
+    for (const SectionInfo& s : sections) {
+        f.sections.push_back(
+            {section_name(s.kind) + (s.known ? "" : " (skipped)"), s.count, s.size});
+        f.data += s.size;
+    }
+    f.total = f.overhead + f.data;
+    return f;
+}
+
+RegionStats region_stats(const curve::CurveSet& curves) {
+    RegionStats r;
+    for (const curve::Curve& c : curves.curves) r.param_regions_per_curve.push_back(c.region_count);
+    for (const curve::ParamRegion& p : curves.regions)
+        r.conv_regions_per_param_region.push_back(p.conv_count);
+    return r;
+}
+
+namespace {
+
+void line(std::string& out, const char* fmt, auto... args) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    out += buf;
+}
+
+void distribution(std::string& out, const char* what, const std::vector<uint32_t>& v) {
+    if (v.empty()) {
+        line(out, "%s: none\n", what);
+        return;
+    }
+    std::map<uint32_t, uint64_t> hist;
+    uint64_t sum = 0;
+    for (uint32_t x : v) {
+        ++hist[x];
+        sum += x;
+    }
+    line(out, "%s: min %u, mean %.2f, max %u\n", what, hist.begin()->first,
+         double(sum) / double(v.size()), hist.rbegin()->first);
+    for (auto [value, n] : hist)
+        line(out, "  %6u  %8llu  %5.1f%%\n", value, static_cast<unsigned long long>(n),
+             100.0 * double(n) / double(v.size()));
+}
+
+} // namespace
+
+std::string info_report(const Loaded& loaded) {
+    const Object& obj = loaded.object;
+    const curve::CurveSet& cs = obj.curves;
+    std::string out;
+    line(out, "module %s, code hash 0x%016llx, %u CSG pairs\n", obj.identity.module.c_str(),
+         static_cast<unsigned long long>(obj.identity.code_hash), obj.identity.pair_count);
+    line(out, "format %u.%u, %llu bytes\n", unsigned(format_major), unsigned(loaded.minor),
+         static_cast<unsigned long long>(loaded.file_size));
+    line(out, "frame: scale %.17g, origin (%.17g, %.17g, %.17g)\n\n", cs.scale, cs.origin[0],
+         cs.origin[1], cs.origin[2]);
+
+    const Footprint f = footprint(loaded.sections);
+    line(out, "%-24s %10s %10s\n", "section", "count", "bytes");
+    for (const Footprint::Section& s : f.sections)
+        line(out, "%-24s %10llu %10llu\n", s.name.c_str(), static_cast<unsigned long long>(s.count),
+             static_cast<unsigned long long>(s.bytes));
+    line(out, "%-24s %10s %10llu\n", "data", "", static_cast<unsigned long long>(f.data));
+    line(out, "%-24s %10s %10llu\n", "header and table", "",
+         static_cast<unsigned long long>(f.overhead));
+    line(out, "%-24s %10s %10llu\n\n", "total", "", static_cast<unsigned long long>(f.total));
+
+    uint64_t closed = 0;
+    for (const curve::Curve& c : cs.curves) closed += c.closed;
+    line(out,
+         "curves: %zu (%llu closed), parameterization regions: %zu, convergence regions: %zu\n",
+         cs.curves.size(), static_cast<unsigned long long>(closed), cs.regions.size(),
+         cs.conv.size());
+    const RegionStats st = region_stats(cs);
+    distribution(out, "parameterization regions per curve", st.param_regions_per_curve);
+    distribution(out, "convergence regions per parameterization region",
+                 st.conv_regions_per_param_region);
+    return out;
+}
+
+} // namespace shapes::shobj

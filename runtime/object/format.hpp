@@ -1,0 +1,152 @@
+// The .shobj byte layout, format 1, and the little-endian byte helpers the
+// reader and the writer share. All multi-byte values are little-endian;
+// doubles are IEEE-754 binary64 bit patterns.
+//
+// Header, 32 bytes at offset 0:
+//    0   6  magic "SHOBJ\0"
+//    6   2  u16 format major version (this code: 1)
+//    8   8  u64 CRC-64/XZ of bytes [16, total size)
+//   16   2  u16 format minor version
+//   18   2  u16 header flags (none defined: must be 0)
+//   20   4  u32 section count N
+//   24   8  u64 total size of the file in bytes
+// The magic and the major version sit before the checksum so that a future
+// major version may change everything after them, the checksum included, and
+// still be recognised as newer.
+//
+// Section table, N entries of 32 bytes at offset 32:
+//    0   4  u32 kind (shobj.hpp SectionKind; unknown kinds are skipped)
+//    4   4  u32 flags: bit 0 required; the other bits must be 0
+//    8   8  u64 offset of the section from the start of the file
+//   16   8  u64 size in bytes
+//   24   8  u64 element count
+// Sections follow the table in table order with no gap between them, and the
+// last ends at the total size, so every byte of a file belongs to exactly one
+// of header, table or a section. Each known kind appears at most once.
+//
+// Section contents (count: what the element count counts):
+//   identity (1, required)      count = module name length L; size = 12 + L
+//      u64 code hash, u32 pair count, L bytes of module name
+//   frame (2, required)         count = 1; size = 32
+//      f64 scale, f64 origin[3]
+//   curves (3, required)        16 bytes per curve
+//      u32 pair, u32 first_region, u32 region_count, u32 flags (bit 0 closed)
+//   param regions (4, required) 28 bytes per region
+//      u32 var, u32 first_conv, u32 conv_count, f64 lo, f64 hi
+//   conv regions (5, required)  40 bytes per region
+//      f64 lo, f64 hi, f64 start[3]
+//   spline (6, required, may be absent = empty)  8 bytes per double
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "shapes/shobj.hpp"
+
+namespace shapes::shobj::format {
+
+inline constexpr uint8_t magic[6] = {'S', 'H', 'O', 'B', 'J', 0};
+
+// Header field offsets.
+inline constexpr uint64_t at_magic = 0, at_major = 6, at_checksum = 8, at_minor = 16, at_flags = 18,
+                          at_section_count = 20, at_total_size = 24;
+inline constexpr uint64_t header_size = 32;
+inline constexpr uint64_t checksum_from = 16; // the checksum covers [16, total size)
+
+// Section entry field offsets.
+inline constexpr uint64_t entry_kind = 0, entry_flags = 4, entry_offset = 8, entry_size = 16,
+                          entry_count = 24;
+inline constexpr uint64_t entry_size_bytes = 32;
+
+inline constexpr uint64_t identity_fixed = 12; // hash + pair count, before the name
+inline constexpr uint64_t module_max = 255;
+inline constexpr uint64_t frame_bytes = 32;
+inline constexpr uint64_t curve_bytes = 16;
+inline constexpr uint64_t param_region_bytes = 28;
+inline constexpr uint64_t conv_region_bytes = 40;
+inline constexpr uint64_t spline_bytes = 8;
+
+// Field offsets inside records, for error positions.
+inline constexpr uint64_t curve_pair = 0, curve_first = 4, curve_count = 8, curve_flags = 12;
+inline constexpr uint64_t region_var = 0, region_first = 4, region_count = 8, region_lo = 12,
+                          region_hi = 20;
+inline constexpr uint64_t conv_lo = 0, conv_hi = 8, conv_start = 16;
+inline constexpr uint32_t curve_closed = 1;
+
+// What format 1 defines per known kind: its flags and its record size (0 for
+// the identity section, whose size is computed from its count).
+struct KindInfo {
+    SectionKind kind;
+    const char* name;
+    uint32_t flags;
+    uint64_t record;
+    bool must_exist;
+};
+inline constexpr KindInfo known_kinds[] = {
+    {SectionKind::identity, "identity", section_required, 0, true},
+    {SectionKind::frame, "frame", section_required, frame_bytes, true},
+    {SectionKind::curves, "curves", section_required, curve_bytes, true},
+    {SectionKind::param_regions, "param regions", section_required, param_region_bytes, true},
+    {SectionKind::conv_regions, "conv regions", section_required, conv_region_bytes, true},
+    {SectionKind::spline, "spline", section_required, spline_bytes, false},
+};
+const KindInfo* find_kind(uint32_t kind);
+
+// Little-endian loads from a pointer the caller has bounds-checked.
+inline uint64_t load(const uint8_t* p, int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= uint64_t(p[i]) << (8 * i);
+    return v;
+}
+inline uint16_t load_u16(const uint8_t* p) {
+    return uint16_t(load(p, 2));
+}
+inline uint32_t load_u32(const uint8_t* p) {
+    return uint32_t(load(p, 4));
+}
+inline uint64_t load_u64(const uint8_t* p) {
+    return load(p, 8);
+}
+inline double load_f64(const uint8_t* p) {
+    return std::bit_cast<double>(load(p, 8));
+}
+
+// Appending little-endian stores.
+inline void put(std::vector<uint8_t>& out, uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+inline void put_u16(std::vector<uint8_t>& out, uint16_t v) {
+    put(out, v, 2);
+}
+inline void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+    put(out, v, 4);
+}
+inline void put_u64(std::vector<uint8_t>& out, uint64_t v) {
+    put(out, v, 8);
+}
+inline void put_f64(std::vector<uint8_t>& out, double v) {
+    put(out, std::bit_cast<uint64_t>(v), 8);
+}
+// Overwrites n bytes at offset (the writer's back-patching of the checksum).
+inline void poke(std::vector<uint8_t>& out, uint64_t offset, uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) out[offset + i] = uint8_t(v >> (8 * i));
+}
+
+// The checksum a file's header should hold, from its bytes [16, size).
+uint64_t file_checksum(const uint8_t* bytes, uint64_t size);
+
+// Locates an invariant violation found in decoded data: the record of `kind`
+// numbered `index`, field at byte `field` of the record.
+struct Flaw {
+    SectionKind kind;
+    uint64_t index = 0, field = 0;
+    std::string message;
+};
+// The invariants of an Object (shobj.hpp validate()); nullopt when it holds.
+std::optional<Flaw> find_flaw(const Object& object);
+// The byte offset of a flaw in a file with this section table.
+uint64_t flaw_offset(const Flaw& flaw, const std::vector<SectionInfo>& sections);
+
+} // namespace shapes::shobj::format

@@ -1,0 +1,280 @@
+// The .shobj reader. It trusts nothing: every value is checked before it is
+// used, in the order a corrupted or foreign file is best explained by --
+// magic, version, size, checksum, table, per-section sizes, then the decoded
+// data's invariants (validate.cpp). A refusal names what is wrong and the
+// byte offset it is about.
+//
+// Bounds: every load goes through Bytes, whose accessors are only reached
+// after the range they read has been checked against the file size, and which
+// check again so that a mistake here is a refusal, not an overrun. Sizes are
+// compared by subtraction (size <= total - offset), never by an addition that
+// could wrap, and every element count is checked against its section's byte
+// size before anything is allocated, so an allocation never exceeds the
+// file's own size.
+#include <fstream>
+#include <new>
+
+#include "format.hpp"
+
+namespace shapes::shobj {
+
+using namespace format;
+
+namespace {
+
+// A bounds-checked view: a read outside it yields zeros and sets `overrun`.
+struct Bytes {
+    std::span<const uint8_t> data;
+    bool overrun = false;
+    const uint8_t* at(uint64_t offset, uint64_t n) {
+        if (offset > data.size() || n > data.size() - offset) {
+            overrun = true;
+            return nullptr;
+        }
+        return data.data() + offset;
+    }
+    uint64_t get(uint64_t offset, int n) {
+        const uint8_t* p = at(offset, uint64_t(n));
+        return p ? load(p, n) : 0;
+    }
+    uint16_t u16(uint64_t offset) { return uint16_t(get(offset, 2)); }
+    uint32_t u32(uint64_t offset) { return uint32_t(get(offset, 4)); }
+    uint64_t u64(uint64_t offset) { return get(offset, 8); }
+    double f64(uint64_t offset) { return std::bit_cast<double>(get(offset, 8)); }
+};
+
+std::string str(uint64_t v) {
+    return std::to_string(v);
+}
+
+std::string hex(uint64_t v) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+std::string entry_name(uint64_t i, uint32_t kind) {
+    return "section " + str(i) + " (" + section_name(kind) + ")";
+}
+
+Result<Loaded> read_checked(std::span<const uint8_t> file) {
+    Bytes b{file};
+    const uint64_t size = file.size();
+
+    for (uint64_t i = 0; i < sizeof magic && i < size; ++i)
+        if (file[i] != magic[i])
+            return Error{i, "not a .shobj file (it does not start with \"SHOBJ\\0\")"};
+    if (size < at_major + 2)
+        return Error{size, "truncated: " + str(size) +
+                               " bytes, too short for the magic and the format version"};
+    const uint16_t major = b.u16(at_major);
+    if (major == 0) return Error{at_major, "format version 0 does not exist"};
+    if (major > format_major)
+        return Error{at_major, "made by a newer shapes (format " + str(major) +
+                                   ", this reader reads up to " + str(format_major) + ")"};
+    if (size < header_size)
+        return Error{size,
+                     "truncated: " + str(size) + " bytes, the header alone is " + str(header_size)};
+
+    const uint64_t total = b.u64(at_total_size);
+    if (total > size)
+        return Error{size, "truncated: the header says the file is " + str(total) +
+                               " bytes, but it ends after " + str(size)};
+    if (total < size)
+        return Error{total, str(size - total) + " bytes follow the end of the object (byte " +
+                                str(total) + ", from the header's total size)"};
+    const uint64_t stored = b.u64(at_checksum), computed = file_checksum(file.data(), size);
+    if (stored != computed)
+        return Error{at_checksum, "checksum mismatch: the header holds " + hex(stored) +
+                                      ", bytes " + str(checksum_from) + ".." + str(size) +
+                                      " give " + hex(computed) + " (the file is corrupted)"};
+
+    Loaded loaded;
+    loaded.minor = b.u16(at_minor);
+    loaded.file_size = size;
+    if (uint16_t flags = b.u16(at_flags))
+        return Error{at_flags, "unknown header flags " + str(flags) + " (format " + str(major) +
+                                   "." + str(loaded.minor) + " defines none)"};
+
+    const uint64_t n = b.u32(at_section_count);
+    const uint64_t table_end = header_size + n * entry_size_bytes; // n < 2^32: no wrap
+    if (table_end > total)
+        return Error{at_section_count, "section count " + str(n) + " needs a table up to byte " +
+                                           str(table_end) + ", past the end of the file (" +
+                                           str(total) + ")"};
+
+    // The table: contiguous sections in table order, known kinds at most once
+    // and with their defined flags, sizes that agree with the counts.
+    // by_kind[k]: 1 + the index in loaded.sections of known kind k, 0 if absent.
+    size_t by_kind[std::size(known_kinds)] = {};
+    uint64_t expect = table_end;
+    for (uint64_t i = 0; i < n; ++i) {
+        const uint64_t e = header_size + i * entry_size_bytes;
+        SectionInfo s;
+        s.kind = b.u32(e + entry_kind);
+        s.flags = b.u32(e + entry_flags);
+        s.offset = b.u64(e + entry_offset);
+        s.size = b.u64(e + entry_size);
+        s.count = b.u64(e + entry_count);
+        const std::string name = entry_name(i, s.kind);
+        if (s.flags & ~section_required)
+            return Error{e + entry_flags, name + ": unknown flags " + str(s.flags)};
+        if (s.offset != expect)
+            return Error{e + entry_offset, name + " starts at byte " + str(s.offset) +
+                                               ", but must start at " + str(expect) +
+                                               ", where the one before it ends"};
+        if (s.size > total - s.offset)
+            return Error{e + entry_size, name + ": " + str(s.size) + " bytes from byte " +
+                                             str(s.offset) + " run past the end of the file (" +
+                                             str(total) + ")"};
+        expect = s.offset + s.size;
+
+        const KindInfo* k = find_kind(s.kind);
+        s.known = k != nullptr;
+        if (!k) {
+            if (s.flags & section_required)
+                return Error{e + entry_kind,
+                             name +
+                                 " is required, but this reader does not know the kind "
+                                 "(made by a newer shapes? this reader reads format " +
+                                 str(format_major) + "." + str(format_minor) + ")"};
+            loaded.sections.push_back(s); // skipped: optional and unknown
+            continue;
+        }
+        if (s.flags != k->flags)
+            return Error{e + entry_flags, name + ": flags " + str(s.flags) + ", format " +
+                                              str(major) + " defines " + str(k->flags)};
+        size_t& slot = by_kind[k - known_kinds];
+        if (slot)
+            return Error{e + entry_kind, name + ": a second " + section_name(s.kind) + " section"};
+        if (k->record) {
+            if (s.count > s.size / k->record || s.count * k->record != s.size)
+                return Error{e + entry_count, name + ": " + str(s.count) + " elements of " +
+                                                  str(k->record) + " bytes do not make its " +
+                                                  str(s.size) + " bytes"};
+        } else {
+            if (s.size < identity_fixed || s.count != s.size - identity_fixed)
+                return Error{e + entry_count, name + ": " + str(s.size) + " bytes cannot hold " +
+                                                  str(identity_fixed) + " + a " + str(s.count) +
+                                                  "-byte module name"};
+        }
+        if (s.kind == uint32_t(SectionKind::frame) && s.count != 1)
+            return Error{e + entry_count, name + ": " + str(s.count) + " frames, must be 1"};
+        loaded.sections.push_back(s);
+        slot = loaded.sections.size();
+    }
+    if (expect != total)
+        return Error{expect, "bytes " + str(expect) + ".." + str(total) +
+                                 " follow the last section and belong to none"};
+    for (const KindInfo& k : known_kinds)
+        if (k.must_exist && !by_kind[&k - known_kinds])
+            return Error{header_size, "no " + std::string(k.name) + " section"};
+
+    // Decode. Every section lies inside the file and its count matches its
+    // size, so the loads below stay inside it.
+    auto section = [&](SectionKind kind) -> const SectionInfo* {
+        size_t slot = by_kind[find_kind(uint32_t(kind)) - known_kinds];
+        return slot ? &loaded.sections[slot - 1] : nullptr;
+    };
+    Object& obj = loaded.object;
+    curve::CurveSet& cs = obj.curves;
+    {
+        const SectionInfo* s = section(SectionKind::identity);
+        obj.identity.code_hash = b.u64(s->offset);
+        obj.identity.pair_count = b.u32(s->offset + 8);
+        if (const uint8_t* p = b.at(s->offset + identity_fixed, s->count))
+            obj.identity.module.assign(reinterpret_cast<const char*>(p), s->count);
+    }
+    {
+        const SectionInfo* s = section(SectionKind::frame);
+        cs.scale = b.f64(s->offset);
+        for (int k = 0; k < 3; ++k) cs.origin[k] = b.f64(s->offset + 8 + 8 * k);
+    }
+    {
+        const SectionInfo* s = section(SectionKind::curves);
+        cs.curves.resize(s->count);
+        for (uint64_t i = 0; i < s->count; ++i) {
+            const uint64_t r = s->offset + i * curve_bytes;
+            curve::Curve& c = cs.curves[i];
+            c.pair = b.u32(r + curve_pair);
+            c.first_region = b.u32(r + curve_first);
+            c.region_count = b.u32(r + curve_count);
+            const uint32_t flags = b.u32(r + curve_flags);
+            if (flags & ~curve_closed)
+                return Error{r + curve_flags,
+                             "curve " + str(i) + ": unknown curve flags " + str(flags)};
+            c.closed = flags & curve_closed;
+        }
+    }
+    {
+        const SectionInfo* s = section(SectionKind::param_regions);
+        cs.regions.resize(s->count);
+        for (uint64_t j = 0; j < s->count; ++j) {
+            const uint64_t r = s->offset + j * param_region_bytes;
+            curve::ParamRegion& p = cs.regions[j];
+            const uint32_t var = b.u32(r + region_var);
+            if (var > 3)
+                return Error{r + region_var, "parameterization region " + str(j) + ": variable u" +
+                                                 str(var) + " is not 0..3"};
+            p.var = uint8_t(var);
+            p.first_conv = b.u32(r + region_first);
+            p.conv_count = b.u32(r + region_count);
+            p.lo = b.f64(r + region_lo);
+            p.hi = b.f64(r + region_hi);
+        }
+    }
+    {
+        const SectionInfo* s = section(SectionKind::conv_regions);
+        cs.conv.resize(s->count);
+        for (uint64_t k = 0; k < s->count; ++k) {
+            const uint64_t r = s->offset + k * conv_region_bytes;
+            curve::ConvergenceRegion& v = cs.conv[k];
+            v.lo = b.f64(r + conv_lo);
+            v.hi = b.f64(r + conv_hi);
+            for (int d = 0; d < 3; ++d) v.start[d] = b.f64(r + conv_start + 8 * d);
+        }
+    }
+    if (const SectionInfo* s = section(SectionKind::spline)) {
+        obj.spline.resize(s->count);
+        for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);
+    }
+    if (b.overrun) return Error{0, "internal error: the reader read outside the file"};
+
+    if (std::optional<Flaw> flaw = find_flaw(obj))
+        return Error{flaw_offset(*flaw, loaded.sections), flaw->message};
+    return loaded;
+}
+
+} // namespace
+
+Result<Loaded> read(std::span<const uint8_t> bytes) {
+    // Nothing here throws for bad input; this catches what could still come
+    // from the library (allocation), so that no exception leaves the reader.
+    try {
+        return read_checked(bytes);
+    } catch (const std::bad_alloc&) {
+        return Error{0, "out of memory while reading the object"};
+    } catch (const std::exception& e) {
+        return Error{0, std::string("internal error: ") + e.what()};
+    }
+}
+
+Result<Loaded> read_file(const std::string& path) {
+    constexpr uint64_t max_file = uint64_t(1) << 30;
+    std::ifstream f(path, std::ios::binary | std::ios::ate);
+    if (!f) return Error{0, path + ": cannot open"};
+    const std::streamoff end = f.tellg();
+    if (end < 0) return Error{0, path + ": cannot read its size"};
+    if (uint64_t(end) > max_file)
+        return Error{0,
+                     path + ": " + str(uint64_t(end)) + " bytes, larger than any .shobj (1 GiB)"};
+    std::vector<uint8_t> bytes(static_cast<size_t>(end));
+    f.seekg(0);
+    if (!f.read(reinterpret_cast<char*>(bytes.data()), end))
+        return Error{0, path + ": cannot read"};
+    Result<Loaded> r = read(bytes);
+    if (!r) return Error{r.error().offset, path + ": " + r.error().message};
+    return r;
+}
+
+} // namespace shapes::shobj

@@ -1,0 +1,374 @@
+// The reader refuses truncated, corrupted, foreign and hostile files, with a
+// message and an offset, without exceptions, overruns or huge allocations.
+// Most corruptions are tested twice: as they are (the checksum catches them)
+// and with the checksum recomputed afterwards, so that the structural
+// validation is tested on its own.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <gtest/gtest.h>
+#include <limits>
+
+#include "allocation_probe.hpp"
+#include "sample.hpp"
+
+namespace shapes::shobj::test {
+namespace {
+
+std::vector<uint8_t> sample_bytes() {
+    return *write(sample_object());
+}
+
+// Offsets in the sample (roundtrip_test checks them).
+constexpr uint64_t table = 32, identity_at = 224, frame_at = 248, curves_at = 280, regions_at = 312,
+                   conv_at = 396, spline_at = 636, file_size = 668;
+constexpr uint64_t entry(int i) {
+    return table + 32 * uint64_t(i);
+}
+
+// Reads and expects a refusal whose message contains `what` at `offset`.
+void expect_refused(const std::vector<uint8_t>& f, const std::string& what, uint64_t offset) {
+    Result<Loaded> r = read(f);
+    ASSERT_FALSE(r) << "accepted; expected: " << what;
+    EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().to_string();
+    EXPECT_EQ(r.error().offset, offset) << r.error().to_string();
+}
+
+// Applies a corruption, recomputes the checksum, expects the refusal.
+template <class F>
+void expect_structural_refusal(F corrupt, const std::string& what, uint64_t offset) {
+    std::vector<uint8_t> f = sample_bytes();
+    corrupt(f);
+    fix_checksum(f);
+    expect_refused(f, what, offset);
+}
+
+TEST(ShobjTruncation, EveryLengthRefused) {
+    const std::vector<uint8_t> f = sample_bytes();
+    for (size_t n = 0; n < f.size(); ++n) {
+        std::vector<uint8_t> t(f.begin(), f.begin() + n);
+        Result<Loaded> r = read(t);
+        ASSERT_FALSE(r) << "accepted a truncation to " << n << " bytes";
+        EXPECT_NE(r.error().message.find("truncated"), std::string::npos)
+            << n << ": " << r.error().to_string();
+        EXPECT_LE(r.error().offset, n);
+    }
+}
+
+TEST(ShobjTruncation, EveryLengthRefusedWithHeaderAndChecksumFixed) {
+    // A truncation the header agrees with: total size and checksum rewritten,
+    // so only the section table and the sections can tell.
+    const std::vector<uint8_t> f = sample_bytes();
+    for (size_t n = 32; n < f.size(); ++n) {
+        std::vector<uint8_t> t(f.begin(), f.begin() + n);
+        poke(t, 24, n, 8);
+        fix_checksum(t);
+        Result<Loaded> r = read(t);
+        ASSERT_FALSE(r) << "accepted a consistent truncation to " << n << " bytes";
+        EXPECT_LE(r.error().offset, n) << r.error().to_string();
+    }
+}
+
+TEST(ShobjBitFlip, EveryBitRefused) {
+    const std::vector<uint8_t> f = sample_bytes();
+    for (size_t i = 0; i < f.size(); ++i)
+        for (int bit = 0; bit < 8; ++bit) {
+            std::vector<uint8_t> c = f;
+            c[i] ^= uint8_t(1u << bit);
+            Result<Loaded> r = read(c);
+            ASSERT_FALSE(r) << "accepted a flip of bit " << bit << " of byte " << i;
+            EXPECT_FALSE(r.error().message.empty());
+            EXPECT_LE(r.error().offset, f.size());
+        }
+}
+
+TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
+    // Every bit flip after the checksum field, with the checksum recomputed.
+    // Header and table: always refused, except the minor version, which a
+    // reader accepts and reports. Section data: refused, or accepted as a
+    // different object whose canonical encoding is exactly the corrupted file
+    // (so no byte is silently ignored, and the format has one encoding per
+    // object).
+    const std::vector<uint8_t> f = sample_bytes();
+    const Object original = sample_object();
+    size_t refused = 0, accepted = 0;
+    for (size_t i = 16; i < f.size(); ++i)
+        for (int bit = 0; bit < 8; ++bit) {
+            std::vector<uint8_t> c = f;
+            c[i] ^= uint8_t(1u << bit);
+            fix_checksum(c);
+            Result<Loaded> r = read(c);
+            if (!r) {
+                ++refused;
+                EXPECT_FALSE(r.error().message.empty());
+                EXPECT_LE(r.error().offset, f.size());
+                continue;
+            }
+            ++accepted;
+            if (i == 16 || i == 17) {
+                EXPECT_EQ(r->minor, peek(c, 16, 2));
+                EXPECT_TRUE(same(r->object, original));
+                continue;
+            }
+            ASSERT_GE(i, identity_at)
+                << "accepted a flip of bit " << bit << " of header/table byte " << i;
+            EXPECT_FALSE(same(r->object, original)) << "byte " << i << " bit " << bit << " ignored";
+            Result<std::vector<uint8_t>> again = write(r->object);
+            ASSERT_TRUE(again);
+            EXPECT_EQ(*again, c) << "byte " << i << " bit " << bit;
+        }
+    // Index and count fields, the section table and the header must make
+    // most flips refusals; doubles and the hash make the rest acceptances.
+    EXPECT_GT(refused, 0u);
+    EXPECT_GT(accepted, 0u);
+    std::printf("structural: %zu flips refused, %zu accepted as other valid objects\n", refused,
+                accepted);
+}
+
+TEST(ShobjBitFlip, IndexFieldsAlwaysRefused) {
+    // The range fields of curves and regions (first, count) are never left
+    // valid by a single flip: the ranges must partition their targets.
+    const std::vector<uint8_t> f = sample_bytes();
+    std::vector<uint64_t> fields;
+    for (int c = 0; c < 2; ++c)
+        fields.insert(fields.end(), {curves_at + 16 * c + 4, curves_at + 16 * c + 8});
+    for (int r = 0; r < 3; ++r)
+        fields.insert(fields.end(), {regions_at + 28 * r + 4, regions_at + 28 * r + 8});
+    for (uint64_t at : fields)
+        for (int bit = 0; bit < 32; ++bit) {
+            std::vector<uint8_t> c = f;
+            c[at + bit / 8] ^= uint8_t(1u << (bit % 8));
+            fix_checksum(c);
+            EXPECT_FALSE(read(c)) << "field at byte " << at << " bit " << bit;
+        }
+}
+
+TEST(ShobjHeader, NotAShobj) {
+    std::vector<uint8_t> f = sample_bytes();
+    f[3] = 'X';
+    expect_refused(f, "not a .shobj file", 3);
+    expect_refused({'P', 'K', 3, 4}, "not a .shobj file", 0);
+    expect_refused({}, "truncated", 0);
+    expect_refused({'S', 'H', 'O'}, "truncated", 3);
+}
+
+TEST(ShobjHeader, NewerMajorVersionRefused) {
+    std::vector<uint8_t> f = sample_bytes();
+    poke(f, 6, 2, 2);
+    expect_refused(f, "made by a newer shapes (format 2, this reader reads up to 1)", 6);
+    // Only the magic and the major version are read for that verdict: a newer
+    // format may change everything after them.
+    expect_refused({'S', 'H', 'O', 'B', 'J', 0, 7, 0},
+                   "made by a newer shapes (format 7, this reader reads up to 1)", 6);
+    poke(f, 6, 0xffff, 2);
+    expect_refused(f, "format 65535", 6);
+    poke(f, 6, 0, 2);
+    expect_refused(f, "format version 0 does not exist", 6);
+}
+
+TEST(ShobjHeader, NewerMinorVersionAccepted) {
+    std::vector<uint8_t> f = sample_bytes();
+    poke(f, 16, 9, 2);
+    fix_checksum(f);
+    Result<Loaded> r = read(f);
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_EQ(r->minor, 9);
+}
+
+TEST(ShobjHeader, SizeAndChecksum) {
+    std::vector<uint8_t> f = sample_bytes();
+    f.push_back(0);
+    expect_refused(f, "1 bytes follow the end of the object", file_size);
+    f = sample_bytes();
+    poke(f, 24, file_size + 1, 8);
+    expect_refused(f, "truncated: the header says the file is 669 bytes", file_size);
+    f = sample_bytes();
+    poke(f, 24, ~uint64_t(0), 8);
+    expect_refused(f, "truncated", file_size);
+    f = sample_bytes();
+    f[500] ^= 0x10;
+    expect_refused(f, "checksum mismatch", 8);
+    expect_structural_refusal([](auto& f) { poke(f, 18, 1, 2); }, "unknown header flags 1", 18);
+}
+
+TEST(ShobjTable, HostileCountsAndOffsets) {
+    reset_largest_allocation();
+    expect_structural_refusal([](auto& f) { poke(f, 20, 0xffffffff, 4); },
+                              "section count 4294967295", 20);
+    expect_structural_refusal([](auto& f) { poke(f, 20, 5, 4); },
+                              "starts at byte 224, but must start at 192", entry(0) + 8);
+    // count * 16 wraps around to the real size.
+    expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 60) + 2, 8); },
+                              "elements of 16 bytes do not make its 32 bytes", entry(2) + 24);
+    expect_structural_refusal([](auto& f) { poke(f, entry(5) + 24, ~uint64_t(0), 8); },
+                              "do not make its 32 bytes", entry(5) + 24);
+    // offset + size wraps around.
+    expect_structural_refusal(
+        [](auto& f) {
+            poke(f, entry(5) + 8, ~uint64_t(0) - 15, 8);
+            poke(f, entry(5) + 16, 48, 8);
+        },
+        "must start at 636", entry(5) + 8);
+    expect_structural_refusal([](auto& f) { poke(f, entry(5) + 16, ~uint64_t(0), 8); },
+                              "run past the end of the file", entry(5) + 16);
+    expect_structural_refusal([](auto& f) { poke(f, entry(0) + 16, ~uint64_t(0) - 11, 8); },
+                              "run past the end of the file", entry(0) + 16);
+    // Identity: size < 12, and a count that does not fit.
+    expect_structural_refusal([](auto& f) { poke(f, entry(0) + 24, ~uint64_t(0), 8); },
+                              "cannot hold 12 + a", entry(0) + 24);
+    // Region indices that wrap in 32 bits: first + count = 2^32 + 1.
+    expect_structural_refusal(
+        [](auto& f) {
+            poke(f, curves_at + 4, 0xffffffff, 4);
+            poke(f, curves_at + 8, 2, 4);
+        },
+        "run past the 3 there are", curves_at + 4);
+    expect_structural_refusal(
+        [](auto& f) {
+            poke(f, regions_at + 4, 0xffffffff, 4);
+            poke(f, regions_at + 8, 0xffffffff, 4);
+        },
+        "run past the 6 there are", regions_at + 4);
+    EXPECT_LT(largest_allocation(), size_t(4096));
+}
+
+TEST(ShobjTable, SectionsMustBeContiguous) {
+    std::vector<RawSection> s = split(sample_bytes());
+    // A gap: the frame section one byte later than the identity ends.
+    std::vector<uint8_t> f = assemble(s);
+    poke(f, entry(1) + 8, frame_at + 1, 8);
+    fix_checksum(f);
+    expect_refused(f, "starts at byte 249, but must start at 248", entry(1) + 8);
+    // Overlap.
+    f = assemble(s);
+    poke(f, entry(2) + 8, curves_at - 8, 8);
+    fix_checksum(f);
+    expect_refused(f, "must start at 280", entry(2) + 8);
+    // Bytes after the last section that the header's total size includes.
+    s.back().payload.resize(s.back().payload.size() - 8); // spline: 3 doubles
+    s.back().count = 3;
+    f = assemble(s);
+    f.insert(f.end(), 8, 0);
+    poke(f, 24, f.size(), 8);
+    fix_checksum(f);
+    expect_refused(f, "follow the last section and belong to none", file_size - 8);
+}
+
+TEST(ShobjTable, UnknownOptionalSectionSkipped) {
+    std::vector<RawSection> s = split(sample_bytes());
+    s.insert(s.begin() + 3, RawSection{99, 0, 7, std::vector<uint8_t>(13, 0xab)});
+    s.push_back(RawSection{100, 0, 0, {}});
+    Result<Loaded> r = read(assemble(s, 1, 3));
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(same(r->object, sample_object()));
+    EXPECT_EQ(r->minor, 3);
+    ASSERT_EQ(r->sections.size(), 8u);
+    EXPECT_FALSE(r->sections[3].known);
+    EXPECT_EQ(r->sections[3].kind, 99u);
+    EXPECT_EQ(r->sections[3].size, 13u);
+    const Footprint fp = footprint(r->sections);
+    EXPECT_EQ(fp.sections[3].name, "section kind 99 (skipped)");
+    EXPECT_EQ(fp.total, r->file_size);
+}
+
+TEST(ShobjTable, UnknownRequiredSectionRefused) {
+    std::vector<RawSection> s = split(sample_bytes());
+    s.insert(s.begin() + 1, RawSection{99, 1, 1, {1, 2, 3}});
+    expect_refused(assemble(s), "section 1 (section kind 99) is required", entry(1));
+}
+
+TEST(ShobjTable, KnownSectionRules) {
+    std::vector<RawSection> s = split(sample_bytes());
+    std::vector<RawSection> t = s;
+    t.erase(t.begin() + 2);
+    expect_refused(assemble(t), "no curves section", 32);
+    t = s;
+    t.insert(t.begin() + 3, t[2]);
+    expect_refused(assemble(t), "a second curves section", entry(3));
+    t = s;
+    t[1].flags = 0;
+    expect_refused(assemble(t), "section 1 (frame): flags 0, format 1 defines 1", entry(1) + 4);
+    t = s;
+    t[1].flags = 3;
+    expect_refused(assemble(t), "unknown flags 3", entry(1) + 4);
+    t = s;
+    t[1].count = 2;
+    t[1].payload.resize(64);
+    expect_refused(assemble(t), "2 frames, must be 1", entry(1) + 24);
+    // The spline section may be absent.
+    t = s;
+    t.pop_back();
+    Result<Loaded> r = read(assemble(t));
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(r->object.spline.empty());
+}
+
+TEST(ShobjValidation, CurveSetInvariants) {
+    const uint64_t c0 = curves_at, c1 = curves_at + 16, r0 = regions_at, r1 = regions_at + 28,
+                   r2 = regions_at + 56, v1 = conv_at + 40, v3 = conv_at + 120, v4 = conv_at + 160;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    auto u32 = [](uint64_t at, uint32_t v) { return [=](auto& f) { poke(f, at, v, 4); }; };
+    auto f64 = [](uint64_t at, double v) { return [=](auto& f) { poke_f64(f, at, v); }; };
+
+    expect_structural_refusal(u32(c1, 3), "curve 1: CSG pair 3 is not below the 3 pairs", c1);
+    expect_structural_refusal(u32(c0 + 12, 3), "curve 0: unknown curve flags 3", c0 + 12);
+    expect_structural_refusal(u32(c1 + 8, 0), "curve 1: has no parameterization regions", c1 + 8);
+    expect_structural_refusal(u32(c1 + 4, 3), "curve 1: parameterization regions 3 + 1 run past",
+                              c1 + 4);
+    expect_structural_refusal(
+        [](auto& f) {
+            poke(f, curves_at + 16 + 4, 1, 4); // curve 1 takes region 1 too
+            poke(f, curves_at + 16 + 8, 2, 4);
+        },
+        "curve 1: its regions start at 1, but the curves before it end at 2", c1 + 4);
+    expect_structural_refusal(u32(c0 + 8, 1), "parameterization region 1 belongs to no curve", r1);
+    expect_structural_refusal(u32(r2, 4), "parameterization region 2: variable u4 is not 0..3", r2);
+    expect_structural_refusal(u32(r2, 256), "variable u256", r2); // not narrowed to u0
+    expect_structural_refusal(f64(r1 + 12, 2.0), "parameterization region 1: lo 2 > hi 1", r1 + 12);
+    expect_structural_refusal(f64(r1 + 20, nan), "parameterization region 1: hi is nan", r1 + 20);
+    expect_structural_refusal(f64(r0 + 12, -inf), "lo is -inf", r0 + 12);
+    expect_structural_refusal(u32(r1 + 8, 0), "parameterization region 1: has no convergence",
+                              r1 + 8);
+    expect_structural_refusal(u32(r2 + 8, 4), "convergence regions 3 + 4 run past the 6", r2 + 4);
+    expect_structural_refusal(u32(r0 + 8, 1),
+                              "convergence region 1 belongs to no parameterization region", v1);
+    expect_structural_refusal(f64(v1 + 16 + 8, nan), "convergence region 1: start[1] is nan",
+                              v1 + 24);
+    expect_structural_refusal(
+        f64(v4, 0.4), "convergence region 4 starts at 0.40000000000000002, but must start at 0.375",
+        v4);
+    expect_structural_refusal(
+        f64(v1 + 8, 0.9),
+        "convergence region 1 ends at 0.90000000000000002, but parameterization region 0 ends at 1",
+        v1 + 8);
+    expect_structural_refusal(f64(v3 + 8, 0.2),
+                              "convergence region 3: lo 0.25 > hi 0.20000000000000001", v3);
+    // Unsorted: swap convergence regions 3 and 4.
+    expect_structural_refusal(
+        [](auto& f) {
+            std::swap_ranges(f.begin() + conv_at + 120, f.begin() + conv_at + 160,
+                             f.begin() + conv_at + 160);
+        },
+        "convergence region 3 starts at 0.375, but must start at 0.25", v3);
+    expect_structural_refusal(f64(frame_at, 0.0), "scale is 0, must be finite and positive",
+                              frame_at);
+    expect_structural_refusal(f64(frame_at, -1.0), "scale is -1", frame_at);
+    expect_structural_refusal(f64(frame_at + 16, inf), "origin[1] is inf", frame_at + 16);
+    expect_structural_refusal(f64(spline_at + 8, nan), "spline value 1 is nan", spline_at + 8);
+    expect_structural_refusal([](auto& f) { f[identity_at + 12 + 6] = '\n'; },
+                              "module name byte 6 is 10, not printable ASCII", identity_at + 18);
+}
+
+TEST(ShobjValidation, ModuleNameLength) {
+    std::vector<RawSection> s = split(sample_bytes());
+    s[0].payload.resize(12);
+    s[0].count = 0;
+    expect_refused(assemble(s), "module name is 0 bytes long, must be 1 to 255", identity_at + 12);
+    s[0].payload.resize(12 + 256, 'a');
+    s[0].count = 256;
+    expect_refused(assemble(s), "module name is 256 bytes long", identity_at + 12);
+}
+
+} // namespace
+} // namespace shapes::shobj::test
