@@ -38,7 +38,9 @@ void line(std::string& out, const char* fmt, auto... args) {
     out += buf;
 }
 
-void distribution(std::string& out, const char* what, const std::vector<uint32_t>& v) {
+// A histogram: how many owners (curves, regions) have each number of items.
+void distribution(std::string& out, const char* what, const char* items, const char* owners,
+                  const std::vector<uint32_t>& v) {
     if (v.empty()) {
         line(out, "%s: none\n", what);
         return;
@@ -51,8 +53,9 @@ void distribution(std::string& out, const char* what, const std::vector<uint32_t
     }
     line(out, "%s: min %u, mean %.2f, max %u\n", what, hist.begin()->first,
          double(sum) / double(v.size()), hist.rbegin()->first);
+    line(out, "  %8s %8s %7s\n", items, owners, "share");
     for (auto [value, n] : hist)
-        line(out, "  %6u  %8llu  %5.1f%%\n", value, static_cast<unsigned long long>(n),
+        line(out, "  %8u %8llu %6.1f%%\n", value, static_cast<unsigned long long>(n),
              100.0 * double(n) / double(v.size()));
 }
 
@@ -86,8 +89,9 @@ std::string info_report(const Loaded& loaded) {
          cs.curves.size(), static_cast<unsigned long long>(closed), cs.regions.size(),
          cs.conv.size());
     const RegionStats st = region_stats(cs);
-    distribution(out, "parameterization regions per curve", st.param_regions_per_curve);
-    distribution(out, "convergence regions per parameterization region",
+    distribution(out, "parameterization regions per curve", "regions", "curves",
+                 st.param_regions_per_curve);
+    distribution(out, "convergence regions per parameterization region", "conv", "regions",
                  st.conv_regions_per_param_region);
     return out;
 }

@@ -12,17 +12,44 @@ namespace {
 std::atomic<size_t> largest{0};
 }
 
-void* operator new(size_t n) {
+// Every unaligned form is replaced, so that each allocation and its release
+// go through the same malloc/free pair (the aligned forms keep the library's).
+static void* allocate(size_t n) noexcept {
     size_t seen = largest.load();
     while (n > seen && !largest.compare_exchange_weak(seen, n)) {
     }
-    if (void* p = std::malloc(n ? n : 1)) return p;
+    return std::malloc(n ? n : 1);
+}
+void* operator new(size_t n) {
+    if (void* p = allocate(n)) return p;
     throw std::bad_alloc();
+}
+void* operator new[](size_t n) {
+    if (void* p = allocate(n)) return p;
+    throw std::bad_alloc();
+}
+void* operator new(size_t n, const std::nothrow_t&) noexcept {
+    return allocate(n);
+}
+void* operator new[](size_t n, const std::nothrow_t&) noexcept {
+    return allocate(n);
 }
 void operator delete(void* p) noexcept {
     std::free(p);
 }
+void operator delete[](void* p) noexcept {
+    std::free(p);
+}
 void operator delete(void* p, size_t) noexcept {
+    std::free(p);
+}
+void operator delete[](void* p, size_t) noexcept {
+    std::free(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+    std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
     std::free(p);
 }
 

@@ -2,8 +2,11 @@
 # writer and the info report), with ASan and UBSan. Needs clang:
 #   CXX=clang++ cmake -S . -B build-fuzz-object -G Ninja -DSHAPES_FUZZ=ON -DSHAPES_FRONT_ONLY=ON
 #   ninja -C build-fuzz-object fuzz_shobj
+#   mkdir -p /tmp/shobj-corpus   # new inputs go there, the seeds stay as committed
 #   build-fuzz-object/runtime/object/fuzz/fuzz_shobj -runs=1000000 -max_len=4096 \
-#       runtime/object/fuzz/corpus
+#       -malloc_limit_mb=8 /tmp/shobj-corpus runtime/object/fuzz/corpus
+# The seeds (sample, empty, one with an unknown optional section) are the
+# tests' sample object written by the library.
 # runtime/object/CMakeLists.txt adds this folder when SHAPES_FUZZ is on.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SHAPES_FUZZ needs clang: configure with CXX=clang++")
