@@ -1,0 +1,249 @@
+// Plain Newton iteration on the curve equation of one CSG pair (paper section
+// 4.1, eq. 10): with the parameterizing variable u_var held at c, the three
+// dependent variables are updated by u_dep -= h, where
+// D_{-u_var}F(u) h = F(u) is the 3x3 system of the Jacobian without u_var's
+// column. Standard library only; no allocation.
+//
+// The generated code comes in as a PairKernel, a template parameter rather
+// than a function pointer: the kernels shapesc emits are small inline
+// functions, and only a template lets the compiler inline them into the
+// iteration (and keep sin/cos values shared between F and J) instead of
+// paying an indirect call per evaluation. shapes/curve_eval.hpp adapts a
+// generated module to this interface.
+//
+// Invariants and choices:
+//  - The 3x3 solve is Cramer's rule with the adjugate (cramer3): branch-free,
+//    so the lockstep block vectorises. The final accuracy of Newton is set by
+//    how accurately F is evaluated, not by the solve: an error of
+//    kappa * eps in h only slows the last step, for any condition number
+//    kappa far below 1/eps. A singular or non-finite system gives inf or
+//    NaN, which fails the residual test and is reported, never returned as a
+//    point.
+//  - Convergence is |F(u)|_2 <= tol (absolute, the caller scales it to the
+//    model), tested on the F of the same evaluation that builds the step, so
+//    a converged point's reported residual is the residual at the returned u.
+//  - The scalar iteration (newton) and the lockstep block (newton_block) run
+//    the same operations in the same order and freeze a lane once it has
+//    converged, so a lane of a block returns the scalar result bit for bit.
+//    That holds as long as both are compiled with the same floating-point
+//    flags (no -ffast-math; FP contraction must not differ between them, so
+//    -ffp-contract=off where the target has FMA).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <limits>
+
+namespace shapes::curve {
+
+// The generated pair code for CSG pair `pair` (the `pairs[]` table index):
+//   fj(pair, u, F, J): F(u) = f_a(u0, u1) - f_b(u2, u3) and its Jacobian,
+//                      J[i][j] = dF_i/du_j (the generated pair_FJ);
+//   point(pair, u, P): f_a(u0, u1), the 3D curve point (model units).
+template <class K>
+concept PairKernel = requires(const K& kernel, uint32_t pair, const double* u, double* F,
+                              double (*J)[4], double* P) {
+    kernel.fj(pair, u, F, J);
+    kernel.point(pair, u, P);
+};
+
+enum class Status : uint8_t {
+    Converged,    // |F| <= tol within the iteration bound
+    NotConverged, // the bound was reached (or the iteration left the finite numbers)
+    OutOfRange,   // c is not in the parameterization region (or NaN): nothing was run
+};
+
+struct NewtonOptions {
+    // Stop when |F|_2 <= tol * CurveSet::scale: relative to the model's size
+    // (but never below what F's rounding allows: absolute_tolerance in
+    // curve_eval.hpp). 1e-14 and not 1e-12: |F| <= tol only bounds the error
+    // in u by tol * |D_{-u_var}F^-1|, 3 to 20 on the test curves, and points
+    // must be right to 1e-12; the tighter test costs 0.1-0.2 steps per point
+    // (quadratic convergence: the step that reaches 1e-12 mostly reaches 1e-14).
+    double tol = 1e-14;
+    // Newton steps at most. Certified regions converge quadratically in 3-5;
+    // reaching this bound on one is a bake bug and is reported as NotConverged.
+    uint32_t max_iterations = 12;
+};
+
+// One evaluated curve point.
+struct CurvePoint {
+    std::array<double, 4> u{}; // (u0, u1, u2, u3); u[var] is the parameter value
+    std::array<double, 3> p{}; // f_a(u0, u1), model units
+    double residual = 0;       // |F(u)|_2 at the returned u, model units
+    uint32_t iterations = 0;   // Newton steps taken
+    Status status = Status::NotConverged;
+};
+
+// The dependent variables of parameterizing variable Var, ascending (as
+// ParamRegion::dependent() and ConvergenceRegion::start).
+template <int Var> inline constexpr int dep0 = Var == 0 ? 1 : 0;
+template <int Var> inline constexpr int dep1 = Var <= 1 ? 2 : 1;
+template <int Var> inline constexpr int dep2 = Var <= 2 ? 3 : 2;
+
+// Solves A h = f for A = [a00 a01 a02; a10 a11 a12; a20 a21 a22] by Cramer's
+// rule: h = adj(A) f / det(A). Singular A gives inf or NaN in h.
+[[gnu::always_inline]] inline void cramer3(double a00, double a01, double a02, double a10,
+                                           double a11, double a12, double a20, double a21,
+                                           double a22, double f0, double f1, double f2, double& h0,
+                                           double& h1, double& h2) {
+    // Cofactors of the first row, then the determinant along it.
+    const double c00 = a11 * a22 - a12 * a21;
+    const double c01 = a12 * a20 - a10 * a22;
+    const double c02 = a10 * a21 - a11 * a20;
+    const double inv_det = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02);
+    // h_i = (sum_j C_ji f_j) / det, C the cofactor matrix.
+    h0 = (c00 * f0 + (a02 * a21 - a01 * a22) * f1 + (a01 * a12 - a02 * a11) * f2) * inv_det;
+    h1 = (c01 * f0 + (a00 * a22 - a02 * a20) * f1 + (a02 * a10 - a00 * a12) * f2) * inv_det;
+    h2 = (c02 * f0 + (a01 * a20 - a00 * a21) * f1 + (a00 * a11 - a01 * a10) * f2) * inv_det;
+}
+
+// |F|^2 in the order both paths use.
+[[gnu::always_inline]] inline double norm2(double f0, double f1, double f2) {
+    return f0 * f0 + f1 * f1 + f2 * f2;
+}
+
+namespace detail {
+
+template <int Var, PairKernel K>
+CurvePoint newton_var(const K& kernel, uint32_t pair, double c, const std::array<double, 3>& start,
+                      double tol, uint32_t max_iterations) {
+    constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
+    CurvePoint r;
+    double u[4];
+    u[Var] = c;
+    u[d0] = start[0];
+    u[d1] = start[1];
+    u[d2] = start[2];
+    const double tol2 = tol * tol;
+    double F[3], J[3][4], rr = 0;
+    bool done = false;
+    uint32_t it = 0;
+    for (;; ++it) {
+        kernel.fj(pair, u, F, J);
+        rr = norm2(F[0], F[1], F[2]);
+        done = rr <= tol2; // NaN: false
+        if (done || it == max_iterations) break;
+        double h0, h1, h2;
+        cramer3(J[0][d0], J[0][d1], J[0][d2], J[1][d0], J[1][d1], J[1][d2], J[2][d0], J[2][d1],
+                J[2][d2], F[0], F[1], F[2], h0, h1, h2);
+        u[d0] = u[d0] - h0;
+        u[d1] = u[d1] - h1;
+        u[d2] = u[d2] - h2;
+    }
+    for (int i = 0; i < 4; ++i) r.u[i] = u[i];
+    kernel.point(pair, u, r.p.data());
+    r.residual = std::sqrt(rr);
+    r.iterations = it;
+    r.status = done ? Status::Converged : Status::NotConverged;
+    return r;
+}
+
+} // namespace detail
+
+// Newton from (u_var = c, u_dep = start) on pair `pair`, to |F|_2 <= tol
+// (absolute) within max_iterations steps. Never returns OutOfRange.
+template <PairKernel K>
+CurvePoint newton(const K& kernel, uint32_t pair, uint8_t var, double c,
+                  const std::array<double, 3>& start, double tol, uint32_t max_iterations) {
+    switch (var) {
+    case 0:
+        return detail::newton_var<0>(kernel, pair, c, start, tol, max_iterations);
+    case 1:
+        return detail::newton_var<1>(kernel, pair, c, start, tol, max_iterations);
+    case 2:
+        return detail::newton_var<2>(kernel, pair, c, start, tol, max_iterations);
+    default:
+        return detail::newton_var<3>(kernel, pair, c, start, tol, max_iterations);
+    }
+}
+
+// A block of B independent problems of one pair and one parameterizing
+// variable, structure of arrays: u[j][i] is variable j of lane i, set by the
+// caller to (c, start). newton_block iterates all lanes in lockstep: each
+// step evaluates every lane (the kernel call is the only per-lane loop that
+// may not vectorise: it does if the kernel inlines and its math does), then
+// solves and updates all lanes in one branch-free loop, freezing converged
+// lanes. It stops when every lane has converged or after max_iterations
+// steps and a final check. Out: u, residual2 (|F|^2), iterations, converged.
+template <int B> struct NewtonBlock {
+    double u[4][B];
+    double residual2[B];
+    uint8_t iterations[B];
+    bool converged[B];
+};
+
+namespace detail {
+
+template <int Var, int B, PairKernel K>
+void newton_block_var(const K& kernel, uint32_t pair, NewtonBlock<B>& blk, double tol,
+                      uint32_t max_iterations) {
+    constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
+    const double tol2 = tol * tol;
+    // F and the dependent columns of J, lane-major so the solve loop reads
+    // them with unit stride.
+    double F[3][B], A[3][3][B];
+    auto evaluate = [&] {
+        for (int i = 0; i < B; ++i) {
+            const double ui[4] = {blk.u[0][i], blk.u[1][i], blk.u[2][i], blk.u[3][i]};
+            double f[3], j[3][4];
+            kernel.fj(pair, ui, f, j);
+            for (int r = 0; r < 3; ++r) {
+                F[r][i] = f[r];
+                A[r][0][i] = j[r][d0];
+                A[r][1][i] = j[r][d1];
+                A[r][2][i] = j[r][d2];
+            }
+        }
+    };
+    for (int i = 0; i < B; ++i) blk.iterations[i] = 0;
+    bool all = false;
+    for (uint32_t it = 0; it < max_iterations && !all; ++it) {
+        evaluate();
+        all = true;
+        for (int i = 0; i < B; ++i) {
+            const double rr = norm2(F[0][i], F[1][i], F[2][i]);
+            const bool done = rr <= tol2;
+            double h0, h1, h2;
+            cramer3(A[0][0][i], A[0][1][i], A[0][2][i], A[1][0][i], A[1][1][i], A[1][2][i],
+                    A[2][0][i], A[2][1][i], A[2][2][i], F[0][i], F[1][i], F[2][i], h0, h1, h2);
+            const double n0 = blk.u[d0][i] - h0, n1 = blk.u[d1][i] - h1, n2 = blk.u[d2][i] - h2;
+            blk.u[d0][i] = done ? blk.u[d0][i] : n0;
+            blk.u[d1][i] = done ? blk.u[d1][i] : n1;
+            blk.u[d2][i] = done ? blk.u[d2][i] : n2;
+            blk.iterations[i] += done ? 0 : 1;
+            blk.residual2[i] = rr;
+            blk.converged[i] = done;
+            all &= done;
+        }
+    }
+    if (all) return; // every lane converged at an evaluation of its final u
+    // The final check: F at the u the last step produced.
+    evaluate();
+    for (int i = 0; i < B; ++i) {
+        const double rr = norm2(F[0][i], F[1][i], F[2][i]);
+        blk.residual2[i] = rr;
+        blk.converged[i] = rr <= tol2;
+    }
+}
+
+} // namespace detail
+
+template <int B, PairKernel K>
+void newton_block(const K& kernel, uint32_t pair, uint8_t var, NewtonBlock<B>& blk, double tol,
+                  uint32_t max_iterations) {
+    switch (var) {
+    case 0:
+        return detail::newton_block_var<0>(kernel, pair, blk, tol, max_iterations);
+    case 1:
+        return detail::newton_block_var<1>(kernel, pair, blk, tol, max_iterations);
+    case 2:
+        return detail::newton_block_var<2>(kernel, pair, blk, tol, max_iterations);
+    default:
+        return detail::newton_block_var<3>(kernel, pair, blk, tol, max_iterations);
+    }
+}
+
+} // namespace shapes::curve
