@@ -2,10 +2,11 @@
 // file, following imports) -> resolve names and static checks -> apply -D
 // overrides -> evaluate each object of the root file -> lower it into the
 // scene (every const/let/param of the root file is evaluated too, for its
-// errors). Each stage runs only if the stages before it reported no error, so
-// an error is never followed by errors it caused (an unknown name after a
-// syntax error, say); within a stage, errors are collected and reported
-// together. Also the token and AST dumps.
+// errors). Resolving is skipped when loading left the program incomplete (a
+// lexical or syntax error, or an import that failed) and evaluating when
+// anything before it failed, so an error is not followed by the errors it
+// caused (an unknown name after a syntax error, say); within a stage, errors
+// are collected and reported together. Also the token and AST dumps.
 #include "frontend.hpp"
 
 #include "eval.hpp"
@@ -170,11 +171,13 @@ void run_on_big_stack(const Options& options, const std::function<void()>& fn) {
 
 bool compile_stages(const std::string& name, std::string_view text, const Options& options,
                     ir::Scene& scene, Diagnostics& diags) {
+    const size_t errors_before = diags.error_count();
+    auto failed = [&] { return diags.error_count() > errors_before; };
     Program program;
     load_program(name, text, options, diags, program);
     if (program.incomplete) return false;
     resolve_program(program, diags);
-    if (diags.has_errors()) return false;
+    if (failed()) return false;
     Evaluator ev(scene.graph, diags, options);
     try {
         apply_defines(program, options, diags, scene.graph, ev);
@@ -189,12 +192,12 @@ bool compile_stages(const std::string& name, std::string_view text, const Option
                             {"object '" + d->name + "'", "solid or csg", type_text(v.type)});
                 continue;
             }
-            if (!diags.has_errors()) lower_object(d->name, v, ev.source_loc(d->loc), scene);
+            if (!failed()) lower_object(d->name, v, ev.source_loc(d->loc), scene);
         }
     } catch (Evaluator::Abort&) {
         return false;
     }
-    return !diags.has_errors();
+    return !failed();
 }
 
 } // namespace

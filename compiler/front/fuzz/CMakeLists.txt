@@ -3,6 +3,7 @@
 #   CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DSHAPES_FUZZ=ON -DSHAPES_FRONT_ONLY=ON
 #   ninja -C build-fuzz fuzz_front
 #   build-fuzz/compiler/front/fuzz/fuzz_front -runs=1000000 -max_len=512 -timeout=5 \
+#       -dict=compiler/front/fuzz/shapes.dict \
 #       compiler/front/fuzz/corpus
 # compiler/CMakeLists.txt adds this folder when SHAPES_FUZZ is on.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
