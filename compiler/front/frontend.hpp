@@ -15,15 +15,18 @@
 namespace shapes::front {
 
 struct Options {
-    std::vector<std::string> include_dirs; // searched after the importing file's directory
-    std::string stdlib_dir;                // where `import std;` finds std.shape
+    // -I: searched, in order, after the importing file's folder (for
+    // `import "f.shape";`) or after the stdlib folder (for `import a.b;`).
+    std::vector<std::string> include_dirs;
+    std::string stdlib_dir; // where `import std;` finds std.shape; empty: SHAPES_STDLIB_DIR
     std::vector<std::pair<std::string, std::string>> defines; // -D name=value
     // Resource limits, so that no input hangs the compiler.
     int max_call_depth = 256;
     long max_steps = 50'000'000; // evaluator steps
     long max_nodes = 20'000'000; // graph nodes
     // Nesting of the evaluator's own recursion (expressions inside calls
-    // inside expressions), which bounds its stack use.
+    // inside expressions). compile_source runs on a thread with 16 KiB of
+    // stack per level (at least 8 MiB), so this bound is safe in any build.
     int max_eval_depth = 4000;
     // False: `import "file";` and -I are refused, only the stdlib is read (the fuzzer).
     bool allow_file_imports = true;

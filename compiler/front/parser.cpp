@@ -23,7 +23,7 @@
 //   clause    = ident "in" expr [ (".." | "..=") expr ] ;
 //   block     = "{" { ("let" | "const") ident [ ":" type ] "=" expr ";" } expr "}" ;
 //   lambda    = ( "|" [ ident [ ":" type ] { "," ... } ] "|" | "||" ) expr ;
-//   patch     = "patch" "(" pparam "," pparam ")" "{" { item } "}" ;
+//   patch     = "patch" "(" pparam "," pparam [ "," ] ")" "{" { item } "}" ;
 //   pparam    = ident "in" "[" expr "," expr "]" [ "periodic" ] ;
 //   item      = ("let" | "const") ident [ ":" type ] "=" expr ";" | ident ":" expr ( "," | &"}" ) ;
 //               (lets and fields in any order; a let is visible to the items after it)
