@@ -5,6 +5,8 @@
 #include "ir/plan.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -84,7 +86,8 @@ Result compile(const Request& rq) {
     Result res;
     std::string source;
     if (!read_file(rq.input, source)) {
-        res.diagnostics = rq.input + ": error[E0301]: cannot read file\n";
+        res.diagnostics = rq.input + ": error[E0310]: cannot read '" + rq.input + "': " +
+                          std::strerror(errno) + "\n";
         return res;
     }
     std::ostringstream dump;
