@@ -137,6 +137,9 @@ TEST(CurveEval, StaticPairKernelSameBits) {
         const CurvePoint b = evaluate(sc.cs, 0, 0, c, k0);
         for (int j = 0; j < 4; ++j)
             EXPECT_EQ(std::bit_cast<uint64_t>(a.u[j]), std::bit_cast<uint64_t>(b.u[j]));
+        for (int j = 0; j < 3; ++j)
+            EXPECT_EQ(std::bit_cast<uint64_t>(a.p[j]), std::bit_cast<uint64_t>(b.p[j]));
+        EXPECT_EQ(std::bit_cast<uint64_t>(a.residual), std::bit_cast<uint64_t>(b.residual));
         EXPECT_EQ(a.iterations, b.iterations);
     }
 }
@@ -228,16 +231,17 @@ TEST(CurveEval, FarStartIsReported) {
 // Batch results against scalar ones, bit for bit, including out-of-range
 // values, non-converging lanes and a short last block.
 template <class Kernel>
-void check_batch_equals_scalar(const HandScene& sc, const Kernel& kernel,
-                               const NewtonOptions& opt) {
+void check_batch_equals_scalar(const HandScene& sc, const Kernel& kernel, const NewtonOptions& opt,
+                               uint32_t only_curve = no_region) {
     const CurveSet& cs = sc.cs;
     for (uint32_t r = 0; r < cs.regions.size(); ++r) {
         const uint32_t cv = curve_of(cs, r);
+        if (only_curve != no_region && cv != only_curve) continue;
         std::vector<double> c = samples(cs, r, 1003 + 2 * int(r), 99 + r);
         c.insert(c.begin() + 5, cs.regions[r].hi + 1.0);
         c.push_back(std::nan(""));
         const size_t n = c.size();
-        ASSERT_NE(n % batch_block, 0u);
+        ASSERT_NE(n % batch_lanes, 0u);
         std::vector<double> u[4], p[3], res(n);
         std::vector<uint8_t> it(n);
         std::vector<Status> status(n);
@@ -267,6 +271,20 @@ void check_batch_equals_scalar(const HandScene& sc, const Kernel& kernel,
 TEST(CurveBatch, EqualsScalarBitForBit) {
     check_batch_equals_scalar(shapes::test::spheres::scene(), SpheresKernel{}, {});
     check_batch_equals_scalar(shapes::test::cylinders::scene(), CylindersKernel{}, {});
+}
+
+// The same with the compile-time pair kernels, whose point comes out of the
+// last evaluation (fj_point) instead of a separate one.
+TEST(CurveBatch, EqualsScalarBitForBitInlineKernels) {
+    check_batch_equals_scalar(shapes::test::spheres::scene(),
+                              GeneratedPairKernel<sg::pairs, sg::patches, sg::pair_FJ, 0>{}, {});
+    NewtonOptions three;
+    three.max_iterations = 3;
+    check_batch_equals_scalar(shapes::test::spheres::scene(0.2),
+                              GeneratedPairKernel<sg::pairs, sg::patches, sg::pair_FJ, 0>{}, three);
+    const HandScene cyl = shapes::test::cylinders::scene();
+    check_batch_equals_scalar(cyl, GeneratedPairKernel<cg::pairs, cg::patches, cg::pair_FJ, 2>{},
+                              {}, 2);
 }
 
 TEST(CurveBatch, EqualsScalarWhenLanesFail) {

@@ -63,7 +63,8 @@ inline uint32_t find_convergence_region(const CurveSet& cs, const ParamRegion& r
 }
 
 // The curve point of parameter value c in parameterization region `region`
-// (an index into CurveSet::regions, one of curve `curve`'s).
+// (an index into CurveSet::regions, one of curve `curve`'s). max_iterations
+// is capped at 255, as in evaluate_batch.
 template <PairKernel K>
 CurvePoint evaluate(const CurveSet& cs, uint32_t curve, uint32_t region, double c, const K& kernel,
                     const NewtonOptions& opt = {}) {
@@ -82,7 +83,7 @@ CurvePoint evaluate(const CurveSet& cs, uint32_t curve, uint32_t region, double 
         return r;
     }
     return newton(kernel, cv.pair, pr.var, c, cs.conv[k].start, absolute_tolerance(cs, opt),
-                  opt.max_iterations);
+                  std::min<uint32_t>(opt.max_iterations, 255));
 }
 
 // Output arrays of evaluate_batch, n entries each, caller-owned. Any pointer
@@ -103,107 +104,103 @@ struct BatchSummary {
     double max_residual = 0;
 };
 
-// Lanes per lockstep block: 16 doubles are two AVX-512, four AVX2 or eight
-// SSE2 vectors; a larger block waits longer for its slowest lane.
-inline constexpr int batch_block = 16;
+// Lanes of the batch (newton_stream): 16 doubles are two AVX-512, four AVX2
+// or eight SSE2 vectors per array. More lanes amortise the per-round refill
+// check over more work but leave more lanes idle at the end of a batch.
+inline constexpr int batch_lanes = 16;
 
-// The points of parameter values c[0..n) of one parameterization region, in
-// lockstep blocks (newton_block). Each result equals evaluate()'s bit for bit.
-// max_iterations is capped at 255 (the iteration counts are bytes).
+namespace detail {
+
+template <int Var, PairKernel K>
+BatchSummary evaluate_batch_var(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                                std::span<const double> c, const CurvePointArrays& out,
+                                const K& kernel, double tol, uint32_t max_iterations) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
+    BatchSummary sum;
+    const auto write = [&](size_t o, const double* u, const double* p, double residual,
+                           uint8_t iterations, Status st) {
+        for (int j = 0; j < 4; ++j)
+            if (out.u[j]) out.u[j][o] = u[j];
+        for (int j = 0; j < 3; ++j)
+            if (out.p[j]) out.p[j][o] = p[j];
+        if (out.residual) out.residual[o] = residual;
+        if (out.iterations) out.iterations[o] = iterations;
+        if (out.status) out.status[o] = st;
+    };
+    const auto load = [&](size_t j, double* u) {
+        const uint32_t k = find_convergence_region(cs, pr, c[j]);
+        if (k == no_region) {
+            double v[4] = {nan, nan, nan, nan};
+            v[Var] = c[j];
+            const double p[3] = {nan, nan, nan};
+            write(j, v, p, nan, 0, Status::OutOfRange);
+            ++sum.out_of_range;
+            return false;
+        }
+        u[Var] = c[j];
+        u[d0] = cs.conv[k].start[0];
+        u[d1] = cs.conv[k].start[1];
+        u[d2] = cs.conv[k].start[2];
+        return true;
+    };
+    const auto store = [&](size_t j, const double* u, const double* p, double residual2,
+                           uint32_t iterations, bool converged) {
+        const double res = std::sqrt(residual2);
+        if (converged) {
+            ++sum.converged;
+            sum.iterations += iterations;
+            sum.max_residual = std::max(sum.max_residual, res);
+        } else {
+            ++sum.not_converged;
+        }
+        write(j, u, p, res, uint8_t(iterations),
+              converged ? Status::Converged : Status::NotConverged);
+    };
+    newton_stream<Var, batch_lanes>(kernel, cv.pair, c.size(), tol, max_iterations, load, store);
+    return sum;
+}
+
+} // namespace detail
+
+// The points of parameter values c[0..n) of one parameterization region, any
+// order; each result equals evaluate()'s bit for bit. max_iterations is
+// capped at 255 (the iteration counts are bytes).
 template <PairKernel K>
 BatchSummary evaluate_batch(const CurveSet& cs, uint32_t curve, uint32_t region,
                             std::span<const double> c, const CurvePointArrays& out, const K& kernel,
                             const NewtonOptions& opt = {}) {
-    constexpr int B = batch_block;
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     const Curve& cv = cs.curves[curve];
     assert(region >= cv.first_region && region < cv.first_region + cv.region_count);
     const ParamRegion& pr = cs.regions[region];
-    const auto dep = pr.dependent();
     const double tol = absolute_tolerance(cs, opt);
     const uint32_t max_it = std::min<uint32_t>(opt.max_iterations, 255);
-    BatchSummary sum;
-    NewtonBlock<B> blk;
-    bool valid[B];
-    for (size_t base = 0; base < c.size(); base += B) {
-        const int n = int(std::min<size_t>(B, c.size() - base));
-        // Load the lanes. A lane with no convergence region, and the padding
-        // of a short last block, run on a copy of a valid problem so that
-        // the lockstep never computes on garbage; their results are dropped.
-        uint32_t fallback = pr.first_conv;
-        double fallback_c = pr.lo;
-        for (int i = 0; i < B; ++i) {
-            uint32_t k = no_region;
-            double ci = fallback_c;
-            if (i < n) {
-                ci = c[base + i];
-                k = find_convergence_region(cs, pr, ci);
-            }
-            valid[i] = k != no_region;
-            if (valid[i]) {
-                fallback = k;
-                fallback_c = ci;
-            } else {
-                k = fallback;
-                ci = fallback_c;
-            }
-            blk.u[pr.var][i] = ci;
-            for (int j = 0; j < 3; ++j)
-                blk.u[dep[j]][i] = pr.conv_count ? cs.conv[k].start[j] : 0.0;
-        }
-        if (pr.conv_count == 0) {
-            // Nothing to iterate on: every lane is out of range.
-            for (int i = 0; i < B; ++i) valid[i] = false;
-        } else {
-            newton_block(kernel, cv.pair, pr.var, blk, tol, max_it);
-        }
-        // Write back.
-        for (int i = 0; i < n; ++i) {
-            const size_t o = base + i;
-            Status st;
-            double p[3] = {nan, nan, nan};
-            double res = nan;
-            if (!valid[i]) {
-                st = Status::OutOfRange;
-                for (int j = 0; j < 4; ++j) blk.u[j][i] = nan;
-                blk.u[pr.var][i] = c[o];
-                blk.iterations[i] = 0;
-                ++sum.out_of_range;
-            } else {
-                const double ui[4] = {blk.u[0][i], blk.u[1][i], blk.u[2][i], blk.u[3][i]};
-                if (out.p[0] || out.p[1] || out.p[2]) kernel.point(cv.pair, ui, p);
-                res = std::sqrt(blk.residual2[i]);
-                if (blk.converged[i]) {
-                    st = Status::Converged;
-                    ++sum.converged;
-                    sum.iterations += blk.iterations[i];
-                    sum.max_residual = std::max(sum.max_residual, res);
-                } else {
-                    st = Status::NotConverged;
-                    ++sum.not_converged;
-                }
-            }
-            for (int j = 0; j < 4; ++j)
-                if (out.u[j]) out.u[j][o] = blk.u[j][i];
-            for (int j = 0; j < 3; ++j)
-                if (out.p[j]) out.p[j][o] = p[j];
-            if (out.residual) out.residual[o] = res;
-            if (out.iterations) out.iterations[o] = blk.iterations[i];
-            if (out.status) out.status[o] = st;
-        }
+    switch (pr.var) {
+    case 0:
+        return detail::evaluate_batch_var<0>(cs, cv, pr, c, out, kernel, tol, max_it);
+    case 1:
+        return detail::evaluate_batch_var<1>(cs, cv, pr, c, out, kernel, tol, max_it);
+    case 2:
+        return detail::evaluate_batch_var<2>(cs, cv, pr, c, out, kernel, tol, max_it);
+    default:
+        return detail::evaluate_batch_var<3>(cs, cv, pr, c, out, kernel, tol, max_it);
     }
-    return sum;
 }
 
 // Adapters for a module generated by `shapesc compile --target cpp`: its
 // `pairs[]` and `patches[]` tables and its `pair_FJ`, e.g.
 //   using Kernel = GeneratedKernel<gen::pairs, gen::patches, gen::pair_FJ>;
-// GeneratedKernel takes the pair at run time and so calls the patch kernels
-// through the patch table's function pointers. GeneratedPairKernel fixes the
-// pair at compile time: the table look-ups fold to direct calls, which the
-// compiler inlines into the Newton loop (measured: bench/curve/). Until the
-// generated code dispatches pairs without function pointers (a switch over
-// the pair in pair_FJ would do), that is how to get the inline kernels.
+// GeneratedKernel takes the pair at run time and calls the generated pair_FJ,
+// which reaches the patch kernels through the patch table's function
+// pointers: an indirect call per kernel, nothing inlined.
+// GeneratedPairKernel fixes the pair at compile time and reads the four
+// kernels out of the constexpr tables as constants, so they are direct calls
+// the compiler inlines into the Newton loop, where it also shares the sin
+// and cos of eval and d1 (GCC 12 makes one sincos call per angle, measured). It computes F and J
+// exactly as pair_FJ does (F = f_a - f_b, J = [da/du0 da/du1 -db/du2 -db/du3]), and hands f_a over
+// as the point (fj_point); the tests check that it agrees with GeneratedKernel bit for bit. Until
+// the generated code dispatches pairs without function pointers (a switch over the pair in pair_FJ
+// would do), that is how to get the inline kernels.
 template <auto& Pairs, auto& Patches, auto PairFJ> struct GeneratedKernel {
     static void fj(uint32_t pair, const double u[4], double F[3], double J[3][4]) {
         PairFJ(int(pair), u, F, J);
@@ -214,13 +211,40 @@ template <auto& Pairs, auto& Patches, auto PairFJ> struct GeneratedKernel {
 };
 
 template <auto& Pairs, auto& Patches, auto PairFJ, int Pair> struct GeneratedPairKernel {
-    static void fj([[maybe_unused]] uint32_t pair, const double u[4], double F[3], double J[3][4]) {
+    static constexpr auto eval_a = Patches[Pairs[Pair].a].eval;
+    static constexpr auto d1_a = Patches[Pairs[Pair].a].d1;
+    static constexpr auto eval_b = Patches[Pairs[Pair].b].eval;
+    static constexpr auto d1_b = Patches[Pairs[Pair].b].d1;
+
+    // always_inline: GCC's own heuristics leave a kernel of four sin/cos
+    // pairs out of line, and then nothing of it can vectorise.
+    [[gnu::always_inline]] static void fj_point([[maybe_unused]] uint32_t pair, const double u[4],
+                                                double F[3], double J[3][4], double P[3]) {
         assert(pair == uint32_t(Pair));
-        PairFJ(Pair, u, F, J);
+        double B[3], Au[3], Av[3], Bu[3], Bv[3];
+        eval_a(u[0], u[1], P);
+        d1_a(u[0], u[1], Au, Av);
+        eval_b(u[2], u[3], B);
+        d1_b(u[2], u[3], Bu, Bv);
+        // Unrolled before vectorisation, so that the arrays become registers.
+#pragma GCC unroll 3
+        for (int i = 0; i < 3; ++i) {
+            F[i] = P[i] - B[i];
+            J[i][0] = Au[i];
+            J[i][1] = Av[i];
+            J[i][2] = -Bu[i];
+            J[i][3] = -Bv[i];
+        }
     }
-    static void point([[maybe_unused]] uint32_t pair, const double u[4], double P[3]) {
+    [[gnu::always_inline]] static void fj(uint32_t pair, const double u[4], double F[3],
+                                          double J[3][4]) {
+        double P[3];
+        fj_point(pair, u, F, J, P);
+    }
+    [[gnu::always_inline]] static void point([[maybe_unused]] uint32_t pair, const double u[4],
+                                             double P[3]) {
         assert(pair == uint32_t(Pair));
-        Patches[Pairs[Pair].a].eval(u[0], u[1], P);
+        eval_a(u[0], u[1], P);
     }
 };
 

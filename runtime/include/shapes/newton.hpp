@@ -31,6 +31,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -42,11 +43,21 @@ namespace shapes::curve {
 //   fj(pair, u, F, J): F(u) = f_a(u0, u1) - f_b(u2, u3) and its Jacobian,
 //                      J[i][j] = dF_i/du_j (the generated pair_FJ);
 //   point(pair, u, P): f_a(u0, u1), the 3D curve point (model units).
+// A kernel may also offer fj_point(pair, u, F, J, P), fj and point in one
+// call: f_a is computed for F anyway, so the iteration then gets the point of
+// its last evaluation for free instead of evaluating f_a once more (about a
+// tenth of the work per point). Both must give the same bits as point().
 template <class K>
 concept PairKernel = requires(const K& kernel, uint32_t pair, const double* u, double* F,
                               double (*J)[4], double* P) {
     kernel.fj(pair, u, F, J);
     kernel.point(pair, u, P);
+};
+
+template <class K>
+concept PairPointKernel = PairKernel<K> && requires(const K& kernel, uint32_t pair, const double* u,
+                                                    double* F, double (*J)[4], double* P) {
+    kernel.fj_point(pair, u, F, J, P);
 };
 
 enum class Status : uint8_t {
@@ -107,6 +118,16 @@ template <int Var> inline constexpr int dep2 = Var <= 2 ? 3 : 2;
 
 namespace detail {
 
+// One evaluation; P is written only by a PairPointKernel.
+template <PairKernel K>
+[[gnu::always_inline]] inline void evaluate(const K& kernel, uint32_t pair, const double* u,
+                                            double* F, double (*J)[4], double* P) {
+    if constexpr (PairPointKernel<K>)
+        kernel.fj_point(pair, u, F, J, P);
+    else
+        kernel.fj(pair, u, F, J);
+}
+
 template <int Var, PairKernel K>
 CurvePoint newton_var(const K& kernel, uint32_t pair, double c, const std::array<double, 3>& start,
                       double tol, uint32_t max_iterations) {
@@ -118,11 +139,11 @@ CurvePoint newton_var(const K& kernel, uint32_t pair, double c, const std::array
     u[d1] = start[1];
     u[d2] = start[2];
     const double tol2 = tol * tol;
-    double F[3], J[3][4], rr = 0;
+    double F[3], J[3][4], P[3], rr = 0;
     bool done = false;
     uint32_t it = 0;
     for (;; ++it) {
-        kernel.fj(pair, u, F, J);
+        evaluate(kernel, pair, u, F, J, P);
         rr = norm2(F[0], F[1], F[2]);
         done = rr <= tol2; // NaN: false
         if (done || it == max_iterations) break;
@@ -133,8 +154,9 @@ CurvePoint newton_var(const K& kernel, uint32_t pair, double c, const std::array
         u[d1] = u[d1] - h1;
         u[d2] = u[d2] - h2;
     }
+    if constexpr (!PairPointKernel<K>) kernel.point(pair, u, P);
     for (int i = 0; i < 4; ++i) r.u[i] = u[i];
-    kernel.point(pair, u, r.p.data());
+    for (int i = 0; i < 3; ++i) r.p[i] = P[i];
     r.residual = std::sqrt(rr);
     r.iterations = it;
     r.status = done ? Status::Converged : Status::NotConverged;
@@ -160,89 +182,125 @@ CurvePoint newton(const K& kernel, uint32_t pair, uint8_t var, double c,
     }
 }
 
-// A block of B independent problems of one pair and one parameterizing
-// variable, structure of arrays: u[j][i] is variable j of lane i, set by the
-// caller to (c, start). newton_block iterates all lanes in lockstep: each
-// step evaluates every lane (the kernel call is the only per-lane loop that
-// may not vectorise: it does if the kernel inlines and its math does), then
-// solves and updates all lanes in one branch-free loop, freezing converged
-// lanes. It stops when every lane has converged or after max_iterations
-// steps and a final check. Out: u, residual2 (|F|^2), iterations, converged.
-template <int B> struct NewtonBlock {
+// Many problems of one pair and one parameterizing variable Var, B at a time
+// in lanes (structure of arrays: u[j][i] is variable j of lane i). Each round
+// evaluates every lane in one loop (it vectorises only if the kernel inlines
+// and its math has vector versions: bench/curve/README.md), then tests and
+// steps every lane in one branch-free loop; a lane that has converged or
+// used up its steps hands its result to `store` and takes the next problem
+// from `load`. Lanes are refilled rather than run in lockstep until a whole
+// block is done: that would evaluate every lane as often as the block's
+// slowest one (measured: 25% more evaluations on the test curves, and the
+// batch slower than one point at a time). A lane runs exactly the scalar
+// iteration of newton(), so its result is the scalar one bit for bit.
+//
+//   load(j, u) -> bool: problem j's start, u[Var] = c and the dependents; false
+//                       if it has none (load reports it; the lane takes j + 1);
+//   store(j, u, p, residual2, iterations, converged): problem j's result.
+//
+// Every per-lane array has 8-byte elements, and lane states are 0 / -1
+// masks combined with bit operations rather than `done ? a : b`: with 1-byte
+// flags GCC 12 sees control flow in the step loop and leaves it scalar; this
+// form vectorises on x86-64-v2 and up (plain SSE2 lacks the 64-bit mask
+// operations GCC wants there and stays scalar, with the same results).
+template <int B> struct NewtonLanes {
     double u[4][B];
+    double p[3][B];
     double residual2[B];
-    uint8_t iterations[B];
-    bool converged[B];
+    int64_t iterations[B];
+    int64_t done[B]; // -1: |F| <= tol at the last evaluation
+    int64_t stop[B]; // -1: done, or out of steps, or idle
+    size_t job[B];   // the problem in the lane; idle when none is left
 };
 
 namespace detail {
 
-template <int Var, int B, PairKernel K>
-void newton_block_var(const K& kernel, uint32_t pair, NewtonBlock<B>& blk, double tol,
-                      uint32_t max_iterations) {
+// old where mask is all ones, new where it is zero.
+[[gnu::always_inline]] inline double select(int64_t mask, double old_v, double new_v) {
+    return std::bit_cast<double>((std::bit_cast<int64_t>(old_v) & mask) |
+                                 (std::bit_cast<int64_t>(new_v) & ~mask));
+}
+
+} // namespace detail
+
+template <int Var, int B, PairKernel K, class Load, class Store>
+void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_t max_iterations,
+                   Load&& load, Store&& store) {
     constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
+    constexpr size_t idle = ~size_t(0);
     const double tol2 = tol * tol;
-    // F and the dependent columns of J, lane-major so the solve loop reads
+    const int64_t max_it = int64_t(max_iterations);
+    NewtonLanes<B> L;
+    // F and the dependent columns of J, lane-major so the step loop reads
     // them with unit stride.
     double F[3][B], A[3][3][B];
-    auto evaluate = [&] {
+    size_t next = 0;
+    int active = 0;
+    // Loads the next problem that has a start into lane i; false if none is
+    // left. An idle lane keeps its last u (finite) and never steps.
+    auto fill = [&](int i) {
+        while (next < n) {
+            const size_t j = next++;
+            double u[4] = {0, 0, 0, 0};
+            if (!load(j, u)) continue;
+            for (int v = 0; v < 4; ++v) L.u[v][i] = u[v];
+            L.iterations[i] = 0;
+            L.job[i] = j;
+            return true;
+        }
+        L.job[i] = idle;
+        L.iterations[i] = max_it;
+        return false;
+    };
+    for (int i = 0; i < B; ++i) {
+        for (int v = 0; v < 4; ++v) L.u[v][i] = 0;
+        active += fill(i);
+    }
+    while (active > 0) {
         for (int i = 0; i < B; ++i) {
-            const double ui[4] = {blk.u[0][i], blk.u[1][i], blk.u[2][i], blk.u[3][i]};
-            double f[3], j[3][4];
-            kernel.fj(pair, ui, f, j);
+            const double ui[4] = {L.u[0][i], L.u[1][i], L.u[2][i], L.u[3][i]};
+            double f[3], j[3][4], p[3];
+            detail::evaluate(kernel, pair, ui, f, j, p);
+            // Unrolled before vectorisation, so f, j and p become registers.
+#pragma GCC unroll 3
             for (int r = 0; r < 3; ++r) {
                 F[r][i] = f[r];
                 A[r][0][i] = j[r][d0];
                 A[r][1][i] = j[r][d1];
                 A[r][2][i] = j[r][d2];
+                if constexpr (PairPointKernel<K>) L.p[r][i] = p[r];
             }
         }
-    };
-    for (int i = 0; i < B; ++i) blk.iterations[i] = 0;
-    bool all = false;
-    for (uint32_t it = 0; it < max_iterations && !all; ++it) {
-        evaluate();
-        all = true;
+        int64_t any_stop = 0;
         for (int i = 0; i < B; ++i) {
             const double rr = norm2(F[0][i], F[1][i], F[2][i]);
-            const bool done = rr <= tol2;
+            const int64_t done = -int64_t(rr <= tol2); // NaN: 0
+            const int64_t stop = done | -int64_t(L.iterations[i] >= max_it);
             double h0, h1, h2;
             cramer3(A[0][0][i], A[0][1][i], A[0][2][i], A[1][0][i], A[1][1][i], A[1][2][i],
                     A[2][0][i], A[2][1][i], A[2][2][i], F[0][i], F[1][i], F[2][i], h0, h1, h2);
-            const double n0 = blk.u[d0][i] - h0, n1 = blk.u[d1][i] - h1, n2 = blk.u[d2][i] - h2;
-            blk.u[d0][i] = done ? blk.u[d0][i] : n0;
-            blk.u[d1][i] = done ? blk.u[d1][i] : n1;
-            blk.u[d2][i] = done ? blk.u[d2][i] : n2;
-            blk.iterations[i] += done ? 0 : 1;
-            blk.residual2[i] = rr;
-            blk.converged[i] = done;
-            all &= done;
+            L.u[d0][i] = detail::select(stop, L.u[d0][i], L.u[d0][i] - h0);
+            L.u[d1][i] = detail::select(stop, L.u[d1][i], L.u[d1][i] - h1);
+            L.u[d2][i] = detail::select(stop, L.u[d2][i], L.u[d2][i] - h2);
+            L.iterations[i] += stop + 1; // +0 once stopped
+            L.residual2[i] = rr;
+            L.done[i] = done;
+            L.stop[i] = stop;
+            any_stop |= stop;
         }
-    }
-    if (all) return; // every lane converged at an evaluation of its final u
-    // The final check: F at the u the last step produced.
-    evaluate();
-    for (int i = 0; i < B; ++i) {
-        const double rr = norm2(F[0][i], F[1][i], F[2][i]);
-        blk.residual2[i] = rr;
-        blk.converged[i] = rr <= tol2;
-    }
-}
-
-} // namespace detail
-
-template <int B, PairKernel K>
-void newton_block(const K& kernel, uint32_t pair, uint8_t var, NewtonBlock<B>& blk, double tol,
-                  uint32_t max_iterations) {
-    switch (var) {
-    case 0:
-        return detail::newton_block_var<0>(kernel, pair, blk, tol, max_iterations);
-    case 1:
-        return detail::newton_block_var<1>(kernel, pair, blk, tol, max_iterations);
-    case 2:
-        return detail::newton_block_var<2>(kernel, pair, blk, tol, max_iterations);
-    default:
-        return detail::newton_block_var<3>(kernel, pair, blk, tol, max_iterations);
+        if (!any_stop) continue;
+        for (int i = 0; i < B; ++i) {
+            if (!L.stop[i] || L.job[i] == idle) continue;
+            const double ui[4] = {L.u[0][i], L.u[1][i], L.u[2][i], L.u[3][i]};
+            double p[3];
+            if constexpr (PairPointKernel<K>) {
+                for (int r = 0; r < 3; ++r) p[r] = L.p[r][i];
+            } else {
+                kernel.point(pair, ui, p);
+            }
+            store(L.job[i], ui, p, L.residual2[i], uint32_t(L.iterations[i]), L.done[i] != 0);
+            active -= !fill(i);
+        }
     }
 }
 
