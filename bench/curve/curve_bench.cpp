@@ -1,0 +1,417 @@
+// Curve points per second on one core: the run-time Newton evaluator
+// (shapes/curve_eval.hpp), one point at a time and in lockstep batches,
+// against Ceres' TinySolver solving the same systems from the same start
+// points to the same accuracy, in one run; prints each and the ratios.
+//
+// Workload: the hand-built (uncertified) CurveSets of tests/curve/scenes.hpp
+// over the code shapesc generates for two_spheres.shape and
+// cross_cylinders.shape, 4096 uniformly random parameter values per
+// parameterization region, in random order.
+//
+// Kernels: "table" is GeneratedKernel (the pair chosen at run time, the patch
+// kernels called through the generated patch table's function pointers);
+// "inline" is GeneratedPairKernel (the pair a template argument, the kernels
+// inlined). TinySolver gets the inline kernels and, for its residual-only
+// evaluations, the generated pair_F.
+//
+// Same accuracy: TinySolver stops on cost = |F|^2 / 2 < cost_threshold; that
+// is set to tol^2 / 2 with tol the evaluator's own absolute tolerance, and its
+// other stopping rules (cost change 1e-6, gradient 1e-10, step 1e-8 by
+// default, all of which stop it long before |F| < 1e-14) are switched off, so
+// both stop on |F| < tol or at the iteration bound. Before timing, every
+// point is solved by all of them and the agreement is printed.
+//
+// This is the only translation unit that includes Ceres (Eigen compiles
+// slowly).
+// SHAPES_CURVE_BENCH_LIBMVEC (an experiment, not the default): give sin and
+// cos glibc's vector versions (libmvec), so that the lanes' kernel loop can
+// vectorise. Build with -DSHAPES_CURVE_BENCH_LIBMVEC -fopenmp-simd
+// -fno-builtin-sin -fno-builtin-cos and an x86-64-v3 or later -march, link
+// -lmvec (SHAPES_CURVE_BENCH_FLAGS / SHAPES_CURVE_BENCH_LIBS). libmvec's sin
+// and cos are within 4 ulp, not glibc's scalar ones: batch results then
+// differ from scalar ones in the last bits (the check line counts how many
+// are identical).
+#ifdef SHAPES_CURVE_BENCH_LIBMVEC
+extern "C" {
+#pragma omp declare simd notinbranch
+double sin(double) noexcept __attribute__((const));
+#pragma omp declare simd notinbranch
+double cos(double) noexcept __attribute__((const));
+}
+#endif
+
+#include <benchmark/benchmark.h>
+#include <ceres/tiny_solver.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cross_cylinders.hpp"
+#include "scenes.hpp"
+#include "shapes/curve_eval.hpp"
+#include "two_spheres.hpp"
+
+namespace {
+
+using namespace shapes::curve;
+using shapes::test::HandScene;
+namespace sg = shapes_gen::two_spheres;
+namespace cg = shapes_gen::cross;
+
+constexpr int kPerRegion = 4096;
+
+// ---- the two scenes, their kernels and a run-time pair -> static kernel switch
+
+struct Spheres {
+    static constexpr const char* name = "spheres";
+    using Table = GeneratedKernel<sg::pairs, sg::patches, sg::pair_FJ>;
+    template <int K> using Inline = GeneratedPairKernel<sg::pairs, sg::patches, sg::pair_FJ, K>;
+    static HandScene scene() { return shapes::test::spheres::scene(); }
+    template <class Fn> static void with_pair(uint32_t, Fn&& fn) { fn(Inline<0>{}); }
+    template <int K> static void F_static(const double u[4], double f[3]) { sg::pair_F(K, u, f); }
+};
+
+struct Cylinders {
+    static constexpr const char* name = "cylinders";
+    using Table = GeneratedKernel<cg::pairs, cg::patches, cg::pair_FJ>;
+    template <int K> using Inline = GeneratedPairKernel<cg::pairs, cg::patches, cg::pair_FJ, K>;
+    static HandScene scene() { return shapes::test::cylinders::scene(); }
+    template <class Fn> static void with_pair(uint32_t pair, Fn&& fn) {
+        switch (pair) {
+        case 0:
+            fn(Inline<0>{});
+            break;
+        case 1:
+            fn(Inline<1>{});
+            break;
+        case 2:
+            fn(Inline<2>{});
+            break;
+        default:
+            fn(Inline<3>{});
+            break;
+        }
+    }
+    template <int K> static void F_static(const double u[4], double f[3]) { cg::pair_F(K, u, f); }
+};
+
+template <class Kernel> struct PairOf;
+template <auto& Pairs, auto& Patches, auto FJ, int K>
+struct PairOf<GeneratedPairKernel<Pairs, Patches, FJ, K>> {
+    static constexpr int value = K;
+};
+
+// The parameter values of every region, and where each one starts.
+struct Workload {
+    HandScene sc;
+    std::vector<uint32_t> curve_of_region;
+    std::vector<std::vector<double>> c;      // per region
+    std::vector<std::vector<uint32_t>> conv; // convergence region of each value
+    size_t points = 0;
+};
+
+template <class Scene> const Workload& workload() {
+    static const Workload w = [] {
+        Workload w;
+        w.sc = Scene::scene();
+        const CurveSet& cs = w.sc.cs;
+        std::mt19937_64 rng(2026);
+        w.curve_of_region.resize(cs.regions.size());
+        for (uint32_t cv = 0; cv < cs.curves.size(); ++cv)
+            for (uint32_t r = 0; r < cs.curves[cv].region_count; ++r)
+                w.curve_of_region[cs.curves[cv].first_region + r] = cv;
+        for (const ParamRegion& pr : cs.regions) {
+            std::uniform_real_distribution<double> d(pr.lo, pr.hi);
+            std::vector<double> c(kPerRegion);
+            std::vector<uint32_t> k(kPerRegion);
+            for (int i = 0; i < kPerRegion; ++i) {
+                c[i] = d(rng);
+                k[i] = find_convergence_region(cs, pr, c[i]);
+            }
+            w.c.push_back(std::move(c));
+            w.conv.push_back(std::move(k));
+            w.points += kPerRegion;
+        }
+        return w;
+    }();
+    return w;
+}
+
+// ---- TinySolver on the same system
+
+template <class Scene, class Kernel> struct TinyProblem {
+    using Scalar = double;
+    enum { NUM_RESIDUALS = 3, NUM_PARAMETERS = 3 };
+    int var = 0;
+    std::array<uint8_t, 3> dep{};
+    double c = 0;
+
+    bool operator()(const double* x, double* residuals, double* jacobian) const {
+        constexpr int K = PairOf<Kernel>::value;
+        double u[4];
+        u[var] = c;
+        for (int j = 0; j < 3; ++j) u[dep[j]] = x[j];
+        if (!jacobian) {
+            Scene::template F_static<K>(u, residuals);
+            return true;
+        }
+        double J[3][4];
+        Kernel::fj(K, u, residuals, J);
+        for (int j = 0; j < 3; ++j) // column-major 3x3
+            for (int i = 0; i < 3; ++i) jacobian[3 * j + i] = J[i][dep[j]];
+        return true;
+    }
+};
+
+template <class Problem> struct Tiny {
+    ceres::TinySolver<Problem> solver;
+    explicit Tiny(double tol, int max_iterations) {
+        solver.options.cost_threshold = tol * tol / 2;
+        solver.options.function_tolerance = 0;
+        solver.options.gradient_tolerance = 0;
+        solver.options.parameter_tolerance = 0;
+        solver.options.max_num_iterations = max_iterations;
+    }
+};
+
+// Runs TinySolver on every value of region r; out[i] gets u, residual and
+// the iteration count (its iterations: accepted and rejected LM steps).
+template <class Scene> struct TinyRun {
+    uint64_t iterations = 0;
+    size_t converged = 0;
+};
+
+template <class Scene>
+TinyRun<Scene> tiny_region(const Workload& w, uint32_t r, std::vector<CurvePoint>* out) {
+    const CurveSet& cs = w.sc.cs;
+    const ParamRegion& pr = cs.regions[r];
+    const double tol = absolute_tolerance(cs, {});
+    TinyRun<Scene> run;
+    Scene::with_pair(cs.curves[w.curve_of_region[r]].pair, [&](auto kernel) {
+        using Problem = TinyProblem<Scene, decltype(kernel)>;
+        Tiny<Problem> tiny(tol, 50);
+        Problem problem;
+        problem.var = pr.var;
+        problem.dep = pr.dependent();
+        const auto& cv = w.c[r];
+        for (size_t i = 0; i < cv.size(); ++i) {
+            problem.c = cv[i];
+            const auto& s = cs.conv[w.conv[r][i]].start;
+            Eigen::Vector3d x(s[0], s[1], s[2]);
+            const auto& sum = tiny.solver.Solve(problem, &x);
+            run.iterations += uint64_t(sum.iterations);
+            const bool ok = sum.status == decltype(tiny.solver)::COST_TOO_SMALL;
+            run.converged += ok;
+            if (out) {
+                CurvePoint p;
+                p.u[pr.var] = cv[i];
+                for (int j = 0; j < 3; ++j) p.u[problem.dep[j]] = x[j];
+                p.residual = std::sqrt(2 * sum.final_cost);
+                p.iterations = uint32_t(sum.iterations);
+                p.status = ok ? Status::Converged : Status::NotConverged;
+                out->push_back(p);
+            }
+        }
+    });
+    return run;
+}
+
+// ---- the evaluator, scalar and batch, with either kernel
+
+template <class Scene, bool Inline>
+void scalar_region(const Workload& w, uint32_t r, double* sink) {
+    const CurveSet& cs = w.sc.cs;
+    const uint32_t cv = w.curve_of_region[r];
+    auto body = [&](const auto& kernel) {
+        double acc = 0;
+        for (double c : w.c[r]) acc += evaluate(cs, cv, r, c, kernel).p[0];
+        *sink += acc;
+    };
+    if constexpr (Inline)
+        Scene::with_pair(cs.curves[cv].pair, body);
+    else
+        body(typename Scene::Table{});
+}
+
+struct BatchBuffers {
+    std::vector<double> u[4], p[3], res;
+    std::vector<uint8_t> it;
+    std::vector<Status> status;
+    CurvePointArrays out;
+    explicit BatchBuffers(size_t n) : res(n), it(n), status(n) {
+        for (int j = 0; j < 4; ++j) out.u[j] = (u[j].resize(n), u[j].data());
+        for (int j = 0; j < 3; ++j) out.p[j] = (p[j].resize(n), p[j].data());
+        out.residual = res.data();
+        out.iterations = it.data();
+        out.status = status.data();
+    }
+};
+
+template <class Scene, bool Inline>
+BatchSummary batch_region(const Workload& w, uint32_t r, BatchBuffers& buf) {
+    const CurveSet& cs = w.sc.cs;
+    const uint32_t cv = w.curve_of_region[r];
+    BatchSummary s;
+    auto body = [&](const auto& kernel) { s = evaluate_batch(cs, cv, r, w.c[r], buf.out, kernel); };
+    if constexpr (Inline)
+        Scene::with_pair(cs.curves[cv].pair, body);
+    else
+        body(typename Scene::Table{});
+    return s;
+}
+
+// ---- agreement check before timing
+
+// Distance in units in the last place (huge across signs or for NaN).
+uint64_t ulps(double a, double b) {
+    if (a == b) return 0;
+    if (std::isnan(a) || std::isnan(b) || std::signbit(a) != std::signbit(b)) return ~0ull;
+    const int64_t ia = std::bit_cast<int64_t>(a), ib = std::bit_cast<int64_t>(b);
+    return uint64_t(ia > ib ? ia - ib : ib - ia);
+}
+
+template <class Scene> void check() {
+    const Workload& w = workload<Scene>();
+    const CurveSet& cs = w.sc.cs;
+    size_t ours_ok = 0, batch_ok = 0, tiny_ok = 0, batch_same = 0;
+    uint64_t max_ulps = 0;
+    uint64_t ours_it = 0, tiny_it = 0;
+    double max_res = 0, tiny_max_res = 0, max_du = 0;
+    for (uint32_t r = 0; r < cs.regions.size(); ++r) {
+        std::vector<CurvePoint> tiny;
+        const TinyRun<Scene> t = tiny_region<Scene>(w, r, &tiny);
+        tiny_ok += t.converged;
+        tiny_it += t.iterations;
+        BatchBuffers buf(w.c[r].size());
+        const BatchSummary bs = batch_region<Scene, true>(w, r, buf);
+        batch_ok += bs.converged;
+        Scene::with_pair(cs.curves[w.curve_of_region[r]].pair, [&](auto kernel) {
+            for (size_t i = 0; i < w.c[r].size(); ++i) {
+                const CurvePoint p = evaluate(cs, w.curve_of_region[r], r, w.c[r][i], kernel);
+                ours_ok += p.status == Status::Converged;
+                ours_it += p.iterations;
+                max_res = std::max(max_res, p.residual);
+                if (tiny[i].status == Status::Converged)
+                    tiny_max_res = std::max(tiny_max_res, tiny[i].residual);
+                bool same = buf.status[i] == p.status;
+                for (int j = 0; j < 4; ++j) {
+                    same &= buf.u[j][i] == p.u[j];
+                    max_ulps = std::max(max_ulps, ulps(buf.u[j][i], p.u[j]));
+                    max_du = std::max(max_du, std::fabs(p.u[j] - tiny[i].u[j]));
+                }
+                batch_same += same;
+            }
+        });
+    }
+    const double n = double(w.points);
+    std::printf("%s, %zu points, stop at |F| <= %.1e:\n"
+                "  evaluator   %zu converged, %.2f Newton steps/point, max |F| %.1e\n"
+                "  batch       %zu converged, %zu identical to scalar, max %llu ulp apart in u\n"
+                "  TinySolver  %zu converged, %.2f LM iterations/point, max |F| %.1e, "
+                "max |u - u_evaluator| %.1e\n",
+                Scene::name, w.points, absolute_tolerance(cs, {}), ours_ok, double(ours_it) / n,
+                max_res, batch_ok, batch_same, (unsigned long long)max_ulps, tiny_ok,
+                double(tiny_it) / n, tiny_max_res, max_du);
+}
+
+// ---- the benchmarks
+
+template <class Scene, bool Inline> void BM_scalar(benchmark::State& state) {
+    const Workload& w = workload<Scene>();
+    double sink = 0;
+    for (auto _ : state) {
+        for (uint32_t r = 0; r < w.c.size(); ++r) scalar_region<Scene, Inline>(w, r, &sink);
+        benchmark::DoNotOptimize(sink);
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(w.points));
+}
+
+template <class Scene, bool Inline> void BM_batch(benchmark::State& state) {
+    const Workload& w = workload<Scene>();
+    BatchBuffers buf(kPerRegion);
+    uint64_t it = 0;
+    size_t ok = 0;
+    for (auto _ : state) {
+        for (uint32_t r = 0; r < w.c.size(); ++r) {
+            const BatchSummary s = batch_region<Scene, Inline>(w, r, buf);
+            it += s.iterations;
+            ok += s.converged;
+            benchmark::DoNotOptimize(buf.u[0].data());
+        }
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(w.points));
+    state.counters["steps/pt"] = double(it) / double(ok ? ok : 1);
+}
+
+template <class Scene> void BM_tiny(benchmark::State& state) {
+    const Workload& w = workload<Scene>();
+    size_t ok = 0;
+    for (auto _ : state)
+        for (uint32_t r = 0; r < w.c.size(); ++r) ok += tiny_region<Scene>(w, r, nullptr).converged;
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(w.points));
+    state.counters["converged"] =
+        double(ok) / double(state.iterations() ? state.iterations() * w.points : 1);
+}
+
+// Console output plus a record of each benchmark's points per second.
+class Recorder : public benchmark::ConsoleReporter {
+  public:
+    std::map<std::string, double> rate;
+    void ReportRuns(const std::vector<Run>& runs) override {
+        for (const Run& run : runs) {
+            const auto it = run.counters.find("items_per_second");
+            if (it != run.counters.end() && run.run_type == Run::RT_Iteration) {
+                // Best of the repetitions: on a shared machine the slow ones
+                // measure the neighbours.
+                double& best = rate[run.run_name.function_name];
+                best = std::max(best, it->second.value);
+            }
+        }
+        ConsoleReporter::ReportRuns(runs);
+    }
+};
+
+template <class Scene> void register_scene() {
+    const std::string s = Scene::name;
+    benchmark::RegisterBenchmark(("scalar_table/" + s).c_str(), BM_scalar<Scene, false>);
+    benchmark::RegisterBenchmark(("scalar_inline/" + s).c_str(), BM_scalar<Scene, true>);
+    benchmark::RegisterBenchmark(("batch_table/" + s).c_str(), BM_batch<Scene, false>);
+    benchmark::RegisterBenchmark(("batch_inline/" + s).c_str(), BM_batch<Scene, true>);
+    benchmark::RegisterBenchmark(("tinysolver/" + s).c_str(), BM_tiny<Scene>);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    check<Spheres>();
+    check<Cylinders>();
+    register_scene<Spheres>();
+    register_scene<Cylinders>();
+    Recorder rec;
+    benchmark::RunSpecifiedBenchmarks(&rec);
+    std::printf("\ncurve points per second, one core (Mpts/s), and the ratio to TinySolver:\n");
+    for (const char* s : {"spheres", "cylinders"}) {
+        const auto get = [&](const std::string& what) {
+            const auto it = rec.rate.find(what + "/" + s);
+            return it == rec.rate.end() ? 0.0 : it->second;
+        };
+        const double tiny = get("tinysolver");
+        std::printf("%-9s", s);
+        for (const char* what : {"scalar_table", "scalar_inline", "batch_table", "batch_inline"}) {
+            const double v = get(what);
+            std::printf("  %s %6.2f (%5.1fx)", what, v / 1e6, tiny > 0 ? v / tiny : 0.0);
+        }
+        std::printf("  tinysolver %6.2f\n", tiny / 1e6);
+    }
+    benchmark::Shutdown();
+    return 0;
+}
