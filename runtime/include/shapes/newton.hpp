@@ -7,14 +7,14 @@
 // The generated code comes in as a PairKernel, a template parameter rather
 // than a function pointer: the kernels shapesc emits are small inline
 // functions, and only a template lets the compiler inline them into the
-// iteration (and keep sin/cos values shared between F and J) instead of
-// paying an indirect call per evaluation. shapes/curve_eval.hpp adapts a
-// generated module to this interface.
+// iteration (one sincos per angle shared by F and J, and a vectorisable lane
+// loop) instead of paying an indirect call per patch kernel.
+// shapes/curve_eval.hpp adapts a generated module to this interface.
 //
 // Invariants and choices:
 //  - The 3x3 solve is Cramer's rule with the adjugate (cramer3): branch-free,
-//    so the lockstep block vectorises. The final accuracy of Newton is set by
-//    how accurately F is evaluated, not by the solve: an error of
+//    so the lanes' step loop vectorises. The final accuracy of Newton is set
+//    by how accurately F is evaluated, not by the solve: an error of
 //    kappa * eps in h only slows the last step, for any condition number
 //    kappa far below 1/eps. A singular or non-finite system gives inf or
 //    NaN, which fails the residual test and is reported, never returned as a
@@ -22,12 +22,18 @@
 //  - Convergence is |F(u)|_2 <= tol (absolute, the caller scales it to the
 //    model), tested on the F of the same evaluation that builds the step, so
 //    a converged point's reported residual is the residual at the returned u.
-//  - The scalar iteration (newton) and the lockstep block (newton_block) run
-//    the same operations in the same order and freeze a lane once it has
-//    converged, so a lane of a block returns the scalar result bit for bit.
-//    That holds as long as both are compiled with the same floating-point
-//    flags (no -ffast-math; FP contraction must not differ between them, so
-//    -ffp-contract=off where the target has FMA).
+//    At the iteration bound the last iterate is evaluated once more (the
+//    final check) and reported NotConverged unless it passes.
+//  - The scalar iteration (newton) and the lanes of newton_stream run the
+//    same operations in the same order, so a batch returns the scalar
+//    results bit for bit. That holds as long as both are compiled with the
+//    same floating-point flags and math library: no -ffast-math, no vector
+//    libm for one of them (bench/curve/README.md), and FP contraction must
+//    not differ between them, so -ffp-contract=off where the target has FMA.
+//    The difference is not an ulp: a different rounding of F can move the
+//    stop by a step, so the two results differ by up to the tolerance
+//    (measured, x86-64-v3 with contraction: 3% of the sphere points, up to
+//    109 ulp apart, |F| <= tol for both).
 #pragma once
 
 #include <array>
@@ -190,9 +196,9 @@ CurvePoint newton(const K& kernel, uint32_t pair, uint8_t var, double c,
 // used up its steps hands its result to `store` and takes the next problem
 // from `load`. Lanes are refilled rather than run in lockstep until a whole
 // block is done: that would evaluate every lane as often as the block's
-// slowest one (measured: 25% more evaluations on the test curves, and the
-// batch slower than one point at a time). A lane runs exactly the scalar
-// iteration of newton(), so its result is the scalar one bit for bit.
+// slowest one (measured on the test curves, blocks of 16: 9-11% more
+// evaluations). A lane runs exactly the scalar iteration of newton(), so its
+// result is the scalar one bit for bit.
 //
 //   load(j, u) -> bool: problem j's start, u[Var] = c and the dependents; false
 //                       if it has none (load reports it; the lane takes j + 1);
