@@ -225,21 +225,6 @@ TinyRun<Scene> tiny_region(const Workload& w, uint32_t r, std::vector<CurvePoint
 
 // ---- the evaluator, scalar and batch, with either kernel
 
-template <class Scene, bool Inline>
-void scalar_region(const Workload& w, uint32_t r, double* sink) {
-    const CurveSet& cs = w.sc.cs;
-    const uint32_t cv = w.curve_of_region[r];
-    auto body = [&](const auto& kernel) {
-        double acc = 0;
-        for (double c : w.c[r]) acc += evaluate(cs, cv, r, c, kernel).p[0];
-        *sink += acc;
-    };
-    if constexpr (Inline)
-        Scene::with_pair(cs.curves[cv].pair, body);
-    else
-        body(typename Scene::Table{});
-}
-
 struct BatchBuffers {
     std::vector<double> u[4], p[3], res;
     std::vector<uint8_t> it;
@@ -253,6 +238,29 @@ struct BatchBuffers {
         out.status = status.data();
     }
 };
+
+// One point at a time, every output stored as the batch stores it (so that
+// the compiler cannot drop work the batch has to do).
+template <class Scene, bool Inline>
+void scalar_region(const Workload& w, uint32_t r, BatchBuffers& buf) {
+    const CurveSet& cs = w.sc.cs;
+    const uint32_t cv = w.curve_of_region[r];
+    auto body = [&](const auto& kernel) {
+        const auto& c = w.c[r];
+        for (size_t i = 0; i < c.size(); ++i) {
+            const CurvePoint p = evaluate(cs, cv, r, c[i], kernel);
+            for (int j = 0; j < 4; ++j) buf.u[j][i] = p.u[j];
+            for (int j = 0; j < 3; ++j) buf.p[j][i] = p.p[j];
+            buf.res[i] = p.residual;
+            buf.it[i] = uint8_t(p.iterations);
+            buf.status[i] = p.status;
+        }
+    };
+    if constexpr (Inline)
+        Scene::with_pair(cs.curves[cv].pair, body);
+    else
+        body(typename Scene::Table{});
+}
 
 template <class Scene, bool Inline>
 BatchSummary batch_region(const Workload& w, uint32_t r, BatchBuffers& buf) {
@@ -325,10 +333,12 @@ template <class Scene> void check() {
 
 template <class Scene, bool Inline> void BM_scalar(benchmark::State& state) {
     const Workload& w = workload<Scene>();
-    double sink = 0;
+    BatchBuffers buf(kPerRegion);
     for (auto _ : state) {
-        for (uint32_t r = 0; r < w.c.size(); ++r) scalar_region<Scene, Inline>(w, r, &sink);
-        benchmark::DoNotOptimize(sink);
+        for (uint32_t r = 0; r < w.c.size(); ++r) {
+            scalar_region<Scene, Inline>(w, r, buf);
+            benchmark::DoNotOptimize(buf.u[0].data());
+        }
     }
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(w.points));
 }
@@ -361,20 +371,27 @@ template <class Scene> void BM_tiny(benchmark::State& state) {
 }
 
 // Console output plus a record of each benchmark's points per second.
+// Console output plus a record of each benchmark's points per second: the
+// median of the repetitions if there are several (--benchmark_repetitions),
+// else the one run.
 class Recorder : public benchmark::ConsoleReporter {
   public:
-    std::map<std::string, double> rate;
+    std::map<std::string, double> rate, median;
     void ReportRuns(const std::vector<Run>& runs) override {
         for (const Run& run : runs) {
             const auto it = run.counters.find("items_per_second");
-            if (it != run.counters.end() && run.run_type == Run::RT_Iteration) {
-                // Best of the repetitions: on a shared machine the slow ones
-                // measure the neighbours.
-                double& best = rate[run.run_name.function_name];
-                best = std::max(best, it->second.value);
-            }
+            if (it == run.counters.end()) continue;
+            const std::string& name = run.run_name.function_name;
+            if (run.run_type == Run::RT_Iteration) rate[name] = it->second.value;
+            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
+                median[name] = it->second.value;
         }
         ConsoleReporter::ReportRuns(runs);
+    }
+    double get(const std::string& name) const {
+        if (const auto m = median.find(name); m != median.end()) return m->second;
+        const auto r = rate.find(name);
+        return r == rate.end() ? 0.0 : r->second;
     }
 };
 
@@ -400,10 +417,7 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks(&rec);
     std::printf("\ncurve points per second, one core (Mpts/s), and the ratio to TinySolver:\n");
     for (const char* s : {"spheres", "cylinders"}) {
-        const auto get = [&](const std::string& what) {
-            const auto it = rec.rate.find(what + "/" + s);
-            return it == rec.rate.end() ? 0.0 : it->second;
-        };
+        const auto get = [&](const std::string& what) { return rec.get(what + "/" + s); };
         const double tiny = get("tinysolver");
         std::printf("%-9s", s);
         for (const char* what : {"scalar_table", "scalar_inline", "batch_table", "batch_inline"}) {

@@ -216,7 +216,7 @@ template <int B> struct NewtonLanes {
     int64_t iterations[B];
     int64_t done[B]; // -1: |F| <= tol at the last evaluation
     int64_t stop[B]; // -1: done, or out of steps, or idle
-    size_t job[B];   // the problem in the lane; idle when none is left
+    size_t job[B];   // the problem in the lane (if it holds one)
 };
 
 namespace detail {
@@ -233,7 +233,7 @@ template <int Var, int B, PairKernel K, class Load, class Store>
 void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_t max_iterations,
                    Load&& load, Store&& store) {
     constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
-    constexpr size_t idle = ~size_t(0);
+    static_assert(B >= 1 && B <= 64, "lanes are tracked in a 64-bit mask");
     const double tol2 = tol * tol;
     const int64_t max_it = int64_t(max_iterations);
     NewtonLanes<B> L;
@@ -241,7 +241,6 @@ void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_
     // them with unit stride.
     double F[3][B], A[3][3][B];
     size_t next = 0;
-    int active = 0;
     // Loads the next problem that has a start into lane i; false if none is
     // left. An idle lane keeps its last u (finite) and never steps.
     auto fill = [&](int i) {
@@ -254,15 +253,15 @@ void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_
             L.job[i] = j;
             return true;
         }
-        L.job[i] = idle;
         L.iterations[i] = max_it;
         return false;
     };
+    uint64_t busy = 0; // lanes holding a problem, as bits
     for (int i = 0; i < B; ++i) {
         for (int v = 0; v < 4; ++v) L.u[v][i] = 0;
-        active += fill(i);
+        if (fill(i)) busy |= uint64_t(1) << i;
     }
-    while (active > 0) {
+    while (busy) {
         for (int i = 0; i < B; ++i) {
             const double ui[4] = {L.u[0][i], L.u[1][i], L.u[2][i], L.u[3][i]};
             double f[3], j[3][4], p[3];
@@ -295,8 +294,14 @@ void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_
             any_stop |= stop;
         }
         if (!any_stop) continue;
-        for (int i = 0; i < B; ++i) {
-            if (!L.stop[i] || L.job[i] == idle) continue;
+        // The lanes to hand over and refill, as bits: a branch per stopped
+        // lane rather than an unpredictable one per lane.
+        uint64_t stopped = 0;
+        for (int i = 0; i < B; ++i) stopped |= uint64_t(L.stop[i] & 1) << i;
+        stopped &= busy;
+        while (stopped) {
+            const int i = std::countr_zero(stopped);
+            stopped &= stopped - 1;
             const double ui[4] = {L.u[0][i], L.u[1][i], L.u[2][i], L.u[3][i]};
             double p[3];
             if constexpr (PairPointKernel<K>) {
@@ -305,7 +310,7 @@ void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_
                 kernel.point(pair, ui, p);
             }
             store(L.job[i], ui, p, L.residual2[i], uint32_t(L.iterations[i]), L.done[i] != 0);
-            active -= !fill(i);
+            if (!fill(i)) busy &= ~(uint64_t(1) << i);
         }
     }
 }
