@@ -55,6 +55,7 @@ double cos(double) noexcept __attribute__((const));
 
 #include "cross_cylinders.hpp"
 #include "scenes.hpp"
+#include "shapes/curve_cache.hpp"
 #include "shapes/curve_eval.hpp"
 #include "two_spheres.hpp"
 
@@ -71,6 +72,7 @@ constexpr int kPerRegion = 4096;
 
 struct Spheres {
     static constexpr const char* name = "spheres";
+    static constexpr bool single_pair = true;
     using Table = GeneratedKernel<sg::pairs, sg::patches, sg::pair_FJ>;
     template <int K> using Inline = GeneratedPairKernel<sg::pairs, sg::patches, sg::pair_FJ, K>;
     static HandScene scene() { return shapes::test::spheres::scene(); }
@@ -80,6 +82,7 @@ struct Spheres {
 
 struct Cylinders {
     static constexpr const char* name = "cylinders";
+    static constexpr bool single_pair = false;
     using Table = GeneratedKernel<cg::pairs, cg::patches, cg::pair_FJ>;
     template <int K> using Inline = GeneratedPairKernel<cg::pairs, cg::patches, cg::pair_FJ, K>;
     static HandScene scene() { return shapes::test::cylinders::scene(); }
@@ -370,6 +373,28 @@ template <class Scene> void BM_tiny(benchmark::State& state) {
         double(ok) / double(state.iterations() ? state.iterations() * w.points : 1);
 }
 
+// The curve point cache of one object becoming active (paper section 5):
+// fill at `density` points per unit of parameter, then release. The
+// multi-pair scene can only use the run-time pair kernel (one kernel serves
+// every curve of the object); the single-pair one is timed with both.
+template <class Scene, bool Inline> void BM_cache_fill(benchmark::State& state) {
+    const Workload& w = workload<Scene>();
+    const double density = double(state.range(0));
+    CurvePointCache cache;
+    CacheFillReport rep;
+    for (auto _ : state) {
+        if constexpr (Inline)
+            Scene::with_pair(0, [&](auto kernel) { rep = cache.fill(w.sc.cs, kernel, density); });
+        else
+            rep = cache.fill(w.sc.cs, typename Scene::Table{}, density);
+        cache.release();
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(rep.points));
+    state.counters["points"] = double(rep.points);
+    state.counters["bytes"] = double(rep.bytes);
+    state.counters["failed"] = double(rep.not_converged + rep.out_of_range);
+}
+
 // Console output plus a record of each benchmark's points per second.
 // Console output plus a record of each benchmark's points per second: the
 // median of the repetitions if there are several (--benchmark_repetitions),
@@ -402,6 +427,11 @@ template <class Scene> void register_scene() {
     benchmark::RegisterBenchmark(("batch_table/" + s).c_str(), BM_batch<Scene, false>);
     benchmark::RegisterBenchmark(("batch_inline/" + s).c_str(), BM_batch<Scene, true>);
     benchmark::RegisterBenchmark(("tinysolver/" + s).c_str(), BM_tiny<Scene>);
+    benchmark::RegisterBenchmark(("cache_fill_table/" + s).c_str(), BM_cache_fill<Scene, false>)
+        ->Arg(64);
+    if (Scene::single_pair)
+        benchmark::RegisterBenchmark(("cache_fill_inline/" + s).c_str(), BM_cache_fill<Scene, true>)
+            ->Arg(64);
 }
 
 } // namespace
