@@ -50,6 +50,7 @@ inline double absolute_tolerance(const CurveSet& cs, const NewtonOptions& opt) {
 // Index into CurveSet::conv of the convergence region of `region` holding c,
 // or no_region.
 inline uint32_t find_convergence_region(const CurveSet& cs, const ParamRegion& region, double c) {
+    assert(size_t(region.first_conv) + region.conv_count <= cs.conv.size());
     if (!(c >= region.lo && c <= region.hi) || region.conv_count == 0) return no_region;
     const ConvergenceRegion* first = cs.conv.data() + region.first_conv;
     const ConvergenceRegion* last = first + region.conv_count;

@@ -51,8 +51,9 @@ namespace shapes::curve {
 //   point(pair, u, P): f_a(u0, u1), the 3D curve point (model units).
 // A kernel may also offer fj_point(pair, u, F, J, P), fj and point in one
 // call: f_a is computed for F anyway, so the iteration then gets the point of
-// its last evaluation for free instead of evaluating f_a once more (about a
-// tenth of the work per point). Both must give the same bits as point().
+// its last evaluation for free instead of evaluating f_a once more (one of
+// the ten or so patch evaluations a point takes). Both must give the same
+// bits as point().
 template <class K>
 concept PairKernel = requires(const K& kernel, uint32_t pair, const double* u, double* F,
                               double (*J)[4], double* P) {
