@@ -86,8 +86,8 @@ Result compile(const Request& rq) {
     Result res;
     std::string source;
     if (!read_file(rq.input, source)) {
-        res.diagnostics = rq.input + ": error[E0310]: cannot read '" + rq.input + "': " +
-                          std::strerror(errno) + "\n";
+        res.diagnostics = rq.input + ": error[E0310]: cannot read '" + rq.input +
+                          "': " + std::strerror(errno) + "\n";
         return res;
     }
     std::ostringstream dump;

@@ -19,16 +19,22 @@ struct Closed {
     std::function<std::array<double, 3>(double, double, double)> inner;
 };
 
-std::array<double, 3> centre(double, double, double z) { return {0, 0, z}; }
+std::array<double, 3> centre(double, double, double z) {
+    return {0, 0, z};
+}
 
 const std::map<std::string, Closed>& closed_forms() {
     static const std::map<std::string, Closed> m{
         {"sphere_o",
          {[](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z) - 0.7; },
-          [](double, double, double) { return std::array<double, 3>{0, 0, 0}; }}},
+          [](double, double, double) {
+              return std::array<double, 3>{0, 0, 0};
+          }}},
         {"cubesphere_o",
          {[](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z) - 0.7; },
-          [](double, double, double) { return std::array<double, 3>{0, 0, 0}; }}},
+          [](double, double, double) {
+              return std::array<double, 3>{0, 0, 0};
+          }}},
         {"cylinder_o",
          {[](double x, double y, double z) {
               double r = std::sqrt(x * x + y * y);
@@ -36,15 +42,20 @@ const std::map<std::string, Closed>& closed_forms() {
               double cap = std::min(std::fabs(z), std::fabs(z - 1.2)) + std::max(0.0, r - 0.5);
               return std::min(side, cap);
           },
-          [](double, double, double) { return std::array<double, 3>{0, 0, 0.6}; }}},
+          [](double, double, double) {
+              return std::array<double, 3>{0, 0, 0.6};
+          }}},
         {"cone_o",
          {[](double x, double y, double z) {
               double r = std::sqrt(x * x + y * y);
-              double side = std::fabs(r - 0.6 * (1 - z)) + std::max(0.0, -z) + std::max(0.0, z - 1.0);
+              double side =
+                  std::fabs(r - 0.6 * (1 - z)) + std::max(0.0, -z) + std::max(0.0, z - 1.0);
               double base = std::fabs(z) + std::max(0.0, r - 0.6);
               return std::min(side, base);
           },
-          [](double, double, double) { return std::array<double, 3>{0, 0, 0.25}; }}},
+          [](double, double, double) {
+              return std::array<double, 3>{0, 0, 0.25};
+          }}},
         {"torus_o",
          {[](double x, double y, double z) {
               double w = std::sqrt(x * x + y * y) - 1.0;
@@ -62,7 +73,9 @@ const std::map<std::string, Closed>& closed_forms() {
                                       std::fabs(z), std::fabs(z - 0.4)});
               return std::max(out, 0.0) + face;
           },
-          [](double, double, double) { return std::array<double, 3>{0, 0, 0.2}; }}},
+          [](double, double, double) {
+              return std::array<double, 3>{0, 0, 0.2};
+          }}},
     };
     return m;
 }
@@ -72,7 +85,8 @@ const std::map<std::string, Closed>& closed_forms() {
 TEST(ClosedForm, PrimitivesLieOnTheirSurfacesWithOutwardNormals) {
     ASSERT_TRUE(model().ok) << model().errors;
     std::map<std::string, int> count;
-    for (int i = 0; i < gen::patch_count; ++i) count[shapes::test::object_of(gen::patches[i].name)]++;
+    for (int i = 0; i < gen::patch_count; ++i)
+        count[shapes::test::object_of(gen::patches[i].name)]++;
     std::map<std::string, int> seen;
     std::mt19937_64 rng(7);
     int checked = 0;
@@ -91,7 +105,8 @@ TEST(ClosedForm, PrimitivesLieOnTheirSurfacesWithOutwardNormals) {
             p.eval(u, v, P);
             p.normal(u, v, N);
             const double x = P[0] - dx, y = P[1], z = P[2];
-            EXPECT_NEAR(it->second.residual(x, y, z), 0.0, 1e-14) << p.name << " at " << u << "," << v;
+            EXPECT_NEAR(it->second.residual(x, y, z), 0.0, 1e-14)
+                << p.name << " at " << u << "," << v;
             auto c = it->second.inner(x, y, z);
             double out = N[0] * (x - c[0]) + N[1] * (y - c[1]) + N[2] * (z - c[2]);
             EXPECT_GT(out, 0.0) << p.name << " normal points inward at " << u << "," << v;
