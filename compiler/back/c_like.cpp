@@ -11,6 +11,12 @@ using ir::kNoNode;
 using ir::NodeId;
 using ir::Op;
 
+std::function<std::string(ir::Op)> math_names(std::string prefix, std::string atan2) {
+    return [prefix = std::move(prefix), atan2 = std::move(atan2)](Op op) {
+        return prefix + (op == Op::Atan2 ? atan2 : std::string(ir::op_info(op).text));
+    };
+}
+
 std::string safe_name(const Dialect& d, const std::string& name) {
     return d.reserved.count(name) ? name + "_" : name;
 }

@@ -32,6 +32,10 @@ struct Dialect {
     std::set<std::string> reserved;
 };
 
+// Call names for the math opcodes: `prefix` + the opcode's printed form
+// ("sin", "powi", ...), with `atan2` naming Atan2 (GLSL calls it atan).
+std::function<std::string(ir::Op)> math_names(std::string prefix, std::string atan2);
+
 // A name safe in the dialect: identifiers that are reserved words get a
 // trailing underscore.
 std::string safe_name(const Dialect& d, const std::string& name);

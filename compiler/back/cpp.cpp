@@ -16,33 +16,6 @@ namespace shapes::back {
 
 namespace {
 
-std::string cpp_intrinsic(ir::Op op) {
-    switch (op) {
-    case ir::Op::Const:
-    case ir::Op::Var:
-    case ir::Op::Add:
-    case ir::Op::Sub:
-    case ir::Op::Mul:
-    case ir::Op::Div:
-    case ir::Op::Neg:
-    case ir::Op::Powi:
-        return "?";
-    case ir::Op::Sqrt:
-    case ir::Op::Exp:
-    case ir::Op::Log:
-    case ir::Op::Sin:
-    case ir::Op::Cos:
-    case ir::Op::Tan:
-    case ir::Op::Asin:
-    case ir::Op::Acos:
-    case ir::Op::Atan:
-    case ir::Op::Atan2:
-    case ir::Op::Pow:
-        return std::string("std::") + ir::op_info(op).text;
-    }
-    return "?";
-}
-
 const char* csg_op_name(ir::CsgOp op) {
     switch (op) {
     case ir::CsgOp::Leaf:
@@ -120,8 +93,8 @@ void emit_tables(std::ostringstream& os, const EmitContext& cx) {
 } // namespace
 
 Emitted emit_cpp(const EmitContext& cx) {
-    static const Dialect dialect{"double",      "const double", double_literal,
-                                 cpp_intrinsic, false,          {}};
+    static const Dialect dialect{
+        "double", "const double", double_literal, math_names("std::", "atan2"), false, {}};
     std::ostringstream os;
     Emitted e;
     os << generated_banner(cx, "//", "C++ point code");

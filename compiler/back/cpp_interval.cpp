@@ -15,33 +15,6 @@ namespace shapes::back {
 
 namespace {
 
-std::string interval_intrinsic(ir::Op op) {
-    switch (op) {
-    case ir::Op::Const:
-    case ir::Op::Var:
-    case ir::Op::Add:
-    case ir::Op::Sub:
-    case ir::Op::Mul:
-    case ir::Op::Div:
-    case ir::Op::Neg:
-        return "?";
-    case ir::Op::Powi:
-    case ir::Op::Sqrt:
-    case ir::Op::Exp:
-    case ir::Op::Log:
-    case ir::Op::Sin:
-    case ir::Op::Cos:
-    case ir::Op::Tan:
-    case ir::Op::Asin:
-    case ir::Op::Acos:
-    case ir::Op::Atan:
-    case ir::Op::Atan2:
-    case ir::Op::Pow:
-        return std::string("shapes::") + ir::op_info(op).text;
-    }
-    return "?";
-}
-
 std::string interval_literal(double v) {
     return "Interval(" + double_literal(v) + ")";
 }
@@ -50,7 +23,7 @@ std::string interval_literal(double v) {
 
 Emitted emit_cpp_interval(const EmitContext& cx) {
     static const Dialect dialect{
-        "Interval", "const Interval", interval_literal, interval_intrinsic, true, {}};
+        "Interval", "const Interval", interval_literal, math_names("shapes::", "atan2"), true, {}};
     std::ostringstream os;
     Emitted e;
     os << generated_banner(cx, "//", "C++ interval code");

@@ -13,40 +13,12 @@ namespace shapes::back {
 
 namespace {
 
-std::string glsl_intrinsic(ir::Op op) {
-    switch (op) {
-    case ir::Op::Atan2:
-        return "atan"; // GLSL's two-argument atan(y, x)
-    case ir::Op::Const:
-    case ir::Op::Var:
-    case ir::Op::Add:
-    case ir::Op::Sub:
-    case ir::Op::Mul:
-    case ir::Op::Div:
-    case ir::Op::Neg:
-    case ir::Op::Powi:
-        return "?";
-    case ir::Op::Sqrt:
-    case ir::Op::Exp:
-    case ir::Op::Log:
-    case ir::Op::Sin:
-    case ir::Op::Cos:
-    case ir::Op::Tan:
-    case ir::Op::Asin:
-    case ir::Op::Acos:
-    case ir::Op::Atan:
-    case ir::Op::Pow:
-        return ir::op_info(op).text;
-    }
-    return "?";
-}
-
 const Dialect& glsl_dialect() {
     static const Dialect d{
         "float",
         "float", // GLSL const needs a constant expression; temporaries are plain
         float_literal,
-        glsl_intrinsic,
+        math_names("", "atan") /* GLSL's two-argument atan(y, x) */,
         false,
         {"active", "asm", "attribute", "buffer", "centroid", "coherent", "common", "const",
          "filter", "flat", "in", "inout", "input", "invariant", "layout", "noperspective", "out",

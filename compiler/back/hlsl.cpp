@@ -11,40 +11,12 @@ namespace shapes::back {
 
 namespace {
 
-std::string hlsl_intrinsic(ir::Op op) {
-    switch (op) {
-    case ir::Op::Atan2:
-        return "atan2";
-    case ir::Op::Const:
-    case ir::Op::Var:
-    case ir::Op::Add:
-    case ir::Op::Sub:
-    case ir::Op::Mul:
-    case ir::Op::Div:
-    case ir::Op::Neg:
-    case ir::Op::Powi:
-        return "?";
-    case ir::Op::Sqrt:
-    case ir::Op::Exp:
-    case ir::Op::Log:
-    case ir::Op::Sin:
-    case ir::Op::Cos:
-    case ir::Op::Tan:
-    case ir::Op::Asin:
-    case ir::Op::Acos:
-    case ir::Op::Atan:
-    case ir::Op::Pow:
-        return ir::op_info(op).text;
-    }
-    return "?";
-}
-
 const Dialect& hlsl_dialect() {
     static const Dialect d{
         "float",
         "float",
         float_literal,
-        hlsl_intrinsic,
+        math_names("", "atan2"),
         false,
         {"asm", "bool", "break", "buffer", "cbuffer", "centroid", "class", "column_major",
          "compile", "const", "continue", "discard", "do", "double", "else", "export", "extern",
