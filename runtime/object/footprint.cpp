@@ -5,6 +5,7 @@
 // plus the distribution of regions (paper Figs. 10 and 11).
 #include <cstdio>
 #include <map>
+#include <vector>
 
 #include "format.hpp"
 
@@ -59,12 +60,46 @@ void distribution(std::string& out, const char* what, const char* items, const c
              100.0 * double(n) / double(v.size()));
 }
 
+// Pieces of curves joined across patch edges (Curve::prev/next): how many
+// pieces have a link, and how many chains they form, open (from a piece with
+// no prev to one with no next) or closed loops. The links are valid here
+// (validate.cpp: mutual, in range), so every piece lies on one chain.
+struct LinkStats {
+    uint64_t linked = 0, open = 0, loops = 0;
+};
+
+LinkStats link_stats(const curve::CurveSet& cs) {
+    LinkStats s;
+    const size_t n = cs.curves.size();
+    std::vector<bool> seen(n, false);
+    for (size_t i = 0; i < n; ++i) {
+        const curve::Curve& c = cs.curves[i];
+        if (c.prev == curve::no_curve && c.next == curve::no_curve) continue;
+        ++s.linked;
+        if (c.prev == curve::no_curve) ++s.open; // the start of an open chain
+    }
+    // What is linked and not on an open chain lies on a loop.
+    for (size_t i = 0; i < n; ++i) {
+        if (seen[i] || cs.curves[i].prev != curve::no_curve) continue;
+        for (size_t j = i; j != curve::no_curve && j < n && !seen[j]; j = cs.curves[j].next)
+            seen[j] = true;
+    }
+    for (size_t i = 0; i < n; ++i) {
+        if (seen[i]) continue;
+        ++s.loops;
+        for (size_t j = i; j != curve::no_curve && j < n && !seen[j]; j = cs.curves[j].next)
+            seen[j] = true;
+    }
+    return s;
+}
+
 } // namespace
 
 std::string info_report(const Loaded& loaded) {
     const Object& obj = loaded.object;
     const curve::CurveSet& cs = obj.curves;
     std::string out;
+    line(out, "object %s\n", obj.object_name.empty() ? "(unnamed)" : obj.object_name.c_str());
     line(out, "module %s, code hash 0x%016llx, %u CSG pairs\n", obj.identity.module.c_str(),
          static_cast<unsigned long long>(obj.identity.code_hash), obj.identity.pair_count);
     line(out, "format %u.%u, %llu bytes\n", unsigned(format_major), unsigned(loaded.minor),
@@ -84,10 +119,14 @@ std::string info_report(const Loaded& loaded) {
 
     uint64_t closed = 0;
     for (const curve::Curve& c : cs.curves) closed += c.closed;
+    const LinkStats links = link_stats(cs);
     line(out,
          "curves: %zu (%llu closed), parameterization regions: %zu, convergence regions: %zu\n",
          cs.curves.size(), static_cast<unsigned long long>(closed), cs.regions.size(),
          cs.conv.size());
+    line(out, "linked pieces: %llu, in %llu open chains and %llu closed loops\n",
+         static_cast<unsigned long long>(links.linked), static_cast<unsigned long long>(links.open),
+         static_cast<unsigned long long>(links.loops));
     const RegionStats st = region_stats(cs);
     distribution(out, "parameterization regions per curve", "regions", "curves",
                  st.param_regions_per_curve);

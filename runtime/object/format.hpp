@@ -1,4 +1,4 @@
-// The .shobj byte layout, format 1, and the little-endian byte helpers the
+// The .shobj byte layout, format 1.1, and the little-endian byte helpers the
 // reader and the writer share. All multi-byte values are little-endian;
 // doubles are IEEE-754 binary64 bit patterns.
 //
@@ -36,6 +36,16 @@
 //   conv regions (5, required)  40 bytes per region
 //      f64 lo, f64 hi, f64 start[3]
 //   spline (6, required, may be absent = empty)  8 bytes per double
+//   curve links (8, optional, format 1.1; may be absent = no links)
+//                               8 bytes per curve, count = the curves' count
+//      u32 prev, u32 next (0xffffffff: none; else a curve index)
+//   object name (9, optional, format 1.1; may be absent = empty name)
+//                               count = name length L (0..255); size = L
+//      L bytes of printable ASCII
+// The writer lays the sections out in kind order and always writes every
+// kind but the static domain triangles (7, not yet defined); the reader
+// accepts any table order. Both 1.1 kinds are optional so that a 1.0 reader
+// skips them: it can still use the curves, which is all it knows about.
 #pragma once
 
 #include <bit>
@@ -67,16 +77,21 @@ inline constexpr uint64_t curve_bytes = 16;
 inline constexpr uint64_t param_region_bytes = 28;
 inline constexpr uint64_t conv_region_bytes = 40;
 inline constexpr uint64_t spline_bytes = 8;
+inline constexpr uint64_t link_bytes = 8;
+inline constexpr uint64_t name_bytes = 1;
+inline constexpr uint64_t object_name_max = 255;
 
 // Field offsets inside records, for error positions.
 inline constexpr uint64_t curve_pair = 0, curve_first = 4, curve_count = 8, curve_flags = 12;
 inline constexpr uint64_t region_var = 0, region_first = 4, region_count = 8, region_lo = 12,
                           region_hi = 20;
 inline constexpr uint64_t conv_lo = 0, conv_hi = 8, conv_start = 16;
+inline constexpr uint64_t link_prev = 0, link_next = 4;
 inline constexpr uint32_t curve_closed = 1;
 
 // What format 1 defines per known kind: its flags and its record size (0 for
-// the identity section, whose size is computed from its count).
+// the identity section, whose size is computed from its count), in kind
+// order, which is the order the writer lays them out in.
 struct KindInfo {
     SectionKind kind;
     const char* name;
@@ -91,6 +106,8 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::param_regions, "param regions", section_required, param_region_bytes, true},
     {SectionKind::conv_regions, "conv regions", section_required, conv_region_bytes, true},
     {SectionKind::spline, "spline", section_required, spline_bytes, false},
+    {SectionKind::curve_links, "curve links", 0, link_bytes, false},
+    {SectionKind::object_name, "object name", 0, name_bytes, false},
 };
 const KindInfo* find_kind(uint32_t kind);
 

@@ -238,6 +238,26 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
         obj.spline.resize(s->count);
         for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);
     }
+    // Format 1.1. Absent (a 1.0 file): every curve keeps no_curve links and
+    // the object has no name.
+    if (const SectionInfo* s = section(SectionKind::curve_links)) {
+        if (s->count != cs.curves.size()) {
+            const uint64_t i = uint64_t(s - loaded.sections.data());
+            return Error{header_size + i * entry_size_bytes + entry_count,
+                         entry_name(i, s->kind) + ": " + str(s->count) + " links for " +
+                             str(cs.curves.size()) + " curves (one per curve, in curve order)"};
+        }
+        for (uint64_t i = 0; i < s->count; ++i) {
+            const uint64_t r = s->offset + i * link_bytes;
+            cs.curves[i].prev = b.u32(r + link_prev);
+            cs.curves[i].next = b.u32(r + link_next);
+        }
+    }
+    // Its length (at most the file's size) is checked with the other
+    // invariants below.
+    if (const SectionInfo* s = section(SectionKind::object_name))
+        if (const uint8_t* p = b.at(s->offset, s->count))
+            obj.object_name.assign(reinterpret_cast<const char*>(p), s->count);
     if (b.overrun) return Error{0, "internal error: the reader read outside the file"};
 
     if (std::optional<Flaw> flaw = find_flaw(obj))

@@ -11,7 +11,12 @@
 //  - a region's convergence regions tile [lo, hi] exactly: the first starts
 //    at lo, each ends where the next starts, the last ends at hi (so they are
 //    sorted), and each has finite lo <= hi and a finite start point;
-//  - spline data is finite.
+//  - spline data is finite;
+//  - object name: 0..255 printable ASCII bytes;
+//  - curve links: prev and next are no_curve or index a curve other than the
+//    piece itself; they agree (a.next == b exactly when b.prev == a), so the
+//    pieces form disjoint chains and cycles; a closed piece is a whole curve
+//    and has no links.
 // Range checks are done in 64 bits, so first + count cannot wrap.
 #include <algorithm>
 #include <cmath>
@@ -73,6 +78,18 @@ std::optional<Flaw> find_flaw(const Object& object) {
                             ", not printable ASCII");
     }
 
+    if (object.object_name.size() > object_name_max)
+        return flaw(SectionKind::object_name, 0, 0,
+                    "object name is " + std::to_string(object.object_name.size()) +
+                        " bytes long, at most " + std::to_string(object_name_max));
+    for (size_t i = 0; i < object.object_name.size(); ++i) {
+        unsigned char c = static_cast<unsigned char>(object.object_name[i]);
+        if (c < 0x21 || c > 0x7e)
+            return flaw(SectionKind::object_name, 0, i,
+                        "object name byte " + std::to_string(i) + " is " + std::to_string(c) +
+                            ", not printable ASCII");
+    }
+
     if (!std::isfinite(cs.scale) || !(cs.scale > 0))
         return flaw(SectionKind::frame, 0, 0,
                     "scale is " + num(cs.scale) + ", must be finite and positive");
@@ -96,6 +113,46 @@ std::optional<Flaw> find_flaw(const Object& object) {
                                        " + " + std::to_string(c.region_count) + " run past the " +
                                        std::to_string(n_regions) + " there are");
     }
+
+    // Curve links: every link in range first, then their agreement, so that
+    // a link to a curve that does not exist is named as such.
+    const uint64_t n_curves = cs.curves.size();
+    auto link_flaw = [&](uint64_t i, uint64_t field, std::string m) {
+        return flaw(SectionKind::curve_links, i, field, "curve " + std::to_string(i) + ": " + m);
+    };
+    for (int pass = 0; pass < 2; ++pass)
+        for (uint64_t i = 0; i < n_curves; ++i) {
+            const curve::Curve& c = cs.curves[i];
+            for (uint64_t field : {link_prev, link_next}) {
+                const bool is_prev = field == link_prev;
+                const uint32_t link = is_prev ? c.prev : c.next;
+                const std::string name = is_prev ? "prev" : "next";
+                if (link == curve::no_curve) continue;
+                if (pass == 0) {
+                    if (c.closed)
+                        return link_flaw(i, field,
+                                         "is closed (a whole curve), but its " + name +
+                                             " links to curve " + std::to_string(link));
+                    if (link >= n_curves)
+                        return link_flaw(i, field,
+                                         name + " is curve " + std::to_string(link) +
+                                             ", but there are " + std::to_string(n_curves) +
+                                             " curves");
+                    if (link == i) return link_flaw(i, field, name + " links the curve to itself");
+                    continue;
+                }
+                const curve::Curve& o = cs.curves[link];
+                const uint32_t back = is_prev ? o.next : o.prev;
+                if (back != i)
+                    return link_flaw(i, field,
+                                     name + " is curve " + std::to_string(link) + ", whose " +
+                                         (is_prev ? "next" : "prev") + " is " +
+                                         (back == curve::no_curve
+                                              ? std::string("none")
+                                              : "curve " + std::to_string(back)) +
+                                         ", not curve " + std::to_string(i));
+            }
+        }
 
     for (uint64_t j = 0; j < n_regions; ++j) {
         const curve::ParamRegion& r = cs.regions[j];

@@ -22,6 +22,8 @@ std::vector<SectionInfo> layout(const Object& object) {
         {SectionKind::param_regions, cs.regions.size()},
         {SectionKind::conv_regions, cs.conv.size()},
         {SectionKind::spline, object.spline.size()},
+        {SectionKind::curve_links, cs.curves.size()},
+        {SectionKind::object_name, object.object_name.size()},
     };
     std::vector<SectionInfo> sections;
     uint64_t offset = header_size + std::size(counts) * entry_size_bytes;
@@ -84,6 +86,11 @@ Result<std::vector<uint8_t>> write(const Object& object) {
         for (double s : v.start) put_f64(out, s);
     }
     for (double d : object.spline) put_f64(out, d);
+    for (const curve::Curve& c : cs.curves) {
+        put_u32(out, c.prev);
+        put_u32(out, c.next);
+    }
+    out.insert(out.end(), object.object_name.begin(), object.object_name.end());
 
     if (out.size() != total)
         return Error{out.size(), "internal error: wrote " + std::to_string(out.size()) +

@@ -20,8 +20,9 @@ std::vector<uint8_t> sample_bytes() {
 }
 
 // Offsets in the sample (roundtrip_test checks them).
-constexpr uint64_t table = 32, identity_at = 224, frame_at = 248, curves_at = 280, regions_at = 312,
-                   conv_at = 396, spline_at = 636, file_size = 668;
+constexpr uint64_t table = 32, identity_at = 288, frame_at = 312, curves_at = 344, regions_at = 392,
+                   conv_at = 504, spline_at = 784, links_at = 816, name_at = 840, file_size = 845;
+constexpr int links_entry = 6, name_entry = 7;
 constexpr uint64_t entry(int i) {
     return table + 32 * uint64_t(i);
 }
@@ -85,13 +86,17 @@ TEST(ShobjBitFlip, EveryBitRefused) {
 TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
     // Every bit flip after the checksum field, with the checksum recomputed.
     // Header and table: always refused, except the minor version, which a
-    // reader accepts and reports. Section data: refused, or accepted as a
-    // different object whose canonical encoding is exactly the corrupted file
-    // (so no byte is silently ignored, and the format has one encoding per
-    // object).
+    // reader accepts and reports, and the kind of an optional section (curve
+    // links, object name): a flip that makes it a kind this reader does not
+    // know makes it an unknown optional section, which a reader skips by
+    // design (forward compatibility) -- only the checksum catches that, and
+    // the object read is the sample without that section's content. Section
+    // data: refused, or accepted as a different object whose canonical
+    // encoding is exactly the corrupted file (so no byte is silently ignored,
+    // and the format has one encoding per object).
     const std::vector<uint8_t> f = sample_bytes();
     const Object original = sample_object();
-    size_t refused = 0, accepted = 0;
+    size_t refused = 0, accepted = 0, skipped = 0;
     for (size_t i = 16; i < f.size(); ++i)
         for (int bit = 0; bit < 8; ++bit) {
             std::vector<uint8_t> c = f;
@@ -110,6 +115,22 @@ TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
                 EXPECT_TRUE(same(r->object, original));
                 continue;
             }
+            if (i >= entry(links_entry) && i < entry(links_entry) + 4) {
+                ASSERT_FALSE(r->sections[links_entry].known) << "byte " << i << " bit " << bit;
+                Object unlinked = original;
+                for (curve::Curve& cv : unlinked.curves.curves) cv.prev = cv.next = curve::no_curve;
+                EXPECT_TRUE(same(r->object, unlinked)) << "byte " << i << " bit " << bit;
+                ++skipped;
+                continue;
+            }
+            if (i >= entry(name_entry) && i < entry(name_entry) + 4) {
+                ASSERT_FALSE(r->sections[name_entry].known) << "byte " << i << " bit " << bit;
+                Object unnamed = original;
+                unnamed.object_name.clear();
+                EXPECT_TRUE(same(r->object, unnamed)) << "byte " << i << " bit " << bit;
+                ++skipped;
+                continue;
+            }
             ASSERT_GE(i, identity_at)
                 << "accepted a flip of bit " << bit << " of header/table byte " << i;
             EXPECT_FALSE(same(r->object, original)) << "byte " << i << " bit " << bit << " ignored";
@@ -120,19 +141,24 @@ TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
     // Index and count fields, the section table and the header must make
     // most flips refusals; doubles and the hash make the rest acceptances.
     EXPECT_GT(refused, 0u);
-    EXPECT_GT(accepted, 0u);
-    std::printf("structural: %zu flips refused, %zu accepted as other valid objects\n", refused,
-                accepted);
+    EXPECT_GT(accepted, skipped);
+    EXPECT_GT(skipped, 0u);
+    std::printf("structural: %zu flips refused, %zu accepted as other valid objects (%zu of them "
+                "optional sections turned unknown and skipped)\n",
+                refused, accepted, skipped);
 }
 
 TEST(ShobjBitFlip, IndexFieldsAlwaysRefused) {
     // The range fields of curves and regions (first, count) are never left
-    // valid by a single flip: the ranges must partition their targets.
+    // valid by a single flip: the ranges must partition their targets. Nor
+    // are the curve links: they must agree both ways, so changing one end of
+    // a link breaks the other.
     const std::vector<uint8_t> f = sample_bytes();
     std::vector<uint64_t> fields;
-    for (int c = 0; c < 2; ++c)
-        fields.insert(fields.end(), {curves_at + 16 * c + 4, curves_at + 16 * c + 8});
-    for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+        fields.insert(fields.end(), {curves_at + 16 * c + 4, curves_at + 16 * c + 8,
+                                     links_at + 8 * c, links_at + 8 * c + 4});
+    for (int r = 0; r < 4; ++r)
         fields.insert(fields.end(), {regions_at + 28 * r + 4, regions_at + 28 * r + 8});
     for (uint64_t at : fields)
         for (int bit = 0; bit < 32; ++bit) {
@@ -181,7 +207,7 @@ TEST(ShobjHeader, SizeAndChecksum) {
     expect_refused(f, "1 bytes follow the end of the object", file_size);
     f = sample_bytes();
     poke(f, 24, file_size + 1, 8);
-    expect_refused(f, "truncated: the header says the file is 669 bytes", file_size);
+    expect_refused(f, "truncated: the header says the file is 846 bytes", file_size);
     f = sample_bytes();
     poke(f, 24, ~uint64_t(0), 8);
     expect_refused(f, "truncated", file_size);
@@ -195,11 +221,17 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     reset_largest_allocation();
     expect_structural_refusal([](auto& f) { poke(f, 20, 0xffffffff, 4); },
                               "section count 4294967295", 20);
-    expect_structural_refusal([](auto& f) { poke(f, 20, 5, 4); },
-                              "starts at byte 224, but must start at 192", entry(0) + 8);
+    expect_structural_refusal([](auto& f) { poke(f, 20, 7, 4); },
+                              "starts at byte 288, but must start at 256", entry(0) + 8);
     // count * 16 wraps around to the real size.
-    expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 60) + 2, 8); },
-                              "elements of 16 bytes do not make its 32 bytes", entry(2) + 24);
+    expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 60) + 3, 8); },
+                              "elements of 16 bytes do not make its 48 bytes", entry(2) + 24);
+    expect_structural_refusal(
+        [](auto& f) { poke(f, entry(links_entry) + 24, (uint64_t(1) << 61) + 3, 8); },
+        "elements of 8 bytes do not make its 24 bytes", entry(links_entry) + 24);
+    expect_structural_refusal([](auto& f) { poke(f, entry(name_entry) + 24, ~uint64_t(0), 8); },
+                              "elements of 1 bytes do not make its 5 bytes",
+                              entry(name_entry) + 24);
     expect_structural_refusal([](auto& f) { poke(f, entry(5) + 24, ~uint64_t(0), 8); },
                               "do not make its 32 bytes", entry(5) + 24);
     // offset + size wraps around.
@@ -208,7 +240,7 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
             poke(f, entry(5) + 8, ~uint64_t(0) - 15, 8);
             poke(f, entry(5) + 16, 48, 8);
         },
-        "must start at 636", entry(5) + 8);
+        "must start at 784", entry(5) + 8);
     expect_structural_refusal([](auto& f) { poke(f, entry(5) + 16, ~uint64_t(0), 8); },
                               "run past the end of the file", entry(5) + 16);
     expect_structural_refusal([](auto& f) { poke(f, entry(0) + 16, ~uint64_t(0) - 11, 8); },
@@ -222,13 +254,13 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
             poke(f, curves_at + 4, 0xffffffff, 4);
             poke(f, curves_at + 8, 2, 4);
         },
-        "run past the 3 there are", curves_at + 4);
+        "run past the 4 there are", curves_at + 4);
     expect_structural_refusal(
         [](auto& f) {
             poke(f, regions_at + 4, 0xffffffff, 4);
             poke(f, regions_at + 8, 0xffffffff, 4);
         },
-        "run past the 6 there are", regions_at + 4);
+        "run past the 7 there are", regions_at + 4);
     EXPECT_LT(largest_allocation(), size_t(4096));
 }
 
@@ -238,15 +270,15 @@ TEST(ShobjTable, SectionsMustBeContiguous) {
     std::vector<uint8_t> f = assemble(s);
     poke(f, entry(1) + 8, frame_at + 1, 8);
     fix_checksum(f);
-    expect_refused(f, "starts at byte 249, but must start at 248", entry(1) + 8);
+    expect_refused(f, "starts at byte 313, but must start at 312", entry(1) + 8);
     // Overlap.
     f = assemble(s);
     poke(f, entry(2) + 8, curves_at - 8, 8);
     fix_checksum(f);
-    expect_refused(f, "must start at 280", entry(2) + 8);
+    expect_refused(f, "must start at 344", entry(2) + 8);
     // Bytes after the last section that the header's total size includes.
-    s.back().payload.resize(s.back().payload.size() - 8); // spline: 3 doubles
-    s.back().count = 3;
+    s[5].payload.resize(s[5].payload.size() - 8); // spline: 3 doubles
+    s[5].count = 3;
     f = assemble(s);
     f.insert(f.end(), 8, 0);
     poke(f, 24, f.size(), 8);
@@ -262,7 +294,7 @@ TEST(ShobjTable, UnknownOptionalSectionSkipped) {
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, sample_object()));
     EXPECT_EQ(r->minor, 3);
-    ASSERT_EQ(r->sections.size(), 8u);
+    ASSERT_EQ(r->sections.size(), 10u);
     EXPECT_FALSE(r->sections[3].known);
     EXPECT_EQ(r->sections[3].kind, 99u);
     EXPECT_EQ(r->sections[3].size, 13u);
@@ -295,12 +327,36 @@ TEST(ShobjTable, KnownSectionRules) {
     t[1].count = 2;
     t[1].payload.resize(64);
     expect_refused(assemble(t), "2 frames, must be 1", entry(1) + 24);
+    t = s;
+    t[links_entry].flags = 1;
+    expect_refused(assemble(t), "section 6 (curve links): flags 1, format 1 defines 0",
+                   entry(links_entry) + 4);
     // The spline section may be absent.
     t = s;
-    t.pop_back();
+    t.erase(t.begin() + 5);
     Result<Loaded> r = read(assemble(t));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(r->object.spline.empty());
+    // So may the 1.1 sections, in any order, and the table need not be in
+    // kind order.
+    t = s;
+    std::swap(t[0], t[7]);
+    t.erase(t.begin() + links_entry);
+    r = read(assemble(t));
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_EQ(r->object.object_name, "wheel");
+    for (const curve::Curve& c : r->object.curves.curves) EXPECT_EQ(c.next, curve::no_curve);
+    t = s;
+    t.pop_back();
+    r = read(assemble(t));
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(r->object.object_name.empty());
+    // One link per curve.
+    t = s;
+    t[links_entry].count = 2;
+    t[links_entry].payload.resize(16);
+    expect_refused(assemble(t), "section 6 (curve links): 2 links for 3 curves",
+                   entry(links_entry) + 24);
 }
 
 TEST(ShobjValidation, CurveSetInvariants) {
@@ -314,7 +370,7 @@ TEST(ShobjValidation, CurveSetInvariants) {
     expect_structural_refusal(u32(c1, 3), "curve 1: CSG pair 3 is not below the 3 pairs", c1);
     expect_structural_refusal(u32(c0 + 12, 3), "curve 0: unknown curve flags 3", c0 + 12);
     expect_structural_refusal(u32(c1 + 8, 0), "curve 1: has no parameterization regions", c1 + 8);
-    expect_structural_refusal(u32(c1 + 4, 3), "curve 1: parameterization regions 3 + 1 run past",
+    expect_structural_refusal(u32(c1 + 4, 4), "curve 1: parameterization regions 4 + 1 run past",
                               c1 + 4);
     expect_structural_refusal(
         [](auto& f) {
@@ -330,7 +386,7 @@ TEST(ShobjValidation, CurveSetInvariants) {
     expect_structural_refusal(f64(r0 + 12, -inf), "lo is -inf", r0 + 12);
     expect_structural_refusal(u32(r1 + 8, 0), "parameterization region 1: has no convergence",
                               r1 + 8);
-    expect_structural_refusal(u32(r2 + 8, 4), "convergence regions 3 + 4 run past the 6", r2 + 4);
+    expect_structural_refusal(u32(r2 + 8, 5), "convergence regions 3 + 5 run past the 7", r2 + 4);
     expect_structural_refusal(u32(r0 + 8, 1),
                               "convergence region 1 belongs to no parameterization region", v1);
     expect_structural_refusal(f64(v1 + 16 + 8, nan), "convergence region 1: start[1] is nan",
@@ -358,6 +414,47 @@ TEST(ShobjValidation, CurveSetInvariants) {
     expect_structural_refusal(f64(spline_at + 8, nan), "spline value 1 is nan", spline_at + 8);
     expect_structural_refusal([](auto& f) { f[identity_at + 12 + 6] = '\n'; },
                               "module name byte 6 is 10, not printable ASCII", identity_at + 18);
+    expect_structural_refusal([](auto& f) { f[name_at + 2] = ' '; },
+                              "object name byte 2 is 32, not printable ASCII", name_at + 2);
+}
+
+TEST(ShobjValidation, CurveLinks) {
+    // Links: curve 0 (closed) none; curve 1 next = 2; curve 2 prev = 1.
+    const uint64_t l0 = links_at, l1 = links_at + 8, l2 = links_at + 16;
+    auto u32 = [](uint64_t at, uint32_t v) { return [=](auto& f) { poke(f, at, v, 4); }; };
+    expect_structural_refusal(u32(l2, 3), "curve 2: prev is curve 3, but there are 3 curves", l2);
+    expect_structural_refusal(u32(l1 + 4, 0xfffffffe),
+                              "curve 1: next is curve 4294967294, but there are 3 curves", l1 + 4);
+    expect_structural_refusal(u32(l1 + 4, 1), "curve 1: next links the curve to itself", l1 + 4);
+    expect_structural_refusal(u32(l0 + 4, 1),
+                              "curve 0: is closed (a whole curve), but its next links to curve 1",
+                              l0 + 4);
+    // One end of a link changed: the other end disagrees.
+    expect_structural_refusal(u32(l1 + 4, curve::no_curve),
+                              "curve 2: prev is curve 1, whose next is none, not curve 2", l2);
+    expect_structural_refusal(
+        u32(l2, 0), "curve 1: next is curve 2, whose prev is curve 0, not curve 1", l1 + 4);
+    // A link added on one side only.
+    expect_structural_refusal(u32(l2 + 4, 1),
+                              "curve 2: next is curve 1, whose prev is none, not curve 2", l2 + 4);
+}
+
+TEST(ShobjValidation, ObjectNameLength) {
+    Object o = sample_object();
+    o.object_name = std::string(255, 'n');
+    Result<std::vector<uint8_t>> w = write(o);
+    ASSERT_TRUE(w) << w.error().to_string();
+    Result<Loaded> r = read(*w);
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_EQ(r->object.object_name, o.object_name);
+    o.object_name += 'n';
+    ASSERT_FALSE(write(o));
+    EXPECT_NE(write(o).error().message.find("object name is 256 bytes long, at most 255"),
+              std::string::npos);
+    std::vector<RawSection> s = split(*w);
+    s[name_entry].payload.push_back('n');
+    s[name_entry].count = 256;
+    expect_refused(assemble(s), "object name is 256 bytes long, at most 255", w->size() - 255);
 }
 
 TEST(ShobjValidation, ModuleNameLength) {

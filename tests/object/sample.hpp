@@ -12,21 +12,39 @@
 
 namespace shapes::shobj::test {
 
-// Two curves over three CSG pairs: a closed one with two parameterization
-// regions (two and one convergence regions), an open one with one region of
-// three convergence regions; four spline doubles.
+// Three curves over three CSG pairs: a closed one with two parameterization
+// regions (two and one convergence regions); an open one with one region of
+// three convergence regions, continued across a patch edge by a third piece
+// (of another pair) with one region of one convergence region; four spline
+// doubles; object name "wheel".
 inline Object sample_object() {
     Object o;
     o.identity = {0x0123456789abcdefull, 3, "sample_model"};
+    o.object_name = "wheel";
     curve::CurveSet& cs = o.curves;
     cs.scale = 2.5;
     cs.origin = {1.0, -2.0, 0.125};
-    cs.curves = {{0, 0, 2, true}, {2, 2, 1, false}};
-    cs.regions = {{0, 0.0, 1.0, 0, 2}, {2, -1.0, 1.0, 2, 1}, {3, 0.25, 0.75, 3, 3}};
+    cs.curves = {{0, 0, 2, true}, {2, 2, 1, false, curve::no_curve, 2}, {1, 3, 1, false, 1}};
+    cs.regions = {
+        {0, 0.0, 1.0, 0, 2}, {2, -1.0, 1.0, 2, 1}, {3, 0.25, 0.75, 3, 3}, {1, 0.0, 2.0, 6, 1}};
     cs.conv = {{0.0, 0.5, {0.1, 0.2, 0.3}},   {0.5, 1.0, {0.4, 0.5, 0.6}},
                {-1.0, 1.0, {-0.1, 0.0, 0.1}}, {0.25, 0.375, {1.0, 2.0, 3.0}},
-               {0.375, 0.5, {4.0, 5.0, 6.0}}, {0.5, 0.75, {7.0, 8.0, 9.0}}};
+               {0.375, 0.5, {4.0, 5.0, 6.0}}, {0.5, 0.75, {7.0, 8.0, 9.0}},
+               {0.0, 2.0, {0.5, 0.25, 0.125}}};
     o.spline = {0.0, 1.0, 0.5, -0.25};
+    return o;
+}
+
+// The format 1.0 sample (runtime/object/fuzz/corpus/sample.shobj was written
+// from it by the 1.0 writer): the first two curves above, unlinked, no name.
+inline Object sample_object_1_0() {
+    Object o = sample_object();
+    o.object_name.clear();
+    curve::CurveSet& cs = o.curves;
+    cs.curves.pop_back();
+    cs.curves[1].next = curve::no_curve;
+    cs.regions.pop_back();
+    cs.conv.pop_back();
     return o;
 }
 
@@ -35,7 +53,8 @@ inline bool same(const Object& a, const Object& b) {
         return std::bit_cast<uint64_t>(x) == std::bit_cast<uint64_t>(y);
     };
     if (a.identity.code_hash != b.identity.code_hash ||
-        a.identity.pair_count != b.identity.pair_count || a.identity.module != b.identity.module)
+        a.identity.pair_count != b.identity.pair_count || a.identity.module != b.identity.module ||
+        a.object_name != b.object_name)
         return false;
     const curve::CurveSet &p = a.curves, &q = b.curves;
     if (!eq(p.scale, q.scale)) return false;
@@ -47,7 +66,8 @@ inline bool same(const Object& a, const Object& b) {
     for (size_t i = 0; i < p.curves.size(); ++i) {
         const curve::Curve &x = p.curves[i], &y = q.curves[i];
         if (x.pair != y.pair || x.first_region != y.first_region ||
-            x.region_count != y.region_count || x.closed != y.closed)
+            x.region_count != y.region_count || x.closed != y.closed || x.prev != y.prev ||
+            x.next != y.next)
             return false;
     }
     for (size_t i = 0; i < p.regions.size(); ++i) {
@@ -114,7 +134,7 @@ inline std::vector<RawSection> split(const std::vector<uint8_t>& f) {
 
 // Header, table (sections contiguous in order) and checksum.
 inline std::vector<uint8_t> assemble(const std::vector<RawSection>& sections, uint16_t major = 1,
-                                     uint16_t minor = 0, uint16_t flags = 0) {
+                                     uint16_t minor = 1, uint16_t flags = 0) {
     std::vector<uint8_t> f = {'S', 'H', 'O', 'B', 'J', 0};
     auto put = [&](uint64_t v, int n) {
         for (int i = 0; i < n; ++i) f.push_back(uint8_t(v >> (8 * i)));

@@ -34,7 +34,10 @@
 namespace shapes::shobj {
 
 inline constexpr uint16_t format_major = 1; // this code reads and writes up to this
-inline constexpr uint16_t format_minor = 0; // what this writer stamps
+inline constexpr uint16_t format_minor = 1; // what this writer stamps
+// Minor versions: 1.0 had kinds 1-6; 1.1 added curve_links and object_name
+// (both optional: a 1.0 reader skips them, and this reader reads a 1.0 file
+// as an object with unlinked curves and no object name).
 
 // Which generated code an object belongs to. The player compares it with its
 // own code's before it uses the object (check_identity).
@@ -46,6 +49,9 @@ struct Identity {
 
 struct Object {
     Identity identity;
+    // The object's name in the model (`object wheel = ...`): printable ASCII,
+    // 0..255 bytes; empty when unknown (a format 1.0 file).
+    std::string object_name;
     curve::CurveSet curves;
     std::vector<double> spline; // opaque to this format; the compiler defines its layout
 };
@@ -59,6 +65,8 @@ enum class SectionKind : uint32_t {
     conv_regions = 5,  // curve::ConvergenceRegion records
     spline = 6,        // opaque doubles
     // 7: static domain triangles (the trimming issue)
+    curve_links = 8, // curve::Curve prev and next (format 1.1)
+    object_name = 9, // Object::object_name (format 1.1)
 };
 
 // One entry of a file's section table, as read or as the writer lays it out.

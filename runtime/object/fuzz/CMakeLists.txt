@@ -6,7 +6,9 @@
 #   build-fuzz-object/runtime/object/fuzz/fuzz_shobj -runs=1000000 -max_len=4096 \
 #       -malloc_limit_mb=8 /tmp/shobj-corpus runtime/object/fuzz/corpus
 # The seeds (sample, empty, one with an unknown optional section) are the
-# tests' sample object written by the library.
+# tests' sample object written by the format 1.0 library (tests/object reads
+# sample.shobj as the 1.0 compatibility file: keep it as it is);
+# sample_1_1.shobj is the 1.1 sample (curve links, object name).
 # runtime/object/CMakeLists.txt adds this folder when SHAPES_FUZZ is on.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SHAPES_FUZZ needs clang: configure with CXX=clang++")
