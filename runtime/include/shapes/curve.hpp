@@ -45,10 +45,19 @@ struct ParamRegion {
     }
 };
 
+inline constexpr uint32_t no_curve = 0xffffffffu;
+
+// One piece of an intersection curve within one CSG pair. A curve that leaves
+// patch a (or b) through a domain edge glued to another patch of the same
+// solid continues as another piece, of another pair: `prev` and `next` link
+// the pieces of one closed curve (or of one that ends on the solid's
+// boundary). A piece that crosses a periodic seam of its own patches stays
+// one piece (its regions continue on the other side of the seam).
 struct Curve {
     uint32_t pair = 0; // CSG pair index in the generated code's pair table
     uint32_t first_region = 0, region_count = 0; // range in CurveSet::regions
-    bool closed = false; // the curve returns to its start (else it ends on the solid's boundary)
+    bool closed = false;                         // the piece returns to its own start
+    uint32_t prev = no_curve, next = no_curve;   // the pieces before and after this one
 };
 
 struct CurveSet {

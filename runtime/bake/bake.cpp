@@ -1,0 +1,1565 @@
+// The bake (shapes/bake.hpp): certified intersection curves for the CSG
+// pairs of an object. The stages follow the paper's section 4; what the
+// paper leaves open is decided here, each decision with its reason:
+//
+//  - Condition 6 is tested as regularity of the interval matrix D_{-u_i}F
+//    (ivla.hpp: ||I - C A|| < 1 with C the midpoint inverse). It implies the
+//    paper's 0 not in Det over the box and rejects far fewer regular boxes.
+//  - Boxes are split on the side with the largest 3D extent, width(u_j)
+//    times the largest |dF/du_j| over the box: that is the side whose
+//    halving shrinks F's enclosure most, which is what conditions 5 and 6
+//    need (halving the widest parameter side wastes splits on an angle that
+//    moves a point less than a short radius does). Split points are jittered
+//    around the midpoint (deterministically) so that curves through
+//    symmetric points (theta = pi/2, alpha = 0) do not run along box faces
+//    and edges, where face searches never terminate.
+//  - Face crossings are found by Krawczyk's operator with epsilon inflation,
+//    which certifies a unique crossing in a box even where a variable enters
+//    F linearly (its image is then a point, strictly inside the face).
+//  - A box whose faces cannot be resolved, or whose crossing count is odd,
+//    is split again and its children re-examined, within the box budget.
+//  - Convergence regions (section 4.2): the paper's test asks the proven
+//    Newton image to lie inside the parameterization boxes (inParamBox),
+//    which fragments regions wherever one ends on a dependent variable's
+//    face. Here uniqueness is proven instead by regularity of D_{-u_p}F over
+//    S = hull(P0, G), where P0 is the Kantorovich box of the last image and G
+//    a Krawczyk enclosure of the curve over the sub-interval (started from
+//    the parameterization boxes). Regular D_{-u_p}F on the convex S makes
+//    F(c, .) injective on S (mean value theorem), so the root Newton converges
+//    to (it lies in P0) and the curve point g(c) (it lies in G) coincide.
+//  - Scale: F is multiplied by 2^-e, with 2^e the object's size rounded to a
+//    power of two, which is exact; every tolerance is then relative to the
+//    object's size.
+#include "shapes/bake.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cfenv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ivla.hpp"
+#include "shapes/curve_eval.hpp"
+
+namespace shapes::bake {
+namespace {
+
+using namespace detail;
+using Box = std::array<Interval, 4>;
+using Clock = std::chrono::steady_clock;
+
+// Round-to-nearest for the point kernels, inside code that holds a guard.
+class NearestScope {
+  public:
+    NearestScope() : previous_(std::fegetround()) { std::fesetround(FE_TONEAREST); }
+    ~NearestScope() { std::fesetround(previous_); }
+    NearestScope(const NearestScope&) = delete;
+    NearestScope& operator=(const NearestScope&) = delete;
+
+  private:
+    int previous_;
+};
+
+// SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr.
+bool debugging() {
+    static const bool on = std::getenv("SHAPES_BAKE_DEBUG") != nullptr;
+    return on;
+}
+void trace_box(const char* what, int pair, const std::array<Interval, 4>& b,
+               const char* extra = "") {
+    if (!debugging()) return;
+    std::fprintf(
+        stderr,
+        "bake: pair %d %s u0=[%.17g,%.17g] u1=[%.17g,%.17g] u2=[%.17g,%.17g] u3=[%.17g,%.17g] %s\n",
+        pair, what, b[0].lo, b[0].hi, b[1].lo, b[1].hi, b[2].lo, b[2].hi, b[3].lo, b[3].hi, extra);
+}
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A deterministic jitter in [-1, 1] from a box's bits: split points move off
+// symmetric values without making the bake irreproducible.
+double jitter(const Box& b, uint64_t salt) {
+    uint64_t h = 0x9e3779b97f4a7c15ull ^ salt;
+    for (const Interval& x : b) {
+        uint64_t v;
+        std::memcpy(&v, &x.lo, 8);
+        h = (h ^ v) * 0xff51afd7ed558ccdull;
+        h ^= h >> 33;
+    }
+    return double(h >> 11) * 0x1p-53 * 2.0 - 1.0;
+}
+
+double split_point(Interval x, double j) {
+    const double m = x.lo + (x.hi - x.lo) * (0.5 + 0.125 * j);
+    return std::clamp(m, x.lo, x.hi);
+}
+
+// ---------------------------------------------------------------- per pair
+
+struct Crossing {
+    int var = 0;       // the face's variable
+    double value = 0;  // its value there (exact)
+    Box box{};         // certified to hold exactly one curve point
+    uint8_t faces = 0; // the box faces it lies on: bit 2 * var + (0 lo, 1 hi)
+    int node = -1;     // merged crossing (after linking)
+};
+
+struct AcceptedBox {
+    Box box{};
+    uint8_t mask = 0; // regular variables (condition 6)
+    std::vector<Crossing> crossings;
+    int retries = 0;
+};
+
+// One arc of the curve inside one box, from crossing c0 to crossing c1 of it.
+struct Arc {
+    int box = 0, c0 = 0, c1 = 0;
+};
+
+// A piece: a chain of arcs of one pair, in order; closed if it is a cycle.
+struct Piece {
+    int pair = 0;
+    std::vector<Arc> arcs;
+    bool closed = false;
+    // For open pieces: the 3D points (scaled) and the patch edge of each end.
+    std::array<std::array<double, 3>, 2> end_point{};
+    std::array<int, 2> end_var{-1, -1};
+    std::array<int, 2> link{-1, -1};     // linked piece at each end
+    std::array<int, 2> link_end{-1, -1}; // which end of it
+    bool reversed = false;
+    std::vector<AcceptedBox>* boxes = nullptr;
+};
+
+struct PairWork {
+    int k = 0;
+    std::vector<AcceptedBox> boxes;
+    std::vector<Piece> pieces;
+    bool failed = false;
+};
+
+class PairBaker {
+  public:
+    PairBaker(const Module& m, const Options& o, int k, double fscale, Stats& st,
+              std::vector<Diagnostic>& diags)
+        : m_(m), o_(o), k_(k), fscale_(fscale), st_(st), diags_(diags) {
+        const PairDesc& p = m.pairs[k];
+        const PatchDesc& a = m.patches[p.a];
+        const PatchDesc& b = m.patches[p.b];
+        for (int i = 0; i < 2; ++i) {
+            domain_[i] = Interval(a.lo[i], a.hi[i]);
+            domain_[2 + i] = Interval(b.lo[i], b.hi[i]);
+            periodic_[i] = a.periodic[i];
+            periodic_[2 + i] = b.periodic[i];
+        }
+        deadline_ = Clock::now() +
+                    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                        o.pair_time_limit_s > 0 ? o.pair_time_limit_s : 1e9));
+    }
+
+    const Box& domain() const { return domain_; }
+    bool periodic(int j) const { return periodic_[j]; }
+
+    void FJ(const Box& b, Interval F[3], Interval J[3][4]) const {
+        m_.kernels.pair_FJ_iv(k_, b.data(), F, J);
+        for (int i = 0; i < 3; ++i) {
+            F[i] = scaled(F[i]);
+            for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
+        }
+    }
+    void F(const Box& b, Interval F[3]) const {
+        m_.kernels.pair_F_iv(k_, b.data(), F);
+        for (int i = 0; i < 3; ++i) F[i] = scaled(F[i]);
+    }
+    void D2(const Box& b, Interval H[3][4][4]) const {
+        m_.kernels.pair_D2_iv(k_, b.data(), H);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 4; ++j)
+                for (int l = 0; l < 4; ++l) H[i][j][l] = scaled(H[i][j][l]);
+    }
+    // Point F and J (scaled), round to nearest.
+    void FJ_point(const double u[4], double F[3], double J[3][4]) const {
+        NearestScope nearest;
+        m_.kernels.pair_FJ(k_, u, F, J);
+        for (int i = 0; i < 3; ++i) {
+            F[i] *= fscale_;
+            for (int j = 0; j < 4; ++j) J[i][j] *= fscale_;
+        }
+    }
+    bool timed_out() const { return Clock::now() > deadline_; }
+
+    // Stages 2 and 3; false when the pair ended in a diagnostic.
+    bool curves(const std::vector<Box>& seeds, PairWork& work);
+
+    void diagnose(const Box& b, std::string condition, std::string advice) {
+        Diagnostic d;
+        d.pair = k_;
+        d.patch_a = m_.patches[m_.pairs[k_].a].name;
+        d.patch_b = m_.patches[m_.pairs[k_].b].name;
+        d.box = b;
+        d.condition = std::move(condition);
+        d.advice = std::move(advice);
+        pending_.push_back(std::move(d));
+    }
+    // Attempts: a failure of the face searches or of linking may come from
+    // where the split planes fell (a curve tangent to a face); the pair is
+    // then baked again with other split points. Diagnostics of an attempt
+    // are kept back until it is known to be the last one.
+    void start_attempt(uint64_t salt) {
+        salt_ = salt;
+        retryable_ = false;
+        pending_.clear();
+    }
+    void mark_retryable() { retryable_ = true; }
+    bool retryable() const { return retryable_; }
+    void flush() {
+        for (auto& d : pending_) diags_.push_back(std::move(d));
+        pending_.clear();
+    }
+    // Names why a box did not resolve, from the geometry at its centre.
+    void diagnose_unresolved(const Box& hull, const Box& sample, const char* budget);
+
+  private:
+    Interval scaled(Interval x) const { return {x.lo * fscale_, x.hi * fscale_}; }
+    uint8_t regular_mask(const Interval J[3][4]) const;
+    int split_dim(const Box& b, const Interval J[3][4]) const;
+    bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
+                   std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
+    bool face_search(const Box& b, int j, int side, std::vector<Crossing>& out);
+
+  public:
+    std::array<double, 4> tangent(const Box& x) const;
+    int enters(const Crossing& c) const;
+
+  private:
+    bool krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty) const;
+
+    const Module& m_;
+    const Options& o_;
+    int k_;
+    double fscale_;
+    Stats& st_;
+    std::vector<Diagnostic>& diags_;
+    Box domain_{};
+    std::array<bool, 4> periodic_{};
+    Clock::time_point deadline_;
+    uint64_t salt_ = 0;
+    bool retryable_ = false;
+    std::vector<Diagnostic> pending_;
+};
+
+uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
+    uint8_t mask = 0;
+    for (int i = 0; i < 4; ++i)
+        if (regularity(drop_column(J, i)).regular) mask |= uint8_t(1u << i);
+    return mask;
+}
+
+int PairBaker::split_dim(const Box& b, const Interval J[3][4]) const {
+    int best = 0;
+    double best_s = -1;
+    for (int j = 0; j < 4; ++j) {
+        const double w = width(b[j]);
+        if (!(w > 0)) continue;
+        double g = 0;
+        for (int i = 0; i < 3; ++i) g = std::fmax(g, mag(J[i][j]));
+        // An unbounded or NaN derivative: split that side first.
+        const double s = std::isfinite(g) ? w * std::fmax(g, 1e-300) : INFINITY;
+        if (s > best_s) best_s = s, best = j;
+    }
+    return best;
+}
+
+// Stage 2: conditions 5 and 6 over a stack of boxes.
+bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
+                          std::vector<Box>& unresolved, uint64_t& visited, int& max_depth) {
+    RoundingGuard rounding;
+    // Unresolved boxes at the depth limit beyond this many mean an area of
+    // tangency or coincidence: stop at once rather than exhaust the budget.
+    constexpr size_t unresolved_stop = 64;
+    while (!stack.empty()) {
+        auto [b, depth] = stack.back();
+        stack.pop_back();
+        ++visited;
+        max_depth = std::max(max_depth, depth);
+        if (visited > o_.max_boxes || timed_out() || unresolved.size() >= unresolved_stop) {
+            unresolved.push_back(b);
+            for (auto& s : stack) unresolved.push_back(s.first);
+            return false;
+        }
+        Interval Fv[3], J[3][4];
+        FJ(b, Fv, J);
+        if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) continue;
+        const uint8_t mask = regular_mask(J);
+        if ((mask & 3) && (mask & 12)) {
+            AcceptedBox a;
+            a.box = b;
+            a.mask = mask;
+            out.push_back(std::move(a));
+            continue;
+        }
+        if (depth >= o_.max_depth) {
+            unresolved.push_back(b);
+            continue;
+        }
+        const int d = split_dim(b, J);
+        const double s = split_point(b[d], jitter(b, salt_ * 7919 + uint64_t(depth)));
+        Box lo = b, hi = b;
+        lo[d].hi = s;
+        hi[d].lo = s;
+        stack.push_back({hi, depth + 1});
+        stack.push_back({lo, depth + 1});
+    }
+    return unresolved.empty();
+}
+
+// One Krawczyk step on face box x (variable j fixed): K over the three free
+// variables. inside: K lies in the interior of x (a unique root in x);
+// empty: K misses x (no root).
+bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty) const {
+    Interval Fv[3], J[3][4];
+    FJ(x, Fv, J);
+    inside = empty = false;
+    if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
+        empty = true;
+        return true;
+    }
+    const Regularity R = regularity(drop_column(J, j));
+    if (!R.regular) return false;
+    Box xm = x;
+    int free[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != j) free[n++] = i;
+    Vec3 d;
+    for (int i = 0; i < 3; ++i) {
+        const double mi = mid(x[free[i]]);
+        xm[free[i]] = Interval(mi);
+        d[i] = x[free[i]] - Interval(mi);
+    }
+    Interval Fm[3];
+    F(xm, Fm);
+    const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+    const Vec3 Ed = mul(R.E, d);
+    inside = true;
+    for (int i = 0; i < 3; ++i) {
+        K[i] = xm[free[i]] - CF[i] + Ed[i];
+        if (is_nan(K[i])) return false;
+        const Interval X = x[free[i]];
+        if (K[i].hi < X.lo || K[i].lo > X.hi) empty = true;
+        if (!(K[i].lo > X.lo && K[i].hi < X.hi)) inside = false;
+    }
+    if (empty) inside = false;
+    return true;
+}
+
+// Stage 3, one face: every crossing of the curve with {u_j = c} on the face
+// of box b, each certified unique in its own small box. The search runs over
+// the face inflated by a hair (and each sub-box inflated by a little), so a
+// crossing on an edge or corner of the face, or on a split line of the
+// search, is still certified; crossings entirely outside the face are
+// dropped, and those that straddle its border are marked as lying on the
+// neighbouring faces too (`faces`). False when the face could not be
+// resolved within the budget.
+bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>& out) {
+    int free[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != j) free[n++] = i;
+    const double c = side ? b[j].hi : b[j].lo;
+    Box face = b;
+    face[j] = Interval(c);
+    for (int i = 0; i < 3; ++i) {
+        const double d = 1e-9 * width(domain_[free[i]]);
+        face[free[i]] = Interval(-(d - face[free[i]].lo), face[free[i]].hi + d);
+    }
+    std::vector<std::pair<Box, int>> stack{{face, 0}};
+    int steps = 0;
+    while (!stack.empty()) {
+        auto [x0, depth] = stack.back();
+        stack.pop_back();
+        if (++steps > 4096 || timed_out()) return false;
+        Box x = x0;
+        for (int i = 0; i < 3; ++i) {
+            const double e = 0.02 * width(x[free[i]]);
+            x[free[i]] = Interval(-(e - x[free[i]].lo), x[free[i]].hi + e);
+        }
+        Vec3 K;
+        bool inside = false, empty = false;
+        const bool ok = krawczyk_face(x, j, K, inside, empty);
+        if (ok && empty) continue;
+        if (ok && inside) {
+            // Unique root in x, and it lies in K. Refine with epsilon
+            // inflation: Y inflated, K(Y) strictly inside Y proves the root
+            // (the same one: Y is inside x) lies in K(Y).
+            Box y = x;
+            for (int i = 0; i < 3; ++i) y[free[i]] = K[i];
+            for (int it = 0; it < 40; ++it) {
+                double w = 0;
+                for (int i = 0; i < 3; ++i)
+                    w = std::fmax(w, width(y[free[i]]) / std::fmax(1.0, width(domain_[free[i]])));
+                if (w <= 1e-13) break;
+                Box yi = y;
+                for (int i = 0; i < 3; ++i) {
+                    Interval& v = yi[free[i]];
+                    const double e = 0.1 * width(v) + 4 * std::fabs(mid(v)) * 0x1p-52 + 1e-300;
+                    v = intersect(Interval(-(e - v.lo), v.hi + e), x[free[i]]);
+                }
+                Vec3 K2;
+                bool in2 = false, em2 = false;
+                if (!krawczyk_face(yi, j, K2, in2, em2) || !in2) break;
+                double before = 0, after = 0;
+                for (int i = 0; i < 3; ++i) {
+                    before = std::fmax(before, width(y[free[i]]));
+                    after = std::fmax(after, width(K2[i]));
+                }
+                for (int i = 0; i < 3; ++i) y[free[i]] = K2[i];
+                if (!(after < 0.7 * before)) break;
+            }
+            Crossing cr;
+            cr.var = j;
+            cr.value = c;
+            cr.box = y;
+            cr.faces = uint8_t(1u << (2 * j + side));
+            bool outside = false;
+            for (int i = 0; i < 3; ++i) {
+                const int v = free[i];
+                const Interval yv = y[v], bv = b[v];
+                if (yv.hi < bv.lo || yv.lo > bv.hi) outside = true;
+                if (yv.lo <= bv.lo) cr.faces |= uint8_t(1u << (2 * v));
+                if (yv.hi >= bv.hi) cr.faces |= uint8_t(1u << (2 * v + 1));
+            }
+            if (!outside) out.push_back(cr);
+            continue;
+        }
+        // Contract if that helps, else split.
+        if (ok) {
+            bool contracted = false;
+            Box y = x0;
+            for (int i = 0; i < 3; ++i) {
+                const Interval v = intersect(K[i], x0[free[i]]);
+                if (is_nan(v)) {
+                    contracted = false;
+                    break;
+                }
+                if (width(v) < 0.5 * width(x0[free[i]])) contracted = true;
+                y[free[i]] = v;
+            }
+            bool degenerate = false;
+            for (int i = 0; i < 3; ++i) degenerate |= !(width(y[free[i]]) > 0);
+            if (contracted && !degenerate) {
+                if (depth + 1 > o_.max_face_depth * 2) return false;
+                stack.push_back({y, depth + 1});
+                continue;
+            }
+        }
+        if (depth >= o_.max_face_depth) return false;
+        Interval Fv[3], J[3][4];
+        FJ(x0, Fv, J);
+        int d = free[0];
+        double best = -1;
+        for (int i = 0; i < 3; ++i) {
+            double g = 0;
+            for (int r = 0; r < 3; ++r) g = std::fmax(g, mag(J[r][free[i]]));
+            const double s = width(x0[free[i]]) * (std::isfinite(g) ? std::fmax(g, 1e-300) : 1e300);
+            if (s > best) best = s, d = free[i];
+        }
+        const double s = split_point(x0[d], jitter(x0, salt_ * 7919 + 77 + uint64_t(depth)));
+        Box lo = x0, hi = x0;
+        lo[d].hi = s;
+        hi[d].lo = s;
+        stack.push_back({hi, depth + 1});
+        stack.push_back({lo, depth + 1});
+    }
+    return true;
+}
+
+// The curve's tangent at u: the null vector of the 3x4 Jacobian, t_k =
+// (-1)^k det D_{-u_k}F (point arithmetic; only its signs are used, and only
+// where they are clear).
+std::array<double, 4> PairBaker::tangent(const Box& x) const {
+    double u[4];
+    for (int i = 0; i < 4; ++i) u[i] = mid(x[i]);
+    double Fv[3], J[3][4];
+    FJ_point(u, Fv, J);
+    NearestScope nearest;
+    std::array<double, 4> t{};
+    for (int k = 0; k < 4; ++k) {
+        double m[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0, c = 0; j < 4; ++j)
+                if (j != k) m[i][c++] = J[i][j];
+        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        t[k] = (k % 2 ? -1.0 : 1.0) * det;
+    }
+    return t;
+}
+
+// A crossing on more than one face of a box (an edge or a corner) is an end
+// of an arc in the box only if the curve enters the box there: one of +-t
+// points inwards through every face it lies on. 1: enters, 0: only touches,
+// -1: cannot tell (the tangent runs along a face).
+int PairBaker::enters(const Crossing& c) const {
+    const std::array<double, 4> t = tangent(c.box);
+    const double tn = std::fabs(t[0]) + std::fabs(t[1]) + std::fabs(t[2]) + std::fabs(t[3]);
+    bool plus = true, minus = true;
+    for (int v = 0; v < 4; ++v)
+        for (int side = 0; side < 2; ++side) {
+            if (!(c.faces & (1u << (2 * v + side)))) continue;
+            const double inward = side == 0 ? t[v] : -t[v];
+            if (!(std::fabs(inward) > 1e-7 * tn)) return -1;
+            plus &= inward > 0;
+            minus &= inward < 0;
+        }
+    return (plus || minus) ? 1 : 0;
+}
+
+void PairBaker::diagnose_unresolved(const Box& hull, const Box& sample, const char* budget) {
+    double u[4];
+    for (int i = 0; i < 4; ++i) u[i] = mid(sample[i]);
+    double Fv[3], J[3][4];
+    FJ_point(u, Fv, J);
+    auto cross = [](const double* a, const double* b, double* r) {
+        r[0] = a[1] * b[2] - a[2] * b[1];
+        r[1] = a[2] * b[0] - a[0] * b[2];
+        r[2] = a[0] * b[1] - a[1] * b[0];
+    };
+    auto norm = [](const double* a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); };
+    double ca[4][3];
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 3; ++i) ca[j][i] = J[i][j];
+    double na[3], nb[3], nn[3];
+    cross(ca[0], ca[1], na);
+    cross(ca[2], ca[3], nb);
+    cross(na, nb, nn);
+    const double sa = norm(na) / std::fmax(norm(ca[0]) * norm(ca[1]), 1e-300);
+    const double sb = norm(nb) / std::fmax(norm(ca[2]) * norm(ca[3]), 1e-300);
+    const double angle = norm(nn) / std::fmax(norm(na) * norm(nb), 1e-300);
+    const PairDesc& p = m_.pairs[k_];
+    const std::string A = m_.patches[p.a].name, B = m_.patches[p.b].name;
+    if (sa < 1e-4 || sb < 1e-4) {
+        const std::string which = sa < sb ? A : B;
+        diagnose(hull, "singular parameterization",
+                 "the intersection curve runs through a singular point of patch " + which +
+                     " (a pole, or an edge collapsed to a point, such as a sphere's pole or a "
+                     "revolved profile touching the axis); move or rotate the operand so the "
+                     "curve misses that point, or build the surface without one (cubesphere, "
+                     "the five-patch cylinder caps)");
+    } else if (angle < 1e-3) {
+        diagnose(hull, "tangency",
+                 "the surfaces of " + A + " and " + B +
+                     " touch tangentially or coincide here, so the curve is not isolated; move "
+                     "or resize one operand so that they cross at an angle (or not at all)");
+    } else {
+        diagnose(hull, budget,
+                 "the curve could not be isolated within the bake's limits (ill-conditioned "
+                 "surfaces near each other); raise the limits (--max-depth, --max-boxes, the "
+                 "time limit) or separate the surfaces");
+    }
+}
+
+bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
+    std::vector<std::pair<Box, int>> stack;
+    for (const Box& s : seeds) stack.push_back({s, 0});
+    std::vector<Box> unresolved;
+    uint64_t visited = 0;
+    int max_depth = 0;
+    auto unresolved_diag = [&](const char* what) {
+        Box all = unresolved[0];
+        for (const Box& u : unresolved)
+            for (int i = 0; i < 4; ++i) all[i] = hull(all[i], u[i]);
+        diagnose_unresolved(all, unresolved[0], what);
+    };
+    std::vector<AcceptedBox>& boxes = work.boxes;
+    bool ok = subdivide(std::move(stack), boxes, unresolved, visited, max_depth);
+    st_.boxes_visited += visited;
+    st_.max_depth_reached = std::max(st_.max_depth_reached, max_depth);
+    if (!ok) {
+        unresolved_diag(visited > o_.max_boxes ? "box budget exhausted"
+                        : timed_out()          ? "time limit"
+                                               : "depth limit");
+        return false;
+    }
+    // Stage 3: crossings of every face; failed boxes are split and retried.
+    RoundingGuard rounding;
+    std::vector<AcceptedBox> done;
+    for (int round = 0; !boxes.empty(); ++round) {
+        std::vector<std::pair<Box, int>> retry;
+        for (AcceptedBox& a : boxes) {
+            bool good = true;
+            for (int j = 0; j < 4 && good; ++j)
+                for (int side = 0; side < 2 && good; ++side)
+                    good = face_search(a.box, j, side, a.crossings);
+            const bool faces_ok = good;
+            // A crossing on an edge is found on each face of it: merge them,
+            // then keep edge and corner crossings only where the curve enters.
+            if (good) {
+                std::vector<Crossing> merged;
+                for (const Crossing& c : a.crossings) {
+                    bool dup = false;
+                    for (Crossing& m : merged) {
+                        bool overlap = true;
+                        for (int i = 0; i < 4; ++i)
+                            overlap &= !(c.box[i].hi < m.box[i].lo || c.box[i].lo > m.box[i].hi);
+                        if (overlap) {
+                            m.faces |= c.faces;
+                            dup = true;
+                            break;
+                        }
+                    }
+                    if (!dup) merged.push_back(c);
+                }
+                a.crossings.clear();
+                for (const Crossing& c : merged) {
+                    if (std::popcount(unsigned(c.faces)) == 1) {
+                        a.crossings.push_back(c);
+                        continue;
+                    }
+                    const int e = enters(c);
+                    if (e < 0) good = false;
+                    if (e == 1) a.crossings.push_back(c);
+                }
+                good = good && a.crossings.size() % 2 == 0;
+            }
+            if (good) {
+                if (a.crossings.empty())
+                    ++st_.false_boxes;
+                else
+                    done.push_back(std::move(a));
+                continue;
+            }
+            if (debugging()) {
+                char extra[128];
+                std::snprintf(extra, sizeof extra, "faces_ok=%d crossings=%zu round=%d",
+                              int(faces_ok), a.crossings.size(), round);
+                trace_box("box retry", k_, a.box, extra);
+            }
+            if (round >= 6 || timed_out()) {
+                unresolved.push_back(a.box);
+                continue;
+            }
+            // Split across the box's widest scaled side, off-centre.
+            Interval Fv[3], J[3][4];
+            FJ(a.box, Fv, J);
+            const int d = split_dim(a.box, J);
+            const double s =
+                split_point(a.box[d], jitter(a.box, salt_ * 7919 + 1000 + uint64_t(round)));
+            Box lo = a.box, hi = a.box;
+            lo[d].hi = s;
+            hi[d].lo = s;
+            retry.push_back({lo, o_.max_depth - 8});
+            retry.push_back({hi, o_.max_depth - 8});
+        }
+        boxes.clear();
+        if (!unresolved.empty()) {
+            unresolved_diag("face crossings unresolved");
+            mark_retryable();
+            return false;
+        }
+        if (retry.empty()) break;
+        uint64_t v2 = 0;
+        int d2 = 0;
+        if (!subdivide(std::move(retry), boxes, unresolved, v2, d2)) {
+            st_.boxes_visited += v2;
+            unresolved_diag("face crossings unresolved");
+            mark_retryable();
+            return false;
+        }
+        st_.boxes_visited += v2;
+    }
+    boxes = std::move(done);
+    st_.boxes_accepted += boxes.size();
+    return true;
+}
+
+// ---------------------------------------------------------------- linking
+
+struct UnionFind {
+    std::vector<int> p;
+    explicit UnionFind(size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+    int find(int x) {
+        while (p[x] != x) x = p[x] = p[p[x]];
+        return x;
+    }
+    void unite(int a, int b) { p[find(a)] = find(b); }
+};
+
+// The variable of a non-periodic domain bound (a patch edge) the crossing
+// lies on, as a face of its box; -1 if none.
+int edge_var(const PairBaker& pb, const Box& bx, const Crossing& c) {
+    const Box& dom = pb.domain();
+    for (int v = 0; v < 4; ++v) {
+        if (pb.periodic(v)) continue;
+        if (((c.faces >> (2 * v)) & 1) && bx[v].lo == dom[v].lo) return v;
+        if (((c.faces >> (2 * v + 1)) & 1) && bx[v].hi == dom[v].hi) return v;
+    }
+    return -1;
+}
+
+// Merges crossings shared by neighbouring boxes (and across periodic seams)
+// into nodes, builds the arcs of each box and chains them into pieces.
+bool link_pair(PairBaker& pb, PairWork& w) {
+    struct Ref {
+        int box, idx;
+    };
+    std::vector<Ref> refs;
+    for (int b = 0; b < int(w.boxes.size()); ++b)
+        for (int i = 0; i < int(w.boxes[b].crossings.size()); ++i) refs.push_back({b, i});
+    auto cr = [&](const Ref& r) -> Crossing& { return w.boxes[r.box].crossings[r.idx]; };
+    const Box& dom = pb.domain();
+    // Crossings found from two sides of a face (or across a periodic seam,
+    // where the hi plane is the lo plane) are one node: their certified boxes
+    // overlap. Sorted by u0 and swept, so only near ones are compared.
+    auto image = [&](const Crossing& c, int v) {
+        // The crossing's box moved by one period in v, towards the domain.
+        Box b = c.box;
+        const double period = dom[v].hi - dom[v].lo;
+        if (c.box[v].lo <= dom[v].lo)
+            b[v] = Interval(b[v].lo + period, b[v].hi + period);
+        else if (c.box[v].hi >= dom[v].hi)
+            b[v] = Interval(b[v].lo - period, b[v].hi - period);
+        return b;
+    };
+    auto overlap4 = [](const Box& x, const Box& y) {
+        for (int i = 0; i < 4; ++i)
+            if (x[i].hi < y[i].lo || x[i].lo > y[i].hi) return false;
+        return true;
+    };
+    UnionFind uf(refs.size());
+    std::vector<std::pair<Box, int>> keyed; // each crossing and its periodic images
+    for (int r = 0; r < int(refs.size()); ++r) {
+        const Crossing& c = cr(refs[r]);
+        keyed.push_back({c.box, r});
+        for (int v = 0; v < 4; ++v)
+            if (pb.periodic(v) && (c.box[v].lo <= dom[v].lo || c.box[v].hi >= dom[v].hi))
+                keyed.push_back({image(c, v), r});
+    }
+    std::sort(keyed.begin(), keyed.end(),
+              [](const auto& x, const auto& y) { return x.first[0].lo < y.first[0].lo; });
+    for (size_t i = 0; i < keyed.size(); ++i)
+        for (size_t j = i + 1; j < keyed.size() && keyed[j].first[0].lo <= keyed[i].first[0].hi;
+             ++j)
+            if (refs[keyed[i].second].box != refs[keyed[j].second].box &&
+                overlap4(keyed[i].first, keyed[j].first))
+                uf.unite(keyed[i].second, keyed[j].second);
+    std::map<int, int> node_of_root;
+    std::vector<int> node_size;
+    std::vector<bool> node_boundary;
+    for (int r = 0; r < int(refs.size()); ++r) {
+        const int root = uf.find(r);
+        auto [it, fresh] = node_of_root.try_emplace(root, int(node_size.size()));
+        if (fresh) {
+            node_size.push_back(0);
+            node_boundary.push_back(false);
+        }
+        Crossing& c = cr(refs[r]);
+        c.node = it->second;
+        ++node_size[c.node];
+        // On a patch edge: a face of the box that is a non-periodic domain bound.
+        const Box& bx = w.boxes[refs[r].box].box;
+        for (int v = 0; v < 4; ++v) {
+            if (pb.periodic(v)) continue;
+            if (((c.faces >> (2 * v)) & 1) && bx[v].lo == dom[v].lo) node_boundary[c.node] = true;
+            if (((c.faces >> (2 * v + 1)) & 1) && bx[v].hi == dom[v].hi)
+                node_boundary[c.node] = true;
+        }
+    }
+    // Arcs: in a box the curve is a graph over any regular variable p, so its
+    // crossings sorted by u_p pair up consecutively into arcs.
+    std::vector<Arc> arcs;
+    for (int b = 0; b < int(w.boxes.size()); ++b) {
+        AcceptedBox& a = w.boxes[b];
+        const int p = std::countr_zero(unsigned(a.mask));
+        std::vector<int> order(a.crossings.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::sort(order.begin(), order.end(), [&](int x, int y) {
+            return mid(a.crossings[x].box[p]) < mid(a.crossings[y].box[p]);
+        });
+        for (size_t i = 0; i + 1 < order.size(); i += 2)
+            arcs.push_back({b, order[i], order[i + 1]});
+    }
+    const int nodes = int(node_size.size());
+    std::vector<std::vector<std::pair<int, int>>> inc(nodes); // (arc, end)
+    for (int i = 0; i < int(arcs.size()); ++i) {
+        inc[w.boxes[arcs[i].box].crossings[arcs[i].c0].node].push_back({i, 0});
+        inc[w.boxes[arcs[i].box].crossings[arcs[i].c1].node].push_back({i, 1});
+    }
+    for (int n = 0; n < nodes; ++n) {
+        const size_t want = node_boundary[n] ? 1 : 2;
+        if (inc[n].size() != want) {
+            const Crossing* c = nullptr;
+            for (auto& a : w.boxes)
+                for (auto& x : a.crossings)
+                    if (x.node == n) c = &x;
+            pb.diagnose(c->box, "inconsistent crossings",
+                        "a curve crossing was found by " + std::to_string(inc[n].size()) +
+                            " arc(s) instead of " + std::to_string(want) +
+                            "; this points at a near-tangency or a bake defect: separate the "
+                            "surfaces or raise --max-depth");
+            pb.mark_retryable();
+            return false;
+        }
+    }
+    // Chain arcs into pieces: open ones from boundary nodes first, then cycles.
+    std::vector<bool> used(arcs.size(), false);
+    auto walk = [&](int arc, int from_end, Piece& piece) {
+        int a = arc, e = from_end;
+        while (true) {
+            used[a] = true;
+            Arc x = arcs[a];
+            if (e == 1) std::swap(x.c0, x.c1);
+            piece.arcs.push_back(x);
+            const int node = w.boxes[x.box].crossings[x.c1].node;
+            int next = -1, next_end = 0;
+            for (auto [na, ne] : inc[node])
+                if (na != a) next = na, next_end = ne;
+            if (next < 0 || used[next]) {
+                piece.closed = next >= 0;
+                return;
+            }
+            a = next;
+            e = next_end;
+        }
+    };
+    for (int n = 0; n < nodes; ++n)
+        if (node_boundary[n] && !used[inc[n][0].first]) {
+            Piece p;
+            p.pair = w.k;
+            walk(inc[n][0].first, inc[n][0].second, p);
+            w.pieces.push_back(std::move(p));
+        }
+    for (int i = 0; i < int(arcs.size()); ++i)
+        if (!used[i]) {
+            Piece p;
+            p.pair = w.k;
+            walk(i, 0, p);
+            w.pieces.push_back(std::move(p));
+        }
+    return true;
+}
+
+// ---------------------------------------------------------------- stage 4-5
+
+struct Run {
+    int var = 0;
+    double lo = 0, hi = 0;
+    std::vector<int> boxes;                       // boxes of the run's arcs
+    std::vector<std::pair<double, double>> range; // each arc's u_p range (hull of its crossings)
+};
+
+class RegionBaker {
+  public:
+    RegionBaker(PairBaker& pb, const Options& o, const std::vector<AcceptedBox>& boxes)
+        : pb_(pb), o_(o), boxes_(boxes) {}
+
+    // Convergence regions for one run, appended to out; false on failure.
+    bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
+
+  private:
+    bool find_regions(const Run& run, double lo, double hi, int depth,
+                      std::vector<curve::ConvergenceRegion>& out);
+    bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
+                     int depth);
+    bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
+    bool enclose_curve(const Run& run, Interval I, Vec3& G);
+    std::array<double, 3> start_point(const Run& run, double c);
+    Box box_of(int var, Interval I, const Vec3& dep) const {
+        Box b;
+        b[var] = I;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != var) b[i] = dep[n++];
+        return b;
+    }
+
+    PairBaker& pb_;
+    const Options& o_;
+    const std::vector<AcceptedBox>& boxes_;
+    uint64_t regions_ = 0;
+};
+
+std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
+    const int p = run.var;
+    // The arc holding c; a linear guess between its crossings, then Newton.
+    size_t best = 0;
+    double best_d = INFINITY;
+    for (size_t i = 0; i < run.boxes.size(); ++i) {
+        const auto [a, b] = run.range[i];
+        const double d = c < a ? a - c : c > b ? c - b : 0.0;
+        if (d < best_d) best_d = d, best = i;
+    }
+    const Box& bx = boxes_[run.boxes[best]].box;
+    double u[4];
+    for (int i = 0; i < 4; ++i) u[i] = mid(bx[i]);
+    u[p] = c;
+    for (int it = 0; it < 12; ++it) {
+        double F[3], J[3][4];
+        pb_.FJ_point(u, F, J);
+        NearestScope nearest;
+        int dep[3], n = 0;
+        for (int i = 0; i < 4; ++i)
+            if (i != p) dep[n++] = i;
+        double h0, h1, h2;
+        curve::cramer3(J[0][dep[0]], J[0][dep[1]], J[0][dep[2]], J[1][dep[0]], J[1][dep[1]],
+                       J[1][dep[2]], J[2][dep[0]], J[2][dep[1]], J[2][dep[2]], F[0], F[1], F[2], h0,
+                       h1, h2);
+        if (!std::isfinite(h0 + h1 + h2)) break;
+        u[dep[0]] -= h0;
+        u[dep[1]] -= h1;
+        u[dep[2]] -= h2;
+        if (std::fabs(h0) + std::fabs(h1) + std::fabs(h2) < 1e-15) break;
+    }
+    std::array<double, 3> s;
+    for (int i = 0, n = 0; i < 4; ++i)
+        if (i != p) s[n++] = u[i];
+    return s;
+}
+
+// G: every curve point with u_p in I. Each of the run's boxes whose arc
+// can reach I is contracted on its own (each is regular, their hull need
+// not be) by Krawczyk's operator, which keeps every root of the box it is
+// applied to; G is the hull of what remains.
+bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
+    const int p = run.var;
+    bool any = false;
+    for (size_t i = 0; i < run.boxes.size(); ++i) {
+        const auto [a, b] = run.range[i];
+        if (b < I.lo || a > I.hi) continue;
+        const Box& bx = boxes_[run.boxes[i]].box;
+        const Interval Ib = intersect(I, bx[p]);
+        if (is_nan(Ib)) continue;
+        Vec3 X;
+        for (int j = 0, n = 0; j < 4; ++j)
+            if (j != p) X[n++] = bx[j];
+        bool empty = false;
+        for (int it = 0; it < 8 && !empty; ++it) {
+            Interval Fv[3], J[3][4];
+            pb_.FJ(box_of(p, Ib, X), Fv, J);
+            if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
+                empty = true;
+                break;
+            }
+            const Regularity R = regularity(drop_column(J, p));
+            if (!R.regular) break; // cannot be in an accepted box; keep X as is
+            Vec3 m, d;
+            for (int j = 0; j < 3; ++j) {
+                m[j] = Interval(mid(X[j]));
+                d[j] = X[j] - m[j];
+            }
+            Interval Fm[3];
+            pb_.F(box_of(p, Ib, m), Fm);
+            const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+            const Vec3 Ed = mul(R.E, d);
+            double before = 0, after = 0;
+            for (int j = 0; j < 3; ++j) {
+                const Interval n = intersect(m[j] - CF[j] + Ed[j], X[j]);
+                if (is_nan(n)) {
+                    empty = true;
+                    break;
+                }
+                before = std::fmax(before, width(X[j]));
+                after = std::fmax(after, width(n));
+                X[j] = n;
+            }
+            if (!(after < 0.9 * before)) break;
+        }
+        if (empty) continue;
+        if (!any)
+            G = X;
+        else
+            for (int j = 0; j < 3; ++j) G[j] = hull(G[j], X[j]);
+        any = true;
+    }
+    if (!any && debugging()) std::fprintf(stderr, "bake: enclose: no box holds the curve\n");
+    return any;
+}
+
+// The interval Kantorovich test over Newton images (paper section 4.2 and
+// appendix B, eq. 18-23), in the infinity norm: for every c in [lo, hi] and
+// x0 in the current box D (first the point s), with A = D_{-u_p}F(c, x0):
+//   ||F|| <= Fn, ||A^-1|| <= beta (regularity), h = A^-1 F in C F + E [-rho, rho]
+//   with rho = beta Fn, the image D1 = D - h, P0 = D1 + [-rho, rho],
+//   M = max_i sum_{j,l dependent} |d2F_i/du_j du_l| over P0,
+//   K = Fn beta^2 M < 1/2  => Newton from x0 converges to the unique root in
+//   the ball about x1, inside P0.
+// Uniqueness against the curve: D_{-u_p}F regular over hull(P0, G).
+bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<double, 3>& s) {
+    const int p = run.var;
+    const Interval I(lo, hi);
+    Vec3 D{Interval(s[0]), Interval(s[1]), Interval(s[2])};
+    double K_prev = INFINITY;
+    std::optional<Vec3> G;
+    for (int k = 0; k <= o_.max_images; ++k) {
+        Interval Fv[3], J[3][4];
+        pb_.FJ(box_of(p, I, D), Fv, J);
+        const Regularity R = regularity(drop_column(J, p));
+        if (!R.regular) {
+            if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
+                std::fprintf(stderr, "bake: prove [%.17g, %.17g] image %d: not regular\n", lo, hi,
+                             k);
+            return false;
+        }
+        // Kantorovich for G = C F (C the midpoint inverse, fixed): Newton on
+        // G is Newton on F step for step, and G's constants are those of a
+        // well-conditioned system (||DG^-1|| about 1), so the bound is not
+        // inflated by ||A^-1||^2.
+        const Vec3 Gv = mul(R.C, Vec3{Fv[0], Fv[1], Fv[2]});
+        const double Fn = norm_inf(Gv);
+        const double beta = 1.0 / -(R.e - 1.0); // 1 / (1 - ||E||), rounded up
+        const double rho = beta * Fn;
+        if (!std::isfinite(rho)) return false;
+        const Interval r(-rho, rho);
+        const Vec3 h = [&] {
+            Vec3 Er = mul(R.E, Vec3{r, r, r});
+            return Vec3{Gv[0] + Er[0], Gv[1] + Er[1], Gv[2] + Er[2]};
+        }();
+        Vec3 D1, P0;
+        for (int j = 0; j < 3; ++j) {
+            D1[j] = D[j] - h[j];
+            P0[j] = D1[j] + r;
+        }
+        Interval H[3][4][4];
+        pb_.D2(box_of(p, I, P0), H);
+        double M = 0;
+        for (int i = 0; i < 3; ++i) {
+            double row = 0;
+            for (int j = 0; j < 4; ++j)
+                for (int l = 0; l < 4; ++l) {
+                    if (j == p || l == p) continue;
+                    const Interval CH = Interval(R.C[i][0]) * H[0][j][l] +
+                                        Interval(R.C[i][1]) * H[1][j][l] +
+                                        Interval(R.C[i][2]) * H[2][j][l];
+                    row += mag(CH);
+                }
+            if (!(row <= M)) M = row;
+        }
+        const double K = Fn * beta * beta * M;
+        if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
+            std::fprintf(stderr,
+                         "bake: prove var %d [%.17g, %.17g] image %d: Fn %g beta %g M %g K %g\n", p,
+                         lo, hi, k, Fn, beta, M, K);
+        if (!std::isfinite(K)) return false;
+        if (K < 0.5) {
+            if (!G) {
+                Vec3 g;
+                if (!enclose_curve(run, I, g)) {
+                    if (debugging()) std::fprintf(stderr, "bake: no curve enclosure\n");
+                    return false;
+                }
+                G = g;
+            }
+            Vec3 S;
+            for (int j = 0; j < 3; ++j) S[j] = hull(P0[j], (*G)[j]);
+            Interval Fs[3], Js[3][4];
+            pb_.FJ(box_of(p, I, S), Fs, Js);
+            if (regularity(drop_column(Js, p)).regular) return true;
+            if (debugging()) std::fprintf(stderr, "bake: uniqueness hull not regular\n");
+        }
+        if (k > 0 && !(K < 0.95 * K_prev)) return false;
+        K_prev = K;
+        D = D1;
+    }
+    return false;
+}
+
+// The paper's convergence(): the same start point, the parameter interval
+// halved for the proof only, both halves proven.
+bool RegionBaker::convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
+                              int depth) {
+    if (pb_.timed_out()) return false;
+    if (prove(run, lo, hi, s)) return true;
+    if (depth >= 8) return false;
+    const double m = 0.5 * lo + 0.5 * hi;
+    if (!(m > lo && m < hi)) return false;
+    return convergence(run, lo, m, s, depth + 1) && convergence(run, m, hi, s, depth + 1);
+}
+
+// The paper's findConvergenceRegions(): a start point at the midpoint; if
+// convergence() fails, halves with their own start points.
+bool RegionBaker::find_regions(const Run& run, double lo, double hi, int depth,
+                               std::vector<curve::ConvergenceRegion>& out) {
+    if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
+    const double c = 0.5 * lo + 0.5 * hi;
+    const std::array<double, 3> s = start_point(run, c);
+    if (convergence(run, lo, hi, s, 0)) {
+        out.push_back({lo, hi, s});
+        return true;
+    }
+    if (depth >= o_.max_conv_depth || !(c > lo && c < hi)) {
+        if (debugging())
+            std::fprintf(stderr, "bake: no convergence region for var %d [%.17g, %.17g] depth %d\n",
+                         run.var, lo, hi, depth);
+        return false;
+    }
+    return find_regions(run, lo, c, depth + 1, out) && find_regions(run, c, hi, depth + 1, out);
+}
+
+bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out) {
+    RoundingGuard rounding;
+    return find_regions(run, run.lo, run.hi, 0, out);
+}
+
+// Stage 4: a piece's arcs cut into runs of one common regular variable.
+std::vector<Run> runs_of(const PairBaker& pb, const Piece& piece,
+                         const std::vector<AcceptedBox>& boxes) {
+    std::vector<Arc> arcs = piece.arcs;
+    const size_t n = arcs.size();
+    auto crossing = [&](const Arc& a, int end) -> const Crossing& {
+        return boxes[a.box].crossings[end ? a.c1 : a.c0];
+    };
+    auto seam_vars = [&](const Crossing& c) -> uint8_t {
+        return pb.periodic(c.var) &&
+                       (c.value == pb.domain()[c.var].lo || c.value == pb.domain()[c.var].hi)
+                   ? uint8_t(1u << c.var)
+                   : uint8_t(0);
+    };
+    // A cycle starts where the variable must change anyway.
+    if (piece.closed) {
+        size_t start = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const Arc& prev = arcs[(i + n - 1) % n];
+            const uint8_t m = boxes[prev.box].mask & boxes[arcs[i].box].mask &
+                              uint8_t(~seam_vars(crossing(arcs[i], 0)));
+            if (m == 0) {
+                start = i;
+                break;
+            }
+        }
+        std::rotate(arcs.begin(), arcs.begin() + long(start), arcs.end());
+    }
+    std::vector<Run> runs;
+    size_t i = 0;
+    while (i < n) {
+        uint8_t cand = boxes[arcs[i].box].mask;
+        size_t j = i + 1;
+        while (j < n) {
+            const uint8_t next =
+                cand & boxes[arcs[j].box].mask & uint8_t(~seam_vars(crossing(arcs[j], 0)));
+            if (next == 0) break;
+            cand = next;
+            ++j;
+        }
+        // Prefer the variable along which the run moves farthest: the other
+        // (dependent) variables then change least per unit of it, so a start
+        // point stays close to the curve over a longer stretch and the
+        // convergence regions are longer.
+        int var = std::countr_zero(unsigned(cand));
+        double best = -1;
+        for (int v = 0; v < 4; ++v) {
+            if (!(cand & (1u << v))) continue;
+            const double a = mid(crossing(arcs[i], 0).box[v]);
+            const double b = mid(crossing(arcs[j - 1], 1).box[v]);
+            const double s = std::fabs(b - a);
+            if (s > best) best = s, var = v;
+        }
+        Run r;
+        r.var = var;
+        const Interval first = crossing(arcs[i], 0).box[var];
+        const Interval last = crossing(arcs[j - 1], 1).box[var];
+        const bool up = mid(last) > mid(first);
+        // The inner end of each end crossing's interval: every value of the
+        // region then has its curve point inside the run's boxes.
+        const double a = up ? first.hi : first.lo;
+        const double b = up ? last.lo : last.hi;
+        r.lo = std::min(a, b);
+        r.hi = std::max(a, b);
+        for (size_t t = i; t < j; ++t) {
+            r.boxes.push_back(arcs[t].box);
+            const Interval x = crossing(arcs[t], 0).box[var], y = crossing(arcs[t], 1).box[var];
+            r.range.push_back({std::min(x.lo, y.lo), std::max(x.hi, y.hi)});
+        }
+        if (r.hi > r.lo) runs.push_back(std::move(r));
+        i = j;
+    }
+    // A cycle whose first and last runs continue each other (same variable,
+    // meeting at the start) is one run.
+    if (piece.closed && runs.size() > 1 && runs.front().var == runs.back().var) {
+        Run& f = runs.front();
+        const Run& l = runs.back();
+        if (l.hi == f.lo || l.lo == f.hi || std::fabs(l.hi - f.lo) < 1e-12 ||
+            std::fabs(l.lo - f.hi) < 1e-12) {
+            f.lo = std::min(f.lo, l.lo);
+            f.hi = std::max(f.hi, l.hi);
+            f.boxes.insert(f.boxes.begin(), l.boxes.begin(), l.boxes.end());
+            f.range.insert(f.range.begin(), l.range.begin(), l.range.end());
+            runs.pop_back();
+        }
+    }
+    return runs;
+}
+
+// ---------------------------------------------------------------- object
+
+struct Cell {
+    Interval u, v;
+    std::array<Interval, 3> p;
+};
+
+// Interval bounds of a patch on a grid of cells whose lines are jittered off
+// the symmetric values.
+std::vector<Cell> patch_cells(const Module& m, int patch, int n) {
+    RoundingGuard rounding;
+    const PatchDesc& d = m.patches[patch];
+    std::vector<double> us(n + 1), vs(n + 1);
+    for (int i = 0; i <= n; ++i) {
+        const double t = (i == 0 || i == n)
+                             ? double(i) / n
+                             : (i + 0.2 * jitter(Box{Interval(i), Interval(patch)}, 5)) / n;
+        us[i] = i == n ? d.hi[0] : d.lo[0] + (d.hi[0] - d.lo[0]) * t;
+        vs[i] = i == n ? d.hi[1] : d.lo[1] + (d.hi[1] - d.lo[1]) * t;
+    }
+    std::vector<Cell> cells;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            Cell c;
+            c.u = Interval(us[i], us[i + 1]);
+            c.v = Interval(vs[j], vs[j + 1]);
+            Interval P[3];
+            m.kernels.patch_eval_iv(patch, c.u, c.v, P);
+            for (int k = 0; k < 3; ++k) c.p[k] = P[k];
+            cells.push_back(c);
+        }
+    return cells;
+}
+
+bool overlap(const std::array<Interval, 3>& a, const std::array<Interval, 3>& b) {
+    for (int i = 0; i < 3; ++i)
+        if (!(a[i].hi >= b[i].lo && a[i].lo <= b[i].hi)) {
+            if (!is_nan(a[i]) && !is_nan(b[i])) return false;
+        }
+    return true;
+}
+
+// An adapter for curve_eval over the module's point kernels.
+struct ModuleKernel {
+    const Module* m;
+    void fj(uint32_t pair, const double* u, double* F, double (*J)[4]) const {
+        m->kernels.pair_FJ(int(pair), u, F, J);
+    }
+    void point(uint32_t pair, const double* u, double* P) const {
+        m->kernels.patch_eval(m->pairs[pair].a, u[0], u[1], P);
+    }
+};
+
+// Cross-pair linking: an open end of a piece on an edge of patch a (or b)
+// continues in a piece of the pair with the neighbouring patch of the same
+// solid, at the same 3D point.
+void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
+    struct End {
+        int work, piece, end;
+    };
+    std::vector<End> ends;
+    for (int w = 0; w < int(works.size()); ++w)
+        for (int p = 0; p < int(works[w].pieces.size()); ++p) {
+            const Piece& pc = works[w].pieces[p];
+            if (pc.closed) continue;
+            for (int e = 0; e < 2; ++e)
+                if (pc.end_var[e] >= 0) ends.push_back({w, p, e});
+        }
+    for (size_t i = 0; i < ends.size(); ++i) {
+        Piece& A = works[ends[i].work].pieces[ends[i].piece];
+        if (A.link[ends[i].end] >= 0) continue;
+        const PairDesc& pa = m.pairs[works[ends[i].work].k];
+        const bool on_a = A.end_var[ends[i].end] < 2;
+        int best = -1;
+        double best_d = tol;
+        for (size_t j = 0; j < ends.size(); ++j) {
+            if (j == i) continue;
+            Piece& B = works[ends[j].work].pieces[ends[j].piece];
+            if (B.link[ends[j].end] >= 0) continue;
+            const PairDesc& pb = m.pairs[works[ends[j].work].k];
+            if (pb.csg != pa.csg || (on_a != (B.end_var[ends[j].end] < 2))) continue;
+            const bool ok = on_a ? (pb.b == pa.b && pb.a != pa.a &&
+                                    m.patches[pb.a].solid == m.patches[pa.a].solid)
+                                 : (pb.a == pa.a && pb.b != pa.b &&
+                                    m.patches[pb.b].solid == m.patches[pa.b].solid);
+            if (!ok) continue;
+            const auto& x = A.end_point[ends[i].end];
+            const auto& y = B.end_point[ends[j].end];
+            const double d = std::fmax(std::fmax(std::fabs(x[0] - y[0]), std::fabs(x[1] - y[1])),
+                                       std::fabs(x[2] - y[2]));
+            if (d < best_d) best_d = d, best = int(j);
+        }
+        if (best < 0) continue;
+        Piece& B = works[ends[best].work].pieces[ends[best].piece];
+        A.link[ends[i].end] = int(best);
+        A.link_end[ends[i].end] = ends[best].end;
+        B.link[ends[best].end] = int(i);
+        B.link_end[ends[best].end] = ends[i].end;
+    }
+    // Links are stored as indices into `ends`; resolve them to (work, piece)
+    // below via the same table.
+    for (auto& w : works)
+        for (auto& p : w.pieces)
+            for (int e = 0; e < 2; ++e)
+                if (p.link[e] >= 0) {
+                    const End& o = ends[p.link[e]];
+                    p.link[e] = o.work * 65536 + o.piece; // packed (work, piece)
+                }
+}
+
+} // namespace
+
+Result bake(const Module& module, const Options& options) {
+    Result result;
+    std::vector<int> objects;
+    if (options.object >= 0)
+        objects.push_back(options.object);
+    else
+        for (int o = 0; o < int(module.objects.size()); ++o) objects.push_back(o);
+    const size_t total_pairs = module.pairs.size();
+    size_t pairs_done = 0;
+    for (int obj : objects) {
+        std::vector<int> pairs;
+        for (int k = 0; k < int(module.pairs.size()); ++k)
+            if (module.pairs[k].object == obj) pairs.push_back(k);
+        if (pairs.empty()) continue;
+        ObjectResult out;
+        out.object = obj;
+        out.name = obj < int(module.objects.size()) ? module.objects[obj] : std::to_string(obj);
+        Stats& st = out.stats;
+        st.pairs = pairs.size();
+        // Stage 1: cell bounds of every patch in a pair, the object's frame.
+        const auto t0 = Clock::now();
+        constexpr int grid = 4;
+        std::map<int, std::vector<Cell>> cells;
+        for (int k : pairs)
+            for (int p : {module.pairs[k].a, module.pairs[k].b})
+                if (!cells.count(p)) cells[p] = patch_cells(module, p, grid);
+        std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+        for (auto& [p, cs] : cells)
+            for (const Cell& c : cs)
+                for (int i = 0; i < 3; ++i)
+                    if (finite(c.p[i])) {
+                        lo[i] = std::fmin(lo[i], c.p[i].lo);
+                        hi[i] = std::fmax(hi[i], c.p[i].hi);
+                    }
+        double size = 0;
+        for (int i = 0; i < 3; ++i) size = std::fmax(size, hi[i] - lo[i]);
+        if (!(size > 0) || !std::isfinite(size)) size = 1.0;
+        out.curves.scale = size;
+        for (int i = 0; i < 3; ++i)
+            out.curves.origin[i] = std::isfinite(lo[i]) ? 0.5 * lo[i] + 0.5 * hi[i] : 0.0;
+        const double fscale = std::ldexp(1.0, -std::ilogb(size));
+        // Seeds: 4D cell pairs whose 3D bounds overlap.
+        std::vector<std::pair<int, std::vector<Box>>> seeded;
+        for (int k : pairs) {
+            const auto& ca = cells[module.pairs[k].a];
+            const auto& cb = cells[module.pairs[k].b];
+            std::vector<Box> seeds;
+            for (const Cell& x : ca)
+                for (const Cell& y : cb)
+                    if (overlap(x.p, y.p)) seeds.push_back({x.u, x.v, y.u, y.v});
+            if (seeds.empty())
+                ++st.pairs_culled;
+            else
+                seeded.push_back({k, std::move(seeds)});
+        }
+        st.t_cull_s = seconds_since(t0);
+        // Stages 2-3 per pair.
+        const auto t1 = Clock::now();
+        std::vector<PairWork> works;
+        std::vector<std::unique_ptr<PairBaker>> bakers;
+        for (auto& [k, seeds] : seeded) {
+            auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
+            PairWork w;
+            bool ok = false;
+            for (int attempt = 0; attempt < 3; ++attempt) {
+                pb->start_attempt(uint64_t(attempt));
+                w = PairWork{};
+                w.k = k;
+                // Later attempts start from the whole domain: the cell grid's
+                // lines are fixed planes.
+                const std::vector<Box> whole{pb->domain()};
+                ok = pb->curves(attempt == 0 ? seeds : whole, w) && link_pair(*pb, w);
+                if (ok || !pb->retryable()) break;
+            }
+            if (!ok) pb->flush();
+            if (ok && !w.pieces.empty()) {
+                // End points of open pieces, for linking across patches.
+                for (Piece& pc : w.pieces) {
+                    if (pc.closed) continue;
+                    for (int e = 0; e < 2; ++e) {
+                        const Arc& arc = e == 0 ? pc.arcs.front() : pc.arcs.back();
+                        const Crossing& c = w.boxes[arc.box].crossings[e == 0 ? arc.c0 : arc.c1];
+                        const int ev = edge_var(*pb, w.boxes[arc.box].box, c);
+                        if (ev < 0) continue;
+                        pc.end_var[e] = ev;
+                        double P[3];
+                        {
+                            NearestScope nearest;
+                            module.kernels.patch_eval(module.pairs[k].a, mid(c.box[0]),
+                                                      mid(c.box[1]), P);
+                        }
+                        for (int i = 0; i < 3; ++i) pc.end_point[e][i] = P[i] * fscale;
+                    }
+                }
+                works.push_back(std::move(w));
+                bakers.push_back(std::move(pb));
+            }
+            ++pairs_done;
+            if (options.progress) options.progress(pairs_done, total_pairs);
+        }
+        link_pieces(module, works, 1e-7);
+        st.t_param_s = seconds_since(t1);
+        // Orientation: walk each chain of linked pieces from its first piece
+        // so that every link runs from a piece's end to the next one's start.
+        const auto unpack = [&](int packed) -> Piece& {
+            return works[packed / 65536].pieces[packed % 65536];
+        };
+        std::map<const Piece*, uint32_t> curve_index;
+        std::vector<Piece*> order;
+        {
+            std::map<const Piece*, bool> seen;
+            for (auto& w : works)
+                for (auto& p : w.pieces) {
+                    if (seen[&p]) continue;
+                    // Backwards (out through end 0) to the chain's first piece;
+                    // a cycle brings us back to p.
+                    Piece* cur = &p;
+                    int from = 0;
+                    for (size_t steps = 0; cur->link[from] >= 0; ++steps) {
+                        Piece& nx = unpack(cur->link[from]);
+                        const int e = cur->link_end[from];
+                        if (&nx == &p || steps > order.size() + 65536) {
+                            cur = &p;
+                            from = 0;
+                            break;
+                        }
+                        cur = &nx;
+                        from = 1 - e;
+                    }
+                    int first_end = from; // the start of the chain
+                    while (cur && !seen[cur]) {
+                        seen[cur] = true;
+                        cur->reversed = first_end == 1;
+                        order.push_back(cur);
+                        const int out_end = 1 - first_end;
+                        if (cur->link[out_end] < 0) break;
+                        first_end = cur->link_end[out_end];
+                        cur = &unpack(cur->link[out_end]);
+                    }
+                }
+        }
+        for (size_t i = 0; i < order.size(); ++i) curve_index[order[i]] = uint32_t(i);
+        // Stages 4-5.
+        const auto t2 = Clock::now();
+        curve::CurveSet& cs = out.curves;
+        std::map<int, size_t> work_of;
+        for (size_t w = 0; w < works.size(); ++w) work_of[works[w].k] = w;
+        std::vector<bool> pair_failed(module.pairs.size(), false);
+        struct Built {
+            std::vector<curve::ParamRegion> regions;
+            std::vector<curve::ConvergenceRegion> conv;
+        };
+        std::vector<Built> built(order.size());
+        for (size_t i = 0; i < order.size(); ++i) {
+            Piece& pc = *order[i];
+            PairWork& w = works[work_of[pc.pair]];
+            if (pair_failed[pc.pair]) continue;
+            if (pc.reversed) {
+                std::reverse(pc.arcs.begin(), pc.arcs.end());
+                for (Arc& a : pc.arcs) std::swap(a.c0, a.c1);
+            }
+            PairBaker& pb = *bakers[work_of[pc.pair]];
+            RegionBaker rb(pb, options, w.boxes);
+            for (const Run& run : runs_of(pb, pc, w.boxes)) {
+                curve::ParamRegion pr;
+                pr.var = uint8_t(run.var);
+                pr.lo = run.lo;
+                pr.hi = run.hi;
+                std::vector<curve::ConvergenceRegion> conv;
+                if (!rb.convergence_regions(run, conv)) {
+                    Box b = w.boxes[run.boxes[0]].box;
+                    b[run.var] = Interval(run.lo, run.hi);
+                    pb.diagnose(b, pb.timed_out() ? "time limit" : "convergence not proven",
+                                "Newton convergence could not be proven for this part of the "
+                                "curve within the limits (--max-conv-depth, the time limit); the "
+                                "surfaces are close to tangent or badly scaled here");
+                    pair_failed[pc.pair] = true;
+                    break;
+                }
+                std::sort(conv.begin(), conv.end(),
+                          [](const auto& x, const auto& y) { return x.lo < y.lo; });
+                pr.first_conv = uint32_t(built[i].conv.size());
+                pr.conv_count = uint32_t(conv.size());
+                built[i].regions.push_back(pr);
+                built[i].conv.insert(built[i].conv.end(), conv.begin(), conv.end());
+            }
+        }
+        // Assemble the CurveSet, leaving out failed pairs (and unlinking
+        // their pieces).
+        std::vector<uint32_t> final_index(order.size(), curve::no_curve);
+        for (size_t i = 0; i < order.size(); ++i) {
+            if (pair_failed[order[i]->pair] || built[i].regions.empty()) continue;
+            final_index[i] = uint32_t(cs.curves.size());
+            curve::Curve c;
+            c.pair = uint32_t(order[i]->pair);
+            c.closed = order[i]->closed;
+            c.first_region = uint32_t(cs.regions.size());
+            c.region_count = uint32_t(built[i].regions.size());
+            const uint32_t base = uint32_t(cs.conv.size());
+            for (curve::ParamRegion pr : built[i].regions) {
+                pr.first_conv += base;
+                cs.regions.push_back(pr);
+            }
+            cs.conv.insert(cs.conv.end(), built[i].conv.begin(), built[i].conv.end());
+            cs.curves.push_back(c);
+        }
+        for (size_t i = 0; i < order.size(); ++i) {
+            if (final_index[i] == curve::no_curve) continue;
+            curve::Curve& c = cs.curves[final_index[i]];
+            const Piece& pc = *order[i];
+            const int out_end = pc.reversed ? 0 : 1;
+            if (pc.link[out_end] >= 0) {
+                const size_t j = curve_index[&unpack(pc.link[out_end])];
+                if (final_index[j] != curve::no_curve) {
+                    c.next = final_index[j];
+                    cs.curves[final_index[j]].prev = final_index[i];
+                }
+            }
+        }
+        for (auto& pb : bakers) pb->flush();
+        st.t_conv_s = seconds_since(t2);
+        for (size_t k = 0; k < module.pairs.size(); ++k)
+            if (module.pairs[k].object == obj && !pair_failed[k] && work_of.count(int(k)))
+                ++st.pairs_with_curves;
+        // Newton from the stored start points, as the run time does it.
+        ModuleKernel kernel{&module};
+        uint64_t iters = 0;
+        for (uint32_t ci = 0; ci < cs.curves.size(); ++ci) {
+            const curve::Curve& c = cs.curves[ci];
+            for (uint32_t r = c.first_region; r < c.first_region + c.region_count; ++r) {
+                const curve::ParamRegion& pr = cs.regions[r];
+                for (uint32_t q = pr.first_conv; q < pr.first_conv + pr.conv_count; ++q) {
+                    const auto& cr = cs.conv[q];
+                    for (int t = 0; t <= 4; ++t) {
+                        const double v = cr.lo + (cr.hi - cr.lo) * (t / 4.0);
+                        const curve::CurvePoint p = curve::evaluate(cs, ci, r, v, kernel);
+                        ++st.newton_samples;
+                        if (p.status == curve::Status::Converged)
+                            iters += p.iterations;
+                        else
+                            ++st.newton_failures;
+                    }
+                }
+            }
+        }
+        const uint64_t ok = st.newton_samples - st.newton_failures;
+        st.newton_iterations_mean = ok ? double(iters) / double(ok) : 0.0;
+        result.objects.push_back(std::move(out));
+    }
+    return result;
+}
+
+} // namespace shapes::bake

@@ -1,0 +1,141 @@
+// The bake (paper section 4): certified intersection curves for every CSG
+// pair of an object, as a curve::CurveSet the run time evaluates with plain
+// Newton (shapes/curve_eval.hpp).
+//
+// The bake runs over a Module: the generated code of one Shapes module, type
+// erased into tables and function pointers (runtime/bake/program.cpp fills
+// one from the headers `shapesc compile --target cpp` and `--target
+// cpp-interval` write). The interval kernels are sound enclosures (outward
+// rounding); the point kernels are only used to find candidate points, which
+// are then verified with intervals, never trusted on their own.
+//
+// Stages, per pair (a patch of the left operand against a patch of the right
+// one, nested CSG included):
+//  1. cull: pairs whose 3D interval bounds do not overlap are dropped;
+//  2. subdivide the 4D box: discard where 0 is not in F (paper condition 5),
+//     accept where condition 6 holds, stop at the depth and box budgets;
+//  3. face crossings of accepted boxes (Krawczyk with epsilon inflation),
+//     false boxes dropped, boxes linked into curve components by shared
+//     crossings, across periodic seams and across patch edges;
+//  4. consecutive boxes of one parameterizing variable fused into
+//     parameterization regions;
+//  5. convergence regions proven with the interval Kantorovich test over
+//     Newton images (paper section 4.2, appendix B).
+// A stage that exceeds its budget ends the pair with a Diagnostic, never with
+// a missing or unverified curve passed off as certified.
+//
+// Scale: all tolerances are relative to the object's size; F is divided by
+// CurveSet::scale (the largest side of the object's bounding box) before any
+// test, so the limits mean the same for a 1e-6 and a 1e6 sized model.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shapes/curve.hpp"
+#include "shapes/interval.hpp"
+
+namespace shapes::bake {
+
+// ---------------------------------------------------------------- the module
+
+struct PatchDesc {
+    std::string name;
+    std::array<double, 2> lo{}, hi{}; // domain of (u, v)
+    std::array<bool, 2> periodic{};   // u, v periodic (lo glued to hi)
+    int solid = -1;                   // index into the module's solids
+};
+
+struct PairDesc {
+    int object = 0, csg = 0, a = 0, b = 0; // as in the generated pairs[] table
+};
+
+// The generated code. Interval kernels set their own rounding mode; point
+// kernels must be called in round-to-nearest.
+struct Kernels {
+    void (*patch_eval_iv)(int patch, const Interval& u, const Interval& v, Interval P[3]) = nullptr;
+    void (*pair_F_iv)(int k, const Interval u[4], Interval F[3]) = nullptr;
+    void (*pair_FJ_iv)(int k, const Interval u[4], Interval F[3], Interval J[3][4]) = nullptr;
+    void (*pair_D2_iv)(int k, const Interval u[4], Interval H[3][4][4]) = nullptr;
+    void (*pair_FJ)(int k, const double u[4], double F[3], double J[3][4]) = nullptr;
+    void (*patch_eval)(int patch, double u, double v, double P[3]) = nullptr;
+};
+
+struct Module {
+    std::string name;       // the generated namespace's last component
+    uint64_t code_hash = 0; // shobj::code_hash of the generated point header's text
+    std::vector<PatchDesc> patches;
+    std::vector<PairDesc> pairs;
+    std::vector<std::string> objects; // object names, by index
+    Kernels kernels;
+};
+
+// ---------------------------------------------------------------- options
+
+struct Options {
+    // Stage 2: a box is split at most max_depth times (each split halves one
+    // side), and a pair visits at most max_boxes boxes.
+    int max_depth = 48;
+    uint64_t max_boxes = 200000;
+    // Stage 3: Krawczyk iterations per face, and face subdivisions.
+    int face_iterations = 24;
+    int max_face_depth = 24;
+    // Stage 5: Newton images per convergence attempt (the paper's m), the
+    // depth of parameter interval halvings, and convergence regions per pair.
+    int max_images = 12;
+    int max_conv_depth = 30;
+    uint64_t max_conv_regions = 20000;
+    // Wall-clock limit per pair, seconds (0: none).
+    double pair_time_limit_s = 20.0;
+    // Only this object (-1: every object that has CSG pairs).
+    int object = -1;
+    // Progress: called now and then with (pairs done, pairs total).
+    std::function<void(size_t, size_t)> progress;
+};
+
+// ---------------------------------------------------------------- results
+
+// A pair (or a part of one) that could not be certified.
+struct Diagnostic {
+    int pair = -1;
+    std::string patch_a, patch_b;
+    std::array<Interval, 4> box{};
+    std::string condition; // what failed: "tangency", "singular parameterization", ...
+    std::string advice;    // what the user can change
+    std::string to_string() const;
+};
+
+struct Stats {
+    size_t pairs = 0, pairs_culled = 0, pairs_with_curves = 0;
+    uint64_t boxes_visited = 0, boxes_accepted = 0, false_boxes = 0;
+    int max_depth_reached = 0;
+    double t_cull_s = 0, t_param_s = 0, t_conv_s = 0;
+    // Newton iterations from the stored start points, measured on sample
+    // parameter values of every convergence region after the bake.
+    double newton_iterations_mean = 0;
+    uint64_t newton_samples = 0, newton_failures = 0;
+};
+
+struct ObjectResult {
+    int object = 0;
+    std::string name;
+    curve::CurveSet curves;
+    Stats stats;
+    std::vector<Diagnostic> unresolved;
+};
+
+struct Result {
+    std::vector<ObjectResult> objects;
+};
+
+Result bake(const Module& module, const Options& options = {});
+
+// The JSON report (`shapesc bake --json`): curves, param_regions_per_curve,
+// conv_regions_per_param_region, t_param_s, t_conv_s, newton_iterations_mean,
+// unresolved, and the byte counts given by the caller (bytes_json, an object).
+std::string report_json(const ObjectResult& result, const std::string& bytes_json);
+
+} // namespace shapes::bake
