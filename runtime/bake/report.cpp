@@ -137,6 +137,9 @@ std::string Diagnostic::to_string() const {
     for (size_t i = 0; i < box.size(); ++i)
         s += " u" + std::to_string(i) + "=[" + fmt(box[i].lo) + "," + fmt(box[i].hi) + "]";
     if (!advice.empty()) s += ": " + advice;
+    // One line: control characters (a newline in a message) become spaces.
+    for (char& c : s)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
     return s;
 }
 

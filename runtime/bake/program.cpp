@@ -1,0 +1,355 @@
+// The bake program: one model's generated code, linked with the bake
+// (shapes_bake) and the object writer (shapes_object). `shapesc bake` builds
+// and runs it; it is a fixed source, specialised by the compile definitions
+//   SHAPES_BAKE_POINT_HEADER="path"      shapesc compile --target cpp
+//   SHAPES_BAKE_INTERVAL_HEADER="path"   shapesc compile --target cpp-interval
+//   SHAPES_BAKE_NS=shapes_gen::<module>  the generated namespace
+//   SHAPES_BAKE_MODULE_NAME="<module>"   its last component
+//   SHAPES_BAKE_CODE_HASH=0x...ull       shobj::code_hash of the point header's text
+// and built with -frounding-math -ffp-contract=off -fno-fast-math (the
+// interval kernels are compiled here, inline into this translation unit).
+//
+//   bake -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet]
+//        [--code-bytes N --code-what TEXT]
+// writes one .shobj per baked object: exactly OUT.shobj when one object is
+// baked, else OUT's stem + "." + object + ".shobj" beside it (the report
+// likewise); prints a summary on stdout and, unless --quiet, progress on
+// stderr. --code-bytes is the size of the object's run-time code as the
+// caller measured it (shapesc: the SPIR-V vertex shader), for the report's
+// bytes; without it, code is null.
+//
+// Exit status (lang-spec/bake.md): 0 every pair certified; 3 some pairs
+// unresolved (their diagnostics are printed and in the report), the objects
+// were written with the certified curves; 1 an error, nothing trustworthy
+// written; 2 bad arguments.
+#ifndef SHAPES_BAKE_POINT_HEADER
+#error "compile with -DSHAPES_BAKE_POINT_HEADER=\"path\" (shapesc bake does)"
+#endif
+#ifndef SHAPES_BAKE_INTERVAL_HEADER
+#error "compile with -DSHAPES_BAKE_INTERVAL_HEADER=\"path\" (shapesc bake does)"
+#endif
+#if !defined(SHAPES_BAKE_NS) || !defined(SHAPES_BAKE_MODULE_NAME) || !defined(SHAPES_BAKE_CODE_HASH)
+#error                                                                                             \
+    "compile with -DSHAPES_BAKE_NS=..., -DSHAPES_BAKE_MODULE_NAME=\"...\" and -DSHAPES_BAKE_CODE_HASH=0x...ull"
+#endif
+
+#include SHAPES_BAKE_POINT_HEADER
+#include SHAPES_BAKE_INTERVAL_HEADER
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "shapes/bake.hpp"
+#include "shapes/bake_module.hpp"
+#include "shapes/interval.hpp"
+#include "shapes/shobj.hpp"
+
+namespace {
+
+namespace shobj = shapes::shobj;
+
+SHAPES_BAKE_DEFINE_MODULE(generated_module, SHAPES_BAKE_NS)
+
+constexpr int exit_certified = 0, exit_error = 1, exit_usage = 2, exit_unresolved = 3;
+
+struct Args {
+    std::string out, json, object;
+    bool quiet = false;
+    bool have_code_bytes = false;
+    uint64_t code_bytes = 0;
+    std::string code_what;
+};
+
+void usage(const char* argv0) {
+    std::fprintf(stderr,
+                 "usage: %s -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet] "
+                 "[--code-bytes N --code-what TEXT]\n",
+                 argv0);
+}
+
+bool parse_args(int argc, char** argv, Args& a) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&](std::string& into) {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "bake: %s needs a value\n", arg.c_str());
+                return false;
+            }
+            into = argv[++i];
+            return true;
+        };
+        if (arg == "-o") {
+            if (!value(a.out)) return false;
+        } else if (arg == "--json") {
+            if (!value(a.json)) return false;
+        } else if (arg == "--object") {
+            if (!value(a.object)) return false;
+        } else if (arg == "--code-what") {
+            if (!value(a.code_what)) return false;
+        } else if (arg == "--code-bytes") {
+            std::string v;
+            if (!value(v)) return false;
+            char* end = nullptr;
+            errno = 0;
+            const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+            if (v.empty() || *end || errno || v[0] == '-') {
+                std::fprintf(stderr, "bake: --code-bytes expects a byte count, got '%s'\n",
+                             v.c_str());
+                return false;
+            }
+            a.code_bytes = n;
+            a.have_code_bytes = true;
+        } else if (arg == "--quiet") {
+            a.quiet = true;
+        } else {
+            std::fprintf(stderr, "bake: unknown argument '%s'\n", arg.c_str());
+            return false;
+        }
+    }
+    if (a.out.empty()) {
+        std::fprintf(stderr, "bake: -o OUT.shobj is required\n");
+        return false;
+    }
+    return true;
+}
+
+// Where object `name` goes: `path` itself when one object is baked, else
+// path's stem + "." + name + its extension, in its folder.
+std::string object_path(const std::string& path, const std::string& name, bool several) {
+    if (!several) return path;
+    const std::filesystem::path p(path);
+    return (p.parent_path() / (p.stem().string() + "." + name + p.extension().string())).string();
+}
+
+// Progress on stderr. On a terminal: one line, rewritten in place at most 10
+// times a second. Elsewhere (a log, a CI job) a rewritten line is noise, and
+// a short bake needs no progress at all: a plain line every 10 s, from 10 s
+// on, so that a long bake shows it is alive. The bake may call from several
+// threads; the mutex keeps lines whole.
+class Progress {
+  public:
+    explicit Progress(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO)) {}
+    void operator()(size_t done, size_t total) {
+        if (!enabled_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        const double t = seconds();
+        const double every = tty_ ? 0.1 : 10.0;
+        if (done < total && t < next_) return;
+        if (!tty_ && t < 10.0) return;
+        next_ = t + every;
+        const double pct = total ? 100.0 * double(done) / double(total) : 100.0;
+        std::fprintf(stderr, "%sbake: pair %zu of %zu (%.0f%%), %.1f s%s", tty_ ? "\r" : "", done,
+                     total, pct, t, tty_ ? "\033[K" : "\n");
+        std::fflush(stderr);
+        shown_ = true;
+    }
+    // Ends the in-place line before other output.
+    void finish() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (enabled_ && tty_ && shown_) std::fputc('\n', stderr);
+        shown_ = false;
+    }
+
+  private:
+    double seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    }
+    bool enabled_, tty_;
+    bool shown_ = false;
+    double next_ = 0;
+    std::mutex mutex_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+std::string json_escape(const std::string& s) {
+    std::string out;
+    for (unsigned char c : s) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += char(c);
+        } else if (c < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(c));
+            out += buf;
+        } else {
+            out += char(c);
+        }
+    }
+    return out;
+}
+
+// The report's "bytes": the object's data (its sections, the paper's Table 1
+// "data" column), the file's header and table, the code as the caller
+// measured it, and total = data + code (the paper's "total"; the file's own
+// size is `file`).
+std::string bytes_json(const shobj::Footprint& f, const Args& a) {
+    std::string s = "{\"data\": " + std::to_string(f.data);
+    s += ", \"code\": " + (a.have_code_bytes ? std::to_string(a.code_bytes) : std::string("null"));
+    if (a.have_code_bytes) s += ", \"code_counts\": \"" + json_escape(a.code_what) + "\"";
+    s += ", \"total\": " +
+         (a.have_code_bytes ? std::to_string(f.data + a.code_bytes) : std::string("null"));
+    s += ", \"overhead\": " + std::to_string(f.overhead);
+    s += ", \"file\": " + std::to_string(f.total);
+    s += ", \"sections\": {";
+    for (size_t i = 0; i < f.sections.size(); ++i) {
+        if (i) s += ", ";
+        s += "\"" + json_escape(f.sections[i].name) +
+             "\": {\"count\": " + std::to_string(f.sections[i].count) +
+             ", \"bytes\": " + std::to_string(f.sections[i].bytes) + "}";
+    }
+    return s + "}}";
+}
+
+bool write_text(const std::string& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+    return bool(f.flush());
+}
+
+std::string plural(uint64_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+void print_summary(const shapes::bake::ObjectResult& r, const shobj::Footprint& f, const Args& a,
+                   const std::string& shobj_path, const std::string& json_path) {
+    const shapes::curve::CurveSet& cs = r.curves;
+    const shapes::bake::Stats& st = r.stats;
+    std::printf(
+        "%s: %s, %s, %s", r.name.c_str(), plural(cs.curves.size(), "curve", "curves").c_str(),
+        plural(cs.regions.size(), "parameterization region", "parameterization regions").c_str(),
+        plural(cs.conv.size(), "convergence region", "convergence regions").c_str());
+    if (!cs.regions.empty())
+        std::printf(" (%.2f per parameterization region)",
+                    double(cs.conv.size()) / double(cs.regions.size()));
+    std::printf("\n  pairs: %zu, %zu culled, %zu with curves; boxes: %llu visited, %llu accepted, "
+                "%llu false; depth %d\n",
+                st.pairs, st.pairs_culled, st.pairs_with_curves,
+                static_cast<unsigned long long>(st.boxes_visited),
+                static_cast<unsigned long long>(st.boxes_accepted),
+                static_cast<unsigned long long>(st.false_boxes), st.max_depth_reached);
+    std::printf("  time: cull %.3f s, parameterization %.3f s, convergence %.3f s\n", st.t_cull_s,
+                st.t_param_s, st.t_conv_s);
+    if (st.newton_samples)
+        std::printf("  Newton: %.2f iterations mean over %llu samples, %llu failures\n",
+                    st.newton_iterations_mean, static_cast<unsigned long long>(st.newton_samples),
+                    static_cast<unsigned long long>(st.newton_failures));
+    std::printf("  bytes: data %llu", static_cast<unsigned long long>(f.data));
+    if (a.have_code_bytes)
+        std::printf(", code %llu (%s), total %llu", static_cast<unsigned long long>(a.code_bytes),
+                    a.code_what.c_str(), static_cast<unsigned long long>(f.data + a.code_bytes));
+    std::printf("; file %llu\n", static_cast<unsigned long long>(f.total));
+    std::printf("  wrote %s%s%s\n", shobj_path.c_str(), json_path.empty() ? "" : ", ",
+                json_path.c_str());
+    if (!r.unresolved.empty()) {
+        std::printf("  unresolved: %s not certified (the object holds only certified curves):\n",
+                    plural(r.unresolved.size(), "part", "parts").c_str());
+        for (const shapes::bake::Diagnostic& d : r.unresolved)
+            std::printf("    %s\n", d.to_string().c_str());
+    }
+}
+
+int run(int argc, char** argv) {
+    Args args;
+    if (!parse_args(argc, argv, args)) {
+        usage(argv[0]);
+        return exit_usage;
+    }
+    if (!shapes::interval_self_test()) {
+        std::fprintf(stderr, "bake: internal error: the interval self-test failed: this program "
+                             "was not built with -frounding-math -ffp-contract=off, or the "
+                             "platform's rounding modes do not work\n");
+        return exit_error;
+    }
+
+    shapes::bake::Module module = generated_module(SHAPES_BAKE_CODE_HASH);
+    module.name = SHAPES_BAKE_MODULE_NAME;
+
+    shapes::bake::Options options;
+    if (!args.object.empty()) {
+        for (size_t i = 0; i < module.objects.size(); ++i)
+            if (module.objects[i] == args.object) options.object = int(i);
+        if (options.object < 0) {
+            std::string names;
+            for (const std::string& n : module.objects) names += (names.empty() ? "" : ", ") + n;
+            std::fprintf(stderr, "bake: the model has no object '%s' (its objects: %s)\n",
+                         args.object.c_str(), names.c_str());
+            return exit_error;
+        }
+        bool has_pairs = false;
+        for (const shapes::bake::PairDesc& pd : module.pairs)
+            has_pairs |= pd.object == options.object;
+        if (!has_pairs) {
+            std::fprintf(stderr,
+                         "bake: nothing to bake: object '%s' has no CSG operation, so it has no "
+                         "intersection curves and needs no .shobj\n",
+                         args.object.c_str());
+            return exit_error;
+        }
+    }
+    Progress progress(!args.quiet);
+    options.progress = [&progress](size_t done, size_t total) { progress(done, total); };
+
+    shapes::bake::Result result = shapes::bake::bake(module, options);
+    progress.finish();
+    if (result.objects.empty()) {
+        std::fprintf(stderr,
+                     "bake: internal error: the bake returned no object (the model has "
+                     "%zu CSG pairs)\n",
+                     module.pairs.size());
+        return exit_error;
+    }
+
+    const bool several = result.objects.size() > 1;
+    bool unresolved = false;
+    for (shapes::bake::ObjectResult& r : result.objects) {
+        shobj::Object object;
+        object.identity.code_hash = module.code_hash;
+        object.identity.pair_count = uint32_t(module.pairs.size());
+        object.identity.module = module.name;
+        object.object_name = r.name;
+        object.curves = r.curves;
+        const std::string path = object_path(args.out, r.name, several);
+        if (std::optional<shobj::Error> e = shobj::write_file(path, object)) {
+            // The writer refuses only an object that breaks the format's
+            // invariants (the bake's output) or a file it cannot write.
+            std::fprintf(stderr, "bake: %s\n", e->message.c_str());
+            return exit_error;
+        }
+        const shobj::Footprint f = shobj::footprint(shobj::layout(object));
+        std::string json_path;
+        if (!args.json.empty()) {
+            json_path = object_path(args.json, r.name, several);
+            if (!write_text(json_path, shapes::bake::report_json(r, bytes_json(f, args)))) {
+                std::fprintf(stderr, "bake: %s: cannot write the report: %s\n", json_path.c_str(),
+                             std::strerror(errno));
+                return exit_error;
+            }
+        }
+        print_summary(r, f, args, path, json_path);
+        unresolved = unresolved || !r.unresolved.empty();
+    }
+    std::fflush(stdout);
+    return unresolved ? exit_unresolved : exit_certified;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bake: internal error: %s\n", e.what());
+        return exit_error;
+    }
+}
