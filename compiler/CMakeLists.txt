@@ -46,3 +46,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/driver/main.cpp)
   add_executable(shapesc driver/main.cpp)
   target_link_libraries(shapesc PRIVATE shapes_driver)
 endif()
+
+# The driver's own settings: where `shapesc bake` finds the compiler and the
+# bake libraries (compiler/driver/CMakeLists.txt).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/driver/CMakeLists.txt)
+  add_subdirectory(driver)
+endif()

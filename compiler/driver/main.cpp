@@ -1,6 +1,9 @@
 // shapesc: the command line. `compile` writes one target; `build` writes every
 // target of a model into a folder and prints what it produced (the README's
-// main job); `stats` prints the size figures the benchmark tabulates.
+// main job); `stats` prints the size figures the benchmark tabulates; `bake`
+// certifies the intersection curves into a .shobj and `info` describes one
+// (bake_command.hpp).
+#include "bake_command.hpp"
 #include "driver.hpp"
 
 #include <CLI/CLI.hpp>
@@ -93,7 +96,26 @@ int main(int argc, char** argv) {
     CLI::App* stats = app.add_subcommand("stats", "print size figures of a model as one line");
     add_common(stats);
 
+    shapes::driver::BakeRequest bake_rq;
+    CLI::App* bake = app.add_subcommand(
+        "bake", "certify a model's CSG intersection curves into a runtime object (.shobj)");
+    add_common(bake);
+    bake->add_option("-o", bake_rq.output, "the object to write, OUT.shobj")->required();
+    bake->add_option("--json", bake_rq.json, "also write a JSON report");
+    bake->add_option("--object", bake_rq.object,
+                     "bake only this object (default: every object with CSG)");
+    bake->add_option("--keep-build", bake_rq.keep_build,
+                     "build the bake program in this folder and keep it (default: a temporary "
+                     "folder, removed)");
+    bake->add_flag("--quiet", bake_rq.quiet, "no progress line on stderr");
+
+    std::string info_file;
+    CLI::App* info =
+        app.add_subcommand("info", "describe a runtime object (.shobj): footprint and regions");
+    info->add_option("file", info_file, "the object, a .shobj file")->required();
+
     CLI11_PARSE(app, argc, argv);
+    if (*info) return shapes::driver::info(info_file);
 
     rq.front.stdlib_dir = default_stdlib(argv[0]);
     for (const std::string& d : defines) {
@@ -120,6 +142,10 @@ int main(int argc, char** argv) {
     rq.spirv_from = spirv_from == "hlsl" ? shapes::driver::SpirvSource::Hlsl
                                          : shapes::driver::SpirvSource::Glsl;
 
+    if (*bake) {
+        bake_rq.model = rq;
+        return shapes::driver::bake(bake_rq);
+    }
     if (*compile) {
         rq.target = *shapes::driver::parse_target(target);
         Result r = shapes::driver::compile(rq);

@@ -1,0 +1,27 @@
+# The driver's bake command (bake_command.cpp) compiles runtime/bake/program.cpp
+# against a model's generated headers and links it with shapes_bake and
+# shapes_object. It finds them through bake_config.hpp, generated here with
+# the paths of this build tree, so `shapesc bake` works from the build folder
+# without an install step. compiler/CMakeLists.txt includes this file after
+# it has defined shapes_driver and shapesc.
+set(SHAPES_BAKE_CXX ${CMAKE_CXX_COMPILER})
+set(SHAPES_BAKE_RUNTIME_INCLUDE ${PROJECT_SOURCE_DIR}/runtime/include)
+set(SHAPES_BAKE_PROGRAM_SOURCE ${PROJECT_SOURCE_DIR}/runtime/bake/program.cpp)
+# A sanitized build's libraries need the sanitizers' run time in the program.
+set(SHAPES_BAKE_EXTRA_FLAGS "")
+if(SHAPES_SANITIZE)
+  set(SHAPES_BAKE_EXTRA_FLAGS
+    "\"-fsanitize=address,undefined\", \"-fno-omit-frame-pointer\", \"-fno-sanitize-recover=undefined\"")
+endif()
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/bake_config.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/bake_config.hpp.gen @ONLY)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bake_config.hpp
+  INPUT ${CMAKE_CURRENT_BINARY_DIR}/bake_config.hpp.gen)
+
+target_include_directories(shapes_driver PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(shapes_driver PUBLIC shapes_object)
+# `ninja shapesc` builds what the bake program links.
+if(TARGET shapesc)
+  add_dependencies(shapesc shapes_bake shapes_object)
+endif()
+add_dependencies(shapes_driver shapes_bake)
