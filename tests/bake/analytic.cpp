@@ -80,6 +80,7 @@ Analytic make(const std::string& name) {
         a.expect = Expect::Pole;
         a.exceptional = {{0, 0, 1}};
         a.diagnostic_patches = {{0, 1}};
+        a.patches_at = [](int, long double) { return std::pair<int, int>{0, 1}; };
         a.condition_words = {"singular", "pole"};
         a.samples = 4000;
         return a;
@@ -115,6 +116,16 @@ Analytic make(const std::string& name) {
         a.component = [](const P3& p) { return p[0] * p[2] >= 0 ? 0 : 1; };
         a.param = [](const P3& p) { return wrap2pi(std::atan2(p[1], p[0])); };
         a.exceptional = {{0, 1, 0}, {0, -1, 0}};
+        // The point (cos t, sin t, +-cos t) is at angle a = t on the first
+        // cylinder and at b = pi - t (z = x) or b = t (z = -x) on the second,
+        // whose parameterization is (y, z) = (sin b, -cos b); quarter k
+        // covers angles [(2k - 1) pi/4, (2k + 1) pi/4].
+        a.patches_at = [](int comp, long double t) {
+            const auto quarter = [](long double angle) {
+                return int(wrap2pi(angle + kPi / 4) / (kPi / 2)) % 4;
+            };
+            return std::pair<int, int>{quarter(t), 14 + quarter(comp == 0 ? kPi - t : t)};
+        };
         a.diagnostic_patches = {{1, 15}, {3, 17}};
         a.samples = 4000;
         return a;

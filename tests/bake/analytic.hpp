@@ -35,6 +35,9 @@ struct Analytic {
     // Unscaled points where the bake must (Tangent) or may (Pole) stop with
     // a Diagnostic, leaving a gap in the curve around them.
     std::vector<P3> exceptional;
+    // The patches (a, b) that component `comp` is on at parameter t, where a
+    // gap is allowed: a gap is only explained by Diagnostics on those pairs.
+    std::function<std::pair<int, int>(int comp, long double t)> patches_at;
     // The (patch a, patch b) indices a Diagnostic may name.
     std::vector<std::pair<int, int>> diagnostic_patches;
     // Words of which a Diagnostic's condition must contain one (Pole).

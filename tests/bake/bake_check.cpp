@@ -561,6 +561,27 @@ CurveReport check_curves(const SceneRun& run) {
         return false;
     };
     Failures f_gap{"gap in the curve", &rep.gaps};
+    // A gap around an exceptional point must lie in pairs that report a
+    // Diagnostic: a pair that reports none has no excuse to miss its curve.
+    std::set<std::pair<int, int>> unresolved_pairs;
+    for (const bake::Diagnostic& d : obj.unresolved)
+        if (d.pair >= 0 && size_t(d.pair) < run.module.pairs.size())
+            unresolved_pairs.insert({run.module.pairs[d.pair].a, run.module.pairs[d.pair].b});
+    const auto explain_gap = [&](int comp, long double a, long double b) {
+        if (!an.patches_at) return;
+        constexpr int n = 64;
+        for (int i = 0; i < n; ++i) {
+            const long double t = a + (b - a) * (i + 0.5L) / n;
+            const auto [pa, pb] = an.patches_at(comp, wrap2pi(t));
+            if (unresolved_pairs.count({pa, pb})) continue;
+            f_gap(an.name + " component " + std::to_string(comp) + ": the gap t in (" +
+                  std::to_string(double(a)) + ", " + std::to_string(double(b)) +
+                  ") around an exceptional point reaches t = " + std::to_string(double(t)) +
+                  ", on " + run.module.patches[pa].name + " x " + run.module.patches[pb].name +
+                  ", a pair without a Diagnostic: its curve is missing");
+            return;
+        }
+    };
     Failures f_overlap{"two convergence regions cover the same points (duplicate)", &rep.overlaps};
     for (int comp = 0; comp < an.components; ++comp) {
         std::vector<Arc>& v = arcs[comp];
@@ -580,9 +601,10 @@ CurveReport check_curves(const SceneRun& run) {
             if (a > end + kGapRel) {
                 rep.max_gap = std::max(rep.max_gap, double(a - end));
                 gaps_found.push_back({end, a});
-                if (gap_allowed(end, a))
+                if (gap_allowed(end, a)) {
                     ++rep.allowed_gaps;
-                else
+                    explain_gap(comp, end, a);
+                } else
                     f_gap(cname + ": t in (" + std::to_string(double(end)) + ", " +
                           std::to_string(double(a)) + ") between " + arc_name(v[end_arc]) +
                           " and " + arc_name(v[ai]));
@@ -710,7 +732,8 @@ CurveReport check_curves(const SceneRun& run) {
             if (!may_have_gaps)
                 ADD_FAILURE() << an.name << ": the pieces" << list
                               << " form an open chain, but every curve of these closed solids "
-                                 "is closed (and the bake reported no Diagnostic)";
+                                 "is closed (an open end is allowed only at a tangency or a "
+                                 "singular point that the bake reports)";
         }
     }
     if (!may_have_gaps) {

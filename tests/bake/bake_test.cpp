@@ -21,6 +21,7 @@
 //  6. the tangent scene ends, within its budgets, with Diagnostics at the
 //     tangent points naming the right patches, and the pole scenes either
 //     certify a correct curve or say the curve meets a singular point.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -247,15 +248,20 @@ TEST(BakeModule, IntervalKernelsEncloseExactValues) {
                 double f[3], jac[3][4], pa[3];
                 m.kernels.pair_FJ(k, u, f, jac);
                 m.kernels.patch_eval(m.pairs[k].a, u[0], u[1], pa);
+                // Rounding is relative to the largest magnitude involved.
+                double mag = 1;
                 for (int i = 0; i < 3; ++i) {
-                    const double scale = 1 + std::fabs(ja.p[i].to_double());
-                    EXPECT_NEAR(f[i], eF[i].to_double(), 1e-13 * scale)
-                        << name << " pair_FJ F" << at;
-                    EXPECT_NEAR(pa[i], ja.p[i].to_double(), 1e-13 * scale)
+                    mag = std::max({mag, std::fabs(ja.p[i].to_double()),
+                                    std::fabs((ja.p[i] - eF[i]).to_double())});
+                    for (int j = 0; j < 4; ++j)
+                        mag = std::max(mag, std::fabs(eJ[i][j].to_double()));
+                }
+                for (int i = 0; i < 3; ++i) {
+                    EXPECT_NEAR(f[i], eF[i].to_double(), 1e-13 * mag) << name << " pair_FJ F" << at;
+                    EXPECT_NEAR(pa[i], ja.p[i].to_double(), 1e-13 * mag)
                         << name << " patch_eval" << at;
                     for (int j = 0; j < 4; ++j)
-                        EXPECT_NEAR(jac[i][j], eJ[i][j].to_double(),
-                                    1e-12 * (1 + std::fabs(eJ[i][j].to_double())))
+                        EXPECT_NEAR(jac[i][j], eJ[i][j].to_double(), 1e-13 * mag)
                             << name << " pair_FJ J" << i << j << at;
                 }
             }
@@ -265,3 +271,120 @@ TEST(BakeModule, IntervalKernelsEncloseExactValues) {
 }
 
 } // namespace
+
+// The checks themselves: each kind of broken CurveSet a bake could produce
+// is made from a good one by hand, and the checks must report it (a check
+// that cannot fail is no check).
+std::vector<std::string> failures_of(const SceneRun& run) {
+    testing::TestPartResultArray results;
+    {
+        testing::ScopedFakeTestPartResultReporter reporter(
+            testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+        check_curves(run);
+    }
+    std::vector<std::string> msgs;
+    for (int i = 0; i < results.size(); ++i) msgs.push_back(results.GetTestPartResult(i).message());
+    return msgs;
+}
+
+bool mentions(const std::vector<std::string>& msgs, const std::string& what) {
+    for (const std::string& m : msgs)
+        if (m.find(what) != std::string::npos) return true;
+    return false;
+}
+
+std::string all_of(const std::vector<std::string>& msgs) {
+    std::string s;
+    for (const std::string& m : msgs) s += "\n  " + m.substr(0, 300);
+    return s.empty() ? " (none)" : s;
+}
+
+TEST(BakeChecker, CatchesBrokenCurveSets) {
+    for (const char* scene : {"spheres", "cylinders"}) {
+        std::unique_ptr<SceneRun> run = bake_scene(scene);
+        ASSERT_TRUE(run);
+        ASSERT_EQ(run->result.objects.size(), 1u);
+        Analytic few = *run->an;
+        few.samples = 64; // the checks' verdicts, not their statistics, matter here
+        run->an = &few;
+        const curve::CurveSet good = run->result.objects[0].curves;
+        ASSERT_FALSE(good.curves.empty()) << scene << ": nothing baked, nothing to break";
+        // Precondition: the scene passes as baked.
+        const std::vector<std::string> clean = failures_of(*run);
+        ASSERT_TRUE(clean.empty()) << scene << " fails as baked:" << all_of(clean);
+        curve::CurveSet& cs = run->result.objects[0].curves;
+        const auto expect_caught = [&](const char* mutation, const std::string& what) {
+            const std::vector<std::string> msgs = failures_of(*run);
+            EXPECT_TRUE(mentions(msgs, what))
+                << scene << ", " << mutation << ": expected a failure saying '" << what
+                << "', got:" << all_of(msgs);
+            cs = good;
+        };
+        // A curve baked twice.
+        {
+            curve::Curve copy = cs.curves[0];
+            copy.first_region = uint32_t(cs.regions.size());
+            for (uint32_t r = good.curves[0].first_region;
+                 r < good.curves[0].first_region + good.curves[0].region_count; ++r) {
+                curve::ParamRegion pr = good.regions[r];
+                pr.first_conv = uint32_t(cs.conv.size());
+                for (uint32_t k = 0; k < pr.conv_count; ++k)
+                    cs.conv.push_back(good.conv[good.regions[r].first_conv + k]);
+                cs.regions.push_back(pr);
+            }
+            copy.prev = copy.next = curve::no_curve;
+            copy.closed = true;
+            cs.curves.push_back(copy);
+            expect_caught("a duplicated curve", "(duplicate)");
+        }
+        // A region that stops short: half of its last convergence region gone.
+        {
+            curve::ParamRegion& pr = cs.regions[0];
+            curve::ConvergenceRegion& last = cs.conv[pr.first_conv + pr.conv_count - 1];
+            last.hi = pr.hi = last.lo + (last.hi - last.lo) / 2;
+            expect_caught("a shortened region", "gap in the curve");
+        }
+        // Convergence regions that do not tile their region.
+        {
+            curve::ParamRegion& pr = cs.regions[0];
+            curve::ConvergenceRegion& first = cs.conv[pr.first_conv];
+            first.hi = pr.conv_count > 1 ? first.hi - (first.hi - first.lo) / 4 : first.hi;
+            if (pr.conv_count == 1) first.lo = pr.lo + (pr.hi - pr.lo) / 4;
+            expect_caught("convergence regions with a hole", "CurveSet invariant broken");
+        }
+        // A start point far from the curve: whatever Newton does from there
+        // (diverge, or land elsewhere) must be reported.
+        {
+            for (double& s : cs.conv[0].start) s += 2.5;
+            const std::vector<std::string> msgs = failures_of(*run);
+            EXPECT_FALSE(msgs.empty()) << scene << ": a start point moved by 2.5 went unnoticed";
+            std::printf("[ checker ] %s, start point moved: %zu failures, first: %s\n", scene,
+                        msgs.size(), msgs.empty() ? "-" : msgs[0].substr(0, 160).c_str());
+            cs = good;
+        }
+        if (cs.curves.size() < 2) continue;
+        // Two linked pieces unlinked: an open chain.
+        {
+            curve::Curve& c0 = cs.curves[0];
+            if (c0.next != curve::no_curve) {
+                cs.curves[c0.next].prev = curve::no_curve;
+                c0.next = curve::no_curve;
+                expect_caught("a broken link", "open chain");
+            }
+        }
+        // A piece handed to another pair of the same patch a: Newton now runs
+        // on a neighbouring patch b, beyond its domain.
+        {
+            curve::Curve& c0 = cs.curves[0];
+            const bake::PairDesc mine = run->module.pairs[c0.pair];
+            // The next side quarter of patch b (the second cylinder's side
+            // quarters are consecutive patches, each a quarter turn on).
+            for (size_t k = 0; k < run->module.pairs.size(); ++k)
+                if (run->module.pairs[k].a == mine.a &&
+                    run->module.pairs[k].b == (mine.b - 14 + 1) % 4 + 14)
+                    c0.pair = uint32_t(k);
+            ASSERT_NE(c0.pair, good.curves[0].pair) << scene << ": no neighbouring pair found";
+            expect_caught("a piece on the wrong pair", "outside the pair's patch domains");
+        }
+    }
+}
