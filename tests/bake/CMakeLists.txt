@@ -5,9 +5,9 @@
 set(BAKE_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(GLOB_RECURSE SHAPES_STDLIB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/stdlib/*.shape)
 set(BAKE_SCENES
-  spheres spheres_seam spheres_seam_small spheres_seam_large sphere_pole sphere_pole_near
-  cylinders cylinders_tangent sphere_cylinder torus_box cone_cylinder
-  cylinder_cap cylinder_cap_small cylinder_cap_large)
+  spheres spheres_small spheres_large spheres_seam sphere_pole sphere_pole_near
+  cylinders cylinders_small cylinders_large cylinders_tangent sphere_cylinder torus_box
+  cone_cylinder cylinder_cap cylinder_cap_small cylinder_cap_large)
 
 set(BAKE_HEADERS)
 set(BAKE_POINT_INCLUDES "")

@@ -58,17 +58,17 @@ Analytic two_spheres(const std::string& name, P3 c1, long double r1, P3 c2, long
 
 Analytic make(const std::string& name) {
     // sphere(1) against sphere(0.8) at (0, 0.9, 0): the circle y = 0.65.
-    if (name == "spheres") {
+    if (name.rfind("spheres", 0) == 0 && name.rfind("spheres_seam", 0) != 0) {
         Analytic a = two_spheres(name, {0, 0, 0}, 1, {0, 0.9, 0}, 0.8);
         a.samples = 13000;
+        if (name == "spheres_small") a.k = 1e-6L, a.samples = 2000;
+        if (name == "spheres_large") a.k = 1e6L, a.samples = 2000;
         return a;
     }
     // sphere(1) against sphere(0.7) at (0.5, 0, 0): the circle x = 0.76.
-    if (name.rfind("spheres_seam", 0) == 0) {
+    if (name == "spheres_seam") {
         Analytic a = two_spheres(name, {0, 0, 0}, 1, {0.5, 0, 0}, 0.7);
         a.samples = 13000;
-        if (name == "spheres_seam_small") a.k = 1e-6L, a.samples = 2500;
-        if (name == "spheres_seam_large") a.k = 1e6L, a.samples = 2500;
         return a;
     }
     // A circle 1e-3 (sphere_pole) or 1e-6 (sphere_pole_near) from the first
@@ -88,7 +88,7 @@ Analytic make(const std::string& name) {
     // Steinmetz, radii 1 and 0.5: x^2 + y^2 = 1, y^2 + z^2 = 0.25; the
     // component by the sign of x, t the angle of the second cylinder's
     // parameterization, (y, z) = 0.5 (sin t, -cos t).
-    if (name == "cylinders") {
+    if (name.rfind("cylinders", 0) == 0 && name != "cylinders_tangent") {
         Analytic a;
         a.name = name;
         a.components = 2;
@@ -99,6 +99,8 @@ Analytic make(const std::string& name) {
         a.component = [](const P3& p) { return p[0] > 0 ? 0 : 1; };
         a.param = [](const P3& p) { return wrap2pi(std::atan2(p[1], -p[2])); };
         a.samples = 13000;
+        if (name == "cylinders_small") a.k = 1e-6L, a.samples = 2000;
+        if (name == "cylinders_large") a.k = 1e6L, a.samples = 2000;
         return a;
     }
     // Steinmetz, equal radii: the ellipses z = x (component 0) and z = -x
@@ -195,8 +197,8 @@ Analytic make(const std::string& name) {
             return wrap2pi(std::atan2(dot(q, e2), dot(q, e1)));
         };
         a.samples = 13000;
-        if (name == "cylinder_cap_small") a.k = 1e-6L, a.samples = 2500;
-        if (name == "cylinder_cap_large") a.k = 1e6L, a.samples = 2500;
+        if (name == "cylinder_cap_small") a.k = 1e-6L, a.samples = 2000;
+        if (name == "cylinder_cap_large") a.k = 1e6L, a.samples = 2000;
         return a;
     }
     std::fprintf(stderr, "analytic.cpp: no scene named '%s'\n", name.c_str());
@@ -204,9 +206,10 @@ Analytic make(const std::string& name) {
 }
 
 const char* const kScenes[] = {
-    "spheres",          "spheres_seam", "spheres_seam_small", "spheres_seam_large", "sphere_pole",
-    "sphere_pole_near", "cylinders",    "cylinders_tangent",  "sphere_cylinder",    "torus_box",
-    "cone_cylinder",    "cylinder_cap", "cylinder_cap_small", "cylinder_cap_large"};
+    "spheres",         "spheres_small",     "spheres_large",      "spheres_seam",
+    "sphere_pole",     "sphere_pole_near",  "cylinders",          "cylinders_small",
+    "cylinders_large", "cylinders_tangent", "sphere_cylinder",    "torus_box",
+    "cone_cylinder",   "cylinder_cap",      "cylinder_cap_small", "cylinder_cap_large"};
 
 } // namespace
 

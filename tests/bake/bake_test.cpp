@@ -159,7 +159,11 @@ void same_regions(const std::string& base) {
 }
 
 TEST(BakeScale, SpheresSameRegionsAt1eMinus6And1e6) {
-    same_regions("spheres_seam");
+    same_regions("spheres");
+}
+
+TEST(BakeScale, CylindersSameRegionsAt1eMinus6And1e6) {
+    same_regions("cylinders");
 }
 
 TEST(BakeScale, CylinderCapSameRegionsAt1eMinus6And1e6) {
