@@ -161,7 +161,7 @@ Analytic make(const std::string& name) {
     }
     // Cone (radius 1 - z/2) and the cylinder of radius 0.8: circles at
     // z = 0.4 (component 0) and z = 0 (component 1).
-    if (name == "cone_cylinder") {
+    if (name.rfind("cone_cylinder", 0) == 0) {
         Analytic a;
         a.name = name;
         a.components = 2;
@@ -205,11 +205,12 @@ Analytic make(const std::string& name) {
     std::abort();
 }
 
-const char* const kScenes[] = {
-    "spheres",         "spheres_small",     "spheres_large",      "spheres_seam",
-    "sphere_pole",     "sphere_pole_near",  "cylinders",          "cylinders_small",
-    "cylinders_large", "cylinders_tangent", "sphere_cylinder",    "torus_box",
-    "cone_cylinder",   "cylinder_cap",      "cylinder_cap_small", "cylinder_cap_large"};
+const char* const kScenes[] = {"spheres",           "spheres_small",         "spheres_large",
+                               "spheres_seam",      "sphere_pole",           "sphere_pole_near",
+                               "cylinders",         "cylinders_small",       "cylinders_large",
+                               "cylinders_tangent", "sphere_cylinder",       "torus_box",
+                               "cone_cylinder",     "cone_cylinder_aligned", "cylinder_cap",
+                               "cylinder_cap_seam", "cylinder_cap_small",    "cylinder_cap_large"};
 
 } // namespace
 

@@ -75,8 +75,16 @@ TEST(BakeScene, ConeCylinderCoaxialCircles) {
     bake_and_check("cone_cylinder");
 }
 
+TEST(BakeScene, ConeCylinderCoaxialAlignedEdges) {
+    bake_and_check("cone_cylinder_aligned");
+}
+
 TEST(BakeScene, SideIntoCapOneClosedCurve) {
     bake_and_check("cylinder_cap");
+}
+
+TEST(BakeScene, SideIntoCapAcrossBallSeam) {
+    bake_and_check("cylinder_cap_seam");
 }
 
 // A circle 1e-3 and one 1e-6 from the sphere's pole: either certified and
