@@ -298,6 +298,9 @@ int bake(const BakeRequest& rq) {
     cc.push_back("-DSHAPES_BAKE_NS=shapes_gen::" + module);
     cc.push_back("-DSHAPES_BAKE_MODULE_NAME=" + c_literal(module));
     cc.push_back("-DSHAPES_BAKE_CODE_HASH=" + hex_hash(shobj::code_hash(p.text)));
+    cc.push_back(
+        "-DSHAPES_BAKE_REBUILD_HINT=" +
+        c_literal("cmake --build " + std::string(SHAPES_BAKE_BUILD_DIR) + " --target shapesc"));
     cc.push_back(SHAPES_BAKE_PROGRAM_SOURCE);
     cc.push_back("-o");
     cc.push_back(program.string());

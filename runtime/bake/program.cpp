@@ -50,10 +50,16 @@
 #include <unistd.h>
 #include <vector>
 
+#include "abi.hpp"
 #include "shapes/bake.hpp"
 #include "shapes/bake_module.hpp"
 #include "shapes/interval.hpp"
 #include "shapes/shobj.hpp"
+
+// shapesc passes the command that rebuilds its build tree.
+#ifndef SHAPES_BAKE_REBUILD_HINT
+#define SHAPES_BAKE_REBUILD_HINT "build the shapesc target of your build folder"
+#endif
 
 namespace {
 
@@ -264,6 +270,15 @@ int run(int argc, char** argv) {
     if (!parse_args(argc, argv, args)) {
         usage(argv[0]);
         return exit_usage;
+    }
+    if (shapes::bake::abi::library_fingerprint() != shapes::bake::abi::fingerprint()) {
+        std::fprintf(stderr,
+                     "bake: the shapes_bake library was built from other versions of "
+                     "shapes/bake.hpp or shapes/curve.hpp than the ones this program was just "
+                     "compiled with (the sources changed since the last build): rebuild it "
+                     "(%s) and bake again\n",
+                     SHAPES_BAKE_REBUILD_HINT);
+        return exit_error;
     }
     if (!shapes::interval_self_test()) {
         std::fprintf(stderr, "bake: internal error: the interval self-test failed: this program "

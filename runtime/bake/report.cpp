@@ -11,9 +11,17 @@
 #include <limits>
 #include <string>
 
+#include "abi.hpp"
 #include "shapes/bake.hpp"
 
 namespace shapes::bake {
+
+// Not the report, but the library's one piece that the bake program checks
+// before calling into it (abi.hpp): here, in a file every build of the
+// library has.
+uint64_t abi::library_fingerprint() {
+    return fingerprint();
+}
 
 namespace {
 
