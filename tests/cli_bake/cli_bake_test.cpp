@@ -1,0 +1,300 @@
+// The `shapesc bake` and `shapesc info` command lines, run as a user runs
+// them (the shapesc of this build, as a child process): the real bake on
+// small models with known curves, the object and the report it writes, its
+// exit statuses (0 certified, 3 unresolved, 1 error), and its refusals.
+// These bake for real: they fail if the bake produces no curve for two
+// spheres that meet in a circle.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "json.hpp"
+#include "shapes/shobj.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string shapesc = SHAPESC_PATH;
+const fs::path source_dir = SHAPES_SOURCE_DIR;
+const fs::path models = source_dir / "tests" / "cli_bake";
+
+std::string quote(const std::string& s) {
+    std::string out = "'";
+    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+struct Outcome {
+    int status = -1;
+    std::string out, err;
+};
+
+// A fresh folder per test, removed after it.
+class CliBake : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        dir_ = fs::temp_directory_path() /
+               ("shapes_cli_bake_" + std::to_string(::getpid()) + "_" + info->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override {
+        if (!HasFailure()) fs::remove_all(dir_);
+    }
+    // Runs shapesc with these arguments (and an environment prefix).
+    Outcome shapes(const std::vector<std::string>& args, const std::string& env = "") {
+        std::string cmd = env + " " + quote(shapesc);
+        for (const std::string& a : args) cmd += " " + quote(a);
+        const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+        cmd += " > " + quote(out.string()) + " 2> " + quote(err.string());
+        Outcome r;
+        const int rc = std::system(cmd.c_str());
+        r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+        r.out = slurp(out);
+        r.err = slurp(err);
+        return r;
+    }
+    std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+    fs::path dir_;
+};
+
+std::unique_ptr<shapes::test::json::Value> parse_report(const std::string& path) {
+    const std::string text = slurp(path);
+    shapes::test::json::Parser p(text);
+    auto v = p.parse();
+    EXPECT_TRUE(v) << path << ": " << p.error() << "\n" << text;
+    return v;
+}
+
+// The keys the report must have, and their agreement with the object.
+void check_report(const shapes::test::json::Value& j, const shapes::shobj::Object& obj,
+                  const std::string& object_name) {
+    using K = shapes::test::json::Value;
+    for (const char* key : {"object", "curves", "param_regions_per_curve",
+                            "conv_regions_per_param_region", "t_cull_s", "t_param_s", "t_conv_s",
+                            "bytes", "newton_iterations_mean", "stats", "unresolved"})
+        ASSERT_TRUE(j.has(key)) << key;
+    EXPECT_EQ(j["object"].string, object_name);
+    const auto& cs = obj.curves;
+    EXPECT_EQ(j["curves"].number, double(cs.curves.size()));
+    ASSERT_EQ(j["param_regions_per_curve"].kind, K::Array);
+    ASSERT_EQ(j["param_regions_per_curve"].array.size(), cs.curves.size());
+    double regions = 0, conv = 0;
+    for (const K& v : j["param_regions_per_curve"].array) regions += v.number;
+    ASSERT_EQ(j["conv_regions_per_param_region"].array.size(), cs.regions.size());
+    for (const K& v : j["conv_regions_per_param_region"].array) conv += v.number;
+    EXPECT_EQ(regions, double(cs.regions.size()));
+    EXPECT_EQ(conv, double(cs.conv.size()));
+    for (const char* t : {"t_cull_s", "t_param_s", "t_conv_s"}) {
+        ASSERT_EQ(j[t].kind, K::Number) << t;
+        EXPECT_GE(j[t].number, 0.0) << t;
+    }
+    const K& bytes = j["bytes"];
+    for (const char* key : {"data", "code", "total", "sections"})
+        ASSERT_TRUE(bytes.has(key)) << key;
+    const shapes::shobj::Footprint f = shapes::shobj::footprint(shapes::shobj::layout(obj));
+    EXPECT_EQ(bytes["data"].number, double(f.data));
+    ASSERT_EQ(bytes["code"].kind, K::Number);
+    EXPECT_GT(bytes["code"].number, 0.0);
+    EXPECT_EQ(bytes["total"].number, bytes["data"].number + bytes["code"].number);
+    ASSERT_TRUE(bytes["sections"].has("conv regions"));
+    EXPECT_EQ(bytes["sections"]["conv regions"]["count"].number, double(cs.conv.size()));
+    for (const char* key :
+         {"pairs", "pairs_culled", "pairs_with_curves", "boxes_visited", "boxes_accepted",
+          "false_boxes", "max_depth_reached", "newton_samples", "newton_failures"})
+        EXPECT_TRUE(j["stats"].has(key)) << key;
+    EXPECT_EQ(j["unresolved"].kind, K::Array);
+}
+
+TEST_F(CliBake, TwoSpheresMeetInOneClosedCurve) {
+    const std::string obj = path("spheres.shobj"), report = path("spheres.json");
+    const std::string model = (source_dir / "tests/curve/two_spheres.shape").string();
+    Outcome r = shapes({"bake", model, "-o", obj, "--json", report, "--keep-build", path("build")});
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("spheres: 1 curve,"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("wrote " + obj + ", " + report), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("unresolved"), std::string::npos) << r.out;
+
+    shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
+    const shapes::shobj::Object& o = loaded->object;
+    // The spheres meet in one circle, which crosses the seam of neither: one
+    // closed piece of the model's only CSG pair.
+    ASSERT_EQ(o.curves.curves.size(), 1u);
+    EXPECT_TRUE(o.curves.curves[0].closed);
+    EXPECT_GE(o.curves.regions.size(), 1u);
+    EXPECT_GE(o.curves.conv.size(), o.curves.regions.size());
+    EXPECT_EQ(o.identity.module, "two_spheres");
+    EXPECT_EQ(o.identity.pair_count, 1u);
+    EXPECT_EQ(o.object_name, "spheres");
+    // The identity is that of the code `shapesc compile --target cpp` writes.
+    const std::string header = path("two_spheres.hpp");
+    ASSERT_EQ(shapes({"compile", model, "--target", "cpp", "-o", header}).status, 0);
+    EXPECT_EQ(o.identity.code_hash, shapes::shobj::code_hash(slurp(header)));
+
+    auto j = parse_report(report);
+    ASSERT_TRUE(j);
+    check_report(*j, o, "spheres");
+    EXPECT_TRUE((*j)["unresolved"].array.empty());
+    EXPECT_EQ((*j)["stats"]["pairs"].number, 1.0);
+
+    // The kept build folder has what it takes to rebuild the program.
+    for (const char* f : {"two_spheres.hpp", "two_spheres.interval.hpp", "two_spheres.bake",
+                          "compile.sh", "compile.log"})
+        EXPECT_TRUE(fs::exists(dir_ / "build" / f)) << f;
+
+    Outcome info = shapes({"info", obj});
+    ASSERT_EQ(info.status, 0) << info.err;
+    for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "format 1.1",
+                          "conv regions", "curves: 1 (1 closed)"})
+        EXPECT_NE(info.out.find(s), std::string::npos) << s << "\n" << info.out;
+}
+
+TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
+    const std::string obj = path("tangent.shobj"), report = path("tangent.json");
+    Outcome r = shapes(
+        {"bake", (models / "tangent.shape").string(), "-o", obj, "--json", report, "--quiet"});
+    ASSERT_EQ(r.status, 3) << r.out << r.err;
+    // Progress is off with --quiet, and nothing else goes to stderr.
+    EXPECT_EQ(r.err, "");
+    // Each unresolved part is one line: pair, patches, condition, box, advice.
+    const std::regex line(
+        R"(\n    pair \d+ \(tangent_\d+ x tangent_\d+\): tangency in box )"
+        R"(u0=\[[-0-9.e]+,[-0-9.e]+\] u1=\[[^\]]+\] u2=\[[^\]]+\] u3=\[[^\]]+\]: )"
+        R"([^\n]*move or resize one operand)");
+    EXPECT_TRUE(std::regex_search(r.out, line)) << r.out;
+
+    shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
+    auto j = parse_report(report);
+    ASSERT_TRUE(j);
+    check_report(*j, loaded->object, "tangent");
+    const auto& unresolved = (*j)["unresolved"].array;
+    ASSERT_FALSE(unresolved.empty());
+    bool tangency = false;
+    for (const auto& d : unresolved) {
+        for (const char* key : {"pair", "patch_a", "patch_b", "box", "condition", "advice"})
+            ASSERT_TRUE(d.has(key)) << key;
+        ASSERT_EQ(d["box"].array.size(), 4u);
+        for (const auto& side : d["box"].array) {
+            ASSERT_EQ(side.array.size(), 2u);
+            EXPECT_LE(side[0].number, side[1].number);
+        }
+        EXPECT_FALSE(d["advice"].string.empty());
+        tangency = tangency || d["condition"].string == "tangency";
+    }
+    EXPECT_TRUE(tangency);
+}
+
+TEST_F(CliBake, SeveralObjectsGetOneFileEach) {
+    Outcome r = shapes({"bake", (models / "two_objects.shape").string(), "-o", path("two.shobj"),
+                        "--json", path("two.json"), "--quiet"});
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_FALSE(fs::exists(path("two.shobj")));
+    for (const char* name : {"lens", "bitten"}) {
+        const std::string obj = path(std::string("two.") + name + ".shobj");
+        shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+        ASSERT_TRUE(loaded) << loaded.error().to_string();
+        EXPECT_EQ(loaded->object.object_name, name);
+        EXPECT_GE(loaded->object.curves.curves.size(), 1u) << name;
+        auto j = parse_report(path(std::string("two.") + name + ".json"));
+        ASSERT_TRUE(j);
+        check_report(*j, loaded->object, name);
+    }
+
+    // --object picks one, written exactly where -o says.
+    r = shapes({"bake", (models / "two_objects.shape").string(), "-o", path("bitten.shobj"),
+                "--object", "bitten", "--quiet"});
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    shapes::shobj::Result<shapes::shobj::Loaded> one =
+        shapes::shobj::read_file(path("bitten.shobj"));
+    ASSERT_TRUE(one) << one.error().to_string();
+    EXPECT_EQ(one->object.object_name, "bitten");
+}
+
+TEST_F(CliBake, UnknownObjectRefusedAndTemporaryFolderRemoved) {
+    fs::create_directories(dir_ / "tmp");
+    Outcome r = shapes({"bake", (source_dir / "tests/curve/two_spheres.shape").string(), "-o",
+                        path("x.shobj"), "--object", "nope"},
+                       "TMPDIR=" + quote(path("tmp")));
+    EXPECT_EQ(r.status, 1) << r.out << r.err;
+    EXPECT_NE(r.err.find("has no object 'nope' (its objects: spheres)"), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(path("x.shobj")));
+    // The build folder was made under TMPDIR and removed.
+    EXPECT_TRUE(fs::is_empty(dir_ / "tmp"));
+}
+
+TEST_F(CliBake, SyntaxErrorIsReportedWithItsPosition) {
+    Outcome r = shapes({"bake", (models / "syntax_error.shape").string(), "-o", path("x.shobj"),
+                        "--keep-build", path("build")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(
+        std::regex_search(r.err, std::regex(R"(syntax_error\.shape:4:15: error\[E\d{4}\]: )")))
+        << r.err;
+    EXPECT_FALSE(fs::exists(path("x.shobj")));
+    EXPECT_FALSE(fs::exists(dir_ / "build")); // nothing was built
+}
+
+TEST_F(CliBake, ModelWithoutCsgHasNothingToBake) {
+    Outcome r =
+        shapes({"bake", (source_dir / "tests/in/sphere.shape").string(), "-o", path("x.shobj")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("nothing to bake: the model has no CSG operation"), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(path("x.shobj")));
+}
+
+TEST_F(CliBake, OutputFolderMustExist) {
+    Outcome r = shapes({"bake", (source_dir / "tests/curve/two_spheres.shape").string(), "-o",
+                        path("missing/x.shobj")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("the folder '" + path("missing") + "' does not exist"), std::string::npos)
+        << r.err;
+    r = shapes({"bake", (source_dir / "tests/curve/two_spheres.shape").string(), "-o",
+                path("x.shobj"), "--json", path("missing/x.json")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("cannot write the report"), std::string::npos) << r.err;
+}
+
+TEST_F(CliBake, InfoRefusesWhatIsNotAnObject) {
+    // A model is not an object.
+    Outcome r = shapes({"info", (models / "tangent.shape").string()});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("tangent.shape: not a .shobj file"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "");
+    // Nor is a missing file, or a truncated object.
+    r = shapes({"info", path("missing.shobj")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("missing.shobj: cannot open"), std::string::npos) << r.err;
+
+    shapes::shobj::Object o;
+    o.identity = {1, 0, "m"};
+    ASSERT_FALSE(shapes::shobj::write_file(path("good.shobj"), o));
+    std::string bytes = slurp(path("good.shobj"));
+    EXPECT_EQ(shapes({"info", path("good.shobj")}).status, 0);
+    std::ofstream(path("cut.shobj"), std::ios::binary) << bytes.substr(0, bytes.size() - 1);
+    r = shapes({"info", path("cut.shobj")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("cut.shobj: truncated"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "");
+}
+
+} // namespace
