@@ -94,10 +94,19 @@ struct Child {
     int signal = 0;     // when a signal ended it
 };
 
+// The running child, for the SIGTERM/SIGHUP handler.
+volatile sig_atomic_t running_child = 0;
+
+void forward_signal(int sig) {
+    if (running_child > 0) kill(pid_t(running_child), sig);
+}
+
 // Runs argv[0] (searched in PATH if it has no slash) with argv, its stdout
 // and stderr going to `log` (or inherited when log is empty). While it runs,
 // this process ignores SIGINT and SIGQUIT: a Ctrl-C reaches the child (same
 // process group), which ends, and this process then cleans up and reports.
+// A SIGTERM or SIGHUP sent to this process alone is passed on to the child,
+// so that no bake goes on running without its shapesc.
 Child run_child(const std::vector<std::string>& argv, const std::string& log) {
     Child c;
     std::vector<char*> args;
@@ -111,20 +120,32 @@ Child run_child(const std::vector<std::string>& argv, const std::string& log) {
                                          0644);
         posix_spawn_file_actions_adddup2(&actions, 1, 2);
     }
+
+    // SIGTERM and SIGHUP stay blocked here from before the spawn until the
+    // handler knows the child's pid; the child starts with the mask this
+    // process had, and the default action for every signal handled here.
+    sigset_t handled, previous;
+    sigemptyset(&handled);
+    for (int sig : {SIGINT, SIGQUIT, SIGTERM, SIGHUP}) sigaddset(&handled, sig);
+    sigset_t term = handled;
+    sigdelset(&term, SIGINT);
+    sigdelset(&term, SIGQUIT);
+    sigprocmask(SIG_BLOCK, &term, &previous);
     posix_spawnattr_t attr;
     posix_spawnattr_init(&attr);
-    sigset_t defaults;
-    sigemptyset(&defaults);
-    sigaddset(&defaults, SIGINT);
-    sigaddset(&defaults, SIGQUIT);
-    posix_spawnattr_setsigdefault(&attr, &defaults);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+    posix_spawnattr_setsigdefault(&attr, &handled);
+    posix_spawnattr_setsigmask(&attr, &previous);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
 
-    struct sigaction ignore {
-    }, old_int{}, old_quit{};
+    struct sigaction ignore = {}, forward = {};
+    struct sigaction old_int = {}, old_quit = {}, old_term = {}, old_hup = {};
     ignore.sa_handler = SIG_IGN;
+    forward.sa_handler = forward_signal;
+    sigemptyset(&forward.sa_mask);
     sigaction(SIGINT, &ignore, &old_int);
     sigaction(SIGQUIT, &ignore, &old_quit);
+    sigaction(SIGTERM, &forward, &old_term);
+    sigaction(SIGHUP, &forward, &old_hup);
 
     std::cout.flush();
     std::fflush(stdout);
@@ -133,16 +154,22 @@ Child run_child(const std::vector<std::string>& argv, const std::string& log) {
     const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), environ);
     if (rc != 0) {
         c.error = std::strerror(rc);
+        sigprocmask(SIG_SETMASK, &previous, nullptr);
     } else {
         c.started = true;
+        running_child = pid;
+        sigprocmask(SIG_SETMASK, &previous, nullptr); // a pending SIGTERM is forwarded now
         int status = 0;
         while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
         }
+        running_child = 0;
         if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
         if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
     }
     sigaction(SIGINT, &old_int, nullptr);
     sigaction(SIGQUIT, &old_quit, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    sigaction(SIGHUP, &old_hup, nullptr);
     posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
     return c;
@@ -322,7 +349,8 @@ int bake(const BakeRequest& rq) {
                   << "; reconfigure the build with a compiler that exists\n";
         return 1;
     }
-    if (built.signal == SIGINT) return 130;
+    if (built.signal == SIGINT || built.signal == SIGTERM || built.signal == SIGHUP)
+        return 128 + built.signal; // stopped by the user: the temporary folder goes
     if (built.exit_code != 0) {
         dir.keep();
         std::cerr << "shapesc: internal error: the C++ code generated from " << rq.model.input
@@ -352,7 +380,14 @@ int bake(const BakeRequest& rq) {
                   << ": " << ran.error << "\n";
         return 1;
     }
-    if (ran.signal == SIGINT) return 130;
+    if (ran.signal == SIGINT || ran.signal == SIGTERM || ran.signal == SIGHUP) {
+        std::cerr << "shapesc: the bake was stopped ("
+                  << (ran.signal == SIGINT    ? "SIGINT"
+                      : ran.signal == SIGTERM ? "SIGTERM"
+                                              : "SIGHUP")
+                  << ") before it finished\n";
+        return 128 + ran.signal;
+    }
     if (ran.signal) {
         dir.keep();
         std::cerr << "shapesc: internal error: the bake program crashed ("
