@@ -588,7 +588,12 @@ CurveReport check_curves(const SceneRun& run) {
         std::sort(v.begin(), v.end(), [](const Arc& x, const Arc& y) { return x.a < y.a; });
         const std::string cname = an.name + " component " + std::to_string(comp);
         if (v.empty()) {
-            if (!gap_allowed(0, 2 * kPi)) f_gap(cname + ": no curve at all");
+            if (gap_allowed(0, 2 * kPi)) {
+                ++rep.allowed_gaps;
+                explain_gap(comp, 0, 2 * kPi);
+            } else {
+                f_gap(cname + ": no curve at all");
+            }
             continue;
         }
         std::vector<std::pair<long double, long double>> gaps_found;
