@@ -94,7 +94,8 @@ TEST(BakeScene, CircleNearPole) {
     const CurveReport rep = bake_and_check("sphere_pole", &run);
     ASSERT_TRUE(run);
     std::printf("[ sphere_pole ] outcome: %s\n",
-                rep.diagnostics ? "Diagnostic (singular point)" : "certified");
+                rep.diagnostics ? run->result.objects[0].unresolved[0].condition.c_str()
+                                : "certified");
 }
 
 TEST(BakeScene, CircleVeryNearPole) {
@@ -102,7 +103,8 @@ TEST(BakeScene, CircleVeryNearPole) {
     const CurveReport rep = bake_and_check("sphere_pole_near", &run);
     ASSERT_TRUE(run);
     std::printf("[ sphere_pole_near ] outcome: %s\n",
-                rep.diagnostics ? "Diagnostic (singular point)" : "certified");
+                rep.diagnostics ? run->result.objects[0].unresolved[0].condition.c_str()
+                                : "certified");
 }
 
 // Equal radii: the surfaces are tangent at (0, +-1, 0). The bake must stop
