@@ -109,11 +109,12 @@ double split_point(Interval x, double j) {
 // ---------------------------------------------------------------- per pair
 
 struct Crossing {
-    int var = 0;       // the face's variable
-    double value = 0;  // its value there (exact)
-    Box box{};         // certified to hold exactly one curve point
-    uint8_t faces = 0; // the box faces it lies on: bit 2 * var + (0 lo, 1 hi)
-    int node = -1;     // merged crossing (after linking)
+    int var = 0;                   // the face's variable
+    double value = 0;              // its value there (exact)
+    Box box{};                     // certified to hold exactly one curve point
+    uint8_t faces = 0;             // the box faces it lies on: bit 2 * var + (0 lo, 1 hi)
+    std::array<double, 4> point{}; // the root, polished by point Newton inside `box`
+    int node = -1;                 // merged crossing (after linking)
 };
 
 struct AcceptedBox {
@@ -222,6 +223,7 @@ class PairBaker {
         pending_.clear();
     }
     void mark_retryable() { retryable_ = true; }
+    void forbid(int var, double lo, double hi) { bands_.push_back({var, lo, hi}); }
     bool retryable() const { return retryable_; }
     void flush() {
         for (auto& d : pending_) diags_.push_back(std::move(d));
@@ -233,13 +235,14 @@ class PairBaker {
   private:
     Interval scaled(Interval x) const { return {x.lo * fscale_, x.hi * fscale_}; }
     uint8_t regular_mask(const Interval J[3][4]) const;
-    int split_dim(const Box& b, const Interval J[3][4]) const;
+    int split_dim(const Box& b, const Interval J[3][4], bool along_curve) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                    std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
     bool face_search(const Box& b, int j, int side, std::vector<Crossing>& out);
 
   public:
     std::array<double, 4> tangent(const Box& x) const;
+    std::array<double, 4> polish(const Box& y, int j) const;
     int enters(const Crossing& c) const;
 
   private:
@@ -256,6 +259,15 @@ class PairBaker {
     Clock::time_point deadline_;
     uint64_t salt_ = 0;
     bool retryable_ = false;
+    // Split planes that made a face search fail (a plane almost tangent to
+    // the curve, at an extremum of one of its coordinates): later attempts
+    // keep their planes out of these bands.
+    struct Band {
+        int var;
+        double lo, hi;
+    };
+    std::vector<Band> bands_;
+    double split_at(const Box& b, int d, uint64_t salt) const;
     std::vector<Diagnostic> pending_;
 };
 
@@ -266,19 +278,50 @@ uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
     return mask;
 }
 
-int PairBaker::split_dim(const Box& b, const Interval J[3][4]) const {
+int PairBaker::split_dim(const Box& b, const Interval J[3][4], bool along_curve) const {
+    double g[4], t[4] = {1, 1, 1, 1};
+    for (int j = 0; j < 4; ++j) {
+        g[j] = 0;
+        for (int i = 0; i < 3; ++i) g[j] = std::fmax(g[j], mag(J[i][j]));
+    }
+    if (along_curve) {
+        // How far the curve (if it is near) moves in each variable, in 3D
+        // terms, relative to the most: |t_j| g_j / max_k |t_k| g_k.
+        const std::array<double, 4> tc = tangent(b);
+        double m = 0;
+        for (int j = 0; j < 4; ++j) m = std::fmax(m, std::fabs(tc[j]) * g[j]);
+        if (m > 0 && std::isfinite(m))
+            for (int j = 0; j < 4; ++j) t[j] = std::fabs(tc[j]) * g[j] / m;
+    }
     int best = 0;
     double best_s = -1;
     for (int j = 0; j < 4; ++j) {
         const double w = width(b[j]);
         if (!(w > 0)) continue;
-        double g = 0;
-        for (int i = 0; i < 3; ++i) g = std::fmax(g, mag(J[i][j]));
-        // An unbounded or NaN derivative: split that side first.
-        const double s = std::isfinite(g) ? w * std::fmax(g, 1e-300) : INFINITY;
+        // An unbounded or NaN derivative: split that side first. A side
+        // along which the curve hardly moves is split last: its faces would
+        // be nearly parallel to the curve, where crossings are ill-conditioned.
+        const double s =
+            std::isfinite(g[j]) ? w * std::fmax(g[j], 1e-300) * (0.05 + t[j]) : INFINITY;
         if (s > best_s) best_s = s, best = j;
     }
     return best;
+}
+
+// The jittered split point of side d, moved out of the forbidden bands when
+// the box leaves room for that.
+double PairBaker::split_at(const Box& b, int d, uint64_t salt) const {
+    double s = split_point(b[d], jitter(b, salt));
+    for (const Band& band : bands_) {
+        if (band.var != d || s < band.lo || s > band.hi) continue;
+        const double below = band.lo - (band.hi - band.lo) * 0.25;
+        const double above = band.hi + (band.hi - band.lo) * 0.25;
+        const double lo_room = below - b[d].lo, hi_room = b[d].hi - above;
+        if (lo_room <= 0 && hi_room <= 0) break;
+        s = lo_room > hi_room ? b[d].lo + 0.5 * lo_room : above + 0.5 * hi_room;
+    }
+    if (!(s > b[d].lo && s < b[d].hi)) s = 0.5 * b[d].lo + 0.5 * b[d].hi;
+    return s;
 }
 
 // Stage 2: conditions 5 and 6 over a stack of boxes.
@@ -301,8 +344,51 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         Interval Fv[3], J[3][4];
         FJ(b, Fv, J);
         if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) continue;
+        // Condition 5 again with the mean value form F(m) + J (b - m), which
+        // is much tighter than the natural enclosure on small boxes.
+        {
+            Box m = b;
+            for (int j = 0; j < 4; ++j) m[j] = Interval(mid(b[j]));
+            Interval Fm[3];
+            F(m, Fm);
+            bool out = false;
+            for (int i = 0; i < 3 && !out; ++i) {
+                Interval c = Fm[i];
+                for (int j = 0; j < 4; ++j) c += J[i][j] * (b[j] - m[j]);
+                out = excludes_zero(intersect(c, Fv[i])) || is_nan(intersect(c, Fv[i]));
+                if (is_nan(c)) out = false; // no information
+            }
+            if (out) continue;
+        }
         const uint8_t mask = regular_mask(J);
         if ((mask & 3) && (mask & 12)) {
+            // A box with no curve point at all is a false box: Krawczyk's
+            // operator over the box (u_p over its range) keeps every root,
+            // so an empty intersection discards it before any face search.
+            const int p = std::countr_zero(unsigned(mask));
+            const Regularity R = regularity(drop_column(J, p));
+            Box m = b;
+            Vec3 d;
+            for (int j = 0, n = 0; j < 4; ++j)
+                if (j != p) {
+                    m[j] = Interval(mid(b[j]));
+                    d[n++] = b[j] - m[j];
+                }
+            Interval Fm[3];
+            F(m, Fm);
+            const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+            const Vec3 Ed = mul(R.E, d);
+            bool empty = false;
+            for (int j = 0, n = 0; j < 4; ++j)
+                if (j != p) {
+                    const Interval K = m[j] - CF[n] + Ed[n];
+                    if (K.hi < b[j].lo || K.lo > b[j].hi) empty = true;
+                    ++n;
+                }
+            if (empty) {
+                ++st_.false_boxes;
+                continue;
+            }
             AcceptedBox a;
             a.box = b;
             a.mask = mask;
@@ -310,11 +396,12 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             continue;
         }
         if (depth >= o_.max_depth) {
+            if (debugging()) trace_box("depth limit", k_, b);
             unresolved.push_back(b);
             continue;
         }
-        const int d = split_dim(b, J);
-        const double s = split_point(b[d], jitter(b, salt_ * 7919 + uint64_t(depth)));
+        const int d = split_dim(b, J, true);
+        const double s = split_at(b, d, salt_ * 7919 + uint64_t(depth));
         Box lo = b, hi = b;
         lo[d].hi = s;
         hi[d].lo = s;
@@ -387,7 +474,15 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
     while (!stack.empty()) {
         auto [x0, depth] = stack.back();
         stack.pop_back();
-        if (++steps > 4096 || timed_out()) return false;
+        if (++steps > 65536 || timed_out()) {
+            if (debugging())
+                trace_box("face: steps", k_, x0,
+                          j == 0   ? "j0"
+                          : j == 1 ? "j1"
+                          : j == 2 ? "j2"
+                                   : "j3");
+            return false;
+        }
         Box x = x0;
         for (int i = 0; i < 3; ++i) {
             const double e = 0.02 * width(x[free[i]]);
@@ -429,6 +524,26 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
             cr.var = j;
             cr.value = c;
             cr.box = y;
+            cr.point = polish(y, j);
+            // A tight box about the polished root, proven by Krawczyk (it is
+            // inside x, so it holds the same unique root).
+            {
+                Box t = y;
+                for (int i = 0; i < 3; ++i) {
+                    const double v = cr.point[free[i]];
+                    const double e = 1e-13 * std::fmax(1.0, width(domain_[free[i]])) +
+                                     8 * std::fabs(v) * 0x1p-52;
+                    t[free[i]] = intersect(Interval(-(e - v), v + e), x[free[i]]);
+                }
+                Vec3 Kt;
+                bool in_t = false, em_t = false;
+                bool valid = true;
+                for (int i = 0; i < 3; ++i) valid &= !is_nan(t[free[i]]);
+                if (valid && krawczyk_face(t, j, Kt, in_t, em_t) && in_t) {
+                    for (int i = 0; i < 3; ++i) cr.box[free[i]] = Kt[i];
+                    y = cr.box;
+                }
+            }
             cr.faces = uint8_t(1u << (2 * j + side));
             bool outside = false;
             for (int i = 0; i < 3; ++i) {
@@ -462,7 +577,14 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
                 continue;
             }
         }
-        if (depth >= o_.max_face_depth) return false;
+        if (depth >= o_.max_face_depth) {
+            if (debugging()) {
+                char e[64];
+                std::snprintf(e, sizeof e, "j%d ok=%d", j, int(ok));
+                trace_box("face: depth", k_, x0, e);
+            }
+            return false;
+        }
         Interval Fv[3], J[3][4];
         FJ(x0, Fv, J);
         int d = free[0];
@@ -481,6 +603,35 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
         stack.push_back({lo, depth + 1});
     }
     return true;
+}
+
+// The root certified in y (u_j fixed), to full precision: point Newton from
+// the box's midpoint, kept only while it stays inside the box (the root is
+// unique there, so a convergent iterate inside it is that root).
+std::array<double, 4> PairBaker::polish(const Box& y, int j) const {
+    std::array<double, 4> u, best;
+    for (int i = 0; i < 4; ++i) u[i] = mid(y[i]);
+    best = u;
+    int free[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != j) free[n++] = i;
+    for (int it = 0; it < 8; ++it) {
+        double F[3], J[3][4];
+        FJ_point(u.data(), F, J);
+        NearestScope nearest;
+        double h[3];
+        curve::cramer3(J[0][free[0]], J[0][free[1]], J[0][free[2]], J[1][free[0]], J[1][free[1]],
+                       J[1][free[2]], J[2][free[0]], J[2][free[1]], J[2][free[2]], F[0], F[1], F[2],
+                       h[0], h[1], h[2]);
+        bool inside = true;
+        for (int i = 0; i < 3; ++i) {
+            u[free[i]] -= h[i];
+            inside &= contains(y[free[i]], u[free[i]]);
+        }
+        if (!inside || !std::isfinite(h[0] + h[1] + h[2])) break;
+        best = u;
+    }
+    return best;
 }
 
 // The curve's tangent at u: the null vector of the 3x4 Jacobian, t_k =
@@ -599,8 +750,14 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
         for (AcceptedBox& a : boxes) {
             bool good = true;
             for (int j = 0; j < 4 && good; ++j)
-                for (int side = 0; side < 2 && good; ++side)
+                for (int side = 0; side < 2 && good; ++side) {
                     good = face_search(a.box, j, side, a.crossings);
+                    if (!good) {
+                        const double c = side ? a.box[j].hi : a.box[j].lo;
+                        const double w = std::fmax(width(a.box[j]), 1e-9 * width(domain_[j]));
+                        forbid(j, c - 2 * w, c + 2 * w);
+                    }
+                }
             const bool faces_ok = good;
             // A crossing on an edge is found on each face of it: merge them,
             // then keep edge and corner crossings only where the curve enters.
@@ -652,7 +809,7 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             // Split across the box's widest scaled side, off-centre.
             Interval Fv[3], J[3][4];
             FJ(a.box, Fv, J);
-            const int d = split_dim(a.box, J);
+            const int d = split_dim(a.box, J, true);
             const double s =
                 split_point(a.box[d], jitter(a.box, salt_ * 7919 + 1000 + uint64_t(round)));
             Box lo = a.box, hi = a.box;
@@ -783,9 +940,8 @@ bool link_pair(PairBaker& pb, PairWork& w) {
         const int p = std::countr_zero(unsigned(a.mask));
         std::vector<int> order(a.crossings.size());
         std::iota(order.begin(), order.end(), 0);
-        std::sort(order.begin(), order.end(), [&](int x, int y) {
-            return mid(a.crossings[x].box[p]) < mid(a.crossings[y].box[p]);
-        });
+        std::sort(order.begin(), order.end(),
+                  [&](int x, int y) { return a.crossings[x].point[p] < a.crossings[y].point[p]; });
         for (size_t i = 0; i + 1 < order.size(); i += 2)
             arcs.push_back({b, order[i], order[i + 1]});
     }
@@ -867,8 +1023,6 @@ class RegionBaker {
     bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
 
   private:
-    bool find_regions(const Run& run, double lo, double hi, int depth,
-                      std::vector<curve::ConvergenceRegion>& out);
     bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
                      int depth);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
@@ -1078,35 +1232,60 @@ bool RegionBaker::convergence(const Run& run, double lo, double hi, const std::a
                               int depth) {
     if (pb_.timed_out()) return false;
     if (prove(run, lo, hi, s)) return true;
-    if (depth >= 8) return false;
+    if (depth >= o_.max_proof_depth) return false;
     const double m = 0.5 * lo + 0.5 * hi;
     if (!(m > lo && m < hi)) return false;
     return convergence(run, lo, m, s, depth + 1) && convergence(run, m, hi, s, depth + 1);
 }
 
-// The paper's findConvergenceRegions(): a start point at the midpoint; if
-// convergence() fails, halves with their own start points.
-bool RegionBaker::find_regions(const Run& run, double lo, double hi, int depth,
-                               std::vector<curve::ConvergenceRegion>& out) {
-    if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
-    const double c = 0.5 * lo + 0.5 * hi;
-    const std::array<double, 3> s = start_point(run, c);
-    if (convergence(run, lo, hi, s, 0)) {
-        out.push_back({lo, hi, s});
-        return true;
-    }
-    if (depth >= o_.max_conv_depth || !(c > lo && c < hi)) {
-        if (debugging())
-            std::fprintf(stderr, "bake: no convergence region for var %d [%.17g, %.17g] depth %d\n",
-                         run.var, lo, hi, depth);
-        return false;
-    }
-    return find_regions(run, lo, c, depth + 1, out) && find_regions(run, c, hi, depth + 1, out);
-}
-
+// Covering the run greedily from its low end: each region is the longest
+// provable one found by bisecting its length (the paper halves a failed
+// interval instead, which stores up to twice as many regions when the
+// provable length is just under a power-of-two fraction of the run).
 bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out) {
     RoundingGuard rounding;
-    return find_regions(run, run.lo, run.hi, 0, out);
+    double a = run.lo;
+    const double total = run.hi - run.lo;
+    while (a < run.hi) {
+        if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
+        auto attempt = [&](double b, std::array<double, 3>& s) {
+            s = start_point(run, 0.5 * a + 0.5 * b);
+            return convergence(run, a, b, s, 0);
+        };
+        std::array<double, 3> s;
+        if (attempt(run.hi, s)) {
+            out.push_back({a, run.hi, s});
+            break;
+        }
+        double good = 0, bad = run.hi - a;
+        std::array<double, 3> good_s{};
+        // Halve until something is proven, then bisect between the two.
+        for (int depth = 0; good == 0 && depth < o_.max_conv_depth; ++depth) {
+            const double len = 0.5 * bad;
+            if (!(a + len > a)) break;
+            if (attempt(a + len, s))
+                good = len, good_s = s;
+            else
+                bad = len;
+        }
+        if (good == 0) {
+            if (debugging())
+                std::fprintf(stderr, "bake: no convergence region for var %d from %.17g\n", run.var,
+                             a);
+            return false;
+        }
+        for (int it = 0; it < 4 && bad - good > 0.02 * total; ++it) {
+            const double len = 0.5 * good + 0.5 * bad;
+            if (attempt(a + len, s))
+                good = len, good_s = s;
+            else
+                bad = len;
+        }
+        const double b = a + good;
+        out.push_back({a, b, good_s});
+        a = b;
+    }
+    return true;
 }
 
 // Stage 4: a piece's arcs cut into runs of one common regular variable.
@@ -1266,6 +1445,14 @@ void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
             for (int e = 0; e < 2; ++e)
                 if (pc.end_var[e] >= 0) ends.push_back({w, p, e});
         }
+    if (debugging())
+        for (const End& e : ends) {
+            const Piece& pc = works[e.work].pieces[e.piece];
+            std::fprintf(stderr,
+                         "bake: open end pair %d piece %d end %d var %d at (%.12g, %.12g, %.12g)\n",
+                         works[e.work].k, e.piece, e.end, pc.end_var[e.end], pc.end_point[e.end][0],
+                         pc.end_point[e.end][1], pc.end_point[e.end][2]);
+        }
     for (size_t i = 0; i < ends.size(); ++i) {
         Piece& A = works[ends[i].work].pieces[ends[i].piece];
         if (A.link[ends[i].end] >= 0) continue;
@@ -1322,7 +1509,8 @@ Result bake(const Module& module, const Options& options) {
     for (int obj : objects) {
         std::vector<int> pairs;
         for (int k = 0; k < int(module.pairs.size()); ++k)
-            if (module.pairs[k].object == obj) pairs.push_back(k);
+            if (module.pairs[k].object == obj && (options.pair < 0 || options.pair == k))
+                pairs.push_back(k);
         if (pairs.empty()) continue;
         ObjectResult out;
         out.object = obj;
@@ -1331,7 +1519,7 @@ Result bake(const Module& module, const Options& options) {
         st.pairs = pairs.size();
         // Stage 1: cell bounds of every patch in a pair, the object's frame.
         const auto t0 = Clock::now();
-        constexpr int grid = 4;
+        constexpr int grid = 8;
         std::map<int, std::vector<Cell>> cells;
         for (int k : pairs)
             for (int p : {module.pairs[k].a, module.pairs[k].b})
@@ -1374,7 +1562,7 @@ Result bake(const Module& module, const Options& options) {
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
-            for (int attempt = 0; attempt < 3; ++attempt) {
+            for (int attempt = 0; attempt < 5; ++attempt) {
                 pb->start_attempt(uint64_t(attempt));
                 w = PairWork{};
                 w.k = k;
@@ -1398,8 +1586,7 @@ Result bake(const Module& module, const Options& options) {
                         double P[3];
                         {
                             NearestScope nearest;
-                            module.kernels.patch_eval(module.pairs[k].a, mid(c.box[0]),
-                                                      mid(c.box[1]), P);
+                            module.kernels.patch_eval(module.pairs[k].a, c.point[0], c.point[1], P);
                         }
                         for (int i = 0; i < 3; ++i) pc.end_point[e][i] = P[i] * fscale;
                     }

@@ -87,11 +87,18 @@ struct Options {
     // depth of parameter interval halvings, and convergence regions per pair.
     int max_images = 12;
     int max_conv_depth = 30;
+    // The same start point may be proven over a parameter interval cut into
+    // up to 2^max_proof_depth pieces (paper section 4.2, convergence()):
+    // deeper proofs store fewer, longer convergence regions and cost bake
+    // time (bench/bake measures both).
+    int max_proof_depth = 12;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
     double pair_time_limit_s = 20.0;
     // Only this object (-1: every object that has CSG pairs).
     int object = -1;
+    // Only this CSG pair (-1: all), for looking into one diagnostic.
+    int pair = -1;
     // Progress: called now and then with (pairs done, pairs total).
     std::function<void(size_t, size_t)> progress;
 };
