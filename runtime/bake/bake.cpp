@@ -136,7 +136,7 @@ struct Piece {
     bool closed = false;
     // For open pieces: the 3D points (scaled) and the patch edge of each end.
     std::array<std::array<double, 3>, 2> end_point{};
-    std::array<int, 2> end_var{-1, -1};
+    std::array<int, 2> end_edges{0, 0};  // edge_mask of each end (0: not on a patch edge)
     std::array<int, 2> link{-1, -1};     // linked piece at each end
     std::array<int, 2> link_end{-1, -1}; // which end of it
     bool reversed = false;
@@ -230,7 +230,7 @@ class PairBaker {
         pending_.clear();
     }
     // Names why a box did not resolve, from the geometry at its centre.
-    void diagnose_unresolved(const Box& hull, const Box& sample, const char* budget);
+    void diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes, const char* budget);
 
   private:
     Interval scaled(Interval x) const { return {x.lo * fscale_, x.hi * fscale_}; }
@@ -533,18 +533,35 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
                     const double v = cr.point[free[i]];
                     const double e = 1e-13 * std::fmax(1.0, width(domain_[free[i]])) +
                                      8 * std::fabs(v) * 0x1p-52;
-                    t[free[i]] = intersect(Interval(-(e - v), v + e), x[free[i]]);
+                    t[free[i]] = Interval(-(e - v), v + e);
                 }
                 Vec3 Kt;
                 bool in_t = false, em_t = false;
                 bool valid = true;
                 for (int i = 0; i < 3; ++i) valid &= !is_nan(t[free[i]]);
-                if (valid && krawczyk_face(t, j, Kt, in_t, em_t) && in_t) {
+                bool kok = valid && krawczyk_face(t, j, Kt, in_t, em_t);
+                // t need not lie in x; K(t) inside x puts t's unique root in
+                // x, where the root is unique too: the same root.
+                for (int i = 0; kok && i < 3; ++i)
+                    kok = Kt[i].lo >= x[free[i]].lo && Kt[i].hi <= x[free[i]].hi;
+                if (kok && in_t) {
                     for (int i = 0; i < 3; ++i) cr.box[free[i]] = Kt[i];
                     y = cr.box;
+                } else if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '3') {
+                    std::fprintf(stderr, "bake: tight box failed valid %d kok %d empty %d\n",
+                                 int(valid), int(kok), int(em_t));
+                    if (kok)
+                        for (int i = 0; i < 3; ++i)
+                            std::fprintf(stderr, "   free %d t [%.17g, %.17g] K [%.17g, %.17g]\n",
+                                         free[i], t[free[i]].lo, t[free[i]].hi, Kt[i].lo, Kt[i].hi);
                 }
             }
             cr.faces = uint8_t(1u << (2 * j + side));
+            if (debugging()) {
+                double w = 0;
+                for (int i = 0; i < 3; ++i) w = std::fmax(w, width(cr.box[free[i]]));
+                if (w > 1e-9) trace_box("wide crossing", k_, cr.box);
+            }
             bool outside = false;
             for (int i = 0; i < 3; ++i) {
                 const int v = free[i];
@@ -628,6 +645,10 @@ std::array<double, 4> PairBaker::polish(const Box& y, int j) const {
             u[free[i]] -= h[i];
             inside &= contains(y[free[i]], u[free[i]]);
         }
+        if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '3')
+            std::fprintf(stderr, "bake: polish it %d |F| %g h %g %g %g inside %d\n", it,
+                         std::fabs(F[0]) + std::fabs(F[1]) + std::fabs(F[2]), h[0], h[1], h[2],
+                         int(inside));
         if (!inside || !std::isfinite(h[0] + h[1] + h[2])) break;
         best = u;
     }
@@ -676,27 +697,47 @@ int PairBaker::enters(const Crossing& c) const {
     return (plus || minus) ? 1 : 0;
 }
 
-void PairBaker::diagnose_unresolved(const Box& hull, const Box& sample, const char* budget) {
-    double u[4];
-    for (int i = 0; i < 4; ++i) u[i] = mid(sample[i]);
-    double Fv[3], J[3][4];
-    FJ_point(u, Fv, J);
+void PairBaker::diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes,
+                                    const char* budget) {
     auto cross = [](const double* a, const double* b, double* r) {
         r[0] = a[1] * b[2] - a[2] * b[1];
         r[1] = a[2] * b[0] - a[0] * b[2];
         r[2] = a[0] * b[1] - a[1] * b[0];
     };
     auto norm = [](const double* a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); };
-    double ca[4][3];
-    for (int j = 0; j < 4; ++j)
-        for (int i = 0; i < 3; ++i) ca[j][i] = J[i][j];
-    double na[3], nb[3], nn[3];
-    cross(ca[0], ca[1], na);
-    cross(ca[2], ca[3], nb);
-    cross(na, nb, nn);
-    const double sa = norm(na) / std::fmax(norm(ca[0]) * norm(ca[1]), 1e-300);
-    const double sb = norm(nb) / std::fmax(norm(ca[2]) * norm(ca[3]), 1e-300);
-    const double angle = norm(nn) / std::fmax(norm(na) * norm(nb), 1e-300);
+    // The geometry at the centre and the corners of the first unresolved
+    // boxes: the smallest |f_u x f_v| / (|f_u| |f_v|) of each patch (a pole
+    // or collapsed edge where it is near 0), and the smallest angle between
+    // the normals (a tangency).
+    double sa = INFINITY, sb = INFINITY, angle = INFINITY;
+    for (size_t q = 0; q < boxes.size() && q < 16; ++q)
+        for (int corner = 0; corner <= 16; ++corner) {
+            double u[4];
+            for (int i = 0; i < 4; ++i)
+                u[i] = corner == 16 ? mid(boxes[q][i])
+                                    : ((corner >> i) & 1 ? boxes[q][i].hi : boxes[q][i].lo);
+            double Fv[3], J[3][4];
+            FJ_point(u, Fv, J);
+            double ca[4][3];
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 3; ++i) ca[j][i] = J[i][j];
+            double na[3], nb[3], nn[3];
+            cross(ca[0], ca[1], na);
+            cross(ca[2], ca[3], nb);
+            cross(na, nb, nn);
+            // |f_u x f_v| / max(|f_u|, |f_v|)^2: near 0 where the two
+            // tangents are parallel or one of them vanishes (a pole).
+            const double la = std::fmax(norm(ca[0]), norm(ca[1]));
+            const double lb = std::fmax(norm(ca[2]), norm(ca[3]));
+            const double xa = norm(na) / std::fmax(la * la, 1e-300);
+            const double xb = norm(nb) / std::fmax(lb * lb, 1e-300);
+            if (std::isfinite(xa)) sa = std::fmin(sa, xa);
+            if (std::isfinite(xb)) sb = std::fmin(sb, xb);
+            if (corner == 16) {
+                const double an = norm(nn) / std::fmax(norm(na) * norm(nb), 1e-300);
+                if (std::isfinite(an)) angle = std::fmin(angle, an);
+            }
+        }
     const PairDesc& p = m_.pairs[k_];
     const std::string A = m_.patches[p.a].name, B = m_.patches[p.b].name;
     if (sa < 1e-4 || sb < 1e-4) {
@@ -730,7 +771,7 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
         Box all = unresolved[0];
         for (const Box& u : unresolved)
             for (int i = 0; i < 4; ++i) all[i] = hull(all[i], u[i]);
-        diagnose_unresolved(all, unresolved[0], what);
+        diagnose_unresolved(all, unresolved, what);
     };
     std::vector<AcceptedBox>& boxes = work.boxes;
     bool ok = subdivide(std::move(stack), boxes, unresolved, visited, max_depth);
@@ -852,16 +893,19 @@ struct UnionFind {
     void unite(int a, int b) { p[find(a)] = find(b); }
 };
 
-// The variable of a non-periodic domain bound (a patch edge) the crossing
-// lies on, as a face of its box; -1 if none.
-int edge_var(const PairBaker& pb, const Box& bx, const Crossing& c) {
+// The patch edges (non-periodic domain bounds) the crossing lies on, as
+// faces of its box: bit 0 an edge of patch a (u0 or u1), bit 1 one of patch
+// b (u2 or u3); both at a corner of the pair's domain.
+int edge_mask(const PairBaker& pb, const Box& bx, const Crossing& c) {
     const Box& dom = pb.domain();
+    int m = 0;
     for (int v = 0; v < 4; ++v) {
         if (pb.periodic(v)) continue;
-        if (((c.faces >> (2 * v)) & 1) && bx[v].lo == dom[v].lo) return v;
-        if (((c.faces >> (2 * v + 1)) & 1) && bx[v].hi == dom[v].hi) return v;
+        const bool lo = ((c.faces >> (2 * v)) & 1) && bx[v].lo == dom[v].lo;
+        const bool hi = ((c.faces >> (2 * v + 1)) & 1) && bx[v].hi == dom[v].hi;
+        if (lo || hi) m |= v < 2 ? 1 : 2;
     }
-    return -1;
+    return m;
 }
 
 // Merges crossings shared by neighbouring boxes (and across periodic seams)
@@ -888,9 +932,14 @@ bool link_pair(PairBaker& pb, PairWork& w) {
             b[v] = Interval(b[v].lo - period, b[v].hi - period);
         return b;
     };
-    auto overlap4 = [](const Box& x, const Box& y) {
+    // Boxes are compared with a hair of slack: the generated code evaluates
+    // a seam at lo and at hi with different rounding (sin(2 pi) is not 0),
+    // so the two certified roots of one crossing differ by a few ulps.
+    std::array<double, 4> slack;
+    for (int i = 0; i < 4; ++i) slack[i] = 1e-11 * std::fmax(1.0, width(dom[i]));
+    auto overlap4 = [&](const Box& x, const Box& y) {
         for (int i = 0; i < 4; ++i)
-            if (x[i].hi < y[i].lo || x[i].lo > y[i].hi) return false;
+            if (x[i].hi + slack[i] < y[i].lo || x[i].lo > y[i].hi + slack[i]) return false;
         return true;
     };
     UnionFind uf(refs.size());
@@ -905,8 +954,8 @@ bool link_pair(PairBaker& pb, PairWork& w) {
     std::sort(keyed.begin(), keyed.end(),
               [](const auto& x, const auto& y) { return x.first[0].lo < y.first[0].lo; });
     for (size_t i = 0; i < keyed.size(); ++i)
-        for (size_t j = i + 1; j < keyed.size() && keyed[j].first[0].lo <= keyed[i].first[0].hi;
-             ++j)
+        for (size_t j = i + 1;
+             j < keyed.size() && keyed[j].first[0].lo <= keyed[i].first[0].hi + slack[0]; ++j)
             if (refs[keyed[i].second].box != refs[keyed[j].second].box &&
                 overlap4(keyed[i].first, keyed[j].first))
                 uf.unite(keyed[i].second, keyed[j].second);
@@ -1073,6 +1122,15 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
         u[dep[2]] -= h2;
         if (std::fabs(h0) + std::fabs(h1) + std::fabs(h2) < 1e-15) break;
     }
+    // A periodic variable may have stepped across its seam: take the copy
+    // of the point next to the run's box, where the proofs look for it.
+    for (int i = 0; i < 4; ++i) {
+        if (i == p || !pb_.periodic(i)) continue;
+        const double period = pb_.domain()[i].hi - pb_.domain()[i].lo;
+        const double guess = mid(bx[i]);
+        if (!(period > 0) || !std::isfinite(u[i])) continue;
+        u[i] -= period * std::round((u[i] - guess) / period); // round: not the rounding mode
+    }
     std::array<double, 3> s;
     for (int i = 0, n = 0; i < 4; ++i)
         if (i != p) s[n++] = u[i];
@@ -1096,7 +1154,7 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
         for (int j = 0, n = 0; j < 4; ++j)
             if (j != p) X[n++] = bx[j];
         bool empty = false;
-        for (int it = 0; it < 8 && !empty; ++it) {
+        for (int it = 0; it < 40 && !empty; ++it) {
             Interval Fv[3], J[3][4];
             pb_.FJ(box_of(p, Ib, X), Fv, J);
             if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
@@ -1125,7 +1183,7 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
                 after = std::fmax(after, width(n));
                 X[j] = n;
             }
-            if (!(after < 0.9 * before)) break;
+            if (!(after < 0.98 * before)) break;
         }
         if (empty) continue;
         if (!any)
@@ -1217,7 +1275,12 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
             Interval Fs[3], Js[3][4];
             pb_.FJ(box_of(p, I, S), Fs, Js);
             if (regularity(drop_column(Js, p)).regular) return true;
-            if (debugging()) std::fprintf(stderr, "bake: uniqueness hull not regular\n");
+            if (debugging())
+                std::fprintf(stderr,
+                             "bake: uniqueness hull not regular: G [%g,%g] [%g,%g] [%g,%g] P0 "
+                             "[%g,%g] [%g,%g] [%g,%g]\n",
+                             (*G)[0].lo, (*G)[0].hi, (*G)[1].lo, (*G)[1].hi, (*G)[2].lo, (*G)[2].hi,
+                             P0[0].lo, P0[0].hi, P0[1].lo, P0[1].hi, P0[2].lo, P0[2].hi);
         }
         if (k > 0 && !(K < 0.95 * K_prev)) return false;
         K_prev = K;
@@ -1296,20 +1359,25 @@ std::vector<Run> runs_of(const PairBaker& pb, const Piece& piece,
     auto crossing = [&](const Arc& a, int end) -> const Crossing& {
         return boxes[a.box].crossings[end ? a.c1 : a.c0];
     };
+    // The periodic variables whose seam the crossing lies on (within a hair):
+    // a region of such a variable cannot run across it.
     auto seam_vars = [&](const Crossing& c) -> uint8_t {
-        return pb.periodic(c.var) &&
-                       (c.value == pb.domain()[c.var].lo || c.value == pb.domain()[c.var].hi)
-                   ? uint8_t(1u << c.var)
-                   : uint8_t(0);
+        uint8_t m = 0;
+        for (int v = 0; v < 4; ++v) {
+            if (!pb.periodic(v)) continue;
+            const Interval d = pb.domain()[v];
+            const double tol = 1e-9 * width(d);
+            if (c.box[v].lo <= d.lo + tol || c.box[v].hi >= d.hi - tol) m |= uint8_t(1u << v);
+        }
+        return m;
     };
     // A cycle starts where the variable must change anyway.
     if (piece.closed) {
         size_t start = 0;
         for (size_t i = 0; i < n; ++i) {
             const Arc& prev = arcs[(i + n - 1) % n];
-            const uint8_t m = boxes[prev.box].mask & boxes[arcs[i].box].mask &
-                              uint8_t(~seam_vars(crossing(arcs[i], 0)));
-            if (m == 0) {
+            const uint8_t m = boxes[prev.box].mask & boxes[arcs[i].box].mask;
+            if (m == 0 || seam_vars(crossing(arcs[i], 0)) != 0) {
                 start = i;
                 break;
             }
@@ -1322,8 +1390,11 @@ std::vector<Run> runs_of(const PairBaker& pb, const Piece& piece,
         uint8_t cand = boxes[arcs[i].box].mask;
         size_t j = i + 1;
         while (j < n) {
-            const uint8_t next =
-                cand & boxes[arcs[j].box].mask & uint8_t(~seam_vars(crossing(arcs[j], 0)));
+            // A run ends at a seam of any variable: across it a dependent
+            // value jumps by the period, and the enclosures of the proofs
+            // would hull both copies.
+            if (seam_vars(crossing(arcs[j], 0)) != 0) break;
+            const uint8_t next = cand & boxes[arcs[j].box].mask;
             if (next == 0) break;
             cand = next;
             ++j;
@@ -1443,21 +1514,21 @@ void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
             const Piece& pc = works[w].pieces[p];
             if (pc.closed) continue;
             for (int e = 0; e < 2; ++e)
-                if (pc.end_var[e] >= 0) ends.push_back({w, p, e});
+                if (pc.end_edges[e] != 0) ends.push_back({w, p, e});
         }
     if (debugging())
         for (const End& e : ends) {
             const Piece& pc = works[e.work].pieces[e.piece];
             std::fprintf(stderr,
                          "bake: open end pair %d piece %d end %d var %d at (%.12g, %.12g, %.12g)\n",
-                         works[e.work].k, e.piece, e.end, pc.end_var[e.end], pc.end_point[e.end][0],
-                         pc.end_point[e.end][1], pc.end_point[e.end][2]);
+                         works[e.work].k, e.piece, e.end, pc.end_edges[e.end],
+                         pc.end_point[e.end][0], pc.end_point[e.end][1], pc.end_point[e.end][2]);
         }
     for (size_t i = 0; i < ends.size(); ++i) {
         Piece& A = works[ends[i].work].pieces[ends[i].piece];
         if (A.link[ends[i].end] >= 0) continue;
         const PairDesc& pa = m.pairs[works[ends[i].work].k];
-        const bool on_a = A.end_var[ends[i].end] < 2;
+        const int ma = A.end_edges[ends[i].end];
         int best = -1;
         double best_d = tol;
         for (size_t j = 0; j < ends.size(); ++j) {
@@ -1465,12 +1536,16 @@ void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
             Piece& B = works[ends[j].work].pieces[ends[j].piece];
             if (B.link[ends[j].end] >= 0) continue;
             const PairDesc& pb = m.pairs[works[ends[j].work].k];
-            if (pb.csg != pa.csg || (on_a != (B.end_var[ends[j].end] < 2))) continue;
-            const bool ok = on_a ? (pb.b == pa.b && pb.a != pa.a &&
-                                    m.patches[pb.a].solid == m.patches[pa.a].solid)
-                                 : (pb.a == pa.a && pb.b != pa.b &&
-                                    m.patches[pb.b].solid == m.patches[pa.b].solid);
-            if (!ok) continue;
+            const int mb = B.end_edges[ends[j].end];
+            if (pb.csg != pa.csg || (pb.a == pa.a && pb.b == pa.b)) continue;
+            // Across an edge of a to the neighbouring patch of a's solid, of b
+            // to b's, or both at a corner of the pair's domain.
+            if (pb.a != pa.a &&
+                (!(ma & 1) || !(mb & 1) || m.patches[pb.a].solid != m.patches[pa.a].solid))
+                continue;
+            if (pb.b != pa.b &&
+                (!(ma & 2) || !(mb & 2) || m.patches[pb.b].solid != m.patches[pa.b].solid))
+                continue;
             const auto& x = A.end_point[ends[i].end];
             const auto& y = B.end_point[ends[j].end];
             const double d = std::fmax(std::fmax(std::fabs(x[0] - y[0]), std::fabs(x[1] - y[1])),
@@ -1580,9 +1655,9 @@ Result bake(const Module& module, const Options& options) {
                     for (int e = 0; e < 2; ++e) {
                         const Arc& arc = e == 0 ? pc.arcs.front() : pc.arcs.back();
                         const Crossing& c = w.boxes[arc.box].crossings[e == 0 ? arc.c0 : arc.c1];
-                        const int ev = edge_var(*pb, w.boxes[arc.box].box, c);
-                        if (ev < 0) continue;
-                        pc.end_var[e] = ev;
+                        const int em = edge_mask(*pb, w.boxes[arc.box].box, c);
+                        if (em == 0) continue;
+                        pc.end_edges[e] = em;
                         double P[3];
                         {
                             NearestScope nearest;
@@ -1731,13 +1806,14 @@ Result bake(const Module& module, const Options& options) {
                 for (uint32_t q = pr.first_conv; q < pr.first_conv + pr.conv_count; ++q) {
                     const auto& cr = cs.conv[q];
                     for (int t = 0; t <= 4; ++t) {
-                        const double v = cr.lo + (cr.hi - cr.lo) * (t / 4.0);
+                        const double v =
+                            t == 4 ? cr.hi : std::fmin(cr.lo + (cr.hi - cr.lo) * (t / 4.0), cr.hi);
                         const curve::CurvePoint p = curve::evaluate(cs, ci, r, v, kernel);
                         ++st.newton_samples;
                         if (p.status == curve::Status::Converged)
                             iters += p.iterations;
                         else
-                            ++st.newton_failures;
+                            ++st.newton_failures; // OutOfRange cannot happen: v is in [lo, hi]
                     }
                 }
             }

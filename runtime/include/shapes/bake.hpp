@@ -78,7 +78,7 @@ struct Module {
 struct Options {
     // Stage 2: a box is split at most max_depth times (each split halves one
     // side), and a pair visits at most max_boxes boxes.
-    int max_depth = 48;
+    int max_depth = 100;
     uint64_t max_boxes = 200000;
     // Stage 3: Krawczyk iterations per face, and face subdivisions.
     int face_iterations = 24;
