@@ -204,15 +204,24 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
 }
 
 TEST_F(CliBake, SeveralObjectsGetOneFileEach) {
-    Outcome r = shapes({"bake", (models / "two_objects.shape").string(), "-o", path("two.shobj"),
-                        "--json", path("two.json"), "--quiet"});
+    const std::string model = (models / "two_objects.shape").string();
+    Outcome r = shapes({"bake", model, "-o", path("two.shobj"), "--json", path("two.json"),
+                        "--quiet", "-D", "gap=0.85"});
     ASSERT_EQ(r.status, 0) << r.out << r.err;
+    // -D reaches the model: the objects are those of the code compiled with it.
+    ASSERT_EQ(
+        shapes({"compile", model, "--target", "cpp", "-D", "gap=0.85", "-o", path("d.hpp")}).status,
+        0);
+    ASSERT_EQ(shapes({"compile", model, "--target", "cpp", "-o", path("plain.hpp")}).status, 0);
+    const uint64_t with_d = shapes::shobj::code_hash(slurp(path("d.hpp")));
+    EXPECT_NE(with_d, shapes::shobj::code_hash(slurp(path("plain.hpp"))));
     EXPECT_FALSE(fs::exists(path("two.shobj")));
     for (const char* name : {"lens", "bitten"}) {
         const std::string obj = path(std::string("two.") + name + ".shobj");
         shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
         ASSERT_TRUE(loaded) << loaded.error().to_string();
         EXPECT_EQ(loaded->object.object_name, name);
+        EXPECT_EQ(loaded->object.identity.code_hash, with_d);
         EXPECT_GE(loaded->object.curves.curves.size(), 1u) << name;
         auto j = parse_report(path(std::string("two.") + name + ".json"));
         ASSERT_TRUE(j);
@@ -220,8 +229,7 @@ TEST_F(CliBake, SeveralObjectsGetOneFileEach) {
     }
 
     // --object picks one, written exactly where -o says.
-    r = shapes({"bake", (models / "two_objects.shape").string(), "-o", path("bitten.shobj"),
-                "--object", "bitten", "--quiet"});
+    r = shapes({"bake", model, "-o", path("bitten.shobj"), "--object", "bitten", "--quiet"});
     ASSERT_EQ(r.status, 0) << r.out << r.err;
     shapes::shobj::Result<shapes::shobj::Loaded> one =
         shapes::shobj::read_file(path("bitten.shobj"));
@@ -251,6 +259,16 @@ TEST_F(CliBake, SyntaxErrorIsReportedWithItsPosition) {
         << r.err;
     EXPECT_FALSE(fs::exists(path("x.shobj")));
     EXPECT_FALSE(fs::exists(dir_ / "build")); // nothing was built
+}
+
+TEST_F(CliBake, UnknownDefineIsAModelError) {
+    Outcome r = shapes(
+        {"bake", (models / "two_objects.shape").string(), "-o", path("x.shobj"), "-D", "nope=1"});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("error[E0306]: -D nope: there is no param of that name"),
+              std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(path("x.shobj")));
 }
 
 TEST_F(CliBake, ModelWithoutCsgHasNothingToBake) {
