@@ -1282,7 +1282,10 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
                              (*G)[0].lo, (*G)[0].hi, (*G)[1].lo, (*G)[1].hi, (*G)[2].lo, (*G)[2].hi,
                              P0[0].lo, P0[0].hi, P0[1].lo, P0[1].hi, P0[2].lo, P0[2].hi);
         }
-        if (k > 0 && !(K < 0.95 * K_prev)) return false;
+        // The paper stops when K no longer decreases. Once K < 1/2 the chain
+        // is already convergent and only the uniqueness test failed; a
+        // later image lies closer to the curve, so keep going.
+        if (k > 0 && !(K < 0.5) && !(K < 0.95 * K_prev)) return false;
         K_prev = K;
         D = D1;
     }

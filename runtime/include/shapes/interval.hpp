@@ -205,6 +205,34 @@ inline double pow_up(double x, unsigned n) {
 // volatile copies pin the libm calls between the two mode switches even
 // where -fno-math-errno lets GCC treat them as pure.
 
+// The switches themselves: on x86-64 only the SSE control register (MXCSR)
+// is changed, which is all that double arithmetic and glibc's double libm
+// read; fesetround also rewrites the x87 control word and costs several
+// times more, and at two switches per elementary function it was half of
+// the bake's time. The x87 word keeps FE_UPWARD, so fegetround() still
+// reports the interval mode. Elsewhere, fesetround.
+#if defined(__x86_64__) && defined(__SSE2__)
+inline void libm_window_open() {
+    unsigned csr;
+    asm volatile("stmxcsr %0" : "=m"(csr) : : "memory");
+    csr &= ~0x6000u; // rounding control 00: to nearest
+    asm volatile("ldmxcsr %0" : : "m"(csr) : "memory");
+}
+inline void libm_window_close() {
+    unsigned csr;
+    asm volatile("stmxcsr %0" : "=m"(csr) : : "memory");
+    csr = (csr & ~0x6000u) | 0x4000u; // rounding control 10: upward
+    asm volatile("ldmxcsr %0" : : "m"(csr) : "memory");
+}
+#else
+inline void libm_window_open() {
+    std::fesetround(FE_TONEAREST);
+}
+inline void libm_window_close() {
+    std::fesetround(FE_UPWARD);
+}
+#endif
+
 enum class Libm { exp, log, sin, cos, tan, asin, acos, atan };
 enum class Libm2 { atan2, pow };
 
@@ -249,34 +277,34 @@ inline double call(Libm2 f, double a, double b) {
 // f(a), f(b).
 [[gnu::noinline]] inline Pair nearest(Libm f, double a, double b) {
     volatile double in[2] = {a, b};
-    std::fesetround(FE_TONEAREST);
+    libm_window_open();
     volatile double out[2] = {call(f, in[0]), call(f, in[1])};
-    std::fesetround(FE_UPWARD);
+    libm_window_close();
     return {out[0], out[1]};
 }
 // f(a), g(a), f(b), g(b).
 [[gnu::noinline]] inline Quad nearest(Libm f, Libm g, double a, double b) {
     volatile double in[2] = {a, b};
-    std::fesetround(FE_TONEAREST);
+    libm_window_open();
     volatile double out[4] = {call(f, in[0]), call(g, in[0]), call(f, in[1]), call(g, in[1])};
-    std::fesetround(FE_UPWARD);
+    libm_window_close();
     return {{out[0], out[1], out[2], out[3]}};
 }
 // f(a0, b), f(a1, b).
 [[gnu::noinline]] inline Pair nearest(Libm2 f, double a0, double a1, double b) {
     volatile double in[3] = {a0, a1, b};
-    std::fesetround(FE_TONEAREST);
+    libm_window_open();
     volatile double out[2] = {call(f, in[0], in[2]), call(f, in[1], in[2])};
-    std::fesetround(FE_UPWARD);
+    libm_window_close();
     return {out[0], out[1]};
 }
 // f at the four corners: (a0, b0), (a0, b1), (a1, b0), (a1, b1).
 [[gnu::noinline]] inline Quad nearest(Libm2 f, double a0, double a1, double b0, double b1) {
     volatile double in[4] = {a0, a1, b0, b1};
-    std::fesetround(FE_TONEAREST);
+    libm_window_open();
     volatile double out[4] = {call(f, in[0], in[2]), call(f, in[0], in[3]), call(f, in[1], in[2]),
                               call(f, in[1], in[3])};
-    std::fesetround(FE_UPWARD);
+    libm_window_close();
     return {{out[0], out[1], out[2], out[3]}};
 }
 
