@@ -121,7 +121,7 @@ struct AcceptedBox {
     Box box{};
     uint8_t mask = 0; // regular variables (condition 6)
     std::vector<Crossing> crossings;
-    int retries = 0;
+    int depth = 0; // splits from the seed
 };
 
 // One arc of the curve inside one box, from crossing c0 to crossing c1 of it.
@@ -164,9 +164,14 @@ class PairBaker {
             periodic_[i] = a.periodic[i];
             periodic_[2 + i] = b.periodic[i];
         }
+        start_stage();
+    }
+    // Each stage of a pair has its own time budget (pair_time_limit_s): the
+    // convergence stage runs after every pair's curves are linked.
+    void start_stage() {
         deadline_ = Clock::now() +
                     std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                        o.pair_time_limit_s > 0 ? o.pair_time_limit_s : 1e9));
+                        o_.pair_time_limit_s > 0 ? o_.pair_time_limit_s : 1e9));
     }
 
     const Box& domain() const { return domain_; }
@@ -317,7 +322,9 @@ double PairBaker::split_at(const Box& b, int d, uint64_t salt) const {
         const double below = band.lo - (band.hi - band.lo) * 0.25;
         const double above = band.hi + (band.hi - band.lo) * 0.25;
         const double lo_room = below - b[d].lo, hi_room = b[d].hi - above;
-        if (lo_room <= 0 && hi_room <= 0) break;
+        // Only where the box leaves a tenth of its width outside the band.
+        const double need = 0.1 * (b[d].hi - b[d].lo);
+        if (lo_room <= need && hi_room <= need) break;
         s = lo_room > hi_room ? b[d].lo + 0.5 * lo_room : above + 0.5 * hi_room;
     }
     if (!(s > b[d].lo && s < b[d].hi)) s = 0.5 * b[d].lo + 0.5 * b[d].hi;
@@ -392,6 +399,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             AcceptedBox a;
             a.box = b;
             a.mask = mask;
+            a.depth = depth;
             out.push_back(std::move(a));
             continue;
         }
@@ -402,6 +410,11 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         }
         const int d = split_dim(b, J, true);
         const double s = split_at(b, d, salt_ * 7919 + uint64_t(depth));
+        if (debugging() && depth > 90 && std::getenv("SHAPES_BAKE_DEBUG")[0] == '4') {
+            char e[64];
+            std::snprintf(e, sizeof e, "split %d at %.17g depth %d", d, s, depth);
+            trace_box("deep", k_, b, e);
+        }
         Box lo = b, hi = b;
         lo[d].hi = s;
         hi[d].lo = s;
@@ -795,7 +808,10 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
                     good = face_search(a.box, j, side, a.crossings);
                     if (!good) {
                         const double c = side ? a.box[j].hi : a.box[j].lo;
-                        const double w = std::fmax(width(a.box[j]), 1e-9 * width(domain_[j]));
+                        // A narrow band: the plane moves off the value it
+                        // had, not out of the whole region.
+                        const double w = std::clamp(width(a.box[j]), 1e-9 * width(domain_[j]),
+                                                    2e-3 * width(domain_[j]));
                         forbid(j, c - 2 * w, c + 2 * w);
                     }
                 }
@@ -856,8 +872,8 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             Box lo = a.box, hi = a.box;
             lo[d].hi = s;
             hi[d].lo = s;
-            retry.push_back({lo, o_.max_depth - 8});
-            retry.push_back({hi, o_.max_depth - 8});
+            retry.push_back({lo, a.depth + 1});
+            retry.push_back({hi, a.depth + 1});
         }
         boxes.clear();
         if (!unresolved.empty()) {
@@ -1723,6 +1739,7 @@ Result bake(const Module& module, const Options& options) {
         std::map<int, size_t> work_of;
         for (size_t w = 0; w < works.size(); ++w) work_of[works[w].k] = w;
         std::vector<bool> pair_failed(module.pairs.size(), false);
+        std::vector<bool> stage_started(module.pairs.size(), false);
         struct Built {
             std::vector<curve::ParamRegion> regions;
             std::vector<curve::ConvergenceRegion> conv;
@@ -1737,6 +1754,10 @@ Result bake(const Module& module, const Options& options) {
                 for (Arc& a : pc.arcs) std::swap(a.c0, a.c1);
             }
             PairBaker& pb = *bakers[work_of[pc.pair]];
+            if (!stage_started[pc.pair]) {
+                pb.start_stage();
+                stage_started[pc.pair] = true;
+            }
             RegionBaker rb(pb, options, w.boxes);
             for (const Run& run : runs_of(pb, pc, w.boxes)) {
                 curve::ParamRegion pr;
