@@ -954,15 +954,19 @@ int main(int argc, char** argv) {
     }
 
     // Tables.
-    std::vector<Table> tables = {time_table(shown), command_table(shown), bytes_table(shown),
-                                 sections_table(shown), regions_table(shown)};
+    std::vector<Table> tables;
     std::vector<std::pair<std::string, Counts>> per_curve, per_region;
-    tables.push_back(histogram_table(
-        shown, "param_regions_per_curve",
-        "Histogram: parameterization regions per curve (paper Fig. 11)", per_curve));
-    tables.push_back(histogram_table(
-        shown, "conv_regions_per_param_region",
-        "Histogram: convergence regions per parameterization region (paper Fig. 10)", per_region));
+    if (!shown.empty()) {
+        tables = {time_table(shown), command_table(shown), bytes_table(shown),
+                  sections_table(shown), regions_table(shown)};
+        tables.push_back(histogram_table(
+            shown, "param_regions_per_curve",
+            "Histogram: parameterization regions per curve (paper Fig. 11)", per_curve));
+        tables.push_back(histogram_table(
+            shown, "conv_regions_per_param_region",
+            "Histogram: convergence regions per parameterization region (paper Fig. 10)",
+            per_region));
+    }
     if (!knob_rows.empty()) {
         tables.push_back(knob_table(knob_rows, base_depth));
         if (!knob_note.empty()) tables.back().note += " " + knob_note;
