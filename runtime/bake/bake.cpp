@@ -44,6 +44,7 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -204,6 +205,9 @@ class PairBaker {
         }
     }
     bool timed_out() const { return Clock::now() > deadline_; }
+    KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D) const {
+        return kantorovich_step(m_.kernels, k_, var, I, D, fscale_);
+    }
 
     // Stages 2 and 3; false when the pair ended in a diagnostic.
     bool curves(const std::vector<Box>& seeds, PairWork& work);
@@ -1072,6 +1076,77 @@ bool link_pair(PairBaker& pb, PairWork& w) {
 
 // ---------------------------------------------------------------- stage 4-5
 
+} // namespace
+
+// One step of the proof (appendix B, eq. 18-23), for G = C F with C the
+// midpoint inverse of A = D_{-u_var}F over [I] x D: Newton on G is Newton on
+// F step for step, and G's constants are those of a well-conditioned system
+// (||DG^-1|| about 1), so the bound is not inflated by ||A^-1||^2. In the
+// infinity norm, for every c in I and x0 in D:
+//   ||G(c, x0)|| <= Fn, ||DG^-1|| <= beta = 1 / (1 - ||I - C A||),
+//   h = DG^-1 G in G + E [-rho, rho] with rho = beta Fn,
+//   image = D - h (every Newton image), P0 = image + [-rho, rho] (eq. 20),
+//   M = max_i sum_{j,l dependent} |(C d2F)_ijl| over [I] x P0 (eq. 22),
+//   K = Fn beta^2 M (eq. 23).
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const std::array<Interval, 3>& D, double fscale) {
+    RoundingGuard rounding;
+    KantorovichStep out;
+    auto box = [&](const Vec3& d) {
+        std::array<Interval, 4> b;
+        b[var] = I;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != var) b[i] = d[n++];
+        return b;
+    };
+    auto scaled = [&](Interval x) { return Interval(x.lo * fscale, x.hi * fscale); };
+    Interval Fv[3], J[3][4];
+    kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
+    for (int i = 0; i < 3; ++i) {
+        Fv[i] = scaled(Fv[i]);
+        for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
+    }
+    const Regularity R = regularity(drop_column(J, var));
+    if (!R.regular) return out;
+    out.regular = true;
+    out.C = R.C;
+    const Vec3 Gv = mul(R.C, Vec3{Fv[0], Fv[1], Fv[2]});
+    out.Fn = norm_inf(Gv);
+    out.beta = 1.0 / -(R.e - 1.0); // 1 / (1 - ||E||), rounded up
+    const double rho = out.beta * out.Fn;
+    if (!std::isfinite(rho)) {
+        out.K = INFINITY;
+        return out;
+    }
+    const Interval r(-rho, rho);
+    const Vec3 Er = mul(R.E, Vec3{r, r, r});
+    for (int j = 0; j < 3; ++j) {
+        out.image[j] = D[j] - (Gv[j] + Er[j]);
+        out.P0[j] = out.image[j] + r;
+    }
+    Interval H[3][4][4];
+    kernels.pair_D2_iv(pair, box(out.P0).data(), H);
+    double M = 0;
+    for (int i = 0; i < 3; ++i) {
+        double row = 0;
+        for (int j = 0; j < 4; ++j)
+            for (int l = 0; l < 4; ++l) {
+                if (j == var || l == var) continue;
+                const Interval CH = Interval(R.C[i][0]) * scaled(H[0][j][l]) +
+                                    Interval(R.C[i][1]) * scaled(H[1][j][l]) +
+                                    Interval(R.C[i][2]) * scaled(H[2][j][l]);
+                row += mag(CH);
+            }
+        if (!(row <= M)) M = row;
+    }
+    out.M = M;
+    out.K = out.Fn * out.beta * out.beta * M;
+    if (!std::isfinite(out.K)) out.K = INFINITY;
+    return out;
+}
+
+namespace {
+
 struct Run {
     int var = 0;
     double lo = 0, hi = 0;
@@ -1228,50 +1303,15 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     double K_prev = INFINITY;
     std::optional<Vec3> G;
     for (int k = 0; k <= o_.max_images; ++k) {
-        Interval Fv[3], J[3][4];
-        pb_.FJ(box_of(p, I, D), Fv, J);
-        const Regularity R = regularity(drop_column(J, p));
-        if (!R.regular) {
+        const KantorovichStep step = pb_.kantorovich(p, I, D);
+        if (!step.regular) {
             if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
                 std::fprintf(stderr, "bake: prove [%.17g, %.17g] image %d: not regular\n", lo, hi,
                              k);
             return false;
         }
-        // Kantorovich for G = C F (C the midpoint inverse, fixed): Newton on
-        // G is Newton on F step for step, and G's constants are those of a
-        // well-conditioned system (||DG^-1|| about 1), so the bound is not
-        // inflated by ||A^-1||^2.
-        const Vec3 Gv = mul(R.C, Vec3{Fv[0], Fv[1], Fv[2]});
-        const double Fn = norm_inf(Gv);
-        const double beta = 1.0 / -(R.e - 1.0); // 1 / (1 - ||E||), rounded up
-        const double rho = beta * Fn;
-        if (!std::isfinite(rho)) return false;
-        const Interval r(-rho, rho);
-        const Vec3 h = [&] {
-            Vec3 Er = mul(R.E, Vec3{r, r, r});
-            return Vec3{Gv[0] + Er[0], Gv[1] + Er[1], Gv[2] + Er[2]};
-        }();
-        Vec3 D1, P0;
-        for (int j = 0; j < 3; ++j) {
-            D1[j] = D[j] - h[j];
-            P0[j] = D1[j] + r;
-        }
-        Interval H[3][4][4];
-        pb_.D2(box_of(p, I, P0), H);
-        double M = 0;
-        for (int i = 0; i < 3; ++i) {
-            double row = 0;
-            for (int j = 0; j < 4; ++j)
-                for (int l = 0; l < 4; ++l) {
-                    if (j == p || l == p) continue;
-                    const Interval CH = Interval(R.C[i][0]) * H[0][j][l] +
-                                        Interval(R.C[i][1]) * H[1][j][l] +
-                                        Interval(R.C[i][2]) * H[2][j][l];
-                    row += mag(CH);
-                }
-            if (!(row <= M)) M = row;
-        }
-        const double K = Fn * beta * beta * M;
+        const double Fn = step.Fn, beta = step.beta, M = step.M, K = step.K;
+        const Vec3 D1 = step.image, P0 = step.P0;
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
             std::fprintf(stderr,
                          "bake: prove var %d [%.17g, %.17g] image %d: Fn %g beta %g M %g K %g\n", p,
@@ -1847,6 +1887,114 @@ Result bake(const Module& module, const Options& options) {
         result.objects.push_back(std::move(out));
     }
     return result;
+}
+
+VerifyReport verify(const Module& module, const curve::CurveSet& cs, uint64_t samples,
+                    uint64_t seed, double residual_tol, double agree_tol) {
+    VerifyReport rep;
+    if (cs.conv.empty() || samples == 0) return rep;
+    // (curve, region, conv) of every convergence region.
+    struct Where {
+        uint32_t curve, region, conv;
+    };
+    std::vector<Where> all;
+    for (uint32_t ci = 0; ci < cs.curves.size(); ++ci) {
+        const curve::Curve& c = cs.curves[ci];
+        for (uint32_t r = c.first_region; r < c.first_region + c.region_count; ++r)
+            for (uint32_t q = cs.regions[r].first_conv;
+                 q < cs.regions[r].first_conv + cs.regions[r].conv_count; ++q)
+                all.push_back({ci, r, q});
+    }
+    std::mt19937_64 rng(seed);
+    std::uniform_int_distribution<size_t> pick(0, all.size() - 1);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    ModuleKernel kernel{&module};
+    const double fscale = std::ldexp(1.0, -std::ilogb(cs.scale > 0 ? cs.scale : 1.0));
+    uint64_t iters = 0;
+    auto fail = [&](const std::string& why) {
+        if (rep.failures.size() < 8) rep.failures.push_back(why);
+    };
+    for (uint64_t n = 0; n < samples; ++n) {
+        const Where w = all[pick(rng)];
+        const curve::ConvergenceRegion& cr = cs.conv[w.conv];
+        const curve::ParamRegion& pr = cs.regions[w.region];
+        const double t = unit(rng);
+        const double c = n % 64 == 0 ? cr.lo : n % 64 == 1 ? cr.hi : cr.lo + (cr.hi - cr.lo) * t;
+        const double cc = std::clamp(c, cr.lo, cr.hi);
+        ++rep.samples;
+        const curve::CurvePoint p = curve::evaluate(cs, w.curve, w.region, cc, kernel);
+        char buf[256];
+        if (p.status != curve::Status::Converged) {
+            std::snprintf(buf, sizeof buf, "curve %u region %u: u%d = %.17g did not converge",
+                          w.curve, w.region, int(pr.var), cc);
+            fail(buf);
+            continue;
+        }
+        ++rep.converged;
+        iters += p.iterations;
+        const double rel = p.residual / cs.scale;
+        rep.max_residual = std::fmax(rep.max_residual, rel);
+        if (!(rel <= residual_tol)) {
+            std::snprintf(buf, sizeof buf,
+                          "curve %u region %u: u%d = %.17g residual %.3g of the size", w.curve,
+                          w.region, int(pr.var), cc, rel);
+            fail(buf);
+            continue;
+        }
+        // Krawczyk about the returned point, u_var fixed at c.
+        const int var = pr.var;
+        const int k = int(cs.curves[w.curve].pair);
+        bool ok = false;
+        {
+            RoundingGuard rounding;
+            Vec3 X, m, d;
+            for (int i = 0, j = 0; i < 4; ++i)
+                if (i != var) {
+                    const double v = p.u[i];
+                    const double e = agree_tol * std::fmax(1.0, std::fabs(v));
+                    X[j] = Interval(-(e - v), v + e);
+                    m[j] = Interval(v);
+                    d[j] = X[j] - m[j];
+                    ++j;
+                }
+            auto box = [&](const Vec3& dep) {
+                std::array<Interval, 4> b;
+                b[var] = Interval(cc);
+                for (int i = 0, j = 0; i < 4; ++i)
+                    if (i != var) b[i] = dep[j++];
+                return b;
+            };
+            Interval Fv[3], J[3][4], Fm[3];
+            module.kernels.pair_FJ_iv(k, box(X).data(), Fv, J);
+            module.kernels.pair_F_iv(k, box(m).data(), Fm);
+            for (int i = 0; i < 3; ++i) {
+                Fm[i] = Interval(Fm[i].lo * fscale, Fm[i].hi * fscale);
+                for (int j = 0; j < 4; ++j)
+                    J[i][j] = Interval(J[i][j].lo * fscale, J[i][j].hi * fscale);
+            }
+            const Regularity R = regularity(drop_column(J, var));
+            if (R.regular) {
+                const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+                const Vec3 Ed = mul(R.E, d);
+                ok = true;
+                for (int j = 0; j < 3; ++j) {
+                    const Interval K = m[j] - CF[j] + Ed[j];
+                    ok = ok && K.lo > X[j].lo && K.hi < X[j].hi;
+                }
+            }
+        }
+        if (!ok) {
+            std::snprintf(buf, sizeof buf,
+                          "curve %u region %u: u%d = %.17g: no root certified within %.0e of the "
+                          "Newton result",
+                          w.curve, w.region, var, cc, agree_tol);
+            fail(buf);
+            continue;
+        }
+        ++rep.certified;
+    }
+    rep.mean_iterations = rep.converged ? double(iters) / double(rep.converged) : 0.0;
+    return rep;
 }
 
 } // namespace shapes::bake

@@ -126,6 +126,25 @@ struct Stats {
     uint64_t newton_samples = 0, newton_failures = 0;
 };
 
+// Certification checked by sampling (`shapesc bake --verify N`): N
+// parameter values drawn over all convergence regions (a region chosen
+// uniformly, then a value uniformly in it, its end points included now and
+// then), each evaluated as the run time does (curve::evaluate: Newton from
+// the stored start point). A sample passes when Newton converges, |F|_2 is
+// at most `residual_tol` times the model's size, and the point is certified:
+// Krawczyk's operator proves a unique root of F(c, .) = 0 in a box of
+// half-width `agree_tol` (relative, per variable) about the returned point,
+// so the run-time result agrees with the exact curve point to that accuracy.
+struct VerifyReport {
+    uint64_t samples = 0, converged = 0, certified = 0;
+    double max_residual = 0; // largest |F|_2 / size among converged samples
+    double mean_iterations = 0;
+    std::vector<std::string> failures; // the first few, described
+    bool passed() const { return samples > 0 && certified == samples; }
+};
+VerifyReport verify(const Module& module, const curve::CurveSet& curves, uint64_t samples,
+                    uint64_t seed = 1, double residual_tol = 1e-12, double agree_tol = 1e-12);
+
 struct ObjectResult {
     int object = 0;
     std::string name;
@@ -139,6 +158,24 @@ struct Result {
 };
 
 Result bake(const Module& module, const Options& options = {});
+
+// One step of the convergence proof (paper appendix B), exposed for tests:
+// over the parameter interval I of variable `var` and the box D of the three
+// dependent variables (ascending), for F of pair `pair` multiplied by
+// `fscale` (a power of two) and preconditioned by C, the midpoint inverse of
+// D_{-u_var}F over [I] x D. Claims, for every c in I and x0 in D:
+//   |C F(c, x0)|_inf <= Fn; |(C D_{-u_var}F(c, x))^-1|_inf <= beta for x in D;
+//   the Newton image x0 - D_{-u_var}F(c, x0)^-1 F(c, x0) lies in `image`;
+//   |C (D_{-u_var}F(c, x) - D_{-u_var}F(c, y))|_inf <= M |x - y|_inf for x, y in P0;
+//   K = Fn beta^2 M < 1/2 proves convergence (Kantorovich).
+struct KantorovichStep {
+    bool regular = false; // D_{-u_var}F regular over [I] x D (else nothing else is set)
+    std::array<std::array<double, 3>, 3> C{};
+    double Fn = 0, beta = 0, M = 0, K = 0;
+    std::array<Interval, 3> image{}, P0{};
+};
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const std::array<Interval, 3>& D, double fscale);
 
 // The JSON report (`shapesc bake --json`): curves, param_regions_per_curve,
 // conv_regions_per_param_region, t_param_s, t_conv_s, newton_iterations_mean,
