@@ -7,10 +7,22 @@
 set(SHAPES_BAKE_CXX ${CMAKE_CXX_COMPILER})
 set(SHAPES_BAKE_RUNTIME_INCLUDE ${PROJECT_SOURCE_DIR}/runtime/include)
 set(SHAPES_BAKE_PROGRAM_SOURCE ${PROJECT_SOURCE_DIR}/runtime/bake/program.cpp)
-# A sanitized build's libraries need the sanitizers' run time in the program.
+# The program is compiled as the libraries were: with NDEBUG when the build
+# type's flags define it (so that the runtime headers' inline functions are
+# the same in the program and in the libraries, and the interval code's
+# rounding-mode assertions cost the bake nothing in a release build), without
+# it in a Debug build (where they catch a missing RoundingGuard). A sanitized
+# build's libraries need the sanitizers' run time in the program.
 set(SHAPES_BAKE_EXTRA_FLAGS "")
+string(TOUPPER "${CMAKE_BUILD_TYPE}" SHAPES_BAKE_BUILD_TYPE)
+if(CMAKE_CXX_FLAGS_${SHAPES_BAKE_BUILD_TYPE} MATCHES "-DNDEBUG")
+  set(SHAPES_BAKE_EXTRA_FLAGS "\"-DNDEBUG\"")
+endif()
 if(SHAPES_SANITIZE)
-  set(SHAPES_BAKE_EXTRA_FLAGS
+  if(SHAPES_BAKE_EXTRA_FLAGS)
+    string(APPEND SHAPES_BAKE_EXTRA_FLAGS ", ")
+  endif()
+  string(APPEND SHAPES_BAKE_EXTRA_FLAGS
     "\"-fsanitize=address,undefined\", \"-fno-omit-frame-pointer\", \"-fno-sanitize-recover=undefined\"")
 endif()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/bake_config.hpp.in

@@ -259,6 +259,11 @@ int bake(const BakeRequest& rq) {
     if (!output_folder_ok(rq.output, "object") ||
         (!rq.json.empty() && !output_folder_ok(rq.json, "report")))
         return 1;
+    if (!rq.json.empty() && fs::weakly_canonical(rq.json) == fs::weakly_canonical(rq.output)) {
+        std::cerr << "shapesc: -o and --json name the same file '" << rq.output
+                  << "': give the report another name\n";
+        return 1;
+    }
 
     // The model's code: the point and interval headers, and the HLSL vertex
     // shader for the code size estimate.
@@ -392,7 +397,7 @@ int bake(const BakeRequest& rq) {
         dir.keep();
         std::cerr << "shapesc: internal error: the bake program crashed ("
                   << signal_name(ran.signal)
-                  << "); no object was written. Build folder, kept: " << dir.path().string()
+                  << ") before it finished. Build folder, kept: " << dir.path().string()
                   << " (rerun: " << program.string() << " -o " << rq.output << ")\n";
         return 1;
     }

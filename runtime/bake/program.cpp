@@ -15,8 +15,10 @@
 // baked, else OUT's stem + "." + object + ".shobj" beside it (the report
 // likewise); prints a summary on stdout and, unless --quiet, progress on
 // stderr. --code-bytes is the size of the object's run-time code as the
-// caller measured it (shapesc: the SPIR-V vertex shader), for the report's
-// bytes; without it, code is null.
+// caller counts it (shapesc: the paper's estimate, 6 bytes per kernel
+// statement of the HLSL vertex shader and the C++ point code), and
+// --code-what says so in words, for the report's bytes; without it, code is
+// null.
 //
 // Exit status (lang-spec/bake.md): 0 every pair certified; 3 some pairs
 // unresolved (their diagnostics are printed and in the report), the objects

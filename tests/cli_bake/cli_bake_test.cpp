@@ -290,6 +290,10 @@ TEST_F(CliBake, OutputFolderMustExist) {
                 path("x.shobj"), "--json", path("missing/x.json")});
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("cannot write the report"), std::string::npos) << r.err;
+    r = shapes({"bake", (source_dir / "tests/curve/two_spheres.shape").string(), "-o",
+                path("x.shobj"), "--json", path("./x.shobj")});
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("-o and --json name the same file"), std::string::npos) << r.err;
 }
 
 TEST_F(CliBake, InfoRefusesWhatIsNotAnObject) {
