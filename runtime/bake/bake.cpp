@@ -1693,6 +1693,7 @@ Result bake(const Module& module, const Options& options) {
         std::vector<PairWork> works;
         std::vector<std::unique_ptr<PairBaker>> bakers;
         for (auto& [k, seeds] : seeded) {
+            const auto t_pair = Clock::now();
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
@@ -1728,6 +1729,9 @@ Result bake(const Module& module, const Options& options) {
                 works.push_back(std::move(w));
                 bakers.push_back(std::move(pb));
             }
+            if (debugging() && seconds_since(t_pair) > 0.2)
+                std::fprintf(stderr, "bake: pair %d curves took %.3f s\n", k,
+                             seconds_since(t_pair));
             ++pairs_done;
             if (options.progress) options.progress(pairs_done, total_pairs);
         }
