@@ -130,10 +130,18 @@ void json_diagnostic(std::string& out, const Diagnostic& d) {
     o.close();
 }
 
-std::string fmt(double v) {
+std::string fmt(double v, int digits) {
     char buf[40];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
     return buf;
+}
+
+// "[lo,hi]" with 6 significant digits, or as many more as it takes to tell
+// lo from hi (a tight box around a tangency point is 1e-9 wide).
+std::string side(const Interval& x) {
+    int digits = 6;
+    while (digits < 17 && x.lo != x.hi && fmt(x.lo, digits) == fmt(x.hi, digits)) ++digits;
+    return "[" + fmt(x.lo, digits) + "," + fmt(x.hi, digits) + "]";
 }
 
 } // namespace
@@ -142,8 +150,7 @@ std::string Diagnostic::to_string() const {
     std::string s = "pair " + std::to_string(pair) + " (" + (patch_a.empty() ? "?" : patch_a) +
                     " x " + (patch_b.empty() ? "?" : patch_b) +
                     "): " + (condition.empty() ? "not certified" : condition) + " in box";
-    for (size_t i = 0; i < box.size(); ++i)
-        s += " u" + std::to_string(i) + "=[" + fmt(box[i].lo) + "," + fmt(box[i].hi) + "]";
+    for (size_t i = 0; i < box.size(); ++i) s += " u" + std::to_string(i) + "=" + side(box[i]);
     if (!advice.empty()) s += ": " + advice;
     // One line: control characters (a newline in a message) become spaces.
     for (char& c : s)

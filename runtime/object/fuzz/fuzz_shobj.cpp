@@ -29,7 +29,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!again) std::abort();
     Result<Loaded> back = read(*again);
     if (!back || back->object.curves.conv.size() != r->object.curves.conv.size() ||
-        back->object.identity.module != r->object.identity.module)
+        back->object.identity.module != r->object.identity.module ||
+        back->object.object_name != r->object.object_name)
         std::abort();
+    for (size_t i = 0; i < r->object.curves.curves.size(); ++i)
+        if (back->object.curves.curves[i].prev != r->object.curves.curves[i].prev ||
+            back->object.curves.curves[i].next != r->object.curves.curves[i].next)
+            std::abort();
     return 0;
 }
