@@ -43,7 +43,7 @@ find_library(BAKE_MPFR_LIB mpfr REQUIRED)
 find_library(BAKE_GMP_LIB gmp REQUIRED)
 
 add_executable(bake_test bake_test.cpp bake_check.cpp analytic.cpp mpfr_model.cpp modules.cpp
-  runtime_eval.cpp)
+  runtime_eval.cpp kantorovich_test.cpp)
 add_dependencies(bake_test bake_test_generated)
 target_include_directories(bake_test PRIVATE ${BAKE_GEN} ${CMAKE_CURRENT_SOURCE_DIR}
   ${BAKE_MPFR_INCLUDE})
