@@ -372,6 +372,7 @@ int bake(const BakeRequest& rq) {
     if (!rq.json.empty()) run.insert(run.end(), {"--json", rq.json});
     if (!rq.object.empty()) run.insert(run.end(), {"--object", rq.object});
     if (rq.quiet) run.push_back("--quiet");
+    if (rq.verify > 0) run.insert(run.end(), {"--verify", std::to_string(rq.verify)});
     run.insert(run.end(), {"--code-bytes", std::to_string(code_bytes), "--code-what",
                            "6 bytes x (" + std::to_string(vs.kernel_lines) + " HLSL vertex + " +
                                std::to_string(p.kernel_lines) +

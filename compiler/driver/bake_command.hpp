@@ -26,6 +26,7 @@ struct BakeRequest {
     std::string object;     // --object NAME (empty: every object with CSG)
     std::string keep_build; // --keep-build DIR (empty: a temporary folder)
     bool quiet = false;     // no progress line
+    uint64_t verify = 0;    // --verify N: sampled certification check (0: none)
 };
 
 // Exit status: 0 certified, 3 written with unresolved pairs, 1 error.

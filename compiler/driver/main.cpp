@@ -108,6 +108,9 @@ int main(int argc, char** argv) {
                      "build the bake program in this folder and keep it (default: a temporary "
                      "folder, removed)");
     bake->add_flag("--quiet", bake_rq.quiet, "no progress line on stderr");
+    bake->add_option("--verify", bake_rq.verify,
+                     "after the bake, check the certification on N sampled parameter values "
+                     "(Newton as at run time, then a proven enclosure); a refutation is exit 1");
 
     std::string info_file;
     CLI::App* info =

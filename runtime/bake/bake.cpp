@@ -276,6 +276,7 @@ class PairBaker {
         double lo, hi;
     };
     std::vector<Band> bands_;
+    uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
     double split_at(const Box& b, int d, uint64_t salt) const;
     std::vector<Diagnostic> pending_;
 };
@@ -347,6 +348,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         stack.pop_back();
         ++visited;
         max_depth = std::max(max_depth, depth);
+
         if (visited > o_.max_boxes || timed_out() || unresolved.size() >= unresolved_stop) {
             unresolved.push_back(b);
             for (auto& s : stack) unresolved.push_back(s.first);
@@ -407,7 +409,45 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             out.push_back(std::move(a));
             continue;
         }
-        if (depth >= o_.max_depth) {
+        // The resolution floor: a box whose 3D extent (sum of width times
+        // the largest derivative, relative to the model's size) is below
+        // 1e-10 and still not parameterizable is at a tangency, a coincident
+        // area or a singular point; smaller boxes would not change that.
+        // Without the floor a coincident area is split towards the depth
+        // limit everywhere, and that takes exponentially long.
+        double extent = 0;
+        for (int j = 0; j < 4; ++j) {
+            double g = 0;
+            for (int i = 0; i < 3; ++i) g = std::fmax(g, mag(J[i][j]));
+            extent += width(b[j]) * g;
+        }
+        // Surfaces that touch or coincide over an area: the normals at the
+        // box's centre are parallel. Many such boxes end the pair at once.
+        {
+            double u[4], Fp[3], Jp[3][4];
+            for (int j = 0; j < 4; ++j) u[j] = mid(b[j]);
+            FJ_point(u, Fp, Jp);
+            double na[3], nb[3];
+            for (int i = 0; i < 3; ++i) {
+                const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+                na[i] = Jp[i1][0] * Jp[i2][1] - Jp[i2][0] * Jp[i1][1];
+                nb[i] = Jp[i1][2] * Jp[i2][3] - Jp[i2][2] * Jp[i1][3];
+            }
+            double c[3];
+            for (int i = 0; i < 3; ++i) {
+                const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+                c[i] = na[i1] * nb[i2] - na[i2] * nb[i1];
+            }
+            const double la = std::sqrt(na[0] * na[0] + na[1] * na[1] + na[2] * na[2]);
+            const double lb = std::sqrt(nb[0] * nb[0] + nb[1] * nb[1] + nb[2] * nb[2]);
+            const double lc = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+            if (la > 0 && lb > 0 && lc <= 1e-6 * la * lb && ++parallel_ > 256) {
+                unresolved.push_back(b);
+                for (auto& st : stack) unresolved.push_back(st.first);
+                return false;
+            }
+        }
+        if (depth >= o_.max_depth || extent < 1e-10) {
             if (debugging()) trace_box("depth limit", k_, b);
             unresolved.push_back(b);
             continue;
@@ -931,6 +971,7 @@ int edge_mask(const PairBaker& pb, const Box& bx, const Crossing& c) {
 // Merges crossings shared by neighbouring boxes (and across periodic seams)
 // into nodes, builds the arcs of each box and chains them into pieces.
 bool link_pair(PairBaker& pb, PairWork& w) {
+    RoundingGuard rounding; // width() and mid() below expect FE_UPWARD
     struct Ref {
         int box, idx;
     };
@@ -1413,6 +1454,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
 // Stage 4: a piece's arcs cut into runs of one common regular variable.
 std::vector<Run> runs_of(const PairBaker& pb, const Piece& piece,
                          const std::vector<AcceptedBox>& boxes) {
+    RoundingGuard rounding;
     std::vector<Arc> arcs = piece.arcs;
     const size_t n = arcs.size();
     auto crossing = [&](const Arc& a, int end) -> const Crossing& {

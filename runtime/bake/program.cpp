@@ -74,16 +74,18 @@ constexpr int exit_certified = 0, exit_error = 1, exit_usage = 2, exit_unresolve
 struct Args {
     std::string out, json, object;
     bool quiet = false;
+    uint64_t verify = 0; // --verify N: certification checked on N sampled parameter values
     bool have_code_bytes = false;
     uint64_t code_bytes = 0;
     std::string code_what;
 };
 
 void usage(const char* argv0) {
-    std::fprintf(stderr,
-                 "usage: %s -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet] "
-                 "[--code-bytes N --code-what TEXT]\n",
-                 argv0);
+    std::fprintf(
+        stderr,
+        "usage: %s -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet] [--verify N] "
+        "[--code-bytes N --code-what TEXT]\n",
+        argv0);
 }
 
 bool parse_args(int argc, char** argv, Args& a) {
@@ -120,6 +122,18 @@ bool parse_args(int argc, char** argv, Args& a) {
             a.have_code_bytes = true;
         } else if (arg == "--quiet") {
             a.quiet = true;
+        } else if (arg == "--verify") {
+            std::string v;
+            if (!value(v)) return false;
+            char* end = nullptr;
+            errno = 0;
+            const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+            if (v.empty() || *end || errno || v[0] == '-') {
+                std::fprintf(stderr, "bake: --verify expects a sample count, got '%s'\n",
+                             v.c_str());
+                return false;
+            }
+            a.verify = n;
         } else {
             std::fprintf(stderr, "bake: unknown argument '%s'\n", arg.c_str());
             return false;
@@ -328,8 +342,19 @@ int run(int argc, char** argv) {
     }
 
     const bool several = result.objects.size() > 1;
-    bool unresolved = false;
+    bool unresolved = false, refuted = false;
     for (shapes::bake::ObjectResult& r : result.objects) {
+        std::vector<std::string> verify_failures;
+        if (args.verify > 0) {
+            const shapes::bake::VerifyReport v =
+                shapes::bake::verify(module, r.curves, args.verify);
+            r.stats.verify_samples = v.samples;
+            r.stats.verify_converged = v.converged;
+            r.stats.verify_certified = v.certified;
+            r.stats.verify_max_residual = v.max_residual;
+            verify_failures = v.failures;
+            refuted = refuted || (v.samples > 0 && !v.passed());
+        }
         shobj::Object object;
         object.identity.code_hash = module.code_hash;
         object.identity.pair_count = uint32_t(module.pairs.size());
@@ -354,9 +379,27 @@ int run(int argc, char** argv) {
             }
         }
         print_summary(r, f, args, path, json_path);
+        if (r.stats.verify_samples > 0 || args.verify > 0) {
+            const shapes::bake::Stats& st = r.stats;
+            std::printf("  verify: %llu sampled parameter values, %llu converged, %llu certified "
+                        "(a unique root proven within 1e-12 of the Newton result); worst |F| "
+                        "%.3g of the model size\n",
+                        static_cast<unsigned long long>(st.verify_samples),
+                        static_cast<unsigned long long>(st.verify_converged),
+                        static_cast<unsigned long long>(st.verify_certified),
+                        st.verify_max_residual);
+            for (const std::string& why : verify_failures)
+                std::printf("    FAILED: %s\n", why.c_str());
+        }
         unresolved = unresolved || !r.unresolved.empty();
     }
     std::fflush(stdout);
+    if (refuted) {
+        std::fprintf(stderr, "bake: internal error: sampling refuted the certification (see the "
+                             "FAILED lines); this is a defect of the bake, please report it with "
+                             "the model\n");
+        return exit_error;
+    }
     return unresolved ? exit_unresolved : exit_certified;
 }
 

@@ -222,6 +222,14 @@ std::string report_json(const ObjectResult& r, const std::string& bytes_json) {
         json_uint(out, st.newton_samples);
         s.key("newton_failures");
         json_uint(out, st.newton_failures);
+        s.key("verify_samples");
+        json_uint(out, st.verify_samples);
+        s.key("verify_converged");
+        json_uint(out, st.verify_converged);
+        s.key("verify_certified");
+        json_uint(out, st.verify_certified);
+        s.key("verify_max_residual");
+        json_number(out, st.verify_max_residual);
         s.close();
     }
     o.key("unresolved");

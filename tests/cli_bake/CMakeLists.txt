@@ -7,3 +7,17 @@ target_compile_definitions(cli_bake_test PRIVATE SHAPESC_PATH="$<TARGET_FILE:sha
   SHAPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_bake_test shapesc)
 gtest_discover_tests(cli_bake_test PROPERTIES LABELS bake TIMEOUT 300)
+
+# Certification holds in practice on the samples: the whole bake, then 10^5
+# parameter values sampled over all convergence regions, each run by Newton
+# from its stored start point as at run time and then proven (a unique root
+# within 1e-12 of the result, |F| <= 1e-12 of the model's size). Exit 0 only
+# when every pair is certified and every sample passes. Minutes under the
+# sanitizers, so they run in the main build only (label tool).
+foreach(sample speaker wheel0)
+  add_test(NAME bake.sample.${sample}
+    COMMAND shapesc bake ${PROJECT_SOURCE_DIR}/samples/${sample}.shape
+            -o ${CMAKE_CURRENT_BINARY_DIR}/${sample}.shobj
+            --json ${CMAKE_CURRENT_BINARY_DIR}/${sample}.bake.json --verify 100000 --quiet)
+  set_tests_properties(bake.sample.${sample} PROPERTIES LABELS "bake;tool" TIMEOUT 900)
+endforeach()

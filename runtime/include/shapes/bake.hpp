@@ -124,6 +124,10 @@ struct Stats {
     // parameter values of every convergence region after the bake.
     double newton_iterations_mean = 0;
     uint64_t newton_samples = 0, newton_failures = 0;
+    // Certification by sampling (verify(), `shapesc bake --verify N`); zero
+    // when it was not run.
+    uint64_t verify_samples = 0, verify_converged = 0, verify_certified = 0;
+    double verify_max_residual = 0; // |F|_2 / model size, worst converged sample
 };
 
 // Certification checked by sampling (`shapesc bake --verify N`): N
