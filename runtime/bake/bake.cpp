@@ -242,7 +242,9 @@ class PairBaker {
     void diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes, const char* budget);
 
   private:
-    Interval scaled(Interval x) const { return {x.lo * fscale_, x.hi * fscale_}; }
+    // Exact for a power of two unless the product is subnormal; the lower
+    // bound is then rounded down (FE_UPWARD is in force).
+    Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }
     uint8_t regular_mask(const Interval J[3][4]) const;
     int split_dim(const Box& b, const Interval J[3][4], bool along_curve) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
@@ -1140,7 +1142,7 @@ KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Inte
             if (i != var) b[i] = d[n++];
         return b;
     };
-    auto scaled = [&](Interval x) { return Interval(x.lo * fscale, x.hi * fscale); };
+    auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
     Interval Fv[3], J[3][4];
     kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
     for (int i = 0; i < 3; ++i) {
@@ -1156,7 +1158,10 @@ KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Inte
     out.beta = 1.0 / -(R.e - 1.0); // 1 / (1 - ||E||), rounded up
     const double rho = out.beta * out.Fn;
     if (!std::isfinite(rho)) {
+        // Regular, but no bound on the step: nothing is claimed.
         out.K = INFINITY;
+        for (int j = 0; j < 3; ++j) out.image[j] = out.P0[j] = Interval(-INFINITY, INFINITY);
+        out.M = INFINITY;
         return out;
     }
     const Interval r(-rho, rho);
@@ -2014,9 +2019,9 @@ VerifyReport verify(const Module& module, const curve::CurveSet& cs, uint64_t sa
             module.kernels.pair_FJ_iv(k, box(X).data(), Fv, J);
             module.kernels.pair_F_iv(k, box(m).data(), Fm);
             for (int i = 0; i < 3; ++i) {
-                Fm[i] = Interval(Fm[i].lo * fscale, Fm[i].hi * fscale);
+                Fm[i] = Interval(-((-Fm[i].lo) * fscale), Fm[i].hi * fscale);
                 for (int j = 0; j < 4; ++j)
-                    J[i][j] = Interval(J[i][j].lo * fscale, J[i][j].hi * fscale);
+                    J[i][j] = Interval(-((-J[i][j].lo) * fscale), J[i][j].hi * fscale);
             }
             const Regularity R = regularity(drop_column(J, var));
             if (R.regular) {
