@@ -6,7 +6,7 @@
 find_package(PNG REQUIRED)
 
 add_executable(bake_bench bake_bench.cpp plot.cpp)
-target_link_libraries(bake_bench PRIVATE PNG::PNG shapes_runtime)
+target_link_libraries(bake_bench PRIVATE PNG::PNG shapes_object)
 add_dependencies(bake_bench shapesc)
 
 # The proof-depth knob: program.cpp has no option for

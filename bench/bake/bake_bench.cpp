@@ -35,6 +35,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -46,6 +47,7 @@
 #include "json.hpp"
 #include "plot.hpp"
 #include "shapes/bake.hpp"
+#include "shapes/shobj.hpp"
 
 extern char** environ;
 
@@ -282,7 +284,45 @@ Proc run_command(const std::vector<std::string>& argv, const fs::path& log, doub
 struct ObjectReport {
     std::string file; // the report's path
     Value json;
+    // From the .shobj beside the report (its links): parameterization
+    // regions per whole curve, i.e. per chain of pieces linked across patch
+    // edges (an open chain or a closed loop; an unlinked piece is a chain of
+    // one). Empty, with shobj_error set, when the object could not be read.
+    std::vector<int> regions_per_chain;
+    std::string shobj_error;
 };
+
+// Follows Curve::prev/next: the pieces from each piece without a prev (open
+// chains), then the loops among the rest; per chain, its pieces' regions.
+std::vector<int> regions_per_chain(const shapes::curve::CurveSet& cs) {
+    const size_t n = cs.curves.size();
+    std::vector<bool> seen(n, false);
+    std::vector<int> out;
+    auto walk = [&](size_t start) {
+        int regions = 0;
+        for (size_t j = start; j < n && !seen[j]; j = cs.curves[j].next) {
+            seen[j] = true;
+            regions += int(cs.curves[j].region_count);
+            if (cs.curves[j].next == shapes::curve::no_curve) break;
+        }
+        out.push_back(regions);
+    };
+    for (size_t i = 0; i < n; ++i)
+        if (cs.curves[i].prev == shapes::curve::no_curve) walk(i);
+    for (size_t i = 0; i < n; ++i)
+        if (!seen[i]) walk(i);
+    return out;
+}
+
+void read_chains(ObjectReport& o) {
+    const std::string shobj = fs::path(o.file).replace_extension(".shobj").string();
+    shapes::shobj::Result<shapes::shobj::Loaded> r = shapes::shobj::read_file(shobj);
+    if (!r) {
+        o.shobj_error = r.error().message;
+        return;
+    }
+    o.regions_per_chain = regions_per_chain(r->object.curves);
+}
 
 struct SampleRun {
     std::string name;
@@ -291,6 +331,7 @@ struct SampleRun {
     bool skipped = false;  // no CSG: nothing to bake
     Proc proc;
     double gen_s = -1, compile_s = -1, program_s = -1; // shapesc's own timing line
+    long pairs_done = -1, pairs_total = -1;            // the last progress line, for a timeout
     std::string problem;                               // why there is no report, when there is none
     std::vector<ObjectReport> objects;
 };
@@ -303,6 +344,17 @@ void parse_timing_line(const std::string& log, SampleRun& s) {
     std::sscanf(line.c_str(), "shapesc: generate %lf s, compile %lf s", &s.gen_s, &s.compile_s);
     const size_t b = line.rfind(", bake ");
     if (b != std::string::npos) std::sscanf(line.c_str() + b, ", bake %lf s", &s.program_s);
+}
+
+// The bake program's last progress line: "bake: pair 735 of 68040 (1%), 581.8 s".
+void parse_progress(const std::string& log, SampleRun& s) {
+    const size_t at = log.rfind("bake: pair ");
+    if (at == std::string::npos) return;
+    long done = 0, total = 0;
+    if (std::sscanf(log.c_str() + at, "bake: pair %ld of %ld", &done, &total) == 2) {
+        s.pairs_done = done;
+        s.pairs_total = total;
+    }
 }
 
 bool is_report_of(const std::string& file, const std::string& stem) {
@@ -330,7 +382,11 @@ void read_reports(const fs::path& work, SampleRun& s) {
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) {
         try {
-            s.objects.push_back({f.string(), bake_bench::json::parse(read_text(f))});
+            ObjectReport o;
+            o.file = f.string();
+            o.json = bake_bench::json::parse(read_text(f));
+            read_chains(o);
+            s.objects.push_back(std::move(o));
         } catch (const std::exception& e) {
             s.problem += f.string() + ": " + e.what() + "; ";
         }
@@ -343,7 +399,8 @@ void write_sidecar(const fs::path& work, const SampleRun& s) {
     f << "status=" << s.proc.status << "\ntimed_out=" << s.proc.timed_out
       << "\nskipped=" << s.skipped << "\nwall_s=" << fmt(s.proc.wall_s, 6)
       << "\ncpu_s=" << fmt(s.proc.cpu_s, 6) << "\ngen_s=" << s.gen_s
-      << "\ncompile_s=" << s.compile_s << "\nprogram_s=" << s.program_s << "\n";
+      << "\ncompile_s=" << s.compile_s << "\nprogram_s=" << s.program_s
+      << "\npairs_done=" << s.pairs_done << "\npairs_total=" << s.pairs_total << "\n";
 }
 
 bool read_sidecar(const fs::path& work, SampleRun& s) {
@@ -371,6 +428,10 @@ bool read_sidecar(const fs::path& work, SampleRun& s) {
             s.compile_s = v;
         else if (k == "program_s")
             s.program_s = v;
+        else if (k == "pairs_done")
+            s.pairs_done = long(v);
+        else if (k == "pairs_total")
+            s.pairs_total = long(v);
     }
     return true;
 }
@@ -378,7 +439,10 @@ bool read_sidecar(const fs::path& work, SampleRun& s) {
 std::string exit_text(const SampleRun& s) {
     if (s.skipped) return "no CSG";
     if (s.proc.spawn_failed) return "not started";
-    if (s.proc.timed_out) return "TIMEOUT";
+    if (s.proc.timed_out)
+        return s.pairs_total > 0 ? "TIMEOUT at pair " + std::to_string(s.pairs_done) + " of " +
+                                       std::to_string(s.pairs_total)
+                                 : "TIMEOUT";
     if (s.proc.interrupted) return "interrupted";
     switch (s.proc.status) {
     case 0:
@@ -409,6 +473,7 @@ void run_sample(const std::string& shapesc, const fs::path& work, double timeout
     const std::string text = read_text(log);
     s.skipped = s.proc.status == 1 && text.find("nothing to bake") != std::string::npos;
     parse_timing_line(text, s);
+    parse_progress(text, s);
     read_reports(work, s);
     if (s.objects.empty() && !s.skipped) {
         s.problem += "no report written; see " + log.string();
@@ -574,21 +639,27 @@ Table sections_table(const std::vector<SampleRun>& runs) {
 Table regions_table(const std::vector<SampleRun>& runs) {
     Table t;
     t.title = "Regions, Newton, unresolved";
-    t.head = {"sample",          "object",        "curves",       "param regions",
-              "conv regions",    "param / curve", "conv / param", "aim <= 1.3",
-              "Newton it. mean", "unresolved",    "conditions"};
+    t.head = {"sample",        "object",       "curves (pieces)", "whole curves",
+              "param regions", "conv regions", "param / piece",   "param / whole curve",
+              "conv / param",  "aim <= 1.3",   "Newton it. mean", "unresolved",
+              "conditions"};
     for (const SampleRun& s : runs)
         for (const ObjectReport& o : s.objects) {
             const Value& r = o.json;
             const double pr = r["param_regions"].num(NAN), cr = r["conv_regions"].num(NAN);
             const double ratio = pr > 0 ? cr / pr : NAN;
             t.rows.push_back(
-                {s.name, object_label(s, o), fmt_int(r["curves"].num(NAN)), fmt_int(pr),
-                 fmt_int(cr), fmt(mean(int_list(r["param_regions_per_curve"])), 2), fmt(ratio, 2),
+                {s.name, object_label(s, o), fmt_int(r["curves"].num(NAN)),
+                 o.shobj_error.empty() ? std::to_string(o.regions_per_chain.size()) : "?",
+                 fmt_int(pr), fmt_int(cr), fmt(mean(int_list(r["param_regions_per_curve"])), 2),
+                 o.shobj_error.empty() ? fmt(mean(o.regions_per_chain), 2) : "?", fmt(ratio, 2),
                  vs_aim(ratio, aim_conv_per_param), fmt(r["newton_iterations_mean"].num(NAN), 2),
                  std::to_string(r["unresolved"].array.size()), conditions(r)});
         }
-    t.note = "conv / param = conv_regions / param_regions; Newton it. mean: "
+    t.note = "curves (pieces): the report's curves, one per CSG pair crossed; whole curves: the "
+             "pieces joined by their links across patch edges (read from the .shobj), what the "
+             "paper calls an intersection curve; conv / param = conv_regions / param_regions; "
+             "Newton it. mean: "
              "newton_iterations_mean (iterations from the stored start points over samples of "
              "every convergence region).";
     return t;
@@ -597,15 +668,16 @@ Table regions_table(const std::vector<SampleRun>& runs) {
 // value -> count, per sample and over all
 using Counts = std::map<int, long>;
 
-Table histogram_table(const std::vector<SampleRun>& runs, const char* key, const std::string& title,
-                      std::vector<std::pair<std::string, Counts>>& per) {
+Table histogram_table(const std::vector<SampleRun>& runs,
+                      const std::function<std::vector<int>(const ObjectReport&)>& values,
+                      const std::string& title, std::vector<std::pair<std::string, Counts>>& per) {
     Counts all;
     per.clear();
     for (const SampleRun& s : runs) {
         if (s.objects.empty()) continue;
         Counts c;
         for (const ObjectReport& o : s.objects)
-            for (int v : int_list(o.json[key])) ++c[v], ++all[v];
+            for (int v : values(o)) ++c[v], ++all[v];
         per.push_back({s.name, c});
     }
     Table t;
@@ -616,9 +688,10 @@ Table histogram_table(const std::vector<SampleRun>& runs, const char* key, const
     t.head.push_back("all %");
     long total = 0;
     for (const auto& [v, n] : all) total += n;
-    // Every value from 1 to the largest, zeros included.
+    // Every value from 1 to 12 (the PNG's bins), zeros included; above, the values that occur.
     if (!all.empty())
-        for (int v = std::min(all.begin()->first, 1); v < all.rbegin()->first; ++v) all[v] += 0;
+        for (int v = std::min(all.begin()->first, 1); v <= std::min(all.rbegin()->first, 12); ++v)
+            all[v] += 0;
     for (const auto& [v, n] : all) {
         std::vector<std::string> row = {std::to_string(v)};
         for (const auto& [name, c] : per) {
@@ -724,41 +797,47 @@ std::string upper(std::string s) {
     return s;
 }
 
-std::string write_histogram_png(const fs::path& path,
-                                const std::vector<std::pair<std::string, Counts>>& per_curve,
-                                const std::vector<std::pair<std::string, Counts>>& per_region) {
+struct PlotColumn {
+    std::string what; // the panel titles' text after the sample
+    std::vector<std::pair<std::string, Counts>> per;
+    bake_bench::plot::Rgb all_colour, sample_colour;
+};
+
+std::string write_histogram_png(const fs::path& path, const std::vector<PlotColumn>& columns) {
     using namespace bake_bench::plot;
-    const int pw = 640, ph = 300, header = 56;
+    const int pw = 600, ph = 300, header = 56;
+    const int cols = int(columns.size());
     // "all" first, then the samples.
-    auto order = [](std::vector<std::pair<std::string, Counts>> v) {
+    std::vector<std::vector<std::pair<std::string, Counts>>> ordered;
+    size_t rows = 0;
+    for (const PlotColumn& c : columns) {
+        auto v = c.per;
         std::stable_partition(v.begin(), v.end(), [](const auto& p) { return p.first == "all"; });
-        return v;
-    };
-    const auto a = order(per_curve), b = order(per_region);
-    const int rows = int(std::max(a.size(), b.size()));
-    Image img(2 * pw, header + rows * ph);
-    img.text(16, 14, "BAKE_BENCH: PARAM REGIONS PER CURVE (PAPER FIG. 11) AND CONV REGIONS PER",
+        rows = std::max(rows, v.size());
+        ordered.push_back(std::move(v));
+    }
+    Image img(cols * pw, header + int(rows) * ph);
+    img.text(16, 14,
+             "BAKE_BENCH: PARAM REGIONS PER CURVE PIECE AND PER WHOLE CURVE (PAPER FIG. 11),",
              {0, 0, 0}, 2);
-    img.text(16, 34, "PARAM REGION (FIG. 10), OVER ALL SAMPLES AND PER SAMPLE", {0, 0, 0}, 2);
+    img.text(16, 34, "CONV REGIONS PER PARAM REGION (FIG. 10); ALL SAMPLES, THEN EACH SAMPLE",
+             {0, 0, 0}, 2);
     auto n_of = [](const Counts& c) {
         long n = 0;
         for (const auto& [v, k] : c) n += k;
         return n;
     };
-    for (int i = 0; i < rows; ++i) {
-        const int y = header + i * ph;
-        img.hline(0, 2 * pw, y, {200, 200, 200});
-        if (size_t(i) < a.size()) {
-            Histogram h{upper(a[i].first) +
-                            ": PARAM / CURVE, N=" + std::to_string(n_of(a[i].second)),
-                        a[i].second};
-            bar_chart(img, 0, y, pw, ph, h, i == 0 ? Rgb{31, 78, 140} : Rgb{90, 140, 200}, 12);
-        }
-        if (size_t(i) < b.size()) {
-            Histogram h{upper(b[i].first) +
-                            ": CONV / PARAM, N=" + std::to_string(n_of(b[i].second)),
-                        b[i].second};
-            bar_chart(img, pw, y, pw, ph, h, i == 0 ? Rgb{150, 60, 20} : Rgb{220, 130, 70}, 12);
+    for (size_t i = 0; i < rows; ++i) {
+        const int y = header + int(i) * ph;
+        img.hline(0, cols * pw, y, {200, 200, 200});
+        for (int c = 0; c < cols; ++c) {
+            if (i >= ordered[size_t(c)].size()) continue;
+            const auto& [name, counts] = ordered[size_t(c)][i];
+            const PlotColumn& col = columns[size_t(c)];
+            Histogram h{upper(name) + ": " + col.what + ", N=" + std::to_string(n_of(counts)),
+                        counts};
+            bar_chart(img, c * pw, y, pw, ph, h, name == "all" ? col.all_colour : col.sample_colour,
+                      12);
         }
     }
     return img.write_png(path.string());
@@ -879,7 +958,15 @@ int main(int argc, char** argv) {
     std::vector<fs::path> shapes;
     for (const auto& e : fs::directory_iterator(args.samples, ec))
         if (e.path().extension() == ".shape") shapes.push_back(e.path());
-    std::sort(shapes.begin(), shapes.end());
+    // Table 1's order first, then the rest by name.
+    auto rank = [](const fs::path& p) {
+        const std::string stem = p.stem().string();
+        for (size_t i = 0; i < std::size(paper_rows); ++i)
+            if (stem == paper_rows[i].sample) return std::make_pair(int(i), stem);
+        return std::make_pair(int(std::size(paper_rows)), stem);
+    };
+    std::sort(shapes.begin(), shapes.end(),
+              [&](const fs::path& a, const fs::path& b) { return rank(a) < rank(b); });
     for (const fs::path& p : shapes) {
         const std::string stem = p.stem().string();
         if (!args.only.empty() &&
@@ -897,6 +984,7 @@ int main(int argc, char** argv) {
                 s.have_run = read_sidecar(args.work, s);
                 if (!s.have_run)
                     s.problem = "not run (no " + s.name + ".run.txt in the work folder)";
+                if (s.pairs_total < 0) parse_progress(read_text(args.work / (s.name + ".log")), s);
                 read_reports(args.work, s);
             } else {
                 run_sample(args.shapesc, args.work, args.timeout, s);
@@ -955,15 +1043,24 @@ int main(int argc, char** argv) {
 
     // Tables.
     std::vector<Table> tables;
-    std::vector<std::pair<std::string, Counts>> per_curve, per_region;
+    std::vector<std::pair<std::string, Counts>> per_curve, per_chain, per_region;
     if (!shown.empty()) {
         tables = {time_table(shown), command_table(shown), bytes_table(shown),
                   sections_table(shown), regions_table(shown)};
         tables.push_back(histogram_table(
-            shown, "param_regions_per_curve",
-            "Histogram: parameterization regions per curve (paper Fig. 11)", per_curve));
+            shown,
+            [](const ObjectReport& o) { return int_list(o.json["param_regions_per_curve"]); },
+            "Histogram: parameterization regions per curve piece (the report's "
+            "param_regions_per_curve)",
+            per_curve));
         tables.push_back(histogram_table(
-            shown, "conv_regions_per_param_region",
+            shown, [](const ObjectReport& o) { return o.regions_per_chain; },
+            "Histogram: parameterization regions per whole curve (pieces linked across patch "
+            "edges; paper Fig. 11)",
+            per_chain));
+        tables.push_back(histogram_table(
+            shown,
+            [](const ObjectReport& o) { return int_list(o.json["conv_regions_per_param_region"]); },
             "Histogram: convergence regions per parameterization region (paper Fig. 10)",
             per_region));
     }
@@ -995,7 +1092,10 @@ int main(int argc, char** argv) {
 
     int rc = 0;
     if (!args.png.empty()) {
-        const std::string e = write_histogram_png(args.png, per_curve, per_region);
+        const std::string e = write_histogram_png(
+            args.png, {{"PARAM / PIECE", per_curve, {31, 78, 140}, {90, 140, 200}},
+                       {"PARAM / WHOLE CURVE", per_chain, {20, 110, 60}, {90, 180, 120}},
+                       {"CONV / PARAM", per_region, {150, 60, 20}, {220, 130, 70}}});
         if (!e.empty()) {
             std::fprintf(stderr, "bake_bench: %s\n", e.c_str());
             rc = 1;
