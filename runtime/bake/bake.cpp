@@ -305,18 +305,23 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], bool along_curve)
         if (m > 0 && std::isfinite(m))
             for (int j = 0; j < 4; ++j) t[j] = std::fabs(tc[j]) * g[j] / m;
     }
-    int best = 0;
-    double best_s = -1;
+    int best = 0, widest = 0;
+    double best_s = -1, widest_e = -1;
+    double e[4] = {0, 0, 0, 0};
     for (int j = 0; j < 4; ++j) {
         const double w = width(b[j]);
         if (!(w > 0)) continue;
         // An unbounded or NaN derivative: split that side first. A side
         // along which the curve hardly moves is split last: its faces would
         // be nearly parallel to the curve, where crossings are ill-conditioned.
-        const double s =
-            std::isfinite(g[j]) ? w * std::fmax(g[j], 1e-300) * (0.05 + t[j]) : INFINITY;
+        e[j] = std::isfinite(g[j]) ? w * std::fmax(g[j], 1e-300) : INFINITY;
+        const double s = e[j] * (0.05 + t[j]);
         if (s > best_s) best_s = s, best = j;
+        if (e[j] > widest_e) widest_e = e[j], widest = j;
     }
+    // But not into slabs: a side 8 times longer (in 3D) than the chosen one
+    // dominates F's enclosure and keeps conditions 5 and 6 from holding.
+    if (widest_e > 8 * e[best]) return widest;
     return best;
 }
 
@@ -376,6 +381,12 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             if (out) continue;
         }
         const uint8_t mask = regular_mask(J);
+        if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '5' && visited % 5000 == 0) {
+            char e[160];
+            std::snprintf(e, sizeof e, "mask %d depth %d F [%g,%g] [%g,%g] [%g,%g]", mask, depth,
+                          Fv[0].lo, Fv[0].hi, Fv[1].lo, Fv[1].hi, Fv[2].lo, Fv[2].hi);
+            trace_box("sample", k_, b, e);
+        }
         if ((mask & 3) && (mask & 12)) {
             // A box with no curve point at all is a false box: Krawczyk's
             // operator over the box (u_p over its range) keeps every root,
