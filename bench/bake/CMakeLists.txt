@@ -2,10 +2,12 @@
 # on every sample, tabulates the reports beside the paper's Table 1 and the
 # issue's aims, and draws the region histograms (paper Figs. 10 and 11) as a
 # PNG through libpng (Debian: libpng-dev). Not a test: nothing here is
-# registered with ctest, and building it runs nothing.
+# registered with ctest, and building it runs nothing. Not in `all` either
+# (the knob drivers compile two samples' generated code): `ninja bake_bench`
+# builds it with shapesc and the drivers.
 find_package(PNG REQUIRED)
 
-add_executable(bake_bench bake_bench.cpp plot.cpp)
+add_executable(bake_bench EXCLUDE_FROM_ALL bake_bench.cpp plot.cpp)
 target_link_libraries(bake_bench PRIVATE PNG::PNG shapes_object)
 add_dependencies(bake_bench shapesc)
 
@@ -27,7 +29,7 @@ foreach(sample IN LISTS SHAPES_BAKE_BENCH_KNOB_SAMPLES)
             -o ${KNOB_GEN}/${sample}_iv.hpp
     DEPENDS shapesc ${src} ${SHAPES_STDLIB_FILES}
     COMMENT "shapesc: generating C++ point and interval code for bake_knob_${sample}")
-  add_executable(bake_knob_${sample} knob.cpp ${KNOB_GEN}/${sample}.hpp ${KNOB_GEN}/${sample}_iv.hpp)
+  add_executable(bake_knob_${sample} EXCLUDE_FROM_ALL knob.cpp ${KNOB_GEN}/${sample}.hpp ${KNOB_GEN}/${sample}_iv.hpp)
   target_compile_definitions(bake_knob_${sample} PRIVATE
     SHAPES_KNOB_POINT_HEADER="${KNOB_GEN}/${sample}.hpp"
     SHAPES_KNOB_INTERVAL_HEADER="${KNOB_GEN}/${sample}_iv.hpp"
