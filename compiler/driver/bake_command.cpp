@@ -373,6 +373,17 @@ int bake(const BakeRequest& rq) {
     if (!rq.object.empty()) run.insert(run.end(), {"--object", rq.object});
     if (rq.quiet) run.push_back("--quiet");
     if (rq.verify > 0) run.insert(run.end(), {"--verify", std::to_string(rq.verify)});
+    if (rq.max_depth > 0) run.insert(run.end(), {"--max-depth", std::to_string(rq.max_depth)});
+    if (rq.max_boxes > 0) run.insert(run.end(), {"--max-boxes", std::to_string(rq.max_boxes)});
+    if (rq.max_conv_depth > 0)
+        run.insert(run.end(), {"--max-conv-depth", std::to_string(rq.max_conv_depth)});
+    if (rq.max_proof_depth > 0)
+        run.insert(run.end(), {"--max-proof-depth", std::to_string(rq.max_proof_depth)});
+    if (rq.time_limit > 0) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.17g", rq.time_limit);
+        run.insert(run.end(), {"--time-limit", buf});
+    }
     run.insert(run.end(), {"--code-bytes", std::to_string(code_bytes), "--code-what",
                            "6 bytes x (" + std::to_string(vs.kernel_lines) + " HLSL vertex + " +
                                std::to_string(p.kernel_lines) +

@@ -27,6 +27,9 @@ struct BakeRequest {
     std::string keep_build; // --keep-build DIR (empty: a temporary folder)
     bool quiet = false;     // no progress line
     uint64_t verify = 0;    // --verify N: sampled certification check (0: none)
+    // The bake's limits, passed on to the bake program when set (0: its default).
+    uint64_t max_depth = 0, max_boxes = 0, max_conv_depth = 0, max_proof_depth = 0;
+    double time_limit = 0; // seconds per pair stage
 };
 
 // Exit status: 0 certified, 3 written with unresolved pairs, 1 error.

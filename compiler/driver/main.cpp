@@ -108,6 +108,21 @@ int main(int argc, char** argv) {
                      "build the bake program in this folder and keep it (default: a temporary "
                      "folder, removed)");
     bake->add_flag("--quiet", bake_rq.quiet, "no progress line on stderr");
+    bake->add_option("--max-depth", bake_rq.max_depth,
+                     "splits of a 4D box before it is unresolved (default 100)")
+        ->check(CLI::PositiveNumber);
+    bake->add_option("--max-boxes", bake_rq.max_boxes, "boxes one pair may visit (default 200000)")
+        ->check(CLI::PositiveNumber);
+    bake->add_option("--max-conv-depth", bake_rq.max_conv_depth,
+                     "halvings when covering a region with convergence regions (default 30)")
+        ->check(CLI::PositiveNumber);
+    bake->add_option("--max-proof-depth", bake_rq.max_proof_depth,
+                     "pieces (2^N) one start point's proof may use: fewer stored regions, more "
+                     "bake time (default 16)")
+        ->check(CLI::PositiveNumber);
+    bake->add_option("--time-limit", bake_rq.time_limit,
+                     "seconds each stage of one pair may take (default 20)")
+        ->check(CLI::PositiveNumber);
     bake->add_option("--verify", bake_rq.verify,
                      "after the bake, check the certification on N sampled parameter values "
                      "(Newton as at run time, then a proven enclosure); a refutation is exit 1");

@@ -826,8 +826,8 @@ void PairBaker::diagnose_unresolved(const Box& hull, const std::vector<Box>& box
     } else {
         diagnose(hull, budget,
                  "the curve could not be isolated within the bake's limits (ill-conditioned "
-                 "surfaces near each other); raise the limits (--max-depth, --max-boxes, the "
-                 "time limit) or separate the surfaces");
+                 "surfaces near each other); raise the limits (shapesc bake --max-depth, "
+                 "--max-boxes, --time-limit) or separate the surfaces");
     }
 }
 
@@ -1085,7 +1085,7 @@ bool link_pair(PairBaker& pb, PairWork& w) {
                         "a curve crossing was found by " + std::to_string(inc[n].size()) +
                             " arc(s) instead of " + std::to_string(want) +
                             "; this points at a near-tangency or a bake defect: separate the "
-                            "surfaces or raise --max-depth");
+                            "surfaces or raise shapesc bake --max-depth");
             pb.mark_retryable();
             return false;
         }
@@ -1872,7 +1872,9 @@ Result bake(const Module& module, const Options& options) {
                     b[run.var] = Interval(run.lo, run.hi);
                     pb.diagnose(b, pb.timed_out() ? "time limit" : "convergence not proven",
                                 "Newton convergence could not be proven for this part of the "
-                                "curve within the limits (--max-conv-depth, the time limit); the "
+                                "curve within the limits (shapesc bake --max-conv-depth, "
+                                "--max-proof-depth, "
+                                "--time-limit); the "
                                 "surfaces are close to tangent or badly scaled here");
                     pair_failed[pc.pair] = true;
                     break;

@@ -38,6 +38,7 @@
 #include SHAPES_BAKE_POINT_HEADER
 #include SHAPES_BAKE_INTERVAL_HEADER
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -75,6 +76,10 @@ struct Args {
     std::string out, json, object;
     bool quiet = false;
     uint64_t verify = 0; // --verify N: certification checked on N sampled parameter values
+    // The bake's limits (bake::Options), named by its diagnostics' advice;
+    // negative: the library's default.
+    long long max_depth = -1, max_boxes = -1, max_conv_depth = -1, max_proof_depth = -1;
+    double time_limit = -1;
     bool have_code_bytes = false;
     uint64_t code_bytes = 0;
     std::string code_what;
@@ -84,6 +89,8 @@ void usage(const char* argv0) {
     std::fprintf(
         stderr,
         "usage: %s -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet] [--verify N] "
+        "[--max-depth N] [--max-boxes N] [--max-conv-depth N] [--max-proof-depth N] "
+        "[--time-limit S] "
         "[--code-bytes N --code-what TEXT]\n",
         argv0);
 }
@@ -122,6 +129,25 @@ bool parse_args(int argc, char** argv, Args& a) {
             a.have_code_bytes = true;
         } else if (arg == "--quiet") {
             a.quiet = true;
+        } else if (arg == "--max-depth" || arg == "--max-boxes" || arg == "--max-conv-depth" ||
+                   arg == "--max-proof-depth" || arg == "--time-limit") {
+            std::string v;
+            if (!value(v)) return false;
+            char* end = nullptr;
+            errno = 0;
+            const double x = std::strtod(v.c_str(), &end);
+            const bool integral = arg != "--time-limit";
+            if (v.empty() || *end || errno || !(x > 0) || !std::isfinite(x) ||
+                (integral && (x != std::floor(x) || x > 1e12))) {
+                std::fprintf(stderr, "bake: %s expects a positive %s, got '%s'\n", arg.c_str(),
+                             integral ? "whole number" : "number of seconds", v.c_str());
+                return false;
+            }
+            if (arg == "--max-depth") a.max_depth = (long long)x;
+            if (arg == "--max-boxes") a.max_boxes = (long long)x;
+            if (arg == "--max-conv-depth") a.max_conv_depth = (long long)x;
+            if (arg == "--max-proof-depth") a.max_proof_depth = (long long)x;
+            if (arg == "--time-limit") a.time_limit = x;
         } else if (arg == "--verify") {
             std::string v;
             if (!value(v)) return false;
@@ -328,6 +354,13 @@ int run(int argc, char** argv) {
             return exit_error;
         }
     }
+    if (args.max_depth > 0) options.max_depth = int(std::min(args.max_depth, 100000LL));
+    if (args.max_boxes > 0) options.max_boxes = uint64_t(args.max_boxes);
+    if (args.max_conv_depth > 0)
+        options.max_conv_depth = int(std::min(args.max_conv_depth, 1000LL));
+    if (args.max_proof_depth > 0)
+        options.max_proof_depth = int(std::min(args.max_proof_depth, 60LL));
+    if (args.time_limit > 0) options.pair_time_limit_s = args.time_limit;
     Progress progress(!args.quiet);
     options.progress = [&progress](size_t done, size_t total) { progress(done, total); };
 

@@ -90,8 +90,9 @@ struct Options {
     // The same start point may be proven over a parameter interval cut into
     // up to 2^max_proof_depth pieces (paper section 4.2, convergence()):
     // deeper proofs store fewer, longer convergence regions and cost bake
-    // time (bench/bake measures both).
-    int max_proof_depth = 12;
+    // time (bench/bake measures both: on wheel0, 1.15 convergence regions
+    // per parameterization region at 16 against 1.50 at 12, for 1.67x t_conv).
+    int max_proof_depth = 16;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
     double pair_time_limit_s = 20.0;
