@@ -106,6 +106,21 @@ bool parse_args(int argc, char** argv, Args& a) {
             into = argv[++i];
             return true;
         };
+        // A non-negative whole number (the value of --code-bytes, --verify).
+        auto count = [&](const char* what, uint64_t& into) {
+            std::string v;
+            if (!value(v)) return false;
+            char* end = nullptr;
+            errno = 0;
+            const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+            if (v.empty() || *end || errno || v[0] == '-') {
+                std::fprintf(stderr, "bake: %s expects %s, got '%s'\n", arg.c_str(), what,
+                             v.c_str());
+                return false;
+            }
+            into = n;
+            return true;
+        };
         if (arg == "-o") {
             if (!value(a.out)) return false;
         } else if (arg == "--json") {
@@ -115,17 +130,7 @@ bool parse_args(int argc, char** argv, Args& a) {
         } else if (arg == "--code-what") {
             if (!value(a.code_what)) return false;
         } else if (arg == "--code-bytes") {
-            std::string v;
-            if (!value(v)) return false;
-            char* end = nullptr;
-            errno = 0;
-            const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
-            if (v.empty() || *end || errno || v[0] == '-') {
-                std::fprintf(stderr, "bake: --code-bytes expects a byte count, got '%s'\n",
-                             v.c_str());
-                return false;
-            }
-            a.code_bytes = n;
+            if (!count("a byte count", a.code_bytes)) return false;
             a.have_code_bytes = true;
         } else if (arg == "--quiet") {
             a.quiet = true;
@@ -149,17 +154,7 @@ bool parse_args(int argc, char** argv, Args& a) {
             if (arg == "--max-proof-depth") a.max_proof_depth = (long long)x;
             if (arg == "--time-limit") a.time_limit = x;
         } else if (arg == "--verify") {
-            std::string v;
-            if (!value(v)) return false;
-            char* end = nullptr;
-            errno = 0;
-            const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
-            if (v.empty() || *end || errno || v[0] == '-') {
-                std::fprintf(stderr, "bake: --verify expects a sample count, got '%s'\n",
-                             v.c_str());
-                return false;
-            }
-            a.verify = n;
+            if (!count("a sample count", a.verify)) return false;
         } else {
             std::fprintf(stderr, "bake: unknown argument '%s'\n", arg.c_str());
             return false;
