@@ -53,6 +53,13 @@
 #include "shapes/curve_eval.hpp"
 
 namespace shapes::bake {
+
+// A step of the convergence proof (below, beside kantorovich_step), without
+// a RoundingGuard of its own: callers hold one.
+KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
+                          const std::array<Interval, 3>& D, double fscale,
+                          const std::array<double, 3>* F_bound);
+
 namespace {
 
 using namespace detail;
@@ -71,7 +78,9 @@ class NearestScope {
     int previous_;
 };
 
-// SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr.
+// SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr; 2 adds
+// every proof step, 3 crossing refinement, 4 deep splits, 5 every 5000th
+// box, 6 every pair's time and box count, 7 every accepted box.
 bool debugging() {
     static const bool on = std::getenv("SHAPES_BAKE_DEBUG") != nullptr;
     return on;
@@ -205,8 +214,12 @@ class PairBaker {
         }
     }
     bool timed_out() const { return Clock::now() > deadline_; }
+    // Under the caller's RoundingGuard.
     KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D) const {
-        return kantorovich_step(m_.kernels, k_, var, I, D, fscale_);
+        return step_impl(m_.kernels, k_, var, I, D, fscale_, nullptr);
+    }
+    KantorovichStep kantorovich(int var, Interval I, const KantorovichStep& prev) const {
+        return step_impl(m_.kernels, k_, var, I, prev.image, fscale_, &prev.F_next);
     }
 
     // Stages 2 and 3; false when the pair ended in a diagnostic.
@@ -414,6 +427,11 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             if (empty) {
                 ++st_.false_boxes;
                 continue;
+            }
+            if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '7') {
+                char e[64];
+                std::snprintf(e, sizeof e, "mask %d depth %d", mask, depth);
+                trace_box("accepted", k_, b, e);
             }
             AcceptedBox a;
             a.box = b;
@@ -1136,15 +1154,24 @@ bool link_pair(PairBaker& pb, PairWork& w) {
 // midpoint inverse of A = D_{-u_var}F over [I] x D: Newton on G is Newton on
 // F step for step, and G's constants are those of a well-conditioned system
 // (||DG^-1|| about 1), so the bound is not inflated by ||A^-1||^2. In the
-// infinity norm, for every c in I and x0 in D:
-//   ||G(c, x0)|| <= Fn, ||DG^-1|| <= beta = 1 / (1 - ||I - C A||),
-//   h = DG^-1 G in G + E [-rho, rho] with rho = beta Fn,
+// infinity norm, for every c in I and x0 in D (for a chained step: the
+// chain's iterate x0 = x_k(c)):
+//   F(c, x0) in Fv, the interval value, cut to [-F_bound, F_bound] when
+//   chained (F_bound: the previous step's F_next),
+//   ||G(c, x0)|| <= Fn = ||C Fv||, ||DG^-1|| <= beta = 1 / (1 - ||E||), E = I - C A,
+//   the step h = DG^-1 G in G + E [-rho0, rho0], rho0 = beta Fn,
 //   image = D - h (every Newton image), P0 = image + [-rho, rho] (eq. 20),
 //   M = max_i sum_{j,l dependent} |(C d2F)_ijl| over [I] x P0 (eq. 22),
-//   K = Fn beta^2 M (eq. 23).
-KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
-                                 const std::array<Interval, 3>& D, double fscale) {
-    RoundingGuard rounding;
+//   K = Fn beta^2 M (eq. 23),
+//   F_next_i = 1/2 MF_i rho^2 >= |F_i(c, x1)|, MF_i = sum_{j,l} |d2F_ijl|
+//   over P0 (Taylor about x0, where F + A h = 0).
+// The run time's step is the double one: F off by up to delta = kSlackF,
+// the solve by eta (relative error gamma = kSlackSolve cond(A)), and x1
+// rounded (xi, at most tau); rho, the image and F_next allow for all three:
+//   F(x1~) = -delta - A eta + A xi + R, |R_i| <= 1/2 MF_i |x1~ - x0|^2.
+KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
+                          const std::array<Interval, 3>& D, double fscale,
+                          const std::array<double, 3>* F_bound) {
     KantorovichStep out;
     auto box = [&](const Vec3& d) {
         std::array<Interval, 4> b;
@@ -1158,32 +1185,50 @@ KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Inte
     kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
     for (int i = 0; i < 3; ++i) {
         Fv[i] = scaled(Fv[i]);
+        if (F_bound && !is_nan(Fv[i])) {
+            const Interval cut = intersect(Fv[i], Interval(-(*F_bound)[i], (*F_bound)[i]));
+            if (!is_nan(cut)) Fv[i] = cut;
+        }
         for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
     }
-    const Regularity R = regularity(drop_column(J, var));
+    const Mat3 A = drop_column(J, var);
+    const Regularity R = regularity(A);
     if (!R.regular) return out;
     out.regular = true;
     out.C = R.C;
     const Vec3 Gv = mul(R.C, Vec3{Fv[0], Fv[1], Fv[2]});
     out.Fn = norm_inf(Gv);
     out.beta = 1.0 / -(R.e - 1.0); // 1 / (1 - ||E||), rounded up
-    const double rho = out.beta * out.Fn;
-    if (!std::isfinite(rho)) {
-        // Regular, but no bound on the step: nothing is claimed.
+    const double normC = norm_inf(R.C), normA = norm_inf(A);
+    const double epsC = normC * kSlackF;
+    const double gamma = kSlackSolve * normA * out.beta * normC; // kSlackSolve cond(A)
+    const double rho0 = out.beta * (out.Fn + epsC);
+    double dmag = 0;
+    for (const Interval& d : D) dmag = std::fmax(dmag, mag(d));
+    const double tau = 0x1p-52 * (dmag + rho0 + rho0);
+    const double rho = rho0 + gamma * rho0;
+    auto unbounded = [&] {
         out.K = INFINITY;
+        out.F_next = {INFINITY, INFINITY, INFINITY};
         for (int j = 0; j < 3; ++j) out.image[j] = out.P0[j] = Interval(-INFINITY, INFINITY);
         out.M = INFINITY;
         return out;
-    }
-    const Interval r(-rho, rho);
-    const Vec3 Er = mul(R.E, Vec3{r, r, r});
+    };
+    // Regular, but no bound on the step: nothing is claimed.
+    if (!std::isfinite(rho + tau) || !(gamma < 0.5)) return unbounded();
+    const Interval r0(-rho0, rho0), eps(-epsC, epsC), slack(-(gamma * rho0), gamma * rho0),
+        t(-tau, tau), r(-(rho + tau), rho + tau);
+    const Vec3 Er = mul(R.E, Vec3{r0, r0, r0});
+    out.image_slack = -((-epsC) - gamma * rho0 - tau); // rounded down
     for (int j = 0; j < 3; ++j) {
-        out.image[j] = D[j] - (Gv[j] + Er[j]);
+        out.image[j] = D[j] - (Gv[j] + eps + Er[j] + slack) + t;
         out.P0[j] = out.image[j] + r;
     }
+    if (!finite(out.P0[0]) || !finite(out.P0[1]) || !finite(out.P0[2])) return unbounded();
     Interval H[3][4][4];
     kernels.pair_D2_iv(pair, box(out.P0).data(), H);
     double M = 0;
+    std::array<double, 3> MF{};
     for (int i = 0; i < 3; ++i) {
         double row = 0;
         for (int j = 0; j < 4; ++j)
@@ -1193,13 +1238,32 @@ KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Inte
                                     Interval(R.C[i][1]) * scaled(H[1][j][l]) +
                                     Interval(R.C[i][2]) * scaled(H[2][j][l]);
                 row += mag(CH);
+                MF[i] += mag(scaled(H[i][j][l]));
             }
         if (!(row <= M)) M = row;
     }
     out.M = M;
-    out.K = out.Fn * out.beta * out.beta * M;
+    out.K = (out.Fn + epsC) * out.beta * out.beta * M;
     if (!std::isfinite(out.K)) out.K = INFINITY;
+    const double step = rho + tau;
+    for (int i = 0; i < 3; ++i) {
+        const double arow = mag(A[i][0]) + mag(A[i][1]) + mag(A[i][2]);
+        out.F_next[i] = 0.5 * MF[i] * step * step + kSlackF + arow * (gamma * rho0 + tau);
+        if (!std::isfinite(out.F_next[i])) out.F_next[i] = INFINITY;
+    }
     return out;
+}
+
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const std::array<Interval, 3>& D, double fscale) {
+    RoundingGuard rounding;
+    return step_impl(kernels, pair, var, I, D, fscale, nullptr);
+}
+
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const KantorovichStep& prev, double fscale) {
+    RoundingGuard rounding;
+    return step_impl(kernels, pair, var, I, prev.image, fscale, &prev.F_next);
 }
 
 namespace {
@@ -1214,7 +1278,7 @@ struct Run {
 class RegionBaker {
   public:
     RegionBaker(PairBaker& pb, const Options& o, const std::vector<AcceptedBox>& boxes)
-        : pb_(pb), o_(o), boxes_(boxes) {}
+        : pb_(pb), o_(o), boxes_(boxes), contracted_(boxes.size()) {}
 
     // Convergence regions for one run, appended to out; false on failure.
     bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
@@ -1224,6 +1288,11 @@ class RegionBaker {
                      int depth);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
     bool enclose_curve(const Run& run, Interval I, Vec3& G);
+    struct Contracted {
+        bool done = false, empty = false;
+        Vec3 X{};
+    };
+    Contracted contract(int p, Interval Ib, const Box& bx);
     std::array<double, 3> start_point(const Run& run, double c);
     Box box_of(int var, Interval I, const Vec3& dep) const {
         Box b;
@@ -1236,6 +1305,7 @@ class RegionBaker {
     PairBaker& pb_;
     const Options& o_;
     const std::vector<AcceptedBox>& boxes_;
+    std::vector<Contracted> contracted_; // per box, over its whole u_p range
     uint64_t regions_ = 0;
 };
 
@@ -1289,6 +1359,49 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
 // can reach I is contracted on its own (each is regular, their hull need
 // not be) by Krawczyk's operator, which keeps every root of the box it is
 // applied to; G is the hull of what remains.
+// Krawczyk's operator on box bx with u_p restricted to Ib, iterated while
+// it contracts: every root of bx over Ib stays in X; empty when there is none.
+RegionBaker::Contracted RegionBaker::contract(int p, Interval Ib, const Box& bx) {
+    Contracted out;
+    out.done = true;
+    Vec3& X = out.X;
+    for (int j = 0, n = 0; j < 4; ++j)
+        if (j != p) X[n++] = bx[j];
+    bool& empty = out.empty;
+    for (int it = 0; it < 40 && !empty; ++it) {
+        Interval Fv[3], J[3][4];
+        pb_.FJ(box_of(p, Ib, X), Fv, J);
+        if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
+            empty = true;
+            break;
+        }
+        const Regularity R = regularity(drop_column(J, p));
+        if (!R.regular) break; // cannot be in an accepted box; keep X as is
+        Vec3 m, d;
+        for (int j = 0; j < 3; ++j) {
+            m[j] = Interval(mid(X[j]));
+            d[j] = X[j] - m[j];
+        }
+        Interval Fm[3];
+        pb_.F(box_of(p, Ib, m), Fm);
+        const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+        const Vec3 Ed = mul(R.E, d);
+        double before = 0, after = 0;
+        for (int j = 0; j < 3; ++j) {
+            const Interval n = intersect(m[j] - CF[j] + Ed[j], X[j]);
+            if (is_nan(n)) {
+                empty = true;
+                break;
+            }
+            before = std::fmax(before, width(X[j]));
+            after = std::fmax(after, width(n));
+            X[j] = n;
+        }
+        if (!(after < 0.98 * before)) break;
+    }
+    return out;
+}
+
 bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
     const int p = run.var;
     bool any = false;
@@ -1298,46 +1411,21 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
         const Box& bx = boxes_[run.boxes[i]].box;
         const Interval Ib = intersect(I, bx[p]);
         if (is_nan(Ib)) continue;
-        Vec3 X;
-        for (int j = 0, n = 0; j < 4; ++j)
-            if (j != p) X[n++] = bx[j];
-        bool empty = false;
-        for (int it = 0; it < 40 && !empty; ++it) {
-            Interval Fv[3], J[3][4];
-            pb_.FJ(box_of(p, Ib, X), Fv, J);
-            if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
-                empty = true;
-                break;
-            }
-            const Regularity R = regularity(drop_column(J, p));
-            if (!R.regular) break; // cannot be in an accepted box; keep X as is
-            Vec3 m, d;
-            for (int j = 0; j < 3; ++j) {
-                m[j] = Interval(mid(X[j]));
-                d[j] = X[j] - m[j];
-            }
-            Interval Fm[3];
-            pb_.F(box_of(p, Ib, m), Fm);
-            const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
-            const Vec3 Ed = mul(R.E, d);
-            double before = 0, after = 0;
-            for (int j = 0; j < 3; ++j) {
-                const Interval n = intersect(m[j] - CF[j] + Ed[j], X[j]);
-                if (is_nan(n)) {
-                    empty = true;
-                    break;
-                }
-                before = std::fmax(before, width(X[j]));
-                after = std::fmax(after, width(n));
-                X[j] = n;
-            }
-            if (!(after < 0.98 * before)) break;
+        // A box wholly inside I is contracted over its own range, the same
+        // for every I: once per box, not once per proof.
+        const bool whole = Ib.lo == bx[p].lo && Ib.hi == bx[p].hi;
+        Contracted c;
+        if (whole && contracted_[run.boxes[i]].done) {
+            c = contracted_[run.boxes[i]];
+        } else {
+            c = contract(p, Ib, bx);
+            if (whole) contracted_[run.boxes[i]] = c;
         }
-        if (empty) continue;
+        if (c.empty) continue;
         if (!any)
-            G = X;
+            G = c.X;
         else
-            for (int j = 0; j < 3; ++j) G[j] = hull(G[j], X[j]);
+            for (int j = 0; j < 3; ++j) G[j] = hull(G[j], c.X[j]);
         any = true;
     }
     if (!any && debugging()) std::fprintf(stderr, "bake: enclose: no box holds the curve\n");
@@ -1345,22 +1433,29 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
 }
 
 // The interval Kantorovich test over Newton images (paper section 4.2 and
-// appendix B, eq. 18-23), in the infinity norm: for every c in [lo, hi] and
-// x0 in the current box D (first the point s), with A = D_{-u_p}F(c, x0):
-//   ||F|| <= Fn, ||A^-1|| <= beta (regularity), h = A^-1 F in C F + E [-rho, rho]
-//   with rho = beta Fn, the image D1 = D - h, P0 = D1 + [-rho, rho],
-//   M = max_i sum_{j,l dependent} |d2F_i/du_j du_l| over P0,
-//   K = Fn beta^2 M < 1/2  => Newton from x0 converges to the unique root in
-//   the ball about x1, inside P0.
+// appendix B, eq. 18-23), in the infinity norm, G = C F: for every c in
+// [lo, hi] and the k-th Newton iterate x_k(c) from the start point s (D_0 =
+// s, D_k = the previous step's image), with A = D_{-u_p}F(c, x_k):
+//   ||G|| <= Fn, ||(C A)^-1|| <= beta (regularity), P0 holds the step,
+//   M = max_i sum_{j,l dependent} |d2G_i/du_j du_l| over P0,
+//   K = Fn beta^2 M < 1/2  => Newton from x_k converges to the unique root
+//   in the ball about x_k+1, inside P0.
+// Fn is the interval value only at k = 0 (over the point s, where it is
+// tight); later it is the Taylor bound 1/2 M |h|^2 of the step before
+// (kantorovich_step's chained form), whenever that is smaller. The interval
+// value over a box of iterates would be first order in the box's width,
+// which is the curve's motion over [lo, hi]: the chain would then only prove
+// narrow intervals, and a region would need thousands of proofs.
 // Uniqueness against the curve: D_{-u_p}F regular over hull(P0, G).
 bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<double, 3>& s) {
     const int p = run.var;
     const Interval I(lo, hi);
-    Vec3 D{Interval(s[0]), Interval(s[1]), Interval(s[2])};
+    const Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
     double K_prev = INFINITY;
     std::optional<Vec3> G;
+    KantorovichStep step;
     for (int k = 0; k <= o_.max_images; ++k) {
-        const KantorovichStep step = pb_.kantorovich(p, I, D);
+        step = k == 0 ? pb_.kantorovich(p, I, D0) : pb_.kantorovich(p, I, step);
         if (!step.regular) {
             if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
                 std::fprintf(stderr, "bake: prove [%.17g, %.17g] image %d: not regular\n", lo, hi,
@@ -1368,7 +1463,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
             return false;
         }
         const double Fn = step.Fn, beta = step.beta, M = step.M, K = step.K;
-        const Vec3 D1 = step.image, P0 = step.P0;
+        const Vec3 P0 = step.P0;
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
             std::fprintf(stderr,
                          "bake: prove var %d [%.17g, %.17g] image %d: Fn %g beta %g M %g K %g\n", p,
@@ -1400,7 +1495,6 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
         // later image lies closer to the curve, so keep going.
         if (k > 0 && !(K < 0.5) && !(K < 0.95 * K_prev)) return false;
         K_prev = K;
-        D = D1;
     }
     return false;
 }
@@ -1752,6 +1846,7 @@ Result bake(const Module& module, const Options& options) {
         std::vector<std::unique_ptr<PairBaker>> bakers;
         for (auto& [k, seeds] : seeded) {
             const auto t_pair = Clock::now();
+            const uint64_t visited_before = st.boxes_visited;
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
@@ -1787,9 +1882,12 @@ Result bake(const Module& module, const Options& options) {
                 works.push_back(std::move(w));
                 bakers.push_back(std::move(pb));
             }
-            if (debugging() && seconds_since(t_pair) > 0.2)
-                std::fprintf(stderr, "bake: pair %d curves took %.3f s\n", k,
-                             seconds_since(t_pair));
+            if (debugging() &&
+                (seconds_since(t_pair) > 0.2 || std::getenv("SHAPES_BAKE_DEBUG")[0] == '6'))
+                std::fprintf(stderr, "bake: pair %d curves took %.3f s, %llu boxes, %zu pieces\n",
+                             k, seconds_since(t_pair),
+                             (unsigned long long)(st.boxes_visited - visited_before),
+                             ok ? w.pieces.size() : size_t(0));
             ++pairs_done;
             if (options.progress) options.progress(pairs_done, total_pairs);
         }

@@ -26,6 +26,12 @@
 //          and its limit y -> x, max over |v|_inf = 1 of |C D_x A(c, x)[v]|_inf
 //          <= M, exact from the symbolic second derivatives;
 //   K:     Fn beta^2 M <= K.
+// The chained form (kantorovich_step from the previous step, whose Fn is
+// the Taylor bounds F_next of the step before) claims Fn only at the chain's
+// Newton iterates: check_chain follows, for sampled c, the iterates from the
+// start point (exact Newton images rounded to double, as the run time's
+// steps are) and checks |C F| <= Fn, each iterate inside the previous image,
+// each exact image inside the image, and |F_i| <= F_next[i] at the next one.
 //
 // Margins. The reference is the graph evaluated at 192 bits with correctly
 // rounded operations on values below 2^4 (scaled units), a few hundred
@@ -43,7 +49,10 @@
 // at least, beta halved on every step with beta < 3/2 (there beta / 2 <
 // 1 / (1 + ||I - C A||) <= |(C A)^-1|, a certain violation); and Fn, beta or
 // the image's ends 4 ulps too tight on a few steps in all (where the bound is
-// that sharp), so the margin hides no error of a few ulps.
+// that sharp), so the margin hides no error of a few ulps. The image allows
+// for the run time's double step beyond the exact image (image_slack, about
+// 1e-12); its ends move in by that first. A chained Fn divided by 2^20 must
+// be caught on a quarter of the chained steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -464,8 +473,8 @@ enum Mutation {
     kMutations
 };
 const char* const kMutationName[kMutations] = {
-    "Fn / 2",      "image shrunk to its middle half", "beta / 2",     "M / 4",
-    "Fn - 4 ulps", "image ends 4 ulps inwards",       "beta - 4 ulps"};
+    "Fn / 2",      "image shrunk to its middle half",   "beta / 2",     "M / 4",
+    "Fn - 4 ulps", "image ends slack + 4 ulps inwards", "beta - 4 ulps"};
 double ulps_towards(double x, double to, int n) {
     for (int i = 0; i < n; ++i) x = std::nextafter(x, to);
     return x;
@@ -491,9 +500,12 @@ bake::KantorovichStep mutate(bake::KantorovichStep st, Mutation m) {
         st.Fn = ulps_towards(st.Fn, 0.0, 4);
         break;
     case kImageUlps:
+        // The ends move in by the allowance for the run time's double step
+        // (image_slack, a lower bound of what the step added beyond the
+        // exact image) and then 4 ulps.
         for (Interval& x : st.image) {
-            const double lo = ulps_towards(x.lo, INFINITY, 4),
-                         hi = ulps_towards(x.hi, -INFINITY, 4);
+            const double lo = ulps_towards(x.lo + st.image_slack, INFINITY, 4),
+                         hi = ulps_towards(x.hi - st.image_slack, -INFINITY, 4);
             if (lo <= hi) x = Interval(lo, hi);
         }
         break;
@@ -532,7 +544,73 @@ struct SceneCounts {
     std::array<long, kMutations> caught{};
     long beta_small = 0, beta_small_caught = 0; // steps with beta < 3/2; caught by beta / 2
     std::vector<double> fn_ratio, beta_ratio, lip_ratio;
+    // The chained form (kantorovich_step from the previous step), judged on
+    // the Newton iterates from the start point: samples, violations, and the
+    // steps on which Fn / 2^20 (a broken chained bound) was caught.
+    long chain_steps = 0, chain_samples = 0, chain_violated = 0, chain_caught = 0;
+    std::string chain_first;
 };
+
+// The chained steps from a point D (the start point): for sampled c in I,
+// the iterates from s (each the exact Newton image of the last, rounded to
+// double as the run time's would be) must satisfy |C F(c, x_k)|_inf <= Fn_k,
+// lie in the step's D (the previous image), and have their next iterate in
+// the step's image; F_next must bound |F_i| at that next (rounded) iterate.
+void check_chain(const SceneRun& run, Exact& ex, const Input& in, Rng& rng, SceneCounts& out) {
+    std::vector<bake::KantorovichStep> steps;
+    steps.push_back(
+        bake::kantorovich_step(run.module.kernels, in.pair, in.var, in.I, in.D, in.fscale));
+    for (int k = 1; k < 4 && steps.back().regular && std::isfinite(steps.back().K); ++k)
+        steps.push_back(bake::kantorovich_step(run.module.kernels, in.pair, in.var, in.I,
+                                               steps.back(), in.fscale));
+    if (!steps.back().regular) steps.pop_back();
+    if (steps.size() < 2) return;
+    out.chain_steps += long(steps.size()) - 1;
+    std::vector<bool> caught(steps.size(), false);
+    const auto fail = [&](const std::string& msg) {
+        if (out.chain_violated++ == 0) out.chain_first = in.describe() + ": " + msg;
+    };
+    for (int n = 0; n < kPointsD; ++n) {
+        const double c = rng.in(in.I);
+        DVec x{in.D[0].lo, in.D[1].lo, in.D[2].lo};
+        for (size_t k = 0; k < steps.size(); ++k) {
+            const bake::KantorovichStep& st = steps[k];
+            const std::string at =
+                " at chain step " + std::to_string(k) + ", c = " + fmt(c) + ", x = " + fmt(x);
+            RVec F;
+            RMat A;
+            ex.at(c, x, F, A);
+            bool ok = false;
+            const RVec h = solve(A, F, ok);
+            if (!ok || !finite(h)) break;
+            const Real g = norm_inf(mul(st.C, F));
+            ++out.chain_samples;
+            if (k > 0) {
+                for (int j = 0; j < 3; ++j)
+                    if (!(x[j] >= steps[k - 1].image[j].lo && x[j] <= steps[k - 1].image[j].hi))
+                        fail("iterate outside the previous image" + at);
+                if (!le(g, Real(st.Fn))) fail("|C F| = " + fmt(g) + " > Fn = " + fmt(st.Fn) + at);
+                if (!le(g, Real(st.Fn * 0x1p-20))) caught[k] = true;
+            }
+            DVec next;
+            for (int j = 0; j < 3; ++j) {
+                const Real x1 = Real(x[j]) - h[j];
+                if (!le(Real(st.image[j].lo), x1) || !le(x1, Real(st.image[j].hi)))
+                    fail("Newton image outside image" + at);
+                next[j] = x1.to_double();
+            }
+            RVec F1;
+            RMat A1;
+            ex.at(c, next, F1, A1);
+            for (int i = 0; i < 3; ++i)
+                if (!le(abs(F1[i]), Real(st.F_next[i])))
+                    fail("|F_" + std::to_string(i) + "(x1)| = " + fmt(abs(F1[i])) +
+                         " > F_next = " + fmt(st.F_next[i]) + at);
+            x = next;
+        }
+    }
+    for (size_t k = 1; k < steps.size(); ++k) out.chain_caught += caught[k];
+}
 
 double median(std::vector<double> v) {
     if (v.empty()) return NAN;
@@ -617,6 +695,10 @@ SceneCounts check_scene(const std::string& name, uint64_t seed) {
             in.D[j] = Interval(s - lo, s + hi);
         }
         in.kind += point ? ", D = start point" : ", D = box about the start";
+        if (point) {
+            Exact chain_ex(*run->model, run->module.pairs[size_t(in.pair)], in.var, fscale);
+            check_chain(*run, chain_ex, in, rng, out);
+        }
         out.point_D += point;
         ++out.inputs;
         Exact ex(*run->model, run->module.pairs[size_t(in.pair)], in.var, fscale);
@@ -701,6 +783,14 @@ TEST(BakeKantorovich, StepBoundsHoldAgainstMpfr) {
         std::printf("[ kantorovich ]   negative controls caught (steps): %s; beta / 2 with "
                     "beta < 3/2: %ld/%ld\n",
                     line.c_str(), c.beta_small_caught, c.beta_small);
+        std::printf("[ kantorovich ]   chained form: %ld steps, %ld iterates judged, %ld "
+                    "violations; Fn / 2^20 caught on %ld steps\n",
+                    c.chain_steps, c.chain_samples, c.chain_violated, c.chain_caught);
+        EXPECT_EQ(c.chain_violated, 0) << name << ": chained step violated: " << c.chain_first;
+        EXPECT_GT(c.chain_steps, 20) << name << ": too few chained steps to judge";
+        EXPECT_GE(c.chain_caught, c.chain_steps / 4)
+            << name << ": the broken chained Fn was caught on only " << c.chain_caught << " of "
+            << c.chain_steps << " steps";
         for (int k = 0; k < kClaims; ++k)
             EXPECT_EQ(c.violated[k], 0) << name << ": " << kClaimName[k] << " violated";
         // Every claim was exercised.

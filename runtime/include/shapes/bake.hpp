@@ -172,15 +172,40 @@ Result bake(const Module& module, const Options& options = {});
 //   |C F(c, x0)|_inf <= Fn; |(C D_{-u_var}F(c, x))^-1|_inf <= beta for x in D;
 //   the Newton image x0 - D_{-u_var}F(c, x0)^-1 F(c, x0) lies in `image`;
 //   |C (D_{-u_var}F(c, x) - D_{-u_var}F(c, y))|_inf <= M |x - y|_inf for x, y in P0;
-//   K = Fn beta^2 M < 1/2 proves convergence (Kantorovich).
+//   K = Fn beta^2 M < 1/2 proves convergence (Kantorovich);
+//   |F_i(c, x1)| <= F_next[i] at that image x1 (Taylor: 1/2 |d2F_i| |x1 - x0|^2);
+//   image and F_next hold for the run time's double Newton step too (kSlackF,
+//   kSlackSolve).
 struct KantorovichStep {
     bool regular = false; // D_{-u_var}F regular over [I] x D (else nothing else is set)
     std::array<std::array<double, 3>, 3> C{};
     double Fn = 0, beta = 0, M = 0, K = 0;
+    std::array<double, 3> F_next{};
+    // What each end of `image` allows beyond the exact Newton image, for the
+    // run time's double step (a lower bound of it; tests move the ends in).
+    double image_slack = 0;
     std::array<Interval, 3> image{}, P0{};
 };
 KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
                                  const std::array<Interval, 3>& D, double fscale);
+// The next step of a chain that began at a point D (the start point):
+// D = prev.image, and each F_i over [I] x D is cut to |F_i| <= prev.F_next[i].
+// The claims on Fn, image and F_next then hold for the chain's Newton
+// iterates x_k(c) (from the start point, for each c in I), no longer for
+// every x0 in D; beta and M still hold over D and P0. This is what makes
+// wide parameter intervals provable: the interval value of F over a box of
+// iterates is first order in the box's width (the curve moves across it),
+// the Taylor bound second order.
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const KantorovichStep& prev, double fscale);
+
+// The run time's Newton step in double, as the bounds allow for it: F
+// evaluated with an absolute error up to kSlackF (in units where the model's
+// size is about 1: some 10^3 times the generated code's error), the 3x3
+// solve with a relative error up to kSlackSolve times the condition number,
+// and the new iterate rounded to double.
+inline constexpr double kSlackF = 0x1p-40;
+inline constexpr double kSlackSolve = 0x1p-47;
 
 // The JSON report (`shapesc bake --json`): curves, param_regions_per_curve,
 // conv_regions_per_param_region, t_param_s, t_conv_s, newton_iterations_mean,

@@ -290,6 +290,52 @@ inline double call(Libm2 f, double a, double b) {
     libm_window_close();
     return {{out[0], out[1], out[2], out[3]}};
 }
+
+// sin(a), cos(a), sin(b), cos(b): what both interval sin and cos need. Kernels
+// take sin and cos of the same argument (a revolution's angle) in a row and
+// again in each derivative, so the last few results are kept, per thread,
+// keyed by the arguments' bits; a value is the same whichever call computed
+// it. glibc's sincos shares sin's and cos's reduction and kernels (and their
+// error bounds) and costs little more than one of them.
+struct SinCosMemo {
+    static constexpr int size = 4;
+    uint64_t key[size][2] = {};
+    Quad value[size] = {};
+    bool used[size] = {};
+    int next = 0;
+};
+inline SinCosMemo& sincos_memo() {
+    static thread_local SinCosMemo memo;
+    return memo;
+}
+[[gnu::noinline]] inline Quad sincos_window(double a, double b) {
+    volatile double in[2] = {a, b};
+    libm_window_open();
+    double s0, c0, s1, c1;
+#if defined(__GLIBC__)
+    ::sincos(in[0], &s0, &c0);
+    ::sincos(in[1], &s1, &c1);
+#else
+    s0 = std::sin(in[0]), c0 = std::cos(in[0]), s1 = std::sin(in[1]), c1 = std::cos(in[1]);
+#endif
+    volatile double out[4] = {s0, c0, s1, c1};
+    libm_window_close();
+    return {{out[0], out[1], out[2], out[3]}};
+}
+inline Quad nearest_sincos(double a, double b) {
+    SinCosMemo& m = sincos_memo();
+    const uint64_t ka = std::bit_cast<uint64_t>(a), kb = std::bit_cast<uint64_t>(b);
+    for (int i = 0; i < SinCosMemo::size; ++i)
+        if (m.used[i] && m.key[i][0] == ka && m.key[i][1] == kb) return m.value[i];
+    const Quad q = sincos_window(a, b);
+    const int i = m.next;
+    m.next = (m.next + 1) % SinCosMemo::size;
+    m.key[i][0] = ka;
+    m.key[i][1] = kb;
+    m.value[i] = q;
+    m.used[i] = true;
+    return q;
+}
 // f(a0, b), f(a1, b).
 [[gnu::noinline]] inline Pair nearest(Libm2 f, double a0, double a1, double b) {
     volatile double in[3] = {a0, a1, b};
@@ -373,8 +419,14 @@ inline double mig(Interval x) {
 // The mode is per thread. Generated kernels create one per call; guards nest.
 class RoundingGuard {
   public:
-    RoundingGuard() noexcept : previous_(std::fegetround()) { std::fesetround(FE_UPWARD); }
-    ~RoundingGuard() { std::fesetround(previous_); }
+    // Nested in a live guard (a kernel called from the bake), it only reads
+    // the mode: fesetround rewrites both control words and costs far more.
+    RoundingGuard() noexcept : previous_(std::fegetround()) {
+        if (previous_ != FE_UPWARD) std::fesetround(FE_UPWARD);
+    }
+    ~RoundingGuard() {
+        if (previous_ != FE_UPWARD) std::fesetround(previous_);
+    }
     RoundingGuard(const RoundingGuard&) = delete;
     RoundingGuard& operator=(const RoundingGuard&) = delete;
 
@@ -490,7 +542,7 @@ inline Interval sin(Interval x) {
     detail::check_rounding();
     if (is_nan(x)) return detail::nan_interval();
     if (!(x.hi - x.lo < 3.0)) return {-1.0, 1.0};
-    const detail::Quad values = detail::nearest(detail::Libm::sin, detail::Libm::cos, x.lo, x.hi);
+    const detail::Quad values = detail::nearest_sincos(x.lo, x.hi);
     const double* q = values.v;
     const int qa = detail::quadrant(q[0], q[1]), qb = detail::quadrant(q[2], q[3]);
     const double ea = detail::reduction_error(x.lo), eb = detail::reduction_error(x.hi);
@@ -510,7 +562,7 @@ inline Interval cos(Interval x) {
     detail::check_rounding();
     if (is_nan(x)) return detail::nan_interval();
     if (!(x.hi - x.lo < 3.0)) return {-1.0, 1.0};
-    const detail::Quad values = detail::nearest(detail::Libm::sin, detail::Libm::cos, x.lo, x.hi);
+    const detail::Quad values = detail::nearest_sincos(x.lo, x.hi);
     const double* q = values.v;
     const int qa = detail::quadrant(q[0], q[1]), qb = detail::quadrant(q[2], q[3]);
     const double ea = detail::reduction_error(x.lo), eb = detail::reduction_error(x.hi);
