@@ -3,7 +3,8 @@
 // the argument is known (sqrt(-1) is an error here, not a NaN at run time);
 // non-smooth ones (abs min max clamp floor) need known arguments (E0402).
 // Profiles hold known control points; point() and tangent() evaluate a
-// segment in Bernstein form on the graph, so `t` may be symbolic. Surfaces and
+// segment in Bernstein form on the graph, so `t` may be symbolic (a
+// coordinate whose four control values are equal is that constant). Surfaces and
 // CSG builtins build new immutable values; nothing is mutated.
 #include "builtins.hpp"
 
@@ -285,7 +286,14 @@ Value evaluate_segment(Call& c, bool derivative) {
     for (int d = 0; d < 2; ++d) {
         const std::array<double, 4>& p = d == 0 ? b.x : b.y;
         ir::NodeId r;
-        if (!derivative) {
+        if (p[0] == p[1] && p[1] == p[2] && p[2] == p[3]) {
+            // A coordinate constant along the segment (a flat face of a
+            // revolved profile, a vertical edge): the Bernstein weights sum
+            // to 1, so it is that constant exactly. Written out, their sum
+            // would only be 1 at the ends in double, and interval code would
+            // give it the width of the whole form.
+            r = c.c(derivative ? 0.0 : p[0]);
+        } else if (!derivative) {
             // P(t) = (1-t)^3 P0 + 3(1-t)^2 t P1 + 3(1-t) t^2 P2 + t^3 P3
             r = c.mul(c.c(p[0]), pw(s, 3));
             r = c.add(r, c.mul(c.c(3 * p[1]), c.mul(pw(s, 2), t)));

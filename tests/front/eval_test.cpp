@@ -276,6 +276,35 @@ object o = solid([for i in 0..segments(prof): patch(t in [0, 1], s in [0, 1]) {
     EXPECT_EQ(eval_node(c.scene, second.position[1], 1, 0), 4.0);
 }
 
+// A coordinate whose four control values are equal (a flat face, a vertical
+// edge) is that constant in the graph, its tangent 0: exact (the Bernstein
+// weights sum to 1), and interval code then sees no width in it.
+TEST(Eval, ConstantCoordinateOfASegmentIsAConstant) {
+    Compiled c;
+    compile(c, R"(
+const prof = bezier2([(0.48, 0.06), (0.6, 0.06), (0.7, 0.06), (0.8, 0.06), (0.8, 0.1), (0.8, 0.2), (0.8, 0.3)]);
+object o = solid([for i in 0..segments(prof): patch(t in [0, 1], s in [0, 1]) {
+    let q = point(prof, i, t);
+    let d = tangent(prof, i, t);
+    position: (q.x, q.y, s),
+    dq: d
+}]);
+)");
+    ASSERT_TRUE(c.ok) << c.diags.render();
+    ASSERT_EQ(c.scene.patches.size(), 2u);
+    const ir::Patch& flat = c.scene.patches[0];
+    const ir::Patch& upright = c.scene.patches[1];
+    EXPECT_TRUE(c.scene.graph.is_const(flat.position[1], 0.06));
+    EXPECT_TRUE(c.scene.graph.is_const(flat.attributes[0].comps[1], 0.0));
+    EXPECT_FALSE(c.scene.graph.is_const(flat.position[0]));
+    EXPECT_TRUE(c.scene.graph.is_const(upright.position[0], 0.8));
+    EXPECT_TRUE(c.scene.graph.is_const(upright.attributes[0].comps[0], 0.0));
+    EXPECT_FALSE(c.scene.graph.is_const(upright.position[1]));
+    // The other coordinate still goes from end to end exactly.
+    EXPECT_EQ(eval_node(c.scene, flat.position[0], 0, 0), 0.48);
+    EXPECT_EQ(eval_node(c.scene, flat.position[0], 1, 0), 0.8);
+}
+
 TEST(Eval, CsgTreesAreBalancedWithChildrenFirst) {
     Compiled c;
     compile(c, R"(
