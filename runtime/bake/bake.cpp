@@ -1181,10 +1181,10 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
         return b;
     };
     auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
-    Interval Fv[3], J[3][4];
+    Interval Fv[3], J[3][4], Fu[3];
     kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
     for (int i = 0; i < 3; ++i) {
-        Fv[i] = scaled(Fv[i]);
+        Fv[i] = Fu[i] = scaled(Fv[i]);
         if (F_bound && !is_nan(Fv[i])) {
             const Interval cut = intersect(Fv[i], Interval(-(*F_bound)[i], (*F_bound)[i]));
             if (!is_nan(cut)) Fv[i] = cut;
@@ -1245,6 +1245,52 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     out.M = M;
     out.K = (out.Fn + epsC) * out.beta * out.beta * M;
     if (!std::isfinite(out.K)) out.K = INFINITY;
+    // The image again in the mean value form of the Newton map N(x) = x -
+    // A^-1 F over D: N(D) in N(m) + [-L r, L r], m = mid D, r = |D - m|, with
+    // N_x v = A^-1 d2F[v, h] and so |N_x| <= L = beta M |h|, |h| bounded by
+    // the uncut F over D. Far from the curve D - h (above) grows by the
+    // width of h at every step, so that a start point far from part of its
+    // region could only be proven over tiny pieces; this form shrinks by
+    // about K per step and keeps N(m), taken at a point, as narrow as the
+    // curve's own motion over I. Both hold every image; P0 follows the
+    // intersection (M and MF, over the larger P0, still bound it).
+    bool thick = false;
+    for (const Interval& d : D) thick |= d.lo < d.hi;
+    if (thick && std::isfinite(M)) {
+        Vec3 m;
+        double rad = 0;
+        for (int j = 0; j < 3; ++j) {
+            m[j] = Interval(mid(D[j]));
+            rad = std::fmax(rad, mag(D[j] - m[j]));
+        }
+        Interval Fm[3], Jm[3][4];
+        kernels.pair_FJ_iv(pair, box(m).data(), Fm, Jm);
+        for (int i = 0; i < 3; ++i) {
+            Fm[i] = scaled(Fm[i]);
+            for (int j = 0; j < 4; ++j) Jm[i][j] = scaled(Jm[i][j]);
+        }
+        const Regularity Rm = regularity(drop_column(Jm, var));
+        const double L = out.beta * M * (out.beta * norm_inf(mul(R.C, Vec3{Fu[0], Fu[1], Fu[2]})));
+        if (Rm.regular && std::isfinite(L)) {
+            const Vec3 Gm = mul(Rm.C, Vec3{Fm[0], Fm[1], Fm[2]});
+            const double rho_m = (1.0 / -(Rm.e - 1.0)) * norm_inf(Gm);
+            const Interval rm(-rho_m, rho_m);
+            const Vec3 Erm = mul(Rm.E, Vec3{rm, rm, rm});
+            // The run time's double step: A^-1 delta, the solve, the rounding.
+            const double w = L * rad + out.beta * epsC + gamma * rho0 + tau;
+            Vec3 img;
+            bool ok = std::isfinite(w);
+            for (int j = 0; j < 3 && ok; ++j) {
+                img[j] = intersect(out.image[j], m[j] - (Gm[j] + Erm[j]) + Interval(-w, w));
+                ok = !is_nan(img[j]);
+            }
+            if (ok)
+                for (int j = 0; j < 3; ++j) {
+                    out.image[j] = img[j];
+                    out.P0[j] = img[j] + r;
+                }
+        }
+    }
     const double step = rho + tau;
     for (int i = 0; i < 3; ++i) {
         const double arow = mag(A[i][0]) + mag(A[i][1]) + mag(A[i][2]);
@@ -1483,6 +1529,17 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
             Interval Fs[3], Js[3][4];
             pb_.FJ(box_of(p, I, S), Fs, Js);
             if (regularity(drop_column(Js, p)).regular) return true;
+            // P0 holds the Newton limit for every c in I, but as a box over
+            // all of I it can be far wider than the curve there (a flat,
+            // slightly curved pair: small M, so K < 1/2 with a large step).
+            // Krawczyk's operator on P0 keeps every root in P0 (the limits
+            // among them) and shrinks it to about the curve's own extent;
+            // regularity over the hull of that and G is the same argument.
+            const Contracted X = contract(p, I, box_of(p, I, P0));
+            if (X.empty) return false; // no root in P0: nothing is proven
+            for (int j = 0; j < 3; ++j) S[j] = hull(X.X[j], (*G)[j]);
+            pb_.FJ(box_of(p, I, S), Fs, Js);
+            if (regularity(drop_column(Js, p)).regular) return true;
             if (debugging())
                 std::fprintf(stderr,
                              "bake: uniqueness hull not regular: G [%g,%g] [%g,%g] [%g,%g] P0 "
@@ -1523,6 +1580,14 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
         auto attempt = [&](double b, std::array<double, 3>& s) {
             s = start_point(run, 0.5 * a + 0.5 * b);
+            // The pieces at both ends, at the finest split, first: they lie
+            // farthest from the start point and fail first when [a, b] is
+            // too long, and convergence() would otherwise prove all of one
+            // half before it reached the failing end of the other.
+            const double leaf = std::ldexp(b - a, -o_.max_proof_depth);
+            if (leaf > 0 && a + leaf < b &&
+                (!prove(run, a, a + leaf, s) || !prove(run, b - leaf, b, s)))
+                return false;
             return convergence(run, a, b, s, 0);
         };
         std::array<double, 3> s;
@@ -1960,6 +2025,7 @@ Result bake(const Module& module, const Options& options) {
             }
             RegionBaker rb(pb, options, w.boxes);
             for (const Run& run : runs_of(pb, pc, w.boxes)) {
+                const auto t_run = Clock::now();
                 curve::ParamRegion pr;
                 pr.var = uint8_t(run.var);
                 pr.lo = run.lo;
@@ -1977,6 +2043,12 @@ Result bake(const Module& module, const Options& options) {
                     pair_failed[pc.pair] = true;
                     break;
                 }
+                if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '6')
+                    std::fprintf(stderr,
+                                 "bake: pair %d run u%d [%.6g, %.6g] (%zu boxes): %zu "
+                                 "convergence regions in %.3f s\n",
+                                 pc.pair, run.var, run.lo, run.hi, run.boxes.size(), conv.size(),
+                                 seconds_since(t_run));
                 std::sort(conv.begin(), conv.end(),
                           [](const auto& x, const auto& y) { return x.lo < y.lo; });
                 pr.first_conv = uint32_t(built[i].conv.size());
