@@ -27,6 +27,16 @@
 //    the parameterization boxes). Regular D_{-u_p}F on the convex S makes
 //    F(c, .) injective on S (mean value theorem), so the root Newton converges
 //    to (it lies in P0) and the curve point g(c) (it lies in G) coincide.
+//    When P0 is much wider than the curve, Krawczyk's operator on P0 (which
+//    keeps every root in it) shrinks it first.
+//  - The Newton images that the proof walks through are bounded twice: the
+//    paper's D - h, and the mean value form N(m) + N_x (D - m) of the
+//    Newton map, |N_x| <= beta M |h|, which shrinks by about K per step where
+//    D - h grows by the width of h. After the first step F at the iterates
+//    is also cut to the Taylor bound 1/2 |d2F| |h|^2 of the step before,
+//    which is second order where the interval value over a box of iterates
+//    is first order. Without both, a start point far from part of its region
+//    could only be proven over pieces 2^-16 of the region long.
 //  - Scale: F is multiplied by 2^-e, with 2^e the object's size rounded to a
 //    power of two, which is exact; every tolerance is then relative to the
 //    object's size.
@@ -80,7 +90,8 @@ class NearestScope {
 
 // SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr; 2 adds
 // every proof step, 3 crossing refinement, 4 deep splits, 5 every 5000th
-// box, 6 every pair's time and box count, 7 every accepted box.
+// box, 6 every pair's time and box count and every run's proof time, 7 every
+// accepted box, 8 the split planes kept off the curve (split_away).
 bool debugging() {
     static const bool on = std::getenv("SHAPES_BAKE_DEBUG") != nullptr;
     return on;
@@ -265,6 +276,18 @@ class PairBaker {
     bool face_search(const Box& b, int j, int side, std::vector<Crossing>& out);
 
   public:
+    struct Contracted {
+        bool done = false, empty = false;
+        Vec3 X{};
+    };
+    Contracted contract(int p, Interval Ib, const Box& bx) const;
+    static Box with_dependent(int p, Interval Ip, const Vec3& dep) {
+        Box b;
+        b[p] = Ip;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != p) b[i] = dep[n++];
+        return b;
+    }
     std::array<double, 4> tangent(const Box& x) const;
     std::array<double, 4> polish(const Box& y, int j) const;
     int enters(const Crossing& c) const;
@@ -293,8 +316,73 @@ class PairBaker {
     std::vector<Band> bands_;
     uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
     double split_at(const Box& b, int d, uint64_t salt) const;
+    double split_away(const Box& b, int d, uint64_t salt) const;
     std::vector<Diagnostic> pending_;
 };
+
+// A split across a variable the curve hardly moves in (an arc of constant
+// radius on a revolved face: the profile parameter is nearly constant along
+// it, and a B-spline arc wiggles about that value) puts a face nearly
+// parallel to the curve wherever the plane falls within the curve's range of
+// that variable, and the curve then crosses it back and forth at shallow
+// angles, where the face search fails. The split then goes outside that
+// range: point Newton on the variable the curve moves in most, at five of
+// its values across the box, gives the curve's range [a, b] in u_d; the
+// plane goes in the middle of the roomier side beyond [a, b] widened by 0.15
+// of the box's width. Elsewhere (the curve moves in u_d, Newton leaves the
+// box, or there is no room), split_at.
+double PairBaker::split_away(const Box& b, int d, uint64_t salt) const {
+    const double fallback = split_at(b, d, salt);
+    double u[4];
+    for (int i = 0; i < 4; ++i) u[i] = mid(b[i]);
+    double F[3], J[3][4];
+    FJ_point(u, F, J);
+    double g[4];
+    for (int j = 0; j < 4; ++j) g[j] = std::fabs(J[0][j]) + std::fabs(J[1][j]) + std::fabs(J[2][j]);
+    const std::array<double, 4> t = tangent(b);
+    double most = 0;
+    int p = 0;
+    for (int j = 0; j < 4; ++j)
+        if (std::fabs(t[j]) * g[j] > most) most = std::fabs(t[j]) * g[j], p = j;
+    if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '8')
+        std::fprintf(stderr, "split_away d %d [%.17g, %.17g] p %d ratio %g fallback %.17g\n", d,
+                     b[d].lo, b[d].hi, p, std::fabs(t[d]) * g[d] / most, fallback);
+    if (!(most > 0) || !std::isfinite(most) || p == d) return fallback;
+    if (std::fabs(t[d]) * g[d] > 0.1 * most) return fallback;
+    int free[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != p) free[n++] = i;
+    const double wp = b[p].hi - b[p].lo;
+    double a = INFINITY, z = -INFINITY;
+    for (double at : {0.5, 0.1, 0.9, 0.3, 0.7}) {
+        u[p] = b[p].lo + at * wp;
+        bool inside = true;
+        for (int it = 0; it < 8 && inside; ++it) {
+            FJ_point(u, F, J);
+            NearestScope nearest;
+            double h[3];
+            curve::cramer3(J[0][free[0]], J[0][free[1]], J[0][free[2]], J[1][free[0]],
+                           J[1][free[1]], J[1][free[2]], J[2][free[0]], J[2][free[1]],
+                           J[2][free[2]], F[0], F[1], F[2], h[0], h[1], h[2]);
+            if (!std::isfinite(h[0] + h[1] + h[2])) return fallback;
+            for (int i = 0; i < 3; ++i) u[free[i]] -= h[i];
+            for (int i = 0; i < 4; ++i) inside &= contains(b[i], u[i]);
+        }
+        if (!inside) {
+            for (int i = 0; i < 4; ++i) u[i] = mid(b[i]);
+            continue;
+        }
+        a = std::fmin(a, u[d]);
+        z = std::fmax(z, u[d]);
+    }
+    if (!(a <= z)) return fallback; // no curve point found in the box
+    const double w = b[d].hi - b[d].lo;
+    const double lo_room = (a - 0.15 * w) - (b[d].lo + 0.1 * w);
+    const double hi_room = (b[d].hi - 0.1 * w) - (z + 0.15 * w);
+    if (lo_room > 0 && lo_room >= hi_room) return b[d].lo + 0.1 * w + 0.5 * lo_room;
+    if (hi_room > 0) return z + 0.15 * w + 0.5 * hi_room;
+    return fallback;
+}
 
 uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
     uint8_t mask = 0;
@@ -484,7 +572,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             continue;
         }
         const int d = split_dim(b, J, true);
-        const double s = split_at(b, d, salt_ * 7919 + uint64_t(depth));
+        const double s = split_away(b, d, salt_ * 7919 + uint64_t(depth));
         if (debugging() && depth > 90 && std::getenv("SHAPES_BAKE_DEBUG")[0] == '4') {
             char e[64];
             std::snprintf(e, sizeof e, "split %d at %.17g depth %d", d, s, depth);
@@ -497,6 +585,50 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         stack.push_back({lo, depth + 1});
     }
     return unresolved.empty();
+}
+
+// Krawczyk's operator on box bx over the variables other than u_p (u_p over
+// Ib), iterated while it contracts: every root of F in bx with u_p in Ib
+// stays in X; empty when there is none.
+PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx) const {
+    Contracted out;
+    out.done = true;
+    Vec3& X = out.X;
+    for (int j = 0, n = 0; j < 4; ++j)
+        if (j != p) X[n++] = bx[j];
+    bool& empty = out.empty;
+    for (int it = 0; it < 40 && !empty; ++it) {
+        Interval Fv[3], J[3][4];
+        FJ(with_dependent(p, Ib, X), Fv, J);
+        if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
+            empty = true;
+            break;
+        }
+        const Regularity R = regularity(drop_column(J, p));
+        if (!R.regular) break; // cannot be in an accepted box; keep X as is
+        Vec3 m, d;
+        for (int j = 0; j < 3; ++j) {
+            m[j] = Interval(mid(X[j]));
+            d[j] = X[j] - m[j];
+        }
+        Interval Fm[3];
+        F(with_dependent(p, Ib, m), Fm);
+        const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
+        const Vec3 Ed = mul(R.E, d);
+        double before = 0, after = 0;
+        for (int j = 0; j < 3; ++j) {
+            const Interval n = intersect(m[j] - CF[j] + Ed[j], X[j]);
+            if (is_nan(n)) {
+                empty = true;
+                break;
+            }
+            before = std::fmax(before, width(X[j]));
+            after = std::fmax(after, width(n));
+            X[j] = n;
+        }
+        if (!(after < 0.98 * before)) break;
+    }
+    return out;
 }
 
 // One Krawczyk step on face box x (variable j fixed): K over the three free
@@ -573,7 +705,10 @@ bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>
         }
         Box x = x0;
         for (int i = 0; i < 3; ++i) {
-            const double e = 0.02 * width(x[free[i]]);
+            // A few ulps at least: a variable that enters F linearly has a
+            // Krawczyk image about one ulp wide at its root, which a box
+            // contracted to that width would never hold strictly inside.
+            const double e = 0.02 * width(x[free[i]]) + 4 * mag(x[free[i]]) * 0x1p-52 + 1e-300;
             x[free[i]] = Interval(-(e - x[free[i]].lo), x[free[i]].hi + e);
         }
         Vec3 K;
@@ -877,9 +1012,37 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
     for (int round = 0; !boxes.empty(); ++round) {
         std::vector<std::pair<Box, int>> retry;
         for (AcceptedBox& a : boxes) {
+            // The faces the curve can cross at all. Krawczyk's operator over
+            // the box for a regular u_p keeps every curve point of the box
+            // in b[p] x X; when X lies strictly inside the box's other sides,
+            // only the two u_p faces can hold crossings, and the six others
+            // are not searched. Those are where searches are slow or fail:
+            // faces nearly parallel to the curve (a variable the curve
+            // hardly moves in, such as the profile parameter along an arc of
+            // constant radius), which the curve need not cross at all.
+            uint8_t search = 0xff; // bit 2 j + side
+            for (int p = 0; p < 4; ++p) {
+                if (!((a.mask >> p) & 1)) continue;
+                const Contracted X = contract(p, a.box[p], a.box);
+                if (X.empty) {
+                    search = 0;
+                    break;
+                }
+                bool inside = true;
+                for (int j = 0, n = 0; j < 4; ++j)
+                    if (j != p) {
+                        inside &= X.X[n].lo > a.box[j].lo && X.X[n].hi < a.box[j].hi;
+                        ++n;
+                    }
+                if (inside) {
+                    search = uint8_t(3u << (2 * p));
+                    break;
+                }
+            }
             bool good = true;
             for (int j = 0; j < 4 && good; ++j)
                 for (int side = 0; side < 2 && good; ++side) {
+                    if (!((search >> (2 * j + side)) & 1)) continue;
                     good = face_search(a.box, j, side, a.crossings);
                     if (!good) {
                         const double c = side ? a.box[j].hi : a.box[j].lo;
@@ -942,8 +1105,7 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             Interval Fv[3], J[3][4];
             FJ(a.box, Fv, J);
             const int d = split_dim(a.box, J, true);
-            const double s =
-                split_point(a.box[d], jitter(a.box, salt_ * 7919 + 1000 + uint64_t(round)));
+            const double s = split_away(a.box, d, salt_ * 7919 + 1000 + uint64_t(round));
             Box lo = a.box, hi = a.box;
             lo[d].hi = s;
             hi[d].lo = s;
@@ -1334,11 +1496,8 @@ class RegionBaker {
                      int depth);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
     bool enclose_curve(const Run& run, Interval I, Vec3& G);
-    struct Contracted {
-        bool done = false, empty = false;
-        Vec3 X{};
-    };
-    Contracted contract(int p, Interval Ib, const Box& bx);
+    using Contracted = PairBaker::Contracted;
+    Contracted contract(int p, Interval Ib, const Box& bx) { return pb_.contract(p, Ib, bx); }
     std::array<double, 3> start_point(const Run& run, double c);
     Box box_of(int var, Interval I, const Vec3& dep) const {
         Box b;
@@ -1405,48 +1564,6 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
 // can reach I is contracted on its own (each is regular, their hull need
 // not be) by Krawczyk's operator, which keeps every root of the box it is
 // applied to; G is the hull of what remains.
-// Krawczyk's operator on box bx with u_p restricted to Ib, iterated while
-// it contracts: every root of bx over Ib stays in X; empty when there is none.
-RegionBaker::Contracted RegionBaker::contract(int p, Interval Ib, const Box& bx) {
-    Contracted out;
-    out.done = true;
-    Vec3& X = out.X;
-    for (int j = 0, n = 0; j < 4; ++j)
-        if (j != p) X[n++] = bx[j];
-    bool& empty = out.empty;
-    for (int it = 0; it < 40 && !empty; ++it) {
-        Interval Fv[3], J[3][4];
-        pb_.FJ(box_of(p, Ib, X), Fv, J);
-        if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
-            empty = true;
-            break;
-        }
-        const Regularity R = regularity(drop_column(J, p));
-        if (!R.regular) break; // cannot be in an accepted box; keep X as is
-        Vec3 m, d;
-        for (int j = 0; j < 3; ++j) {
-            m[j] = Interval(mid(X[j]));
-            d[j] = X[j] - m[j];
-        }
-        Interval Fm[3];
-        pb_.F(box_of(p, Ib, m), Fm);
-        const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
-        const Vec3 Ed = mul(R.E, d);
-        double before = 0, after = 0;
-        for (int j = 0; j < 3; ++j) {
-            const Interval n = intersect(m[j] - CF[j] + Ed[j], X[j]);
-            if (is_nan(n)) {
-                empty = true;
-                break;
-            }
-            before = std::fmax(before, width(X[j]));
-            after = std::fmax(after, width(n));
-            X[j] = n;
-        }
-        if (!(after < 0.98 * before)) break;
-    }
-    return out;
-}
 
 bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
     const int p = run.var;
