@@ -329,8 +329,8 @@ class PairBaker {
 // range: point Newton on the variable the curve moves in most, at five of
 // its values across the box, gives the curve's range [a, b] in u_d; the
 // plane goes in the middle of the roomier side beyond [a, b] widened by 0.15
-// of the box's width. Elsewhere (the curve moves in u_d, Newton leaves the
-// box, or there is no room), split_at.
+// of the box's width. Elsewhere (the curve moves in u_d, Newton finds no
+// curve point near the box, or there is no room), split_at.
 double PairBaker::split_away(const Box& b, int d, uint64_t salt) const {
     const double fallback = split_at(b, d, salt);
     double u[4];
@@ -354,10 +354,13 @@ double PairBaker::split_away(const Box& b, int d, uint64_t salt) const {
         if (i != p) free[n++] = i;
     const double wp = b[p].hi - b[p].lo;
     double a = INFINITY, z = -INFINITY;
+    // A curve point near the box will do, inside it or not: the curve's
+    // u_d hardly changes along it (that is the case at hand), so Newton
+    // only has to converge, to a point within a box width of the box.
     for (double at : {0.5, 0.1, 0.9, 0.3, 0.7}) {
         u[p] = b[p].lo + at * wp;
-        bool inside = true;
-        for (int it = 0; it < 8 && inside; ++it) {
+        bool near = true, converged = false;
+        for (int it = 0; it < 10 && near && !converged; ++it) {
             FJ_point(u, F, J);
             NearestScope nearest;
             double h[3];
@@ -365,17 +368,23 @@ double PairBaker::split_away(const Box& b, int d, uint64_t salt) const {
                            J[1][free[1]], J[1][free[2]], J[2][free[0]], J[2][free[1]],
                            J[2][free[2]], F[0], F[1], F[2], h[0], h[1], h[2]);
             if (!std::isfinite(h[0] + h[1] + h[2])) return fallback;
-            for (int i = 0; i < 3; ++i) u[free[i]] -= h[i];
-            for (int i = 0; i < 4; ++i) inside &= contains(b[i], u[i]);
+            converged = true;
+            for (int i = 0; i < 3; ++i) {
+                const int v = free[i];
+                u[v] -= h[i];
+                converged &= std::fabs(h[i]) <= 1e-9 * (b[v].hi - b[v].lo);
+                near &=
+                    u[v] > b[v].lo - (b[v].hi - b[v].lo) && u[v] < b[v].hi + (b[v].hi - b[v].lo);
+            }
         }
-        if (!inside) {
+        if (!near || !converged) {
             for (int i = 0; i < 4; ++i) u[i] = mid(b[i]);
             continue;
         }
         a = std::fmin(a, u[d]);
         z = std::fmax(z, u[d]);
     }
-    if (!(a <= z)) return fallback; // no curve point found in the box
+    if (!(a <= z)) return fallback; // no curve point found near the box
     const double w = b[d].hi - b[d].lo;
     const double lo_room = (a - 0.15 * w) - (b[d].lo + 0.1 * w);
     const double hi_room = (b[d].hi - 0.1 * w) - (z + 0.15 * w);
