@@ -2038,6 +2038,9 @@ Result bake(const Module& module, const Options& options) {
         for (auto& [k, seeds] : seeded) {
             const auto t_pair = Clock::now();
             const uint64_t visited_before = st.boxes_visited;
+            Box seed_hull = seeds[0];
+            for (const Box& b : seeds)
+                for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
@@ -2045,10 +2048,14 @@ Result bake(const Module& module, const Options& options) {
                 pb->start_attempt(uint64_t(attempt));
                 w = PairWork{};
                 w.k = k;
-                // Later attempts start from the whole domain: the cell grid's
-                // lines are fixed planes.
+                // The first attempt starts from the hull of the pair's seeds,
+                // later ones from the whole domain: the cell grid only culls.
+                // Its lines are fixed planes, and started from the cells
+                // themselves a curve running along one of them (a groove's
+                // edge along the tire) failed every face search there.
                 const std::vector<Box> whole{pb->domain()};
-                ok = pb->curves(attempt == 0 ? seeds : whole, w) && link_pair(*pb, w);
+                ok = pb->curves(attempt == 0 ? std::vector<Box>{seed_hull} : whole, w) &&
+                     link_pair(*pb, w);
                 if (ok || !pb->retryable()) break;
             }
             if (!ok) pb->flush();
