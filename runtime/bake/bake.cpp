@@ -2044,19 +2044,25 @@ Result bake(const Module& module, const Options& options) {
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
-            for (int attempt = 0; attempt < 5; ++attempt) {
+            for (int attempt = 0; attempt < 6; ++attempt) {
                 pb->start_attempt(uint64_t(attempt));
                 w = PairWork{};
                 w.k = k;
-                // The first attempt starts from the hull of the pair's seeds,
-                // later ones from the whole domain: the cell grid only culls.
-                // Its lines are fixed planes, and started from the cells
-                // themselves a curve running along one of them (a groove's
-                // edge along the tire) failed every face search there.
+                // The first attempt starts from the hull of the pair's seed
+                // cells: the cell grid's lines are fixed planes, and started
+                // from the cells themselves a curve running along one of
+                // them (a groove's edge along the tire) failed every face
+                // search there. The hull also holds what lies between the
+                // cells (the collapsed centre of a cap coplanar with another
+                // one, whose cells do not overlap): whatever ends the first
+                // attempt, the second starts from the cells; later ones from
+                // the whole domain, with other split points.
                 const std::vector<Box> whole{pb->domain()};
-                ok = pb->curves(attempt == 0 ? std::vector<Box>{seed_hull} : whole, w) &&
-                     link_pair(*pb, w);
-                if (ok || !pb->retryable()) break;
+                const std::vector<Box> start = attempt == 0   ? std::vector<Box>{seed_hull}
+                                               : attempt == 1 ? seeds
+                                                              : whole;
+                ok = pb->curves(start, w) && link_pair(*pb, w);
+                if (ok || (attempt > 0 && !pb->retryable())) break;
             }
             if (!ok) pb->flush();
             if (ok && !w.pieces.empty()) {
