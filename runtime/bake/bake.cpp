@@ -253,6 +253,7 @@ class PairBaker {
     void start_attempt(uint64_t salt) {
         salt_ = salt;
         retryable_ = false;
+        parallel_ = 0;
         pending_.clear();
     }
     void mark_retryable() { retryable_ = true; }
@@ -2045,7 +2046,9 @@ Result bake(const Module& module, const Options& options) {
             PairWork w;
             bool ok = false;
             for (int attempt = 0; attempt < 6; ++attempt) {
-                pb->start_attempt(uint64_t(attempt));
+                // The hull and the cells both with salt 0: a pair that
+                // bakes from the cells bakes as it did before the hull came.
+                pb->start_attempt(uint64_t(attempt == 0 ? 0 : attempt - 1));
                 w = PairWork{};
                 w.k = k;
                 // The first attempt starts from the hull of the pair's seed
