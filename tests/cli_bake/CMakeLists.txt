@@ -13,9 +13,9 @@ gtest_discover_tests(cli_bake_test PROPERTIES LABELS bake TIMEOUT 300)
 # from its stored start point as at run time and then proven (a unique root
 # within 1e-12 of the result, |F| <= 1e-12 of the model's size). Exit 0 only
 # when every pair is certified and every sample passes. Minutes under the
-# sanitizers, so they run in the main build only (label tool). wheel2 and
-# tire are left out: their bakes still leave pairs unresolved (bench/bake).
-foreach(sample speaker wheel0 wheel1)
+# sanitizers, so they run in the main build only (label tool). wheel2 is
+# left out: one of its pairs is still unresolved (bench/bake/README.md).
+foreach(sample speaker wheel0 wheel1 tire)
   add_test(NAME bake.sample.${sample}
     COMMAND shapesc bake ${PROJECT_SOURCE_DIR}/samples/${sample}.shape
             -o ${CMAKE_CURRENT_BINARY_DIR}/${sample}.shobj
