@@ -2068,6 +2068,7 @@ Result bake(const Module& module, const Options& options) {
                 if (ok || (attempt > 0 && !pb->retryable())) break;
             }
             if (!ok) pb->flush();
+            const size_t pieces = ok ? w.pieces.size() : 0; // for the trace below
             if (ok && !w.pieces.empty()) {
                 // End points of open pieces, for linking across patches.
                 for (Piece& pc : w.pieces) {
@@ -2093,8 +2094,7 @@ Result bake(const Module& module, const Options& options) {
                 (seconds_since(t_pair) > 0.2 || std::getenv("SHAPES_BAKE_DEBUG")[0] == '6'))
                 std::fprintf(stderr, "bake: pair %d curves took %.3f s, %llu boxes, %zu pieces\n",
                              k, seconds_since(t_pair),
-                             (unsigned long long)(st.boxes_visited - visited_before),
-                             ok ? w.pieces.size() : size_t(0));
+                             (unsigned long long)(st.boxes_visited - visited_before), pieces);
             ++pairs_done;
             if (options.progress) options.progress(pairs_done, total_pairs);
         }

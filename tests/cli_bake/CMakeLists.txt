@@ -22,3 +22,13 @@ foreach(sample speaker wheel0 wheel1 tire)
             --json ${CMAKE_CURRENT_BINARY_DIR}/${sample}.bake.json --verify 100000 --quiet)
   set_tests_properties(bake.sample.${sample} PROPERTIES LABELS "bake;tool" TIMEOUT 900)
 endforeach()
+
+# wheel2's geometry in small: one kidney slot through a conical web, whose
+# arcs keep the web's profile parameter nearly constant (split planes through
+# that range used to end in "face crossings unresolved": 8 of its pairs at
+# 8538192). Certified, with 10^5 samples, in about 13 s.
+add_test(NAME bake.scene.kidney_slot
+  COMMAND shapesc bake ${CMAKE_CURRENT_SOURCE_DIR}/kidney_slot.shape
+          -o ${CMAKE_CURRENT_BINARY_DIR}/kidney_slot.shobj
+          --json ${CMAKE_CURRENT_BINARY_DIR}/kidney_slot.bake.json --verify 100000 --quiet)
+set_tests_properties(bake.scene.kidney_slot PROPERTIES LABELS "bake;tool" TIMEOUT 900)
