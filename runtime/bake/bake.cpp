@@ -271,10 +271,17 @@ class PairBaker {
     // bound is then rounded down (FE_UPWARD is in force).
     Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }
     uint8_t regular_mask(const Interval J[3][4]) const;
-    int split_dim(const Box& b, const Interval J[3][4], bool along_curve) const;
+    // Point F and J at a box's centre and the curve's tangent there, taken
+    // once per box for the split heuristics.
+    struct Probe {
+        double u[4], F[3], J[3][4];
+        std::array<double, 4> t;
+    };
+    Probe probe(const Box& b) const;
+    int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                    std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
-    bool face_search(const Box& b, int j, int side, std::vector<Crossing>& out);
+    bool face_search(const Box& b, const Box& region, int j, int side, std::vector<Crossing>& out);
 
   public:
     struct Contracted {
@@ -317,7 +324,7 @@ class PairBaker {
     std::vector<Band> bands_;
     uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
     double split_at(const Box& b, int d, uint64_t salt) const;
-    double split_away(const Box& b, int d, uint64_t salt) const;
+    double split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const;
     std::vector<Diagnostic> pending_;
 };
 
@@ -332,15 +339,15 @@ class PairBaker {
 // plane goes in the middle of the roomier side beyond [a, b] widened by 0.15
 // of the box's width. Elsewhere (the curve moves in u_d, Newton finds no
 // curve point near the box, or there is no room), split_at.
-double PairBaker::split_away(const Box& b, int d, uint64_t salt) const {
+double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const {
     const double fallback = split_at(b, d, salt);
     double u[4];
-    for (int i = 0; i < 4; ++i) u[i] = mid(b[i]);
+    for (int i = 0; i < 4; ++i) u[i] = pr.u[i];
     double F[3], J[3][4];
-    FJ_point(u, F, J);
     double g[4];
-    for (int j = 0; j < 4; ++j) g[j] = std::fabs(J[0][j]) + std::fabs(J[1][j]) + std::fabs(J[2][j]);
-    const std::array<double, 4> t = tangent(b);
+    for (int j = 0; j < 4; ++j)
+        g[j] = std::fabs(pr.J[0][j]) + std::fabs(pr.J[1][j]) + std::fabs(pr.J[2][j]);
+    const std::array<double, 4>& t = pr.t;
     double most = 0;
     int p = 0;
     for (int j = 0; j < 4; ++j)
@@ -401,7 +408,7 @@ uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
     return mask;
 }
 
-int PairBaker::split_dim(const Box& b, const Interval J[3][4], bool along_curve) const {
+int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const {
     double g[4], t[4] = {1, 1, 1, 1};
     for (int j = 0; j < 4; ++j) {
         g[j] = 0;
@@ -410,7 +417,7 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], bool along_curve)
     if (along_curve) {
         // How far the curve (if it is near) moves in each variable, in 3D
         // terms, relative to the most: |t_j| g_j / max_k |t_k| g_k.
-        const std::array<double, 4> tc = tangent(b);
+        const std::array<double, 4>& tc = along_curve->t;
         double m = 0;
         for (int j = 0; j < 4; ++j) m = std::fmax(m, std::fabs(tc[j]) * g[j]);
         if (m > 0 && std::isfinite(m))
@@ -552,10 +559,9 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         }
         // Surfaces that touch or coincide over an area: the normals at the
         // box's centre are parallel. Many such boxes end the pair at once.
+        const Probe pr = probe(b);
         {
-            double u[4], Fp[3], Jp[3][4];
-            for (int j = 0; j < 4; ++j) u[j] = mid(b[j]);
-            FJ_point(u, Fp, Jp);
+            const auto& Jp = pr.J;
             double na[3], nb[3];
             for (int i = 0; i < 3; ++i) {
                 const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
@@ -581,8 +587,8 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             unresolved.push_back(b);
             continue;
         }
-        const int d = split_dim(b, J, true);
-        const double s = split_away(b, d, salt_ * 7919 + uint64_t(depth));
+        const int d = split_dim(b, J, &pr);
+        const double s = split_away(b, d, salt_ * 7919 + uint64_t(depth), pr);
         if (debugging() && depth > 90 && std::getenv("SHAPES_BAKE_DEBUG")[0] == '4') {
             char e[64];
             std::snprintf(e, sizeof e, "split %d at %.17g depth %d", d, s, depth);
@@ -653,7 +659,25 @@ bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& 
         return true;
     }
     const Regularity R = regularity(drop_column(J, j));
-    if (!R.regular) return false;
+    if (!R.regular) {
+        // Condition 5 in the mean value form F(m) + J (x - m), much tighter
+        // than the natural enclosure on small boxes.
+        Box xm = x;
+        for (int i = 0; i < 4; ++i)
+            if (i != j) xm[i] = Interval(mid(x[i]));
+        Interval Fm[3];
+        F(xm, Fm);
+        for (int r = 0; r < 3; ++r) {
+            Interval c = Fm[r];
+            for (int i = 0; i < 4; ++i)
+                if (i != j) c += J[r][i] * (x[i] - xm[i]);
+            if (!is_nan(c) && excludes_zero(c)) {
+                empty = true;
+                return true;
+            }
+        }
+        return false;
+    }
     Box xm = x;
     int free[3], n = 0;
     for (int i = 0; i < 4; ++i)
@@ -688,12 +712,13 @@ bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& 
 // dropped, and those that straddle its border are marked as lying on the
 // neighbouring faces too (`faces`). False when the face could not be
 // resolved within the budget.
-bool PairBaker::face_search(const Box& b, int j, int side, std::vector<Crossing>& out) {
+bool PairBaker::face_search(const Box& b, const Box& region, int j, int side,
+                            std::vector<Crossing>& out) {
     int free[3], n = 0;
     for (int i = 0; i < 4; ++i)
         if (i != j) free[n++] = i;
     const double c = side ? b[j].hi : b[j].lo;
-    Box face = b;
+    Box face = region;
     face[j] = Interval(c);
     for (int i = 0; i < 3; ++i) {
         const double d = 1e-9 * width(domain_[free[i]]);
@@ -892,12 +917,16 @@ std::array<double, 4> PairBaker::polish(const Box& y, int j) const {
 // (-1)^k det D_{-u_k}F (point arithmetic; only its signs are used, and only
 // where they are clear).
 std::array<double, 4> PairBaker::tangent(const Box& x) const {
-    double u[4];
+    return probe(x).t;
+}
+
+PairBaker::Probe PairBaker::probe(const Box& x) const {
+    Probe pr;
+    double* u = pr.u;
     for (int i = 0; i < 4; ++i) u[i] = mid(x[i]);
-    double Fv[3], J[3][4];
-    FJ_point(u, Fv, J);
+    FJ_point(u, pr.F, pr.J);
+    const auto& J = pr.J;
     NearestScope nearest;
-    std::array<double, 4> t{};
     for (int k = 0; k < 4; ++k) {
         double m[3][3];
         for (int i = 0; i < 3; ++i)
@@ -906,9 +935,9 @@ std::array<double, 4> PairBaker::tangent(const Box& x) const {
         const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
                            m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
                            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        t[k] = (k % 2 ? -1.0 : 1.0) * det;
+        pr.t[k] = (k % 2 ? -1.0 : 1.0) * det;
     }
-    return t;
+    return pr;
 }
 
 // A crossing on more than one face of a box (an edge or a corner) is an end
@@ -1030,7 +1059,14 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             // faces nearly parallel to the curve (a variable the curve
             // hardly moves in, such as the profile parameter along an arc of
             // constant radius), which the curve need not cross at all.
+            //
+            // The same X bounds every curve point of the box, so the faces
+            // searched are searched only over X (region), and a face of a
+            // variable j != p whose value lies outside X_j holds none. Face
+            // searches over the whole face spend most of their boxes far
+            // from the curve, where the natural enclosure of F is loose.
             uint8_t search = 0xff; // bit 2 j + side
+            Box region = a.box;
             for (int p = 0; p < 4; ++p) {
                 if (!((a.mask >> p) & 1)) continue;
                 const Contracted X = contract(p, a.box[p], a.box);
@@ -1038,22 +1074,30 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
                     search = 0;
                     break;
                 }
-                bool inside = true;
                 for (int j = 0, n = 0; j < 4; ++j)
                     if (j != p) {
-                        inside &= X.X[n].lo > a.box[j].lo && X.X[n].hi < a.box[j].hi;
-                        ++n;
+                        const Interval x = intersect(X.X[n++], region[j]);
+                        if (is_nan(x)) {
+                            search = 0;
+                            break;
+                        }
+                        region[j] = x;
                     }
-                if (inside) {
-                    search = uint8_t(3u << (2 * p));
-                    break;
+                if (!search) break;
+                for (int j = 0; j < 4; ++j) {
+                    if (!(region[j].lo > a.box[j].lo)) continue;
+                    search &= uint8_t(~(1u << (2 * j)));
+                }
+                for (int j = 0; j < 4; ++j) {
+                    if (!(region[j].hi < a.box[j].hi)) continue;
+                    search &= uint8_t(~(1u << (2 * j + 1)));
                 }
             }
             bool good = true;
             for (int j = 0; j < 4 && good; ++j)
                 for (int side = 0; side < 2 && good; ++side) {
                     if (!((search >> (2 * j + side)) & 1)) continue;
-                    good = face_search(a.box, j, side, a.crossings);
+                    good = face_search(a.box, region, j, side, a.crossings);
                     if (!good) {
                         const double c = side ? a.box[j].hi : a.box[j].lo;
                         // A narrow band: the plane moves off the value it
@@ -1114,8 +1158,9 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             // Split across the box's widest scaled side, off-centre.
             Interval Fv[3], J[3][4];
             FJ(a.box, Fv, J);
-            const int d = split_dim(a.box, J, true);
-            const double s = split_away(a.box, d, salt_ * 7919 + 1000 + uint64_t(round));
+            const Probe pr = probe(a.box);
+            const int d = split_dim(a.box, J, &pr);
+            const double s = split_away(a.box, d, salt_ * 7919 + 1000 + uint64_t(round), pr);
             Box lo = a.box, hi = a.box;
             lo[d].hi = s;
             hi[d].lo = s;
