@@ -1673,6 +1673,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     std::optional<Vec3> G;
     KantorovichStep step;
     for (int k = 0; k <= o_.max_images; ++k) {
+        const Vec3 D_prev = k == 0 ? D0 : step.image; // the iterates x_k(c)
         step = k == 0 ? pb_.kantorovich(p, I, D0) : pb_.kantorovich(p, I, step);
         if (!step.regular) {
             if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
@@ -1695,6 +1696,28 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
                     return false;
                 }
                 G = g;
+            }
+            // Uniqueness from the step's own constants: for c in I, the
+            // iterate x0 = x_k(c) lies in D and in P0 (|x0 - x1| <= rho),
+            // ||DG(x0)^-1|| <= beta, and DG is M-Lipschitz over the convex
+            // P0. Two roots w, z in P0 then satisfy
+            //   ||w - z|| <= beta M sup_{xi in P0} ||xi - x0|| ||w - z||,
+            // so beta M R0 < 1, R0 >= that sup, leaves one root in P0: the
+            // Newton limit, and the curve point where G lies in P0. It needs
+            // no regularity of the natural Jacobian over the hull of P0 and
+            // G, which fails where P0 is wide (a start point far from
+            // part of its region) though M is small.
+            {
+                bool inside = true;
+                double R0 = 0;
+                for (int j = 0; j < 3; ++j) {
+                    inside &= (*G)[j].lo >= P0[j].lo && (*G)[j].hi <= P0[j].hi;
+                    const double far =
+                        std::fmin(P0[j].hi - P0[j].lo,
+                                  std::fmax(P0[j].hi - D_prev[j].lo, D_prev[j].hi - P0[j].lo));
+                    R0 = std::fmax(R0, far);
+                }
+                if (inside && beta * M * R0 < 1.0) return true; // rounded up (FE_UPWARD)
             }
             Vec3 S;
             for (int j = 0; j < 3; ++j) S[j] = hull(P0[j], (*G)[j]);
