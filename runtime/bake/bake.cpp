@@ -76,17 +76,34 @@ using namespace detail;
 using Box = std::array<Interval, 4>;
 using Clock = std::chrono::steady_clock;
 
-// Round-to-nearest for the point kernels, inside code that holds a guard.
+// Round-to-nearest for the point kernels and point Newton steps, inside code
+// that holds a guard: switched as the libm windows of shapes/interval.hpp
+// switch (on x86-64 only MXCSR, several times cheaper than fesetround), and
+// only when the mode is upward. Every function that opens one is kept out of
+// line, so that its callers' upward-rounded interval operations cannot move
+// into the scope (GCC does not order floating-point arithmetic against mode
+// switches, PR 34678); what runs inside is point arithmetic whose results are
+// proven or only steer the search.
 class NearestScope {
   public:
-    NearestScope() : previous_(std::fegetround()) { std::fesetround(FE_TONEAREST); }
-    ~NearestScope() { std::fesetround(previous_); }
+    NearestScope() : switched_(shapes::detail::rounding_mode() == FE_UPWARD) {
+        if (switched_) shapes::detail::libm_window_open();
+    }
+    ~NearestScope() {
+        if (switched_) shapes::detail::libm_window_close();
+    }
     NearestScope(const NearestScope&) = delete;
     NearestScope& operator=(const NearestScope&) = delete;
 
   private:
-    int previous_;
+    bool switched_;
 };
+
+// A patch's point, round to nearest.
+[[gnu::noinline]] void point_eval(const Module& m, int patch, double u, double v, double P[3]) {
+    NearestScope nearest;
+    m.kernels.patch_eval(patch, u, v, P);
+}
 
 // SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr; 2 adds
 // every proof step, 3 crossing refinement, 4 deep splits, 5 every 5000th
@@ -216,7 +233,7 @@ class PairBaker {
                 for (int l = 0; l < 4; ++l) H[i][j][l] = scaled(H[i][j][l]);
     }
     // Point F and J (scaled), round to nearest.
-    void FJ_point(const double u[4], double F[3], double J[3][4]) const {
+    [[gnu::noinline]] void FJ_point(const double u[4], double F[3], double J[3][4]) const {
         NearestScope nearest;
         m_.kernels.pair_FJ(k_, u, F, J);
         for (int i = 0; i < 3; ++i) {
@@ -277,7 +294,7 @@ class PairBaker {
         double u[4], F[3], J[3][4];
         std::array<double, 4> t;
     };
-    Probe probe(const Box& b) const;
+    [[gnu::noinline]] Probe probe(const Box& b) const;
     int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                    std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
@@ -297,7 +314,7 @@ class PairBaker {
         return b;
     }
     std::array<double, 4> tangent(const Box& x) const;
-    std::array<double, 4> polish(const Box& y, int j) const;
+    [[gnu::noinline]] std::array<double, 4> polish(const Box& y, int j) const;
     int enters(const Crossing& c) const;
 
   private:
@@ -324,7 +341,7 @@ class PairBaker {
     std::vector<Band> bands_;
     uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
     double split_at(const Box& b, int d, uint64_t salt) const;
-    double split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const;
+    [[gnu::noinline]] double split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const;
     std::vector<Diagnostic> pending_;
 };
 
@@ -401,10 +418,15 @@ double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr
     return fallback;
 }
 
+// Condition 6 for each variable. A box is accepted only with a regular
+// variable in each domain, so when neither u0 nor u1 is regular, u2 and u3
+// are not tested (the box is split whatever they give).
 uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
     uint8_t mask = 0;
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < 4; ++i) {
+        if (i == 2 && !(mask & 3)) break;
         if (regularity(drop_column(J, i)).regular) mask |= uint8_t(1u << i);
+    }
     return mask;
 }
 
@@ -1451,9 +1473,9 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
         for (int j = 0; j < 4; ++j)
             for (int l = 0; l < 4; ++l) {
                 if (j == var || l == var) continue;
-                const Interval CH = Interval(R.C[i][0]) * scaled(H[0][j][l]) +
-                                    Interval(R.C[i][1]) * scaled(H[1][j][l]) +
-                                    Interval(R.C[i][2]) * scaled(H[2][j][l]);
+                const Interval CH = pmul(R.C[i][0], scaled(H[0][j][l])) +
+                                    pmul(R.C[i][1], scaled(H[1][j][l])) +
+                                    pmul(R.C[i][2], scaled(H[2][j][l]));
                 row += mag(CH);
                 MF[i] += mag(scaled(H[i][j][l]));
             }
@@ -1553,7 +1575,7 @@ class RegionBaker {
     bool enclose_curve(const Run& run, Interval I, Vec3& G);
     using Contracted = PairBaker::Contracted;
     Contracted contract(int p, Interval Ib, const Box& bx) { return pb_.contract(p, Ib, bx); }
-    std::array<double, 3> start_point(const Run& run, double c);
+    [[gnu::noinline]] std::array<double, 3> start_point(const Run& run, double c);
     Box box_of(int var, Interval I, const Vec3& dep) const {
         Box b;
         b[var] = I;
@@ -2148,10 +2170,7 @@ Result bake(const Module& module, const Options& options) {
                         if (em == 0) continue;
                         pc.end_edges[e] = em;
                         double P[3];
-                        {
-                            NearestScope nearest;
-                            module.kernels.patch_eval(module.pairs[k].a, c.point[0], c.point[1], P);
-                        }
+                        point_eval(module, module.pairs[k].a, c.point[0], c.point[1], P);
                         for (int i = 0; i < 3; ++i) pc.end_point[e][i] = P[i] * fscale;
                     }
                 }

@@ -159,9 +159,29 @@ constexpr Interval entire() {
     return {-kInf, kInf};
 }
 
+// The rounding mode double arithmetic uses, as an FE_ constant. On x86-64
+// that is the SSE control register's (MXCSR): reading it is one instruction,
+// where glibc's fegetround is a call that reads the x87 control word, and a
+// guard nested in a live one (every generated kernel the bake calls) only
+// reads the mode. MXCSR's rounding field (bits 13-14) shifted right by 3 is
+// the x87 field's FE_ value. Elsewhere, fegetround.
+#if defined(__x86_64__) && defined(__SSE2__)
+inline int rounding_mode() {
+    unsigned csr;
+    asm volatile("stmxcsr %0" : "=m"(csr) : : "memory");
+    return static_cast<int>((csr & 0x6000u) >> 3);
+}
+static_assert(FE_UPWARD == (0x4000 >> 3) && FE_DOWNWARD == (0x2000 >> 3) &&
+                  FE_TOWARDZERO == (0x6000 >> 3) && FE_TONEAREST == 0,
+              "x86-64's FE_ values are the x87 rounding field");
+#else
+inline int rounding_mode() {
+    return std::fegetround();
+}
+#endif
+
 inline void check_rounding() {
-    assert(std::fegetround() == FE_UPWARD &&
-           "shapes::Interval operations need a live RoundingGuard");
+    assert(rounding_mode() == FE_UPWARD && "shapes::Interval operations need a live RoundingGuard");
 }
 
 // Rounded-down and rounded-up endpoint products, with 0 * inf = 0: an
@@ -421,7 +441,7 @@ class RoundingGuard {
   public:
     // Nested in a live guard (a kernel called from the bake), it only reads
     // the mode: fesetround rewrites both control words and costs far more.
-    RoundingGuard() noexcept : previous_(std::fegetround()) {
+    RoundingGuard() noexcept : previous_(detail::rounding_mode()) {
         if (previous_ != FE_UPWARD) std::fesetround(FE_UPWARD);
     }
     ~RoundingGuard() {
@@ -450,14 +470,28 @@ inline Interval operator-(Interval a, Interval b) {
     return {-(b.hi - a.lo), a.hi - b.lo};
 }
 
+// By the signs of the factors (the classic nine cases): each bound is the
+// product of the two endpoints that give the exact extreme, so the result is
+// that of the min and max over all four endpoint products, rounded outward,
+// with two products instead of eight except where both factors hold 0.
 inline Interval operator*(Interval a, Interval b) {
     detail::check_rounding();
     if (is_nan(a) || is_nan(b)) return detail::nan_interval();
     using detail::max2, detail::min2, detail::mul_down, detail::mul_up;
-    return {min2(min2(mul_down(a.lo, b.lo), mul_down(a.lo, b.hi)),
-                 min2(mul_down(a.hi, b.lo), mul_down(a.hi, b.hi))),
-            max2(max2(mul_up(a.lo, b.lo), mul_up(a.lo, b.hi)),
-                 max2(mul_up(a.hi, b.lo), mul_up(a.hi, b.hi)))};
+    if (a.lo >= 0.0) {
+        if (b.lo >= 0.0) return {mul_down(a.lo, b.lo), mul_up(a.hi, b.hi)};
+        if (b.hi <= 0.0) return {mul_down(a.hi, b.lo), mul_up(a.lo, b.hi)};
+        return {mul_down(a.hi, b.lo), mul_up(a.hi, b.hi)};
+    }
+    if (a.hi <= 0.0) {
+        if (b.lo >= 0.0) return {mul_down(a.lo, b.hi), mul_up(a.hi, b.lo)};
+        if (b.hi <= 0.0) return {mul_down(a.hi, b.hi), mul_up(a.lo, b.lo)};
+        return {mul_down(a.lo, b.hi), mul_up(a.lo, b.lo)};
+    }
+    if (b.lo >= 0.0) return {mul_down(a.lo, b.hi), mul_up(a.hi, b.hi)};
+    if (b.hi <= 0.0) return {mul_down(a.hi, b.lo), mul_up(a.lo, b.lo)};
+    return {min2(mul_down(a.lo, b.hi), mul_down(a.hi, b.lo)),
+            max2(mul_up(a.lo, b.lo), mul_up(a.hi, b.hi))};
 }
 
 // A divisor containing 0 gives the entire line [-inf, inf], even where a
