@@ -11,9 +11,9 @@ add_executable(bake_bench EXCLUDE_FROM_ALL bake_bench.cpp plot.cpp)
 target_link_libraries(bake_bench PRIVATE PNG::PNG shapes_object)
 add_dependencies(bake_bench shapesc)
 
-# The proof-depth knob: program.cpp has no option for
-# bake::Options::max_proof_depth, so one bench-only driver per sample
-# (knob.cpp) is compiled against that sample's generated code.
+# The proof-depth knob (bake::Options::max_proof_depth): one bench-only
+# driver per sample (knob.cpp) is compiled against that sample's generated
+# code and bakes once per depth in one process.
 set(SHAPES_BAKE_BENCH_KNOB_SAMPLES "speaker;wheel0" CACHE STRING
     "Samples (stems in samples/) that bake_bench measures the max_proof_depth knob on")
 set(KNOB_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,12 +1,12 @@
-# The driver's bake command (bake_command.cpp) compiles runtime/bake/program.cpp
-# against a model's generated headers and links it with shapes_bake and
-# shapes_object. It finds them through bake_config.hpp, generated here with
+# The driver's bake command (bake_command.cpp) compiles runtime/bake/program/
+# point.cpp and interval.cpp against a model's generated headers and links
+# them with shapes_bake_main, shapes_bake and shapes_object. It finds them through bake_config.hpp, generated here with
 # the paths of this build tree, so `shapesc bake` works from the build folder
 # without an install step. compiler/CMakeLists.txt includes this file after
 # it has defined shapes_driver and shapesc.
 set(SHAPES_BAKE_CXX ${CMAKE_CXX_COMPILER})
 set(SHAPES_BAKE_RUNTIME_INCLUDE ${PROJECT_SOURCE_DIR}/runtime/include)
-set(SHAPES_BAKE_PROGRAM_SOURCE ${PROJECT_SOURCE_DIR}/runtime/bake/program.cpp)
+set(SHAPES_BAKE_PROGRAM_DIR ${PROJECT_SOURCE_DIR}/runtime/bake/program)
 # The program is compiled as the libraries were: with NDEBUG when the build
 # type's flags define it (so that the runtime headers' inline functions are
 # the same in the program and in the libraries, and the interval code's
@@ -34,6 +34,6 @@ target_include_directories(shapes_driver PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(shapes_driver PUBLIC shapes_object)
 # `ninja shapesc` builds what the bake program links.
 if(TARGET shapesc)
-  add_dependencies(shapesc shapes_bake shapes_object)
+  add_dependencies(shapesc shapes_bake_main shapes_bake shapes_object)
 endif()
-add_dependencies(shapes_driver shapes_bake)
+add_dependencies(shapes_driver shapes_bake_main shapes_bake)

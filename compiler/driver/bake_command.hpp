@@ -1,9 +1,10 @@
 // `shapesc bake` and `shapesc info` (lang-spec/bake.md).
 //
 // bake: the model is compiled to its two C++ headers (point and interval) in
-// a build folder; runtime/bake/program.cpp is compiled against them with the
-// C++ compiler this shapesc was configured with and linked with the
-// shapes_bake and shapes_object libraries of the same build tree (paths
+// a build folder; runtime/bake/program/point.cpp and interval.cpp are
+// compiled against them, at the same time, with the C++ compiler this shapesc
+// was configured with and linked with the shapes_bake_main, shapes_bake and
+// shapes_object libraries of the same build tree (paths
 // recorded at configure time, compiler/driver/CMakeLists.txt); the program
 // runs, writes the .shobj and the report, and its exit status is the
 // command's. The build folder is temporary unless --keep-build names one,

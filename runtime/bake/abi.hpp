@@ -1,12 +1,13 @@
 // The layout of the types the bake program and the shapes_bake library pass
 // to each other (shapes/bake.hpp, shapes/curve.hpp), as a number. The bake
-// program is compiled against the source tree's headers at bake time, but
-// links a library built earlier: if a header changed in between (a field
-// added to Options, say) and the library was not rebuilt, the two disagree
-// about every offset after the change and the bake reads garbage limits --
-// silently. program.cpp compares fingerprint(), as it sees the headers, with
-// library_fingerprint(), the same function as the library was compiled
-// (report.cpp), and refuses to run when they differ.
+// program's model units (program/point.cpp, interval.cpp) are compiled
+// against the source tree's headers at bake time, but link libraries built
+// earlier: if a header changed in between (a field added to Options, say)
+// and the library was not rebuilt, the two disagree about every offset after
+// the change and the bake reads garbage limits -- silently. Each unit
+// records fingerprint() as it sees the headers; program/main.cpp compares
+// both with library_fingerprint(), the same function as the library was
+// compiled (report.cpp), and refuses to run when they differ.
 //
 // What is counted: the size of every type and the offset of every member
 // that crosses the boundary. A member added later changes its type's size or

@@ -3,7 +3,7 @@
 // Newton (shapes/curve_eval.hpp).
 //
 // The bake runs over a Module: the generated code of one Shapes module, type
-// erased into tables and function pointers (runtime/bake/program.cpp fills
+// erased into tables and function pointers (runtime/bake/program/ fills
 // one from the headers `shapesc compile --target cpp` and `--target
 // cpp-interval` write). The interval kernels are sound enclosures (outward
 // rounding); the point kernels are only used to find candidate points, which

@@ -1,13 +1,12 @@
-// The bake program: one model's generated code, linked with the bake
-// (shapes_bake) and the object writer (shapes_object). `shapesc bake` builds
-// and runs it; it is a fixed source, specialised by the compile definitions
-//   SHAPES_BAKE_POINT_HEADER="path"      shapesc compile --target cpp
-//   SHAPES_BAKE_INTERVAL_HEADER="path"   shapesc compile --target cpp-interval
-//   SHAPES_BAKE_NS=shapes_gen::<module>  the generated namespace
-//   SHAPES_BAKE_MODULE_NAME="<module>"   its last component
-//   SHAPES_BAKE_CODE_HASH=0x...ull       shobj::code_hash of the point header's text
-// and built with -frounding-math -ffp-contract=off -fno-fast-math (the
-// interval kernels are compiled here, inline into this translation unit).
+// The bake program's main: parses the command line, checks that the model's
+// generated code was compiled against the headers the libraries were built
+// from, bakes, writes the objects and the report. It does not depend on the
+// model, so it is built once with the project (the library shapes_bake_main,
+// with the interval flags); `shapesc bake` compiles only the model's two
+// translation units, in parallel, and links them with it:
+//   point.cpp      the point header (tables and point kernels), and the
+//                  module's name and code hash (generated.hpp)
+//   interval.cpp   the interval header (interval kernels)
 //
 //   bake -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet]
 //        [--code-bytes N --code-what TEXT]
@@ -24,19 +23,6 @@
 // unresolved (their diagnostics are printed and in the report), the objects
 // were written with the certified curves; 1 an error, nothing trustworthy
 // written; 2 bad arguments.
-#ifndef SHAPES_BAKE_POINT_HEADER
-#error "compile with -DSHAPES_BAKE_POINT_HEADER=\"path\" (shapesc bake does)"
-#endif
-#ifndef SHAPES_BAKE_INTERVAL_HEADER
-#error "compile with -DSHAPES_BAKE_INTERVAL_HEADER=\"path\" (shapesc bake does)"
-#endif
-#if !defined(SHAPES_BAKE_NS) || !defined(SHAPES_BAKE_MODULE_NAME) || !defined(SHAPES_BAKE_CODE_HASH)
-#error                                                                                             \
-    "compile with -DSHAPES_BAKE_NS=..., -DSHAPES_BAKE_MODULE_NAME=\"...\" and -DSHAPES_BAKE_CODE_HASH=0x...ull"
-#endif
-
-#include SHAPES_BAKE_POINT_HEADER
-#include SHAPES_BAKE_INTERVAL_HEADER
 
 #include <algorithm>
 #include <cerrno>
@@ -53,9 +39,9 @@
 #include <unistd.h>
 #include <vector>
 
-#include "abi.hpp"
+#include "../abi.hpp"
+#include "generated.hpp"
 #include "shapes/bake.hpp"
-#include "shapes/bake_module.hpp"
 #include "shapes/interval.hpp"
 #include "shapes/shobj.hpp"
 
@@ -67,8 +53,6 @@
 namespace {
 
 namespace shobj = shapes::shobj;
-
-SHAPES_BAKE_DEFINE_MODULE(generated_module, SHAPES_BAKE_NS)
 
 constexpr int exit_certified = 0, exit_error = 1, exit_usage = 2, exit_unresolved = 3;
 
@@ -308,10 +292,12 @@ int run(int argc, char** argv) {
         usage(argv[0]);
         return exit_usage;
     }
-    if (shapes::bake::abi::library_fingerprint() != shapes::bake::abi::fingerprint()) {
+    namespace generated = shapes::bake::generated;
+    if (shapes::bake::abi::library_fingerprint() != generated::point_fingerprint ||
+        shapes::bake::abi::library_fingerprint() != generated::interval_fingerprint) {
         std::fprintf(stderr,
                      "bake: the shapes_bake library was built from other versions of "
-                     "shapes/bake.hpp or shapes/curve.hpp than the ones this program was just "
+                     "shapes/bake.hpp or shapes/curve.hpp than the ones the model's code was just "
                      "compiled with (the sources changed since the last build): rebuild it "
                      "(%s) and bake again\n",
                      SHAPES_BAKE_REBUILD_HINT);
@@ -324,8 +310,11 @@ int run(int argc, char** argv) {
         return exit_error;
     }
 
-    shapes::bake::Module module = generated_module(SHAPES_BAKE_CODE_HASH);
-    module.name = SHAPES_BAKE_MODULE_NAME;
+    shapes::bake::Module module;
+    module.code_hash = generated::code_hash;
+    module.name = generated::module_name;
+    generated::fill_point(module);
+    generated::fill_interval(module);
 
     shapes::bake::Options options;
     if (!args.object.empty()) {
