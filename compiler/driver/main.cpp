@@ -111,7 +111,8 @@ int main(int argc, char** argv) {
     bake->add_option("--max-depth", bake_rq.max_depth,
                      "splits of a 4D box before it is unresolved (default 100)")
         ->check(CLI::PositiveNumber);
-    bake->add_option("--max-boxes", bake_rq.max_boxes, "boxes one pair may visit (default 200000)")
+    bake->add_option("--max-boxes", bake_rq.max_boxes,
+                     "boxes one pair may visit per attempt (default 1000000)")
         ->check(CLI::PositiveNumber);
     bake->add_option("--max-conv-depth", bake_rq.max_conv_depth,
                      "halvings when covering a region with convergence regions (default 30)")

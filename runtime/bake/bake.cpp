@@ -241,6 +241,30 @@ class PairBaker {
             for (int j = 0; j < 4; ++j) J[i][j] *= fscale_;
         }
     }
+    // J over b tightened by its mean value form J(m) + H(b) (b - m), H the
+    // second derivatives over b (m the centre): second order in b's width,
+    // where the natural enclosure is first order with a large constant (a
+    // cubic's Bernstein terms each carry their control value's magnitude, so
+    // a nearly flat face's slope is enclosed as if it were steep). Both
+    // enclose J over b, so their intersection does. True when it changed J.
+    bool tighten_J(const Box& b, Interval J[3][4]) const {
+        Box m = b;
+        for (int j = 0; j < 4; ++j) m[j] = Interval(mid(b[j]));
+        Interval Fm[3], Jm[3][4], H[3][4][4];
+        FJ(m, Fm, Jm);
+        D2(b, H);
+        bool tighter = false;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 4; ++j) {
+                Interval c = Jm[i][j];
+                for (int l = 0; l < 4; ++l) c += H[i][j][l] * (b[l] - m[l]);
+                const Interval x = intersect(c, J[i][j]);
+                if (is_nan(c) || is_nan(x)) continue;
+                tighter |= x.lo > J[i][j].lo || x.hi < J[i][j].hi;
+                J[i][j] = x;
+            }
+        return tighter;
+    }
     bool timed_out() const { return Clock::now() > deadline_; }
     // Under the caller's RoundingGuard.
     KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D) const {
@@ -293,6 +317,9 @@ class PairBaker {
     struct Probe {
         double u[4], F[3], J[3][4];
         std::array<double, 4> t;
+        // The least-norm Newton step from the centre, -J^T (J J^T)^-1 F,
+        // stays inside the box: the curve is likely near or in it.
+        bool near = false;
     };
     [[gnu::noinline]] Probe probe(const Box& b) const;
     int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
@@ -410,6 +437,10 @@ double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr
         z = std::fmax(z, u[d]);
     }
     if (!(a <= z)) return fallback; // no curve point found near the box
+    // The curve points found all lie beside the box in u_d: the box need not
+    // hold the curve at all, and cutting it beside a curve it may not hold
+    // only slows its exclusion.
+    if (z < b[d].lo || a > b[d].hi) return fallback;
     const double w = b[d].hi - b[d].lo;
     const double lo_room = (a - 0.15 * w) - (b[d].lo + 0.1 * w);
     const double hi_room = (b[d].hi - 0.1 * w) - (z + 0.15 * w);
@@ -436,7 +467,7 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* alon
         g[j] = 0;
         for (int i = 0; i < 3; ++i) g[j] = std::fmax(g[j], mag(J[i][j]));
     }
-    if (along_curve) {
+    if (along_curve && along_curve->near) {
         // How far the curve (if it is near) moves in each variable, in 3D
         // terms, relative to the most: |t_j| g_j / max_k |t_k| g_k.
         const std::array<double, 4>& tc = along_curve->t;
@@ -520,7 +551,9 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             }
             if (out) continue;
         }
-        const uint8_t mask = regular_mask(J);
+        uint8_t mask = regular_mask(J);
+        // Condition 6 again with the Jacobian in mean value form.
+        if (!((mask & 3) && (mask & 12)) && tighten_J(b, J)) mask = regular_mask(J);
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '5' && visited % 5000 == 0) {
             char e[160];
             std::snprintf(e, sizeof e, "mask %d depth %d F [%g,%g] [%g,%g] [%g,%g]", mask, depth,
@@ -642,7 +675,8 @@ PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx) con
             empty = true;
             break;
         }
-        const Regularity R = regularity(drop_column(J, p));
+        Regularity R = regularity(drop_column(J, p));
+        if (!R.regular && tighten_J(with_dependent(p, Ib, X), J)) R = regularity(drop_column(J, p));
         if (!R.regular) break; // cannot be in an accepted box; keep X as is
         Vec3 m, d;
         for (int j = 0; j < 3; ++j) {
@@ -680,7 +714,8 @@ bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& 
         empty = true;
         return true;
     }
-    const Regularity R = regularity(drop_column(J, j));
+    Regularity R = regularity(drop_column(J, j));
+    if (!R.regular && tighten_J(x, J)) R = regularity(drop_column(J, j));
     if (!R.regular) {
         // Condition 5 in the mean value form F(m) + J (x - m), much tighter
         // than the natural enclosure on small boxes.
@@ -958,6 +993,20 @@ PairBaker::Probe PairBaker::probe(const Box& x) const {
                            m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
                            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
         pr.t[k] = (k % 2 ? -1.0 : 1.0) * det;
+    }
+    double JJ[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+            JJ[i][k] = 0;
+            for (int j = 0; j < 4; ++j) JJ[i][k] += J[i][j] * J[k][j];
+        }
+    double y[3];
+    curve::cramer3(JJ[0][0], JJ[0][1], JJ[0][2], JJ[1][0], JJ[1][1], JJ[1][2], JJ[2][0], JJ[2][1],
+                   JJ[2][2], pr.F[0], pr.F[1], pr.F[2], y[0], y[1], y[2]);
+    pr.near = std::isfinite(y[0] + y[1] + y[2]);
+    for (int j = 0; j < 4 && pr.near; ++j) {
+        const double step = J[0][j] * y[0] + J[1][j] * y[1] + J[2][j] * y[2];
+        pr.near = std::fabs(step) <= 0.5 * (x[j].hi - x[j].lo);
     }
     return pr;
 }
@@ -1604,6 +1653,15 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
     const Box& bx = boxes_[run.boxes[best]].box;
     double u[4];
     for (int i = 0; i < 4; ++i) u[i] = mid(bx[i]);
+    // From the centre of the box's curve at u_p = c (Krawczyk's operator
+    // shrinks the box to it), not of the box: a box much wider than its
+    // curve puts its centre nearer another root (a second circle of the pair).
+    if (contains(bx[p], c)) {
+        const Contracted X = contract(p, Interval(c), bx);
+        if (!X.empty)
+            for (int i = 0, n = 0; i < 4; ++i)
+                if (i != p) u[i] = mid(X.X[n++]);
+    }
     u[p] = c;
     for (int it = 0; it < 12; ++it) {
         double F[3], J[3][4];

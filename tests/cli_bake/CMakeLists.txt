@@ -13,9 +13,8 @@ gtest_discover_tests(cli_bake_test PROPERTIES LABELS bake TIMEOUT 300)
 # from its stored start point as at run time and then proven (a unique root
 # within 1e-12 of the result, |F| <= 1e-12 of the model's size). Exit 0 only
 # when every pair is certified and every sample passes. Minutes under the
-# sanitizers, so they run in the main build only (label tool). wheel2 is
-# left out: one of its pairs is still unresolved (bench/bake/README.md).
-foreach(sample speaker wheel0 wheel1 tire)
+# sanitizers, so they run in the main build only (label tool).
+foreach(sample speaker wheel0 wheel1 wheel2 tire)
   add_test(NAME bake.sample.${sample}
     COMMAND shapesc bake ${PROJECT_SOURCE_DIR}/samples/${sample}.shape
             -o ${CMAKE_CURRENT_BINARY_DIR}/${sample}.shobj
@@ -32,3 +31,13 @@ add_test(NAME bake.scene.kidney_slot
           -o ${CMAKE_CURRENT_BINARY_DIR}/kidney_slot.shobj
           --json ${CMAKE_CURRENT_BINARY_DIR}/kidney_slot.bake.json --verify 100000 --quiet)
 set_tests_properties(bake.scene.kidney_slot PROPERTIES LABELS "bake;tool" TIMEOUT 900)
+
+# wheel2's groove in small: a thin torus standing on a revolved hub face all
+# the way round (its pair ended in "box budget exhausted" at 56d0b56, with
+# 2e5 boxes per attempt as then and with 1e6 as now).
+# Certified, with 10^5 samples, in about 15 s.
+add_test(NAME bake.scene.groove
+  COMMAND shapesc bake ${CMAKE_CURRENT_SOURCE_DIR}/groove.shape
+          -o ${CMAKE_CURRENT_BINARY_DIR}/groove.shobj
+          --json ${CMAKE_CURRENT_BINARY_DIR}/groove.bake.json --verify 100000 --quiet)
+set_tests_properties(bake.scene.groove PROPERTIES LABELS "bake;tool" TIMEOUT 900)

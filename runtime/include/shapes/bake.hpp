@@ -77,9 +77,12 @@ struct Module {
 
 struct Options {
     // Stage 2: a box is split at most max_depth times (each split halves one
-    // side), and a pair visits at most max_boxes boxes.
+    // side), and a pair visits at most max_boxes boxes per attempt (about 3
+    // us each here: 1e6 boxes are a few seconds, within pair_time_limit_s).
+    // wheel2's groove, a torus whose thin tube (r 0.018) stands on the hub
+    // face all the way round, needs 6e5.
     int max_depth = 100;
-    uint64_t max_boxes = 200000;
+    uint64_t max_boxes = 1000000;
     // Stage 3: Krawczyk iterations per face, and face subdivisions.
     int face_iterations = 24;
     int max_face_depth = 24;
