@@ -332,7 +332,7 @@ class PairBaker {
         bool done = false, empty = false;
         Vec3 X{};
     };
-    Contracted contract(int p, Interval Ib, const Box& bx) const;
+    Contracted contract(int p, Interval Ib, const Box& bx, int max_steps = 40) const;
     static Box with_dependent(int p, Interval Ip, const Vec3& dep) {
         Box b;
         b[p] = Ip;
@@ -661,14 +661,14 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
 // Krawczyk's operator on box bx over the variables other than u_p (u_p over
 // Ib), iterated while it contracts: every root of F in bx with u_p in Ib
 // stays in X; empty when there is none.
-PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx) const {
+PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx, int max_steps) const {
     Contracted out;
     out.done = true;
     Vec3& X = out.X;
     for (int j = 0, n = 0; j < 4; ++j)
         if (j != p) X[n++] = bx[j];
     bool& empty = out.empty;
-    for (int it = 0; it < 40 && !empty; ++it) {
+    for (int it = 0; it < max_steps && !empty; ++it) {
         Interval Fv[3], J[3][4];
         FJ(with_dependent(p, Ib, X), Fv, J);
         if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
@@ -1621,9 +1621,11 @@ class RegionBaker {
     bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
                      int depth);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
-    bool enclose_curve(const Run& run, Interval I, Vec3& G);
+    bool enclose_curve(const Run& run, Interval I, Vec3& G, int max_steps);
     using Contracted = PairBaker::Contracted;
-    Contracted contract(int p, Interval Ib, const Box& bx) { return pb_.contract(p, Ib, bx); }
+    Contracted contract(int p, Interval Ib, const Box& bx, int max_steps = 40) {
+        return pb_.contract(p, Ib, bx, max_steps);
+    }
     [[gnu::noinline]] std::array<double, 3> start_point(const Run& run, double c);
     Box box_of(int var, Interval I, const Vec3& dep) const {
         Box b;
@@ -1700,7 +1702,7 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
 // not be) by Krawczyk's operator, which keeps every root of the box it is
 // applied to; G is the hull of what remains.
 
-bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
+bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G, int max_steps) {
     const int p = run.var;
     bool any = false;
     for (size_t i = 0; i < run.boxes.size(); ++i) {
@@ -1709,16 +1711,15 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G) {
         const Box& bx = boxes_[run.boxes[i]].box;
         const Interval Ib = intersect(I, bx[p]);
         if (is_nan(Ib)) continue;
-        // A box wholly inside I is contracted over its own range, the same
-        // for every I: once per box, not once per proof.
+        // Each box is contracted over its own u_p range once, not once per
+        // proof: that X holds the box's curve for every I. A box only partly
+        // in I is contracted again over Ib, from that X (it holds every root
+        // of the box with u_p in Ib), which takes few steps.
+        Contracted& all = contracted_[run.boxes[i]];
+        if (!all.done) all = contract(p, bx[p], bx);
+        if (all.empty) continue;
         const bool whole = Ib.lo == bx[p].lo && Ib.hi == bx[p].hi;
-        Contracted c;
-        if (whole && contracted_[run.boxes[i]].done) {
-            c = contracted_[run.boxes[i]];
-        } else {
-            c = contract(p, Ib, bx);
-            if (whole) contracted_[run.boxes[i]] = c;
-        }
+        const Contracted c = whole ? all : contract(p, Ib, box_of(p, Ib, all.X), max_steps);
         if (c.empty) continue;
         if (!any)
             G = c.X;
@@ -1751,7 +1752,52 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     const Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
     double K_prev = INFINITY;
     std::optional<Vec3> G;
+    int G_steps = 0;
     KantorovichStep step;
+    // The limit is the curve point: see below.
+    auto unique = [&](const KantorovichStep& step, const Vec3& D_prev, const Vec3& G) {
+        const double beta = step.beta, M = step.M;
+        const Vec3& P0 = step.P0;
+        // Uniqueness from the step's own constants: for c in I, the
+        // iterate x0 = x_k(c) lies in D and in P0 (|x0 - x1| <= rho),
+        // ||DG(x0)^-1|| <= beta, and DG is M-Lipschitz over the convex
+        // P0. Two roots w, z in P0 then satisfy
+        //   ||w - z|| <= beta M sup_{xi in P0} ||xi - x0|| ||w - z||,
+        // so beta M R0 < 1, R0 >= that sup, leaves one root in P0: the
+        // Newton limit, and the curve point where G lies in P0. It needs
+        // no regularity of the natural Jacobian over the hull of P0 and
+        // G, which fails where P0 is wide (a start point far from
+        // part of its region) though M is small.
+        {
+            bool inside = true;
+            double R0 = 0;
+            for (int j = 0; j < 3; ++j) {
+                inside &= G[j].lo >= P0[j].lo && G[j].hi <= P0[j].hi;
+                const double far =
+                    std::fmin(P0[j].hi - P0[j].lo,
+                              std::fmax(P0[j].hi - D_prev[j].lo, D_prev[j].hi - P0[j].lo));
+                R0 = std::fmax(R0, far);
+            }
+            if (inside && beta * M * R0 < 1.0) return true; // rounded up (FE_UPWARD)
+        }
+        Vec3 S;
+        for (int j = 0; j < 3; ++j) S[j] = hull(P0[j], G[j]);
+        Interval Fs[3], Js[3][4];
+        pb_.FJ(box_of(p, I, S), Fs, Js);
+        if (regularity(drop_column(Js, p)).regular) return true;
+        // P0 holds the Newton limit for every c in I, but as a box over
+        // all of I it can be far wider than the curve there (a flat,
+        // slightly curved pair: small M, so K < 1/2 with a large step).
+        // Krawczyk's operator on P0 keeps every root in P0 (the limits
+        // among them) and shrinks it to about the curve's own extent;
+        // regularity over the hull of that and G is the same argument.
+        const Contracted X = contract(p, I, box_of(p, I, P0));
+        if (X.empty) return false; // no root in P0: nothing is proven
+        for (int j = 0; j < 3; ++j) S[j] = hull(X.X[j], G[j]);
+        pb_.FJ(box_of(p, I, S), Fs, Js);
+        if (regularity(drop_column(Js, p)).regular) return true;
+        return false;
+    };
     for (int k = 0; k <= o_.max_images; ++k) {
         const Vec3 D_prev = k == 0 ? D0 : step.image; // the iterates x_k(c)
         step = k == 0 ? pb_.kantorovich(p, I, D0) : pb_.kantorovich(p, I, step);
@@ -1769,52 +1815,23 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
                          lo, hi, k, Fn, beta, M, K);
         if (!std::isfinite(K)) return false;
         if (K < 0.5) {
-            if (!G) {
-                Vec3 g;
-                if (!enclose_curve(run, I, g)) {
-                    if (debugging()) std::fprintf(stderr, "bake: no curve enclosure\n");
-                    return false;
+            // G from two Krawczyk steps per partly covered box first (most
+            // proofs need no more), then, if the tests below fail, to
+            // convergence.
+            for (int steps : {2, 40}) {
+                if (!G || (steps == 40 && G_steps < 40)) {
+                    Vec3 g;
+                    if (!enclose_curve(run, I, g, steps)) {
+                        if (debugging()) std::fprintf(stderr, "bake: no curve enclosure\n");
+                        return false;
+                    }
+                    G = g;
+                    G_steps = steps;
+                } else if (steps == 40) {
+                    break; // G is already the converged one
                 }
-                G = g;
+                if (unique(step, D_prev, *G)) return true;
             }
-            // Uniqueness from the step's own constants: for c in I, the
-            // iterate x0 = x_k(c) lies in D and in P0 (|x0 - x1| <= rho),
-            // ||DG(x0)^-1|| <= beta, and DG is M-Lipschitz over the convex
-            // P0. Two roots w, z in P0 then satisfy
-            //   ||w - z|| <= beta M sup_{xi in P0} ||xi - x0|| ||w - z||,
-            // so beta M R0 < 1, R0 >= that sup, leaves one root in P0: the
-            // Newton limit, and the curve point where G lies in P0. It needs
-            // no regularity of the natural Jacobian over the hull of P0 and
-            // G, which fails where P0 is wide (a start point far from
-            // part of its region) though M is small.
-            {
-                bool inside = true;
-                double R0 = 0;
-                for (int j = 0; j < 3; ++j) {
-                    inside &= (*G)[j].lo >= P0[j].lo && (*G)[j].hi <= P0[j].hi;
-                    const double far =
-                        std::fmin(P0[j].hi - P0[j].lo,
-                                  std::fmax(P0[j].hi - D_prev[j].lo, D_prev[j].hi - P0[j].lo));
-                    R0 = std::fmax(R0, far);
-                }
-                if (inside && beta * M * R0 < 1.0) return true; // rounded up (FE_UPWARD)
-            }
-            Vec3 S;
-            for (int j = 0; j < 3; ++j) S[j] = hull(P0[j], (*G)[j]);
-            Interval Fs[3], Js[3][4];
-            pb_.FJ(box_of(p, I, S), Fs, Js);
-            if (regularity(drop_column(Js, p)).regular) return true;
-            // P0 holds the Newton limit for every c in I, but as a box over
-            // all of I it can be far wider than the curve there (a flat,
-            // slightly curved pair: small M, so K < 1/2 with a large step).
-            // Krawczyk's operator on P0 keeps every root in P0 (the limits
-            // among them) and shrinks it to about the curve's own extent;
-            // regularity over the hull of that and G is the same argument.
-            const Contracted X = contract(p, I, box_of(p, I, P0));
-            if (X.empty) return false; // no root in P0: nothing is proven
-            for (int j = 0; j < 3; ++j) S[j] = hull(X.X[j], (*G)[j]);
-            pb_.FJ(box_of(p, I, S), Fs, Js);
-            if (regularity(drop_column(Js, p)).regular) return true;
             if (debugging())
                 std::fprintf(stderr,
                              "bake: uniqueness hull not regular: G [%g,%g] [%g,%g] [%g,%g] P0 "
