@@ -14,7 +14,7 @@ add_dependencies(bake_bench shapesc)
 # The proof-depth knob (bake::Options::max_proof_depth): one bench-only
 # driver per sample (knob.cpp) is compiled against that sample's generated
 # code and bakes once per depth in one process.
-set(SHAPES_BAKE_BENCH_KNOB_SAMPLES "speaker;wheel0" CACHE STRING
+set(SHAPES_BAKE_BENCH_KNOB_SAMPLES "speaker;wheel0;wheel1" CACHE STRING
     "Samples (stems in samples/) that bake_bench measures the max_proof_depth knob on")
 set(KNOB_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(GLOB_RECURSE SHAPES_STDLIB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/stdlib/*.shape)
