@@ -1,0 +1,395 @@
+// What the bake's translation units share (the bake itself is described in
+// bake.cpp): the pair's working types and PairBaker (stages 2-3, pair.cpp),
+// the linking of a pair's boxes into pieces (link.cpp), the runs and
+// RegionBaker (stages 4-5, regions.cpp, with the Kantorovich step), and the
+// small helpers they all use. Internal to runtime/bake: nothing here is
+// installed or part of shapes/bake.hpp.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cfenv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ivla.hpp"
+#include "shapes/bake.hpp"
+#include "shapes/curve_eval.hpp"
+
+namespace shapes::bake {
+
+// A step of the convergence proof (regions.cpp, beside kantorovich_step),
+// without a RoundingGuard of its own: callers hold one.
+KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
+                          const std::array<Interval, 3>& D, double fscale,
+                          const std::array<double, 3>* F_bound);
+
+namespace detail {
+
+using Box = std::array<Interval, 4>;
+using Clock = std::chrono::steady_clock;
+
+// Round-to-nearest for the point kernels and point Newton steps, inside code
+// that holds a guard: switched as the libm windows of shapes/interval.hpp
+// switch (on x86-64 only MXCSR, several times cheaper than fesetround), and
+// only when the mode is upward. Every function that opens one is kept out of
+// line, so that its callers' upward-rounded interval operations cannot move
+// into the scope (GCC does not order floating-point arithmetic against mode
+// switches, PR 34678); what runs inside is point arithmetic whose results are
+// proven or only steer the search.
+class NearestScope {
+  public:
+    NearestScope() : switched_(shapes::detail::rounding_mode() == FE_UPWARD) {
+        if (switched_) shapes::detail::libm_window_open();
+    }
+    ~NearestScope() {
+        if (switched_) shapes::detail::libm_window_close();
+    }
+    NearestScope(const NearestScope&) = delete;
+    NearestScope& operator=(const NearestScope&) = delete;
+
+  private:
+    bool switched_;
+};
+
+// A patch's point, round to nearest.
+[[gnu::noinline]] inline void point_eval(const Module& m, int patch, double u, double v,
+                                         double P[3]) {
+    NearestScope nearest;
+    m.kernels.patch_eval(patch, u, v, P);
+}
+
+// SHAPES_BAKE_DEBUG=1 in the environment traces failures on stderr; 2 adds
+// every proof step, 3 crossing refinement, 4 deep splits, 5 every 5000th
+// box, 6 every pair's time and box count and every run's proof time, 7 every
+// accepted box, 8 the split planes kept off the curve (split_away).
+inline bool debugging() {
+    static const bool on = std::getenv("SHAPES_BAKE_DEBUG") != nullptr;
+    return on;
+}
+inline void trace_box(const char* what, int pair, const std::array<Interval, 4>& b,
+                      const char* extra = "") {
+    if (!debugging()) return;
+    std::fprintf(
+        stderr,
+        "bake: pair %d %s u0=[%.17g,%.17g] u1=[%.17g,%.17g] u2=[%.17g,%.17g] u3=[%.17g,%.17g] %s\n",
+        pair, what, b[0].lo, b[0].hi, b[1].lo, b[1].hi, b[2].lo, b[2].hi, b[3].lo, b[3].hi, extra);
+}
+
+inline double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A deterministic jitter in [-1, 1] from a box's bits: split points move off
+// symmetric values without making the bake irreproducible.
+inline double jitter(const Box& b, uint64_t salt) {
+    uint64_t h = 0x9e3779b97f4a7c15ull ^ salt;
+    for (const Interval& x : b) {
+        uint64_t v;
+        std::memcpy(&v, &x.lo, 8);
+        h = (h ^ v) * 0xff51afd7ed558ccdull;
+        h ^= h >> 33;
+    }
+    return double(h >> 11) * 0x1p-53 * 2.0 - 1.0;
+}
+
+inline double split_point(Interval x, double j) {
+    const double m = x.lo + (x.hi - x.lo) * (0.5 + 0.125 * j);
+    return std::clamp(m, x.lo, x.hi);
+}
+
+// ---------------------------------------------------------------- per pair
+
+struct Crossing {
+    int var = 0;                   // the face's variable
+    double value = 0;              // its value there (exact)
+    Box box{};                     // certified to hold exactly one curve point
+    uint8_t faces = 0;             // the box faces it lies on: bit 2 * var + (0 lo, 1 hi)
+    std::array<double, 4> point{}; // the root, polished by point Newton inside `box`
+    int node = -1;                 // merged crossing (after linking)
+};
+
+struct AcceptedBox {
+    Box box{};
+    uint8_t mask = 0; // regular variables (condition 6)
+    std::vector<Crossing> crossings;
+    int depth = 0; // splits from the seed
+};
+
+// One arc of the curve inside one box, from crossing c0 to crossing c1 of it.
+struct Arc {
+    int box = 0, c0 = 0, c1 = 0;
+};
+
+// A piece: a chain of arcs of one pair, in order; closed if it is a cycle.
+struct Piece {
+    int pair = 0;
+    std::vector<Arc> arcs;
+    bool closed = false;
+    // For open pieces: the 3D points (scaled) and the patch edge of each end.
+    std::array<std::array<double, 3>, 2> end_point{};
+    std::array<int, 2> end_edges{0, 0};  // edge_mask of each end (0: not on a patch edge)
+    std::array<int, 2> link{-1, -1};     // linked piece at each end
+    std::array<int, 2> link_end{-1, -1}; // which end of it
+    bool reversed = false;
+    std::vector<AcceptedBox>* boxes = nullptr;
+};
+
+struct PairWork {
+    int k = 0;
+    std::vector<AcceptedBox> boxes;
+    std::vector<Piece> pieces;
+    bool failed = false;
+};
+
+class PairBaker {
+  public:
+    PairBaker(const Module& m, const Options& o, int k, double fscale, Stats& st,
+              std::vector<Diagnostic>& diags)
+        : m_(m), o_(o), k_(k), fscale_(fscale), st_(st), diags_(diags) {
+        const PairDesc& p = m.pairs[k];
+        const PatchDesc& a = m.patches[p.a];
+        const PatchDesc& b = m.patches[p.b];
+        for (int i = 0; i < 2; ++i) {
+            domain_[i] = Interval(a.lo[i], a.hi[i]);
+            domain_[2 + i] = Interval(b.lo[i], b.hi[i]);
+            periodic_[i] = a.periodic[i];
+            periodic_[2 + i] = b.periodic[i];
+        }
+        start_stage();
+    }
+    // Each stage of a pair has its own time budget (pair_time_limit_s): the
+    // convergence stage runs after every pair's curves are linked.
+    void start_stage() {
+        deadline_ = Clock::now() +
+                    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                        o_.pair_time_limit_s > 0 ? o_.pair_time_limit_s : 1e9));
+    }
+
+    const Box& domain() const { return domain_; }
+    bool periodic(int j) const { return periodic_[j]; }
+
+    void FJ(const Box& b, Interval F[3], Interval J[3][4]) const {
+        m_.kernels.pair_FJ_iv(k_, b.data(), F, J);
+        for (int i = 0; i < 3; ++i) {
+            F[i] = scaled(F[i]);
+            for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
+        }
+    }
+    void F(const Box& b, Interval F[3]) const {
+        m_.kernels.pair_F_iv(k_, b.data(), F);
+        for (int i = 0; i < 3; ++i) F[i] = scaled(F[i]);
+    }
+    void D2(const Box& b, Interval H[3][4][4]) const {
+        m_.kernels.pair_D2_iv(k_, b.data(), H);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 4; ++j)
+                for (int l = 0; l < 4; ++l) H[i][j][l] = scaled(H[i][j][l]);
+    }
+    // Point F and J (scaled), round to nearest.
+    [[gnu::noinline]] void FJ_point(const double u[4], double F[3], double J[3][4]) const {
+        NearestScope nearest;
+        m_.kernels.pair_FJ(k_, u, F, J);
+        for (int i = 0; i < 3; ++i) {
+            F[i] *= fscale_;
+            for (int j = 0; j < 4; ++j) J[i][j] *= fscale_;
+        }
+    }
+    // J over b tightened by its mean value form J(m) + H(b) (b - m), H the
+    // second derivatives over b (m the centre): second order in b's width,
+    // where the natural enclosure is first order with a large constant (a
+    // cubic's Bernstein terms each carry their control value's magnitude, so
+    // a nearly flat face's slope is enclosed as if it were steep). Both
+    // enclose J over b, so their intersection does. True when it changed J.
+    bool tighten_J(const Box& b, Interval J[3][4]) const {
+        Box m = b;
+        for (int j = 0; j < 4; ++j) m[j] = Interval(mid(b[j]));
+        Interval Fm[3], Jm[3][4], H[3][4][4];
+        FJ(m, Fm, Jm);
+        D2(b, H);
+        bool tighter = false;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 4; ++j) {
+                Interval c = Jm[i][j];
+                for (int l = 0; l < 4; ++l) c += H[i][j][l] * (b[l] - m[l]);
+                const Interval x = intersect(c, J[i][j]);
+                if (is_nan(c) || is_nan(x)) continue;
+                tighter |= x.lo > J[i][j].lo || x.hi < J[i][j].hi;
+                J[i][j] = x;
+            }
+        return tighter;
+    }
+    bool timed_out() const { return Clock::now() > deadline_; }
+    // Under the caller's RoundingGuard.
+    KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D) const {
+        return step_impl(m_.kernels, k_, var, I, D, fscale_, nullptr);
+    }
+    KantorovichStep kantorovich(int var, Interval I, const KantorovichStep& prev) const {
+        return step_impl(m_.kernels, k_, var, I, prev.image, fscale_, &prev.F_next);
+    }
+
+    // Stages 2 and 3; false when the pair ended in a diagnostic.
+    bool curves(const std::vector<Box>& seeds, PairWork& work);
+
+    void diagnose(const Box& b, std::string condition, std::string advice) {
+        Diagnostic d;
+        d.pair = k_;
+        d.patch_a = m_.patches[m_.pairs[k_].a].name;
+        d.patch_b = m_.patches[m_.pairs[k_].b].name;
+        d.box = b;
+        d.condition = std::move(condition);
+        d.advice = std::move(advice);
+        pending_.push_back(std::move(d));
+    }
+    // Attempts: a failure of the face searches or of linking may come from
+    // where the split planes fell (a curve tangent to a face); the pair is
+    // then baked again with other split points. Diagnostics of an attempt
+    // are kept back until it is known to be the last one.
+    void start_attempt(uint64_t salt) {
+        salt_ = salt;
+        retryable_ = false;
+        parallel_ = 0;
+        pending_.clear();
+    }
+    void mark_retryable() { retryable_ = true; }
+    void forbid(int var, double lo, double hi) { bands_.push_back({var, lo, hi}); }
+    bool retryable() const { return retryable_; }
+    void flush() {
+        for (auto& d : pending_) diags_.push_back(std::move(d));
+        pending_.clear();
+    }
+    // Names why a box did not resolve, from the geometry at its centre.
+    void diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes, const char* budget);
+
+  private:
+    // Exact for a power of two unless the product is subnormal; the lower
+    // bound is then rounded down (FE_UPWARD is in force).
+    Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }
+    uint8_t regular_mask(const Interval J[3][4]) const;
+    // Point F and J at a box's centre and the curve's tangent there, taken
+    // once per box for the split heuristics.
+    struct Probe {
+        double u[4], F[3], J[3][4];
+        std::array<double, 4> t;
+        // The least-norm Newton step from the centre, -J^T (J J^T)^-1 F,
+        // stays inside the box: the curve is likely near or in it.
+        bool near = false;
+    };
+    [[gnu::noinline]] Probe probe(const Box& b) const;
+    int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
+    bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
+                   std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
+    bool face_search(const Box& b, const Box& region, int j, int side, std::vector<Crossing>& out);
+
+  public:
+    struct Contracted {
+        bool done = false, empty = false;
+        Vec3 X{};
+    };
+    Contracted contract(int p, Interval Ib, const Box& bx, int max_steps = 40) const;
+    static Box with_dependent(int p, Interval Ip, const Vec3& dep) {
+        Box b;
+        b[p] = Ip;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != p) b[i] = dep[n++];
+        return b;
+    }
+    std::array<double, 4> tangent(const Box& x) const;
+    [[gnu::noinline]] std::array<double, 4> polish(const Box& y, int j) const;
+    int enters(const Crossing& c) const;
+
+  private:
+    bool krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty) const;
+
+    const Module& m_;
+    const Options& o_;
+    int k_;
+    double fscale_;
+    Stats& st_;
+    std::vector<Diagnostic>& diags_;
+    Box domain_{};
+    std::array<bool, 4> periodic_{};
+    Clock::time_point deadline_;
+    uint64_t salt_ = 0;
+    bool retryable_ = false;
+    // Split planes that made a face search fail (a plane almost tangent to
+    // the curve, at an extremum of one of its coordinates): later attempts
+    // keep their planes out of these bands.
+    struct Band {
+        int var;
+        double lo, hi;
+    };
+    std::vector<Band> bands_;
+    uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
+    double split_at(const Box& b, int d, uint64_t salt) const;
+    [[gnu::noinline]] double split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const;
+    std::vector<Diagnostic> pending_;
+};
+
+// ---------------------------------------------------------------- linking
+// (link.cpp)
+
+// The patch edges a crossing of box bx lies on (bit 2 v + side), 0 if none.
+int edge_mask(const PairBaker& pb, const Box& bx, const Crossing& c);
+// Links the pair's accepted boxes into pieces (w.pieces); false when the
+// crossings do not pair up (a diagnostic is pending on pb).
+bool link_pair(PairBaker& pb, PairWork& w);
+
+// ---------------------------------------------------------------- stages 4-5
+// (regions.cpp)
+
+struct Run {
+    int var = 0;
+    double lo = 0, hi = 0;
+    std::vector<int> boxes;                       // boxes of the run's arcs
+    std::vector<std::pair<double, double>> range; // each arc's u_p range (hull of its crossings)
+};
+
+class RegionBaker {
+  public:
+    RegionBaker(PairBaker& pb, const Options& o, const std::vector<AcceptedBox>& boxes)
+        : pb_(pb), o_(o), boxes_(boxes), contracted_(boxes.size()) {}
+
+    // Convergence regions for one run, appended to out; false on failure.
+    bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
+
+  private:
+    bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
+                     int depth);
+    bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
+    bool enclose_curve(const Run& run, Interval I, Vec3& G, int max_steps);
+    using Contracted = PairBaker::Contracted;
+    Contracted contract(int p, Interval Ib, const Box& bx, int max_steps = 40) {
+        return pb_.contract(p, Ib, bx, max_steps);
+    }
+    [[gnu::noinline]] std::array<double, 3> start_point(const Run& run, double c);
+    Box box_of(int var, Interval I, const Vec3& dep) const {
+        Box b;
+        b[var] = I;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != var) b[i] = dep[n++];
+        return b;
+    }
+
+    PairBaker& pb_;
+    const Options& o_;
+    const std::vector<AcceptedBox>& boxes_;
+    std::vector<Contracted> contracted_; // per box, over its whole u_p range
+    uint64_t regions_ = 0;
+};
+
+// Stage 4: a piece's arcs cut into runs of one common regular variable.
+std::vector<Run> runs_of(const PairBaker& pb, const Piece& piece,
+                         const std::vector<AcceptedBox>& boxes);
+
+} // namespace detail
+} // namespace shapes::bake
