@@ -21,14 +21,18 @@
 //  - Convergence regions (section 4.2): the paper's test asks the proven
 //    Newton image to lie inside the parameterization boxes (inParamBox),
 //    which fragments regions wherever one ends on a dependent variable's
-//    face. Here uniqueness is proven instead by regularity of D_{-u_p}F over
-//    S = hull(P0, G), where P0 is the Kantorovich box of the last image and G
-//    a Krawczyk enclosure of the curve over the sub-interval (started from
-//    the parameterization boxes). Regular D_{-u_p}F on the convex S makes
-//    F(c, .) injective on S (mean value theorem), so the root Newton converges
-//    to (it lies in P0) and the curve point g(c) (it lies in G) coincide.
-//    When P0 is much wider than the curve, Krawczyk's operator on P0 (which
-//    keeps every root in it) shrinks it first.
+//    face. Here the Newton limit (it lies in P0, the Kantorovich box of the
+//    last image) is shown to be the curve point g(c) by the first of three
+//    tests that holds (regions.cpp, prove): P0 lies in every run box whose
+//    arc's u_p range meets the sub-interval (each is regular in u_p, so
+//    F(c, .) has one root in it, and g(c) is in one of them); or the step's
+//    own constants leave one root in P0 (beta M sup |xi - x0| < 1) and G, a
+//    Krawczyk enclosure of the curve over the sub-interval, lies in P0; or
+//    D_{-u_p}F is regular over S = hull(P0, G), which makes F(c, .)
+//    injective on the convex S (mean value theorem). When P0 is much wider
+//    than the curve, Krawczyk's operator on P0 (which keeps every root in
+//    it) shrinks it for the last test first. Neither inParamBox nor these
+//    need the proven box inside a single parameterization box's faces.
 //  - The Newton images that the proof walks through are bounded twice: the
 //    paper's D - h, and the mean value form N(m) + N_x (D - m) of the
 //    Newton map, |N_x| <= beta M |h|, which shrinks by about K per step where
@@ -36,7 +40,14 @@
 //    is also cut to the Taylor bound 1/2 |d2F| |h|^2 of the step before,
 //    which is second order where the interval value over a box of iterates
 //    is first order. Without both, a start point far from part of its region
-//    could only be proven over pieces 2^-16 of the region long.
+//    could only be proven over pieces 2^-16 of the region long. F over the
+//    step's box is also taken in mean value form F(m) + J (box - m).
+//  - Jacobians: where the natural interval Jacobian over a box is not
+//    regular, its mean value form J(m) + H (box - m) (H the second
+//    derivatives) is intersected with it. The generated code writes profile
+//    segments in Bernstein form, whose natural enclosure carries each
+//    control value's magnitude: a nearly flat face's slope is enclosed as if
+//    it were steep.
 //  - Scale: F is multiplied by 2^-e, with 2^e the object's size rounded to a
 //    power of two, which is exact; every tolerance is then relative to the
 //    object's size.

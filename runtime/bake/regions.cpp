@@ -41,7 +41,21 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
     Interval Fv[3], J[3][4], Fu[3];
     kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
+    // F over [I] x D also in mean value form, F(m) + J ([I] x D - m): second
+    // order in the box's width where the natural value is first order with
+    // the Bernstein forms' large constant; both enclose F there.
+    Interval Fmv[3];
+    {
+        const std::array<Interval, 4> b = box(D);
+        std::array<Interval, 4> m;
+        for (int j = 0; j < 4; ++j) m[j] = Interval(mid(b[j]));
+        kernels.pair_F_iv(pair, m.data(), Fmv);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 4; ++j) Fmv[i] += J[i][j] * (b[j] - m[j]);
+    }
     for (int i = 0; i < 3; ++i) {
+        const Interval t = intersect(Fv[i], Fmv[i]);
+        if (!is_nan(Fmv[i]) && !is_nan(t)) Fv[i] = t;
         Fv[i] = Fu[i] = scaled(Fv[i]);
         if (F_bound && !is_nan(Fv[i])) {
             const Interval cut = intersect(Fv[i], Interval(-(*F_bound)[i], (*F_bound)[i]));
@@ -288,6 +302,27 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     auto unique = [&](const KantorovichStep& step, const Vec3& D_prev, const Vec3& G) {
         const double beta = step.beta, M = step.M;
         const Vec3& P0 = step.P0;
+        // P0 inside the run's boxes: for c in I the curve point g(c) lies in
+        // the box whose u_p range (its arc's) holds c, and D_{-u_p}F is
+        // regular over that box (its mask), so F(c, .) has at most one root
+        // in it: when P0 lies in every such box, the Newton limit in P0 is
+        // g(c). No kernel is evaluated, and no enclosure of the curve needs
+        // to be tight.
+        {
+            bool any = false, inside = true;
+            for (size_t i = 0; i < run.boxes.size() && inside; ++i) {
+                const auto [a, b] = run.range[i];
+                if (b < I.lo || a > I.hi) continue;
+                any = true;
+                const Box& bx = boxes_[run.boxes[i]].box;
+                for (int j = 0, n = 0; j < 4; ++j)
+                    if (j != p) {
+                        inside &= P0[n].lo >= bx[j].lo && P0[n].hi <= bx[j].hi;
+                        ++n;
+                    }
+            }
+            if (any && inside) return true;
+        }
         // Uniqueness from the step's own constants: for c in I, the
         // iterate x0 = x_k(c) lies in D and in P0 (|x0 - x1| <= rho),
         // ||DG(x0)^-1|| <= beta, and DG is M-Lipschitz over the convex
