@@ -92,9 +92,10 @@ struct Options {
     int max_conv_depth = 30;
     // The same start point may be proven over a parameter interval cut into
     // up to 2^max_proof_depth pieces (paper section 4.2, convergence()):
-    // deeper proofs store fewer, longer convergence regions and cost bake
-    // time (bench/bake measures both: on wheel0, 1.15 convergence regions
-    // per parameterization region at 16 against 1.50 at 12, for 1.67x t_conv).
+    // deeper proofs store fewer, longer convergence regions and may cost
+    // bake time (bench/bake measures both: at b5e00ff depth 12 and 16 give
+    // the same regions on speaker, wheel0 and wheel1; below 12 the regions
+    // multiply, wheel1's 3.3x at depth 8).
     int max_proof_depth = 16;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
