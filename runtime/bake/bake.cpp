@@ -384,14 +384,29 @@ Result bake(const Module& module, const Options& options) {
                 pr.hi = run.hi;
                 std::vector<curve::ConvergenceRegion> conv;
                 if (!rb.convergence_regions(run, conv)) {
-                    Box b = w.boxes[run.boxes[0]].box;
-                    b[run.var] = Interval(run.lo, run.hi);
-                    pb.diagnose(b, pb.timed_out() ? "time limit" : "convergence not proven",
-                                "Newton convergence could not be proven for this part of the "
-                                "curve within the limits (shapesc bake --max-conv-depth, "
-                                "--max-proof-depth, "
-                                "--time-limit); the "
-                                "surfaces are close to tangent or badly scaled here");
+                    // Where no region was proven: the run's boxes whose arcs
+                    // reach that value, or the nearest one. Their geometry
+                    // names a pole or a tangency there, as for stage 2.
+                    const double at = rb.failed_at();
+                    std::vector<Box> near;
+                    size_t nearest = 0;
+                    double best = INFINITY;
+                    for (size_t q = 0; q < run.boxes.size(); ++q) {
+                        const auto [lo, hi] = run.range[q];
+                        const double d = at < lo ? lo - at : at > hi ? at - hi : 0.0;
+                        if (d == 0.0) near.push_back(w.boxes[run.boxes[q]].box);
+                        if (d < best) best = d, nearest = q;
+                    }
+                    if (near.empty()) near.push_back(w.boxes[run.boxes[nearest]].box);
+                    Box b = near[0];
+                    for (const Box& x : near)
+                        for (int j = 0; j < 4; ++j) b[j] = hull(b[j], x[j]);
+                    pb.diagnose_unresolved(
+                        b, near, pb.timed_out() ? "time limit" : "convergence not proven",
+                        "Newton convergence could not be proven for this part of the curve "
+                        "within the limits (shapesc bake --max-conv-depth, --max-proof-depth, "
+                        "--time-limit); the surfaces are close to tangent or badly scaled here",
+                        1e-2);
                     pair_failed[pc.pair] = true;
                     break;
                 }

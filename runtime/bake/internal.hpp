@@ -269,6 +269,13 @@ class PairBaker {
     }
     // Names why a box did not resolve, from the geometry at its centre.
     void diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes, const char* budget);
+    // The same, with this condition and advice where the geometry shows no
+    // singular point and no tangency (a convergence proof that failed), and
+    // where near_singular > 0, a curve passing near a singular point (|f_u x
+    // f_v| / |f|^2 below it) named as the cause.
+    void diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes,
+                             const std::string& condition, const std::string& advice,
+                             double near_singular);
 
   private:
     // Exact for a power of two unless the product is subnormal; the lower
@@ -359,8 +366,10 @@ class RegionBaker {
     RegionBaker(PairBaker& pb, const Options& o, const std::vector<AcceptedBox>& boxes)
         : pb_(pb), o_(o), boxes_(boxes), contracted_(boxes.size()) {}
 
-    // Convergence regions for one run, appended to out; false on failure.
+    // Convergence regions for one run, appended to out; false on failure,
+    // with failed_at() the value of u_p from which no region was proven.
     bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
+    double failed_at() const { return failed_at_; }
 
   private:
     bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
@@ -385,6 +394,7 @@ class RegionBaker {
     const std::vector<AcceptedBox>& boxes_;
     std::vector<Contracted> contracted_; // per box, over its whole u_p range
     uint64_t regions_ = 0;
+    double failed_at_ = 0;
 };
 
 // Stage 4: a piece's arcs cut into runs of one common regular variable.

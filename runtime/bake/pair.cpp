@@ -666,6 +666,16 @@ int PairBaker::enters(const Crossing& c) const {
 
 void PairBaker::diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes,
                                     const char* budget) {
+    diagnose_unresolved(hull, boxes, budget,
+                        "the curve could not be isolated within the bake's limits (ill-conditioned "
+                        "surfaces near each other); raise the limits (shapesc bake --max-depth, "
+                        "--max-boxes, --time-limit) or separate the surfaces",
+                        0.0);
+}
+
+void PairBaker::diagnose_unresolved(const Box& hull, const std::vector<Box>& boxes,
+                                    const std::string& condition, const std::string& advice,
+                                    double near_singular) {
     auto cross = [](const double* a, const double* b, double* r) {
         r[0] = a[1] * b[2] - a[2] * b[1];
         r[1] = a[2] * b[0] - a[0] * b[2];
@@ -720,11 +730,22 @@ void PairBaker::diagnose_unresolved(const Box& hull, const std::vector<Box>& box
                  "the surfaces of " + A + " and " + B +
                      " touch tangentially or coincide here, so the curve is not isolated; move "
                      "or resize one operand so that they cross at an angle (or not at all)");
+    } else if (near_singular > 0 && (sa < near_singular || sb < near_singular)) {
+        // Not singular, but badly conditioned there: the Jacobian's
+        // smallest singular value is that fraction of its largest, so proofs
+        // need correspondingly small pieces and can run out of a budget.
+        const std::string which = sa < sb ? A : B;
+        char ratio[32];
+        std::snprintf(ratio, sizeof ratio, "%.2g", std::fmin(sa, sb));
+        diagnose(hull, condition + " near a singular point",
+                 "the curve runs within a small distance of a singular point of patch " + which +
+                     " (|f_u x f_v| / |f|^2 = " + ratio +
+                     " here: a pole or an edge collapsed to a point), where its parameterization "
+                     "is ill-conditioned; move the operand so the curve passes farther from that "
+                     "point, build the surface without one, or raise the limits (" +
+                     advice + ")");
     } else {
-        diagnose(hull, budget,
-                 "the curve could not be isolated within the bake's limits (ill-conditioned "
-                 "surfaces near each other); raise the limits (shapesc bake --max-depth, "
-                 "--max-boxes, --time-limit) or separate the surfaces");
+        diagnose(hull, condition, advice);
     }
 }
 

@@ -433,7 +433,9 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
     RoundingGuard rounding;
     double a = run.lo;
     const double total = run.hi - run.lo;
+    failed_at_ = a;
     while (a < run.hi) {
+        failed_at_ = a;
         if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
         auto attempt = [&](double b, std::array<double, 3>& s) {
             s = start_point(run, 0.5 * a + 0.5 * b);
