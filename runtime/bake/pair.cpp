@@ -186,8 +186,15 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             if (out) continue;
         }
         uint8_t mask = regular_mask(J);
-        // Condition 6 again with the Jacobian in mean value form.
-        if (!((mask & 3) && (mask & 12)) && tighten_J(b, J)) mask = regular_mask(J);
+        // Condition 6 again with the Jacobian in mean value form, where the
+        // curve is likely near (the probe's Newton step stays in the box):
+        // it costs the second derivatives over the box, and a box far from
+        // the curve is excluded by condition 5 further down anyway.
+        std::optional<Probe> pr_first;
+        if (!((mask & 3) && (mask & 12))) {
+            pr_first = probe(b);
+            if (pr_first->near && tighten_J(b, J)) mask = regular_mask(J);
+        }
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '5' && visited % 5000 == 0) {
             char e[160];
             std::snprintf(e, sizeof e, "mask %d depth %d F [%g,%g] [%g,%g] [%g,%g]", mask, depth,
@@ -248,7 +255,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         }
         // Surfaces that touch or coincide over an area: the normals at the
         // box's centre are parallel. Many such boxes end the pair at once.
-        const Probe pr = probe(b);
+        const Probe pr = pr_first ? *pr_first : probe(b);
         {
             const auto& Jp = pr.J;
             double na[3], nb[3];
