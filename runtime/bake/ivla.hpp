@@ -63,20 +63,11 @@ inline bool mid_inverse(const Mat3& A, PMat3& C) {
     return true;
 }
 
-// The point c times x: two roundings instead of the general product's
-// eight (its sign picks the ends). 0 times anything is 0, as for reals.
-inline Interval pmul(double c, Interval x) {
-    if (is_nan(x) || c != c) return shapes::detail::nan_interval();
-    if (c > 0.0) return Interval(-((-c) * x.lo), c * x.hi);
-    if (c < 0.0) return Interval(-((-c) * x.hi), c * x.lo);
-    return Interval(0.0);
-}
-
 // C * v for a point matrix and an interval vector.
 inline Vec3 mul(const PMat3& C, const Vec3& v) {
     Vec3 r;
     for (int i = 0; i < 3; ++i)
-        r[i] = pmul(C[i][0], v[0]) + pmul(C[i][1], v[1]) + pmul(C[i][2], v[2]);
+        r[i] = Interval(C[i][0]) * v[0] + Interval(C[i][1]) * v[1] + Interval(C[i][2]) * v[2];
     return r;
 }
 inline Vec3 mul(const Mat3& E, const Vec3& v) {
@@ -90,7 +81,8 @@ inline Mat3 residual_matrix(const PMat3& C, const Mat3& A) {
     Mat3 E;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
-            Interval s = pmul(C[i][0], A[0][j]) + pmul(C[i][1], A[1][j]) + pmul(C[i][2], A[2][j]);
+            Interval s = Interval(C[i][0]) * A[0][j] + Interval(C[i][1]) * A[1][j] +
+                         Interval(C[i][2]) * A[2][j];
             E[i][j] = Interval(i == j ? 1.0 : 0.0) - s;
         }
     return E;

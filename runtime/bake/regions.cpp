@@ -106,9 +106,9 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
         for (int j = 0; j < 4; ++j)
             for (int l = 0; l < 4; ++l) {
                 if (j == var || l == var) continue;
-                const Interval CH = pmul(R.C[i][0], scaled(H[0][j][l])) +
-                                    pmul(R.C[i][1], scaled(H[1][j][l])) +
-                                    pmul(R.C[i][2], scaled(H[2][j][l]));
+                const Interval CH = Interval(R.C[i][0]) * scaled(H[0][j][l]) +
+                                    Interval(R.C[i][1]) * scaled(H[1][j][l]) +
+                                    Interval(R.C[i][2]) * scaled(H[2][j][l]);
                 row += mag(CH);
                 MF[i] += mag(scaled(H[i][j][l]));
             }
@@ -298,31 +298,32 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     std::optional<Vec3> G;
     int G_steps = 0;
     KantorovichStep step;
-    // The limit is the curve point: see below.
-    auto unique = [&](const KantorovichStep& step, const Vec3& D_prev, const Vec3& G) {
-        const double beta = step.beta, M = step.M;
-        const Vec3& P0 = step.P0;
+    // The tests that the Newton limit (in P0) is the curve point g(c), the
+    // cheapest first.
+    auto in_run_boxes = [&](const Vec3& P0) {
         // P0 inside the run's boxes: for c in I the curve point g(c) lies in
         // the box whose u_p range (its arc's) holds c, and D_{-u_p}F is
         // regular over that box (its mask), so F(c, .) has at most one root
         // in it: when P0 lies in every such box, the Newton limit in P0 is
         // g(c). No kernel is evaluated, and no enclosure of the curve needs
         // to be tight.
-        {
-            bool any = false, inside = true;
-            for (size_t i = 0; i < run.boxes.size() && inside; ++i) {
-                const auto [a, b] = run.range[i];
-                if (b < I.lo || a > I.hi) continue;
-                any = true;
-                const Box& bx = boxes_[run.boxes[i]].box;
-                for (int j = 0, n = 0; j < 4; ++j)
-                    if (j != p) {
-                        inside &= P0[n].lo >= bx[j].lo && P0[n].hi <= bx[j].hi;
-                        ++n;
-                    }
-            }
-            if (any && inside) return true;
+        bool any = false, inside = true;
+        for (size_t i = 0; i < run.boxes.size() && inside; ++i) {
+            const auto [a, b] = run.range[i];
+            if (b < I.lo || a > I.hi) continue;
+            any = true;
+            const Box& bx = boxes_[run.boxes[i]].box;
+            for (int j = 0, n = 0; j < 4; ++j)
+                if (j != p) {
+                    inside &= P0[n].lo >= bx[j].lo && P0[n].hi <= bx[j].hi;
+                    ++n;
+                }
         }
+        return any && inside;
+    };
+    auto unique = [&](const KantorovichStep& step, const Vec3& D_prev, const Vec3& G) {
+        const double beta = step.beta, M = step.M;
+        const Vec3& P0 = step.P0;
         // Uniqueness from the step's own constants: for c in I, the
         // iterate x0 = x_k(c) lies in D and in P0 (|x0 - x1| <= rho),
         // ||DG(x0)^-1|| <= beta, and DG is M-Lipschitz over the convex
@@ -379,6 +380,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
                          "bake: prove var %d [%.17g, %.17g] image %d: Fn %g beta %g M %g K %g\n", p,
                          lo, hi, k, Fn, beta, M, K);
         if (!std::isfinite(K)) return false;
+        if (K < 0.5 && in_run_boxes(P0)) return true;
         if (K < 0.5) {
             // G from two Krawczyk steps per partly covered box first (most
             // proofs need no more), then, if the tests below fail, to

@@ -45,7 +45,8 @@
 #include "shapes/interval.hpp"
 #include "shapes/shobj.hpp"
 
-// shapesc passes the command that rebuilds its build tree.
+// The command that rebuilds the build tree (runtime/bake/CMakeLists.txt
+// defines it for this library).
 #ifndef SHAPES_BAKE_REBUILD_HINT
 #define SHAPES_BAKE_REBUILD_HINT "build the shapesc target of your build folder"
 #endif
