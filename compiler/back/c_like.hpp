@@ -30,6 +30,12 @@ struct Dialect {
     std::function<std::string(ir::Op)> intrinsic; // call name for unary/binary math ops
     bool powi_call = false; // emit Powi as powi(x, k) instead of a product chain
     std::set<std::string> reserved;
+    // Interval code only: the centred-form type template ("shapes::Taylor",
+    // runtime/include/shapes/taylor.hpp). Where it is set, every polynomial
+    // subexpression of one input of degree 2 or more is computed as
+    // Taylor<N> and converted with range() where a non-polynomial operation
+    // or an output uses it. Empty: plain expressions.
+    std::string taylor = {};
 };
 
 // Call names for the math opcodes: `prefix` + the opcode's printed form
@@ -68,13 +74,17 @@ class KernelEmitter {
         std::string text;
         int prec; // 1 additive, 2 multiplicative, 3 unary, 4 atom
     };
-    Expr expr(ir::NodeId n) const;
-    std::string operand(ir::NodeId n, int min_prec) const;
+    // In the Taylor world (tw) names come from tname_ and input k is the
+    // seed seed_[k]; see Dialect::taylor.
+    Expr expr(ir::NodeId n, bool tw = false) const;
+    std::string operand(ir::NodeId n, int min_prec, bool tw = false) const;
     Expr powi(const std::string& base, int k) const;
 
     const ir::Graph& g_;
     const Dialect& d_;
-    std::vector<std::string> name_; // temp or input name per node; empty = inline
+    std::vector<std::string> name_;  // temp or input name per node; empty = inline
+    std::vector<std::string> tname_; // the same for Taylor-world temporaries
+    std::vector<std::string> seed_;  // per input: its Taylor seed's name
     const std::vector<std::string>* inputs_ = nullptr;
     std::map<ir::NodeId, std::string> params_;
 };

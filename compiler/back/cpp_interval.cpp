@@ -23,7 +23,8 @@ std::string interval_literal(double v) {
 
 Emitted emit_cpp_interval(const EmitContext& cx) {
     static const Dialect dialect{
-        "Interval", "const Interval", interval_literal, math_names("shapes::", "atan2"), true, {}};
+        "Interval", "const Interval", interval_literal, math_names("shapes::", "atan2"), true,
+        {},         "shapes::Taylor"};
     std::ostringstream os;
     Emitted e;
     os << generated_banner(cx, "//", "C++ interval code");
@@ -35,8 +36,10 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
         return e;
     }
     os << "// Build the including translation unit with -frounding-math -ffp-contract=off.\n\n"
-          "#include <shapes/interval.hpp>\n\n";
-    os << "namespace shapes_gen::" << cx.module << "::iv {\n\nusing shapes::Interval;\n";
+          "#include <shapes/interval.hpp>\n"
+          "#include <shapes/taylor.hpp>\n\n";
+    os << "namespace shapes_gen::" << cx.module
+       << "::iv {\n\nusing shapes::Interval;\nusing shapes::range;\n";
     CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n",
                   [](int j) { return "Interval(k[" + std::to_string(j) + "])"; }};
     for (const ir::PatchPlan& pp : cx.plan.patches)

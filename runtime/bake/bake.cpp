@@ -230,15 +230,34 @@ Result bake(const Module& module, const Options& options) {
         for (int i = 0; i < 3; ++i)
             out.curves.origin[i] = std::isfinite(lo[i]) ? 0.5 * lo[i] + 0.5 * hi[i] : 0.0;
         const double fscale = std::ldexp(1.0, -std::ilogb(size));
-        // Seeds: 4D cell pairs whose 3D bounds overlap.
+        // Seeds: 4D cell pairs whose 3D bounds overlap. A cell pair overlaps
+        // only if each cell overlaps the other patch's hull, so the hulls go
+        // first: most pairs end there, and the rest pair only the cells that
+        // pass (the same seeds, in the same order, as all cell pairs give).
+        std::map<int, std::array<Interval, 3>> hulls;
+        for (auto& [p, cs] : cells) {
+            std::array<Interval, 3> h = cs[0].p;
+            for (const Cell& c : cs)
+                for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c.p[i]);
+            hulls[p] = h;
+        }
         std::vector<std::pair<int, std::vector<Box>>> seeded;
+        std::vector<const Cell*> ca, cb;
         for (int k : pairs) {
-            const auto& ca = cells[module.pairs[k].a];
-            const auto& cb = cells[module.pairs[k].b];
+            const auto& ha = hulls[module.pairs[k].a];
+            const auto& hb = hulls[module.pairs[k].b];
             std::vector<Box> seeds;
-            for (const Cell& x : ca)
-                for (const Cell& y : cb)
-                    if (overlap(x.p, y.p)) seeds.push_back({x.u, x.v, y.u, y.v});
+            ca.clear();
+            cb.clear();
+            if (overlap(ha, hb)) {
+                for (const Cell& x : cells[module.pairs[k].a])
+                    if (overlap(x.p, hb)) ca.push_back(&x);
+                for (const Cell& y : cells[module.pairs[k].b])
+                    if (overlap(ha, y.p)) cb.push_back(&y);
+            }
+            for (const Cell* x : ca)
+                for (const Cell* y : cb)
+                    if (overlap(x->p, y->p)) seeds.push_back({x->u, x->v, y->u, y->v});
             if (seeds.empty())
                 ++st.pairs_culled;
             else

@@ -1,4 +1,5 @@
-# Interval arithmetic tests. interval_mpfi_test checks every operation against
+# Interval arithmetic tests. interval_mpfi_test checks every operation (and the
+# centred forms of shapes/taylor.hpp) against
 # MPFI/MPFR; interval_contract_test checks the guard, the self-test and the
 # documented edge semantics; interval_unflagged_test shows that the self-test
 # catches a build without -frounding-math. Assertions stay on in all of them
@@ -18,7 +19,8 @@ target_link_libraries(interval_unflagged_test PRIVATE shapes_runtime GTest::gtes
 gtest_discover_tests(interval_unflagged_test)
 
 if(MPFI_INCLUDE_DIR AND MPFI_LIBRARY AND MPFR_LIBRARY AND GMP_LIBRARY)
-  add_executable(interval_mpfi_test arithmetic_test.cpp elementary_test.cpp trig_test.cpp)
+  add_executable(interval_mpfi_test arithmetic_test.cpp elementary_test.cpp trig_test.cpp
+    taylor_test.cpp)
   target_include_directories(interval_mpfi_test PRIVATE ${MPFI_INCLUDE_DIR})
   target_link_libraries(interval_mpfi_test PRIVATE shapes_runtime GTest::gtest_main
     ${MPFI_LIBRARY} ${MPFR_LIBRARY} ${GMP_LIBRARY})

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::csg_loop::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch flange_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.2]
 static inline void flange_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
@@ -70,22 +72,26 @@ static inline void flange_4_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.5) * t1 + u * shapes::cos(v);
-    P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.5) * t2 + u * shapes::cos(v);
+    P[1] = t1 * t2 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
 static inline void flange_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.5);
-    Pu[1] = t2 - (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
+    const Interval t2 = shapes::cos(v);
+    const Interval t3 = shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.5);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -106,18 +112,22 @@ static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * shapes::cos(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
+    P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
 static inline void flange_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
@@ -142,19 +152,23 @@ static inline void flange_6_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + Interval(-0.5) * t0;
-    P[1] = u * shapes::sin(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
+    P[1] = u * shapes::sin(v) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void flange_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
     Pu[0] = t0 + Interval(0.5);
-    Pu[1] = t1 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
@@ -178,18 +192,22 @@ static inline void flange_7_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * shapes::cos(v) + t0 * (Interval(-0.5) * (Interval(1.0) - t1) + Interval(0.5) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.5) * (Interval(1.0) - y1) + Interval(0.5) * y1);
+    P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.0);
 }
 static inline void flange_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.5) * (Interval(1.0) - t2) + Interval(0.5) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.5) * (Interval(1.0) - y2) + Interval(0.5) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.6366197723675814) * (Interval(1.0) - u) - u * t1;
@@ -243,22 +261,26 @@ static inline void flange_9_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.5) * t1 + u * shapes::cos(v);
-    P[1] = (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0) * t1 + u * shapes::sin(v);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.5) * t2 + u * shapes::cos(v);
+    P[1] = t1 * t2 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
 static inline void flange_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.5);
-    Pu[1] = t2 - (Interval(-0.5) * (Interval(1.0) - t0) + Interval(0.5) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
+    const Interval t2 = shapes::cos(v);
+    const Interval t3 = shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.5);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.6366197723675814) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -279,18 +301,22 @@ static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * shapes::cos(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
+    P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
 static inline void flange_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
@@ -315,19 +341,23 @@ static inline void flange_11_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + Interval(-0.5) * t0;
-    P[1] = u * shapes::sin(v) + t0 * (Interval(0.5) * (Interval(1.0) - t1) + Interval(-0.5) * t1);
+    P[1] = u * shapes::sin(v) + t0 * t2;
     P[2] = Interval(0.2);
 }
 static inline void flange_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
     Pu[0] = t0 + Interval(0.5);
-    Pu[1] = t1 - (Interval(0.5) * (Interval(1.0) - t2) + Interval(-0.5) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
@@ -351,18 +381,22 @@ static inline void flange_12_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * shapes::cos(v) + t0 * (Interval(-0.5) * (Interval(1.0) - t1) + Interval(0.5) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.5) * (Interval(1.0) - y1) + Interval(0.5) * y1);
+    P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.2);
 }
 static inline void flange_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.5) * (Interval(1.0) - t2) + Interval(0.5) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.5) * (Interval(1.0) - y2) + Interval(0.5) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.5);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.6366197723675814) * (Interval(1.0) - u) - u * t1;
@@ -445,22 +479,26 @@ static inline void flange_18_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
 static inline void flange_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.06);
-    Pu[1] = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.06);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void flange_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -481,18 +519,22 @@ static inline void flange_19_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
 static inline void flange_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
+    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
@@ -517,19 +559,23 @@ static inline void flange_20_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
+    P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(-0.2);
 }
 static inline void flange_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
     Pu[0] = t1 + Interval(0.06);
-    Pu[1] = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
@@ -553,18 +599,22 @@ static inline void flange_21_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(-0.2);
 }
 static inline void flange_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const Interval t3 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
@@ -618,22 +668,26 @@ static inline void flange_23_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[1] = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.06);
-    Pu[1] = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.06);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void flange_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -654,18 +708,22 @@ static inline void flange_24_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
+    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
@@ -690,19 +748,23 @@ static inline void flange_25_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
+    P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
     Pu[0] = t1 + Interval(0.06);
-    Pu[1] = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
@@ -726,18 +788,22 @@ static inline void flange_26_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
+    const Interval t3 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.06);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
@@ -838,28 +904,32 @@ static inline void flange_32_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape2: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
-    const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
 static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(-0.06);
-    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t3;
+    const Interval t5 = t2 + Interval(-0.06);
+    const Interval t6 = t3 - t1;
+    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t6;
-    Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t4) - Interval(k[1]) * t7;
+    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -888,28 +958,32 @@ static inline void flange_33_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape3: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t2 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
 static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
-    const Interval t4 = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 - t4;
+    const Interval t6 = t2 + Interval(-0.06);
+    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
+    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
     Pv[2] = Interval(0.0);
 }
 static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -938,28 +1012,32 @@ static inline void flange_34_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape4: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
 static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(0.06);
-    const Interval t5 = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t6 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 + Interval(0.06);
+    const Interval t6 = t2 - t4;
+    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t6;
-    Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t7;
+    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -988,28 +1066,32 @@ static inline void flange_35_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape5: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
 static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
-    const Interval t4 = t1 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t5 = t2 + Interval(0.06);
-    const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t5 = t1 - t4;
+    const Interval t6 = t2 + Interval(0.06);
+    const Interval t7 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
+    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
     Pv[2] = Interval(0.0);
 }
 static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1073,28 +1155,32 @@ static inline void flange_37_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape7: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
-    const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
 static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(-0.06);
-    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t3;
+    const Interval t5 = t2 + Interval(-0.06);
+    const Interval t6 = t3 - t1;
+    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t6;
-    Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t4) - Interval(k[1]) * t7;
+    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1123,28 +1209,32 @@ static inline void flange_38_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape8: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t2 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
 static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
-    const Interval t4 = t1 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 - t4;
+    const Interval t6 = t2 + Interval(-0.06);
+    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
+    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
     Pv[2] = Interval(0.0);
 }
 static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1173,28 +1263,32 @@ static inline void flange_39_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape9: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
 static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(0.06);
-    const Interval t5 = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t6 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 + Interval(0.06);
+    const Interval t6 = t2 - t4;
+    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t6;
-    Pv[1] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t7;
+    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1223,28 +1317,32 @@ static inline void flange_40_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape10: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
-    P[0] = Interval(k[0]) * t3 - Interval(k[1]) * t2;
-    P[1] = Interval(k[0]) * t2 + Interval(k[1]) * t3;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = Interval(k[0]) * t4 - Interval(k[1]) * t3;
+    P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
 static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
-    const Interval t4 = t1 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t5 = t2 + Interval(0.06);
-    const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t4 - Interval(k[1]) * t5;
-    Pu[1] = Interval(k[0]) * t5 + Interval(k[1]) * t4;
+    const Interval t4 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t5 = t1 - t4;
+    const Interval t6 = t2 + Interval(0.06);
+    const Interval t7 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
+    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
+    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t6 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t6;
+    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
     Pv[2] = Interval(0.0);
 }
 static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1461,28 +1559,32 @@ static inline void flange_60_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
-    const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
 static inline void flange_61_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(-0.06);
-    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
-    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t3;
+    const Interval t5 = t2 + Interval(-0.06);
+    const Interval t6 = t3 - t1;
+    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
+    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
+    Pv[0] = t4 - Interval(1.2246467991473532e-16) * t7;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t4) - t7;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1507,22 +1609,25 @@ static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_62: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_62_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t2 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
 static inline void flange_62_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
-    const Interval t5 = Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0;
+    const Interval t5 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
     const Interval t6 = t2 + Interval(-0.06);
     const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
@@ -1553,28 +1658,32 @@ static inline void flange_62_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_63: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_63_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
 static inline void flange_63_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(0.06);
-    const Interval t5 = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t6 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
-    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 + Interval(0.06);
+    const Interval t6 = t2 - t4;
+    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
+    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
+    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t7;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t7;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1599,22 +1708,25 @@ static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_64: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_64_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
 static inline void flange_64_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
-    const Interval t5 = Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0;
+    const Interval t5 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u);
     const Interval t7 = t2 + Interval(0.06);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t7;
@@ -1675,28 +1787,32 @@ static inline void flange_65_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
-    const Interval t2 = t1 * (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0) + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_66_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(-0.06);
-    const Interval t5 = t2 - (Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0);
-    const Interval t6 = u * t1 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
-    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t3;
+    const Interval t5 = t2 + Interval(-0.06);
+    const Interval t6 = t3 - t1;
+    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
+    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
+    Pv[0] = t4 - Interval(1.2246467991473532e-16) * t7;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t4) - t7;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1721,22 +1837,25 @@ static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_67: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_67_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t2 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_67_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
-    const Interval t5 = Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0;
+    const Interval t5 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
     const Interval t6 = t2 + Interval(-0.06);
     const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
@@ -1767,28 +1886,32 @@ static inline void flange_67_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_68: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_68_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + t0 * (Interval(0.06) * (Interval(1.0) - t1) + Interval(-0.06) * t1);
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_68_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t2;
-    const Interval t4 = t1 + Interval(0.06);
-    const Interval t5 = t2 - (Interval(0.06) * (Interval(1.0) - t0) + Interval(-0.06) * t0);
-    const Interval t6 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t4 - Interval(1.2246467991473532e-16) * t5;
-    Pu[1] = Interval(1.2246467991473532e-16) * t4 - t5;
+    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
+    const Interval t5 = t1 + Interval(0.06);
+    const Interval t6 = t2 - t4;
+    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
+    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t6;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t6;
+    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t7;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t7;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1813,22 +1936,25 @@ static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_69: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_69_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t2 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
-    const Interval t3 = u * (Interval(0.12) * shapes::cos(v)) + t0 * (Interval(-0.06) * (Interval(1.0) - t1) + Interval(0.06) * t1) + Interval(0.6);
-    P[0] = -t3 - Interval(1.2246467991473532e-16) * t2;
-    P[1] = Interval(1.2246467991473532e-16) * t3 - t2;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
+    const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
+    P[0] = -t4 - Interval(1.2246467991473532e-16) * t3;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
 static inline void flange_69_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.12) * shapes::cos(v);
     const Interval t2 = Interval(0.12) * shapes::sin(v);
     const Interval t3 = u * t1;
     const Interval t4 = u * t2;
-    const Interval t5 = Interval(-0.06) * (Interval(1.0) - t0) + Interval(0.06) * t0;
+    const Interval t5 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u);
     const Interval t7 = t2 + Interval(0.06);
     Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t7;

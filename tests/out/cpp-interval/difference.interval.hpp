@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::difference::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch drilled_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static inline void drilled_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
@@ -70,22 +72,26 @@ static inline void drilled_4_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.3) * t1 + u * (Interval(0.6) * shapes::cos(v));
-    P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.3) * t2 + u * (Interval(0.6) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void drilled_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.6) * shapes::cos(v);
-    const Interval t2 = Interval(0.6) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.3);
-    Pu[1] = t2 - (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
+    const Interval t2 = Interval(0.6) * shapes::cos(v);
+    const Interval t3 = Interval(0.6) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.3);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -106,18 +112,22 @@ static inline void drilled_5_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
+    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void drilled_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
@@ -142,19 +152,23 @@ static inline void drilled_6_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + Interval(-0.3) * t0;
-    P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
+    P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void drilled_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
     Pu[0] = t0 + Interval(0.3);
-    Pu[1] = t1 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
@@ -178,18 +192,22 @@ static inline void drilled_7_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * (Interval(-0.3) * (Interval(1.0) - t1) + Interval(0.3) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.3) * (Interval(1.0) - y1) + Interval(0.3) * y1);
+    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(0.0);
 }
 static inline void drilled_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.3) * (Interval(1.0) - t2) + Interval(0.3) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.3) * (Interval(1.0) - y2) + Interval(0.3) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.38197186342054884) * (Interval(1.0) - u) - u * t1;
@@ -243,22 +261,26 @@ static inline void drilled_9_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.3) * t1 + u * (Interval(0.6) * shapes::cos(v));
-    P[1] = (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0) * t1 + u * (Interval(0.6) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.3) * t2 + u * (Interval(0.6) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void drilled_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.6) * shapes::cos(v);
-    const Interval t2 = Interval(0.6) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.3);
-    Pu[1] = t2 - (Interval(-0.3) * (Interval(1.0) - t0) + Interval(0.3) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
+    const Interval t2 = Interval(0.6) * shapes::cos(v);
+    const Interval t3 = Interval(0.6) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.3);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.38197186342054884) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -279,18 +301,22 @@ static inline void drilled_10_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
+    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void drilled_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
@@ -315,19 +341,23 @@ static inline void drilled_11_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + Interval(-0.3) * t0;
-    P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * (Interval(0.3) * (Interval(1.0) - t1) + Interval(-0.3) * t1);
+    P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
 static inline void drilled_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
     Pu[0] = t0 + Interval(0.3);
-    Pu[1] = t1 - (Interval(0.3) * (Interval(1.0) - t2) + Interval(-0.3) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
@@ -351,18 +381,22 @@ static inline void drilled_12_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * (Interval(-0.3) * (Interval(1.0) - t1) + Interval(0.3) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.3) * (Interval(1.0) - y1) + Interval(0.3) * y1);
+    P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(1.0);
 }
 static inline void drilled_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.3) * (Interval(1.0) - t2) + Interval(0.3) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.3) * (Interval(1.0) - y2) + Interval(0.3) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.3);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.38197186342054884) * (Interval(1.0) - u) - u * t1;
@@ -445,22 +479,26 @@ static inline void drilled_18_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
-    P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
+    P[1] = t1 * t2 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
 static inline void drilled_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.075);
-    Pu[1] = t2 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.075);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -481,18 +519,22 @@ static inline void drilled_19_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.3);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
 static inline void drilled_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
+    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
@@ -517,19 +559,23 @@ static inline void drilled_20_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + Interval(-0.075) * t0 + Interval(0.3);
-    P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.05);
+    P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
     P[2] = Interval(-0.5);
 }
 static inline void drilled_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
     Pu[0] = t1 + Interval(0.075);
-    Pu[1] = t2 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
@@ -553,18 +599,22 @@ static inline void drilled_21_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * (Interval(-0.075) * (Interval(1.0) - t1) + Interval(0.075) * t1) + Interval(0.3);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
+    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(-0.5);
 }
 static inline void drilled_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
+    const Interval t3 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.09549296585513721) * (Interval(1.0) - u) - u * t2;
@@ -618,22 +668,26 @@ static inline void drilled_23_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
-    P[1] = t1 * (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0) + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
+    P[1] = t1 * t2 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
 static inline void drilled_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.075);
-    Pu[1] = t2 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.075);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.09549296585513721) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -654,18 +708,22 @@ static inline void drilled_24_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.3);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
 static inline void drilled_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
+    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
@@ -690,19 +748,23 @@ static inline void drilled_25_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + Interval(-0.075) * t0 + Interval(0.3);
-    P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * (Interval(0.075) * (Interval(1.0) - t1) + Interval(-0.075) * t1) + Interval(0.05);
+    P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
     P[2] = Interval(1.5);
 }
 static inline void drilled_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
     Pu[0] = t1 + Interval(0.075);
-    Pu[1] = t2 - (Interval(0.075) * (Interval(1.0) - t0) + Interval(-0.075) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
@@ -726,18 +788,22 @@ static inline void drilled_26_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * (Interval(-0.075) * (Interval(1.0) - t1) + Interval(0.075) * t1) + Interval(0.3);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
+    P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(1.5);
 }
 static inline void drilled_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.15) * shapes::cos(v);
     const Interval t2 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.075) * (Interval(1.0) - t0) + Interval(0.075) * t0);
+    const Interval t3 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.075);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.09549296585513721) * (Interval(1.0) - u) - u * t2;

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::import_user::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch pegs_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static inline void pegs_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
@@ -70,22 +72,26 @@ static inline void pegs_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v));
-    P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void pegs_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.2) * shapes::cos(v);
-    const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.1);
-    Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(0.2) * shapes::cos(v);
+    const Interval t3 = Interval(0.2) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.1);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -106,18 +112,22 @@ static inline void pegs_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void pegs_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void pegs_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -142,19 +152,23 @@ static inline void pegs_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void pegs_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0;
-    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void pegs_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
@@ -178,18 +192,22 @@ static inline void pegs_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void pegs_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(-0.1) * (Interval(1.0) - t1) + Interval(0.1) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
 static inline void pegs_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.1) * (Interval(1.0) - t2) + Interval(0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -243,22 +261,26 @@ static inline void pegs_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v));
-    P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void pegs_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.2) * shapes::cos(v);
-    const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.1);
-    Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(0.2) * shapes::cos(v);
+    const Interval t3 = Interval(0.2) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.1);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -279,18 +301,22 @@ static inline void pegs_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void pegs_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void pegs_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -315,19 +341,23 @@ static inline void pegs_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void pegs_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0;
-    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
 static inline void pegs_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
@@ -351,18 +381,22 @@ static inline void pegs_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void pegs_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(-0.1) * (Interval(1.0) - t1) + Interval(0.1) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
 static inline void pegs_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.1) * (Interval(1.0) - t2) + Interval(0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -496,22 +530,26 @@ static inline void pegs_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
-    P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
+    P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.2) * shapes::cos(v);
-    const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.1);
-    Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(0.2) * shapes::cos(v);
+    const Interval t3 = Interval(0.2) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.1);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -537,18 +575,22 @@ static inline void pegs_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape3: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1) + Interval(k[0]);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -578,19 +620,23 @@ static inline void pegs_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape4: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0 + Interval(k[0]);
-    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
@@ -619,18 +665,22 @@ static inline void pegs_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape5: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(-0.1) * (Interval(1.0) - t1) + Interval(0.1) * t1) + Interval(k[0]);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
 static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.1) * (Interval(1.0) - t2) + Interval(0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -694,22 +744,26 @@ static inline void pegs_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.1) * t1 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
-    P[1] = (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0) * t1 + u * (Interval(0.2) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
+    P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.2) * shapes::cos(v);
-    const Interval t2 = Interval(0.2) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.1);
-    Pu[1] = t2 - (Interval(-0.1) * (Interval(1.0) - t0) + Interval(0.1) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
+    const Interval t2 = Interval(0.2) * shapes::cos(v);
+    const Interval t3 = Interval(0.2) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.1);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -735,18 +789,22 @@ static inline void pegs_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape8: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1) + Interval(k[0]);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
@@ -776,19 +834,23 @@ static inline void pegs_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape9: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0 + Interval(k[0]);
-    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * (Interval(0.1) * (Interval(1.0) - t1) + Interval(-0.1) * t1);
+    P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
 static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - (Interval(0.1) * (Interval(1.0) - t2) + Interval(-0.1) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
@@ -817,18 +879,22 @@ static inline void pegs_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape10: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * (Interval(-0.1) * (Interval(1.0) - t1) + Interval(0.1) * t1) + Interval(k[0]);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
+    P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
 static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.1) * (Interval(1.0) - t2) + Interval(0.1) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::intersection::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch rounded_0: y in [-0.5, 0.5], z in [0.0, 1.0]
 static inline void rounded_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::lexical::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)

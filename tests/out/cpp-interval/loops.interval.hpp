@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::loops::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch beads_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static inline void beads_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::nested_csg::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch part_0: y in [-0.6, 0.6], z in [0.0, 0.4]
 static inline void part_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
@@ -254,22 +256,26 @@ static inline void part_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.2) * t1 + u * (Interval(0.4) * shapes::cos(v));
-    P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.2) * t2 + u * (Interval(0.4) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
 static inline void part_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.4) * shapes::cos(v);
-    const Interval t2 = Interval(0.4) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.2);
-    Pu[1] = t2 - (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
+    const Interval t2 = Interval(0.4) * shapes::cos(v);
+    const Interval t3 = Interval(0.4) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.2);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.25464790894703254) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.25464790894703254) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -291,18 +297,22 @@ static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape2: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * (Interval(k[1]) * (Interval(1.0) - t1) + Interval(k[2]) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
+    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
 static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[3]) * (Interval(1.0) - u) - u * t1;
@@ -332,19 +342,23 @@ static inline void part_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape3: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[2]) * (Interval(1.0) - y1) + Interval(k[1]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + Interval(k[1]) * t0;
-    P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * (Interval(k[2]) * (Interval(1.0) - t1) + Interval(k[1]) * t1);
+    P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.1);
 }
 static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[2]) * (Interval(1.0) - y2) + Interval(k[1]) * y2);
     Pu[0] = t0 + Interval(k[2]);
-    Pu[1] = t1 - (Interval(k[2]) * (Interval(1.0) - t2) + Interval(k[1]) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(k[3]) * (Interval(1.0) - u);
@@ -373,18 +387,22 @@ static inline void part_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape4: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * (Interval(k[1]) * (Interval(1.0) - t1) + Interval(k[2]) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
+    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(0.1);
 }
 static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[3]) * (Interval(1.0) - u) - u * t1;
@@ -447,22 +465,26 @@ static inline void part_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.2) * t1 + u * (Interval(0.4) * shapes::cos(v));
-    P[1] = (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0) * t1 + u * (Interval(0.4) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.2) * t2 + u * (Interval(0.4) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.9);
 }
 static inline void part_16_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.4) * shapes::cos(v);
-    const Interval t2 = Interval(0.4) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.2);
-    Pu[1] = t2 - (Interval(-0.2) * (Interval(1.0) - t0) + Interval(0.2) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
+    const Interval t2 = Interval(0.4) * shapes::cos(v);
+    const Interval t3 = Interval(0.4) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.2);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.25464790894703254) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.25464790894703254) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -484,18 +506,22 @@ static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape6: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * (Interval(k[1]) * (Interval(1.0) - t1) + Interval(k[2]) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
+    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(k[3]);
 }
 static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[4]) * (Interval(1.0) - u) - u * t1;
@@ -525,19 +551,23 @@ static inline void part_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape7: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[2]) * (Interval(1.0) - y1) + Interval(k[1]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + Interval(k[1]) * t0;
-    P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * (Interval(k[2]) * (Interval(1.0) - t1) + Interval(k[1]) * t1);
+    P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(k[3]);
 }
 static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[2]) * (Interval(1.0) - y2) + Interval(k[1]) * y2);
     Pu[0] = t0 + Interval(k[2]);
-    Pu[1] = t1 - (Interval(k[2]) * (Interval(1.0) - t2) + Interval(k[1]) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(k[4]) * (Interval(1.0) - u);
@@ -566,18 +596,22 @@ static inline void part_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape8: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * (Interval(k[1]) * (Interval(1.0) - t1) + Interval(k[2]) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
+    P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(k[3]);
 }
 static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(k[1]) * (Interval(1.0) - t2) + Interval(k[2]) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(k[4]) * (Interval(1.0) - u) - u * t1;
@@ -658,22 +692,26 @@ static inline void part_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
-    P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
 static inline void part_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.3) * shapes::cos(v);
-    const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.15);
-    Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(0.3) * shapes::cos(v);
+    const Interval t3 = Interval(0.3) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.15);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void part_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -718,22 +756,26 @@ static inline void part_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
-    P[1] = t1 * (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) + u * (Interval(0.3) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(2.1);
 }
 static inline void part_31_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.3) * shapes::cos(v);
-    const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.15);
-    Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(0.3) * shapes::cos(v);
+    const Interval t3 = Interval(0.3) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.15);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void part_31_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {

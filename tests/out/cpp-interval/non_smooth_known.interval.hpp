@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::non_smooth_known::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch blocks_0: y in [-0.15, 0.15], z in [0.0, 0.35]
 // shape0: the kernels of 4 patches that differ only in the constants k[0..2)

@@ -4,10 +4,12 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
+#include <shapes/taylor.hpp>
 
 namespace shapes_gen::selective_import::iv {
 
 using shapes::Interval;
+using shapes::range;
 
 // patch post_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static inline void post_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
@@ -70,22 +72,26 @@ static inline void post_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
-    P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.15) * t2 + u * (Interval(0.3) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void post_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.3) * shapes::cos(v);
-    const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.15);
-    Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(0.3) * shapes::cos(v);
+    const Interval t3 = Interval(0.3) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.15);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void post_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -106,18 +112,22 @@ static inline void post_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void post_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
+    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void post_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
@@ -142,19 +152,23 @@ static inline void post_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void post_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + Interval(-0.15) * t0;
-    P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
+    P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void post_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
     Pu[0] = t0 + Interval(0.15);
-    Pu[1] = t1 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
@@ -178,18 +192,22 @@ static inline void post_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void post_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * (Interval(-0.15) * (Interval(1.0) - t1) + Interval(0.15) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y1) + Interval(0.15) * y1);
+    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(0.0);
 }
 static inline void post_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.15) * (Interval(1.0) - t2) + Interval(0.15) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.15) * (Interval(1.0) - y2) + Interval(0.15) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.19098593171027442) * (Interval(1.0) - u) - u * t1;
@@ -243,22 +261,26 @@ static inline void post_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(1.0) - u;
-    P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
-    P[1] = (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0) * t1 + u * (Interval(0.3) * shapes::sin(v));
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(1.0) - u;
+    P[0] = Interval(0.15) * t2 + u * (Interval(0.3) * shapes::cos(v));
+    P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void post_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.3) * shapes::cos(v);
-    const Interval t2 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t1 + Interval(-0.15);
-    Pu[1] = t2 - (Interval(-0.15) * (Interval(1.0) - t0) + Interval(0.15) * t0);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t2 = Interval(0.3) * shapes::cos(v);
+    const Interval t3 = Interval(0.3) * shapes::sin(v);
+    Pu[0] = t2 + Interval(-0.15);
+    Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -(u * t3);
+    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
     Pv[2] = Interval(0.0);
 }
 static inline void post_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -279,18 +301,22 @@ static inline void post_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void post_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
+    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
 static inline void post_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
@@ -315,19 +341,23 @@ static inline void post_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void post_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + Interval(-0.15) * t0;
-    P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * (Interval(0.15) * (Interval(1.0) - t1) + Interval(-0.15) * t1);
+    P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
 static inline void post_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
     Pu[0] = t0 + Interval(0.15);
-    Pu[1] = t1 - (Interval(0.15) * (Interval(1.0) - t2) + Interval(-0.15) * t2);
+    Pu[1] = t1 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t1);
     Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
@@ -351,18 +381,22 @@ static inline void post_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void post_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * (Interval(-0.15) * (Interval(1.0) - t1) + Interval(0.15) * t1);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y1) + Interval(0.15) * y1);
+    P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(1.0);
 }
 static inline void post_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const Interval t2 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    Pu[0] = t0 - (Interval(-0.15) * (Interval(1.0) - t2) + Interval(0.15) * t2);
+    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t3 = range(Interval(-0.15) * (Interval(1.0) - y2) + Interval(0.15) * y2);
+    Pu[0] = t0 - t3;
     Pu[1] = t1 + Interval(0.15);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.19098593171027442) * (Interval(1.0) - u) - u * t1;
@@ -485,19 +519,23 @@ static inline void stake_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
-    P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void stake_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
+    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     Pu[0] = t1 + Interval(-0.05);
-    Pu[1] = t2 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
@@ -521,18 +559,22 @@ static inline void stake_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void stake_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1) + Interval(2.0);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
 static inline void stake_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
+    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
@@ -557,19 +599,23 @@ static inline void stake_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void stake_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + Interval(-0.05) * t0 + Interval(2.0);
-    P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1);
+    P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
 static inline void stake_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
     Pu[0] = t1 + Interval(0.05);
-    Pu[1] = t2 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
@@ -593,18 +639,22 @@ static inline void stake_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void stake_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * (Interval(-0.05) * (Interval(1.0) - t1) + Interval(0.05) * t1) + Interval(2.0);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
+    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.0);
 }
 static inline void stake_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
+    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.06366197723675814) * (Interval(1.0) - u) - u * t2;
@@ -658,19 +708,23 @@ static inline void stake_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
-    P[1] = t1 * (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0) + u * (Interval(0.1) * shapes::sin(v));
+    P[1] = t1 * t2 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
 static inline void stake_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
+    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     Pu[0] = t1 + Interval(-0.05);
-    Pu[1] = t2 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
@@ -694,18 +748,22 @@ static inline void stake_10_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void stake_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1) + Interval(2.0);
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
 static inline void stake_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
+    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(-0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
@@ -730,19 +788,23 @@ static inline void stake_11_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void stake_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + Interval(-0.05) * t0 + Interval(2.0);
-    P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * (Interval(0.05) * (Interval(1.0) - t1) + Interval(-0.05) * t1);
+    P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.5);
 }
 static inline void stake_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
+    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
     Pu[0] = t1 + Interval(0.05);
-    Pu[1] = t2 - (Interval(0.05) * (Interval(1.0) - t0) + Interval(-0.05) * t0);
+    Pu[1] = t2 - t3;
     Pu[2] = Interval(0.0);
     Pv[0] = -(u * t2);
     Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
@@ -766,18 +828,22 @@ static inline void stake_12_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void stake_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const Interval t1 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * (Interval(-0.05) * (Interval(1.0) - t1) + Interval(0.05) * t1) + Interval(2.0);
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
+    P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.5);
 }
 static inline void stake_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const Interval t0 = (v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(0.1) * shapes::cos(v);
     const Interval t2 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = t1 - (Interval(-0.05) * (Interval(1.0) - t0) + Interval(0.05) * t0);
+    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
+    Pu[0] = t1 - t3;
     Pu[1] = t2 + Interval(0.05);
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.06366197723675814) * (Interval(1.0) - u) - u * t2;

@@ -1,0 +1,138 @@
+// Centred forms of univariate polynomials, for the generated interval kernels.
+//
+// The natural interval extension of a polynomial in one parameter loses much
+// of its tightness to the dependency problem. A cubic profile segment in
+// Bernstein form, b0 (1-u)^3 + 3 b1 u (1-u)^2 + ..., has every factor enclose
+// its own range over u in [a, b], and the sum carries each control value's
+// magnitude: over a box of width w the enclosure is about sum |b_i| |B_i'| w
+// wide, where the function moves by |p'| w. On the wheel samples the slope of
+// a web segment came out as [0, 0.16] around a true 0.072 over w = 0.023, so
+// boxes had to be split far below the size at which the surfaces are
+// regular.
+//
+// Taylor<N> holds p(m + r) = a_0 + a_1 r + ... + a_N r^N about the midpoint m
+// of the parameter's interval U, with interval coefficients (enclosures of
+// the exact ones) and R = U - m. For a polynomial of degree at most N the
+// expansion is exact (no remainder term), and truncating every intermediate
+// product at degree N changes nothing: truncation is a ring homomorphism onto
+// polynomials modulo r^(N+1), and the result's own degree is at most N. So
+//     p(U) is inside a_0 + a_1 R + a_2 R^2 + ... + a_N R^N,
+// every term enclosed soundly by Interval's operations. Its width is
+// 2 |a_1| rad(U) + O(rad(U)^2): second order, where the natural extension is
+// first order with a much larger constant.
+//
+// The code generator (compiler/back/c_like.cpp, Dialect::taylor) writes every
+// polynomial subexpression of one parameter with degree 2 or more in this
+// type and converts it with range() where a non-polynomial operation or a
+// kernel output uses it. Everything here rounds through Interval, so the
+// including translation unit needs the interval flags and a RoundingGuard,
+// as for interval.hpp.
+#pragma once
+
+#include "shapes/interval.hpp"
+
+namespace shapes {
+
+template <int N> struct Taylor {
+    static_assert(N >= 1, "a Taylor form of degree 0 is a constant");
+    Interval a[N + 1]; // a[k]: the coefficient of r^k
+    Interval r;        // U - m: the range of r
+
+    // The parameter itself over U: m + r.
+    static Taylor seed(Interval u) {
+        Taylor t;
+        const double m = mid(u);
+        t.a[0] = Interval(m);
+        t.a[1] = Interval(1.0);
+        t.r = u - Interval(m);
+        return t;
+    }
+    static Taylor constant(Interval c, Interval r) {
+        Taylor t;
+        t.a[0] = c;
+        t.r = r;
+        return t;
+    }
+};
+
+// p(U): the sum of a_k R^k, each power enclosed by powi (tight for a
+// symmetric R: R^2 is [0, rad^2]).
+template <int N> Interval range(const Taylor<N>& t) {
+    Interval s = t.a[0] + t.a[1] * t.r;
+    for (int k = 2; k <= N; ++k) s += t.a[k] * powi(t.r, k);
+    return s;
+}
+
+template <int N> Taylor<N> operator-(const Taylor<N>& x) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) t.a[k] = -x.a[k];
+    t.r = x.r;
+    return t;
+}
+template <int N> Taylor<N> operator+(const Taylor<N>& x, const Taylor<N>& y) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] + y.a[k];
+    t.r = x.r;
+    return t;
+}
+template <int N> Taylor<N> operator-(const Taylor<N>& x, const Taylor<N>& y) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] - y.a[k];
+    t.r = x.r;
+    return t;
+}
+template <int N> Taylor<N> operator+(const Taylor<N>& x, Interval c) {
+    Taylor<N> t = x;
+    t.a[0] = x.a[0] + c;
+    return t;
+}
+template <int N> Taylor<N> operator+(Interval c, const Taylor<N>& x) {
+    return x + c;
+}
+template <int N> Taylor<N> operator-(const Taylor<N>& x, Interval c) {
+    Taylor<N> t = x;
+    t.a[0] = x.a[0] - c;
+    return t;
+}
+template <int N> Taylor<N> operator-(Interval c, const Taylor<N>& x) {
+    Taylor<N> t = -x;
+    t.a[0] = c - x.a[0];
+    return t;
+}
+// The product truncated at degree N (see the header comment for why that is
+// exact here).
+template <int N> Taylor<N> operator*(const Taylor<N>& x, const Taylor<N>& y) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) {
+        Interval s = x.a[0] * y.a[k];
+        for (int i = 1; i <= k; ++i) s += x.a[i] * y.a[k - i];
+        t.a[k] = s;
+    }
+    t.r = x.r;
+    return t;
+}
+template <int N> Taylor<N> operator*(Interval c, const Taylor<N>& x) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) t.a[k] = c * x.a[k];
+    t.r = x.r;
+    return t;
+}
+template <int N> Taylor<N> operator*(const Taylor<N>& x, Interval c) {
+    return c * x;
+}
+// Division by a constant (x / 2): each coefficient.
+template <int N> Taylor<N> operator/(const Taylor<N>& x, Interval c) {
+    Taylor<N> t;
+    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] / c;
+    t.r = x.r;
+    return t;
+}
+// x^k for k >= 0, by repeated products.
+template <int N> Taylor<N> powi(const Taylor<N>& x, int k) {
+    if (k == 0) return Taylor<N>::constant(Interval(1.0), x.r);
+    Taylor<N> t = x;
+    for (int i = 1; i < k; ++i) t = t * x;
+    return t;
+}
+
+} // namespace shapes
