@@ -124,9 +124,12 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* alon
         if (s > best_s) best_s = s, best = j;
         if (e[j] > widest_e) widest_e = e[j], widest = j;
     }
-    // But not into slabs: a side 8 times longer (in 3D) than the chosen one
+    // But not into slabs: a side 4 times longer (in 3D) than the chosen one
     // dominates F's enclosure and keeps conditions 5 and 6 from holding.
-    if (widest_e > 8 * e[best]) return widest;
+    // (8 before the interval code's centred forms; with them 4 visits 34 471
+    // boxes instead of 57 621 on wheel2's groove pair, with the same regions
+    // on every sample.)
+    if (widest_e > 4 * e[best]) return widest;
     return best;
 }
 
