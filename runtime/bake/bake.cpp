@@ -241,12 +241,15 @@ Result bake(const Module& module, const Options& options) {
                 for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c.p[i]);
             hulls[p] = h;
         }
-        std::vector<std::pair<int, std::vector<Box>>> seeded;
+        // The seeds of pair k, appended to `seeds` when it is given; returns
+        // whether there is one, and their hull. Only the hull is kept for
+        // every pair: the seeds themselves are needed only by a second
+        // attempt, and kept for every pair they were most of stage 1's time
+        // (allocation and first touch of up to 64 x 64 boxes per pair).
         std::vector<const Cell*> ca, cb;
-        for (int k : pairs) {
+        auto seeds_of = [&](int k, Box& seed_hull, std::vector<Box>* seeds) {
             const auto& ha = hulls[module.pairs[k].a];
             const auto& hb = hulls[module.pairs[k].b];
-            std::vector<Box> seeds;
             ca.clear();
             cb.clear();
             if (overlap(ha, hb)) {
@@ -255,25 +258,35 @@ Result bake(const Module& module, const Options& options) {
                 for (const Cell& y : cells[module.pairs[k].b])
                     if (overlap(ha, y.p)) cb.push_back(&y);
             }
+            bool any = false;
             for (const Cell* x : ca)
                 for (const Cell* y : cb)
-                    if (overlap(x->p, y->p)) seeds.push_back({x->u, x->v, y->u, y->v});
-            if (seeds.empty())
-                ++st.pairs_culled;
+                    if (overlap(x->p, y->p)) {
+                        const Box b{x->u, x->v, y->u, y->v};
+                        if (seeds) seeds->push_back(b);
+                        if (!any) seed_hull = b;
+                        for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
+                        any = true;
+                    }
+            return any;
+        };
+        std::vector<std::pair<int, Box>> seeded;
+        for (int k : pairs) {
+            Box seed_hull;
+            if (seeds_of(k, seed_hull, nullptr))
+                seeded.push_back({k, seed_hull});
             else
-                seeded.push_back({k, std::move(seeds)});
+                ++st.pairs_culled;
         }
         st.t_cull_s = seconds_since(t0);
         // Stages 2-3 per pair.
         const auto t1 = Clock::now();
         std::vector<PairWork> works;
         std::vector<std::unique_ptr<PairBaker>> bakers;
-        for (auto& [k, seeds] : seeded) {
+        for (const auto& [k, seed_hull] : seeded) {
             const auto t_pair = Clock::now();
             const uint64_t visited_before = st.boxes_visited;
-            Box seed_hull = seeds[0];
-            for (const Box& b : seeds)
-                for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
+            std::vector<Box> seeds;
             auto pb = std::make_unique<PairBaker>(module, options, k, fscale, st, out.unresolved);
             PairWork w;
             bool ok = false;
@@ -293,6 +306,10 @@ Result bake(const Module& module, const Options& options) {
                 // attempt, the second starts from the cells; later ones from
                 // the whole domain, with other split points.
                 const std::vector<Box> whole{pb->domain()};
+                if (attempt == 1) {
+                    Box h;
+                    seeds_of(k, h, &seeds);
+                }
                 const std::vector<Box> start = attempt == 0   ? std::vector<Box>{seed_hull}
                                                : attempt == 1 ? seeds
                                                               : whole;
