@@ -437,6 +437,8 @@ int bake(const BakeRequest& rq) {
         run.insert(run.end(), {"--max-conv-depth", std::to_string(rq.max_conv_depth)});
     if (rq.max_proof_depth > 0)
         run.insert(run.end(), {"--max-proof-depth", std::to_string(rq.max_proof_depth)});
+    if (rq.conv_refine >= 0)
+        run.insert(run.end(), {"--conv-refine", std::to_string(rq.conv_refine)});
     if (rq.time_limit > 0) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.17g", rq.time_limit);

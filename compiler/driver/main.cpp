@@ -121,6 +121,10 @@ int main(int argc, char** argv) {
                      "pieces (2^N) one start point's proof may use: fewer stored regions, more "
                      "bake time (default 16)")
         ->check(CLI::PositiveNumber);
+    bake->add_option("--conv-refine", bake_rq.conv_refine,
+                     "bisection steps that lengthen each convergence region: fewer stored "
+                     "regions, more bake time (default 2)")
+        ->check(CLI::Range(0, 16));
     bake->add_option("--time-limit", bake_rq.time_limit,
                      "seconds each stage of one pair may take (default 20)")
         ->check(CLI::PositiveNumber);

@@ -473,7 +473,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
                              a);
             return false;
         }
-        for (int it = 0; it < 4 && bad - good > 0.02 * total; ++it) {
+        for (int it = 0; it < o_.conv_refinements && bad - good > 0.02 * total; ++it) {
             const double len = 0.5 * good + 0.5 * bad;
             if (attempt(a + len, s))
                 good = len, good_s = s;

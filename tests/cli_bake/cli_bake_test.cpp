@@ -203,6 +203,32 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     EXPECT_TRUE(tangency);
 }
 
+// --conv-refine reaches the bake: on wheel2's groove (a circle that one
+// start point covers only in part, so each circle needs many convergence
+// regions) no refinement stores more regions than the default, and both are
+// certified on every sampled parameter value. Out of range is refused.
+TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
+    const std::string model = (models / "groove.shape").string();
+    auto conv_regions = [&](const std::vector<std::string>& extra) -> size_t {
+        const std::string obj = path("groove.shobj");
+        std::vector<std::string> args{"bake", model, "-o", obj, "--verify", "20000", "--quiet"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        Outcome r = shapes(args);
+        EXPECT_EQ(r.status, 0) << r.out << r.err;
+        EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
+        shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+        EXPECT_TRUE(loaded) << loaded.error().to_string();
+        return loaded ? loaded->object.curves.conv.size() : 0;
+    };
+    const size_t none = conv_regions({"--conv-refine", "0"});
+    const size_t standard = conv_regions({});
+    EXPECT_GT(none, standard);
+    EXPECT_GT(standard, 0u);
+    Outcome r = shapes({"bake", model, "-o", path("x.shobj"), "--conv-refine", "17"});
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.err.find("--conv-refine"), std::string::npos) << r.err;
+}
+
 TEST_F(CliBake, SeveralObjectsGetOneFileEach) {
     const std::string model = (models / "two_objects.shape").string();
     Outcome r = shapes({"bake", model, "-o", path("two.shobj"), "--json", path("two.json"),

@@ -97,6 +97,13 @@ struct Options {
     // the same regions on speaker, wheel0 and wheel1; below 12 the regions
     // multiply, wheel1's 3.3x at depth 8).
     int max_proof_depth = 16;
+    // After the first proven length of a convergence region, bisection
+    // steps between it and the shortest failed one that lengthen the region
+    // (each a whole proof attempt). Measured at 1144ec7+ on the samples
+    // (bench/bake/README.md): 0, 1, 2, 3, 4 steps store the same regions on
+    // speaker, wheel0, wheel1 and the tire, and 321, 317, 316, 316, 316 on
+    // wheel2; the speaker's t_conv is 0.020, 0.024, 0.034, 0.045, 0.059 s.
+    int conv_refinements = 2;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
     double pair_time_limit_s = 20.0;

@@ -33,10 +33,15 @@
 
 namespace shapes {
 
+// The coefficients above d are [0, 0] (Interval's default), and the
+// operations loop only up to d: the factors of a Bernstein product, (1 - u)
+// and u, are of degree 1, and their products then cost a fraction of the
+// full (N + 1)(N + 2) / 2 coefficient products.
 template <int N> struct Taylor {
     static_assert(N >= 1, "a Taylor form of degree 0 is a constant");
     Interval a[N + 1]; // a[k]: the coefficient of r^k
     Interval r;        // U - m: the range of r
+    int d = 0;         // a bound on the degree: a[k] = 0 for k > d
 
     // The parameter itself over U: m + r.
     static Taylor seed(Interval u) {
@@ -45,6 +50,7 @@ template <int N> struct Taylor {
         t.a[0] = Interval(m);
         t.a[1] = Interval(1.0);
         t.r = u - Interval(m);
+        t.d = 1;
         return t;
     }
     static Taylor constant(Interval c, Interval r) {
@@ -59,25 +65,28 @@ template <int N> struct Taylor {
 // symmetric R: R^2 is [0, rad^2]).
 template <int N> Interval range(const Taylor<N>& t) {
     Interval s = t.a[0] + t.a[1] * t.r;
-    for (int k = 2; k <= N; ++k) s += t.a[k] * powi(t.r, k);
+    for (int k = 2; k <= t.d; ++k) s += t.a[k] * powi(t.r, k);
     return s;
 }
 
 template <int N> Taylor<N> operator-(const Taylor<N>& x) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) t.a[k] = -x.a[k];
+    for (int k = 0; k <= x.d; ++k) t.a[k] = -x.a[k];
     t.r = x.r;
+    t.d = x.d;
     return t;
 }
 template <int N> Taylor<N> operator+(const Taylor<N>& x, const Taylor<N>& y) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] + y.a[k];
+    t.d = x.d > y.d ? x.d : y.d;
+    for (int k = 0; k <= t.d; ++k) t.a[k] = x.a[k] + y.a[k];
     t.r = x.r;
     return t;
 }
 template <int N> Taylor<N> operator-(const Taylor<N>& x, const Taylor<N>& y) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] - y.a[k];
+    t.d = x.d > y.d ? x.d : y.d;
+    for (int k = 0; k <= t.d; ++k) t.a[k] = x.a[k] - y.a[k];
     t.r = x.r;
     return t;
 }
@@ -103,9 +112,12 @@ template <int N> Taylor<N> operator-(Interval c, const Taylor<N>& x) {
 // exact here).
 template <int N> Taylor<N> operator*(const Taylor<N>& x, const Taylor<N>& y) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) {
-        Interval s = x.a[0] * y.a[k];
-        for (int i = 1; i <= k; ++i) s += x.a[i] * y.a[k - i];
+    t.d = x.d + y.d < N ? x.d + y.d : N;
+    for (int k = 0; k <= t.d; ++k) {
+        // a_k = sum of x_i y_(k-i) over i <= x.d, k - i <= y.d.
+        const int lo = k - y.d > 0 ? k - y.d : 0, hi = k < x.d ? k : x.d;
+        Interval s = x.a[lo] * y.a[k - lo];
+        for (int i = lo + 1; i <= hi; ++i) s += x.a[i] * y.a[k - i];
         t.a[k] = s;
     }
     t.r = x.r;
@@ -113,8 +125,9 @@ template <int N> Taylor<N> operator*(const Taylor<N>& x, const Taylor<N>& y) {
 }
 template <int N> Taylor<N> operator*(Interval c, const Taylor<N>& x) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) t.a[k] = c * x.a[k];
+    for (int k = 0; k <= x.d; ++k) t.a[k] = c * x.a[k];
     t.r = x.r;
+    t.d = x.d;
     return t;
 }
 template <int N> Taylor<N> operator*(const Taylor<N>& x, Interval c) {
@@ -123,8 +136,9 @@ template <int N> Taylor<N> operator*(const Taylor<N>& x, Interval c) {
 // Division by a constant (x / 2): each coefficient.
 template <int N> Taylor<N> operator/(const Taylor<N>& x, Interval c) {
     Taylor<N> t;
-    for (int k = 0; k <= N; ++k) t.a[k] = x.a[k] / c;
+    for (int k = 0; k <= x.d; ++k) t.a[k] = x.a[k] / c;
     t.r = x.r;
+    t.d = x.d;
     return t;
 }
 // x^k for k >= 0, by repeated products.
