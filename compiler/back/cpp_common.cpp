@@ -77,9 +77,13 @@ struct KernelSig {
     std::string args;   // their names, for forwarding
 };
 
-std::vector<KernelSig> signatures(const ir::PatchPlan& pp, const std::string& T, bool with_normal) {
-    std::vector<KernelSig> sigs{{"_eval", T + " P[3]", "P"},
-                                {"_d1", T + " Pu[3], " + T + " Pv[3]", "Pu, Pv"}};
+std::vector<KernelSig> signatures(const ir::PatchPlan& pp, const std::string& T, bool with_normal,
+                                  bool fused_d1) {
+    std::vector<KernelSig> sigs{{"_eval", T + " P[3]", "P"}};
+    if (fused_d1)
+        sigs.push_back({"_ed1", T + " P[3], " + T + " Pu[3], " + T + " Pv[3]", "P, Pu, Pv"});
+    else
+        sigs.push_back({"_d1", T + " Pu[3], " + T + " Pv[3]", "Pu, Pv"});
     if (with_normal) sigs.push_back({"_normal", T + " N[3]", "N"});
     if (pp.second)
         sigs.push_back({"_d2", T + " Puu[3], " + T + " Puv[3], " + T + " Pvv[3]", "Puu, Puv, Pvv"});
@@ -88,8 +92,8 @@ std::vector<KernelSig> signatures(const ir::PatchPlan& pp, const std::string& T,
 
 std::vector<KernelOutput> outputs_of(const ir::PatchPlan& pp, const std::string& which) {
     std::vector<KernelOutput> outs;
-    if (which == "_eval") add3(outs, "P", pp.position);
-    if (which == "_d1") {
+    if (which == "_eval" || which == "_ed1") add3(outs, "P", pp.position);
+    if (which == "_d1" || which == "_ed1") {
         add3(outs, "Pu", pp.du);
         add3(outs, "Pv", pp.dv);
     }
@@ -117,7 +121,7 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
        << (patch.u.periodic ? " periodic" : "") << ", " << patch.v.name << " in ["
        << double_literal(patch.v.lo) << ", " << double_literal(patch.v.hi) << "]"
        << (patch.v.periodic ? " periodic" : "") << "\n";
-    const std::vector<KernelSig> sigs = signatures(pp, T, with_normal);
+    const std::vector<KernelSig> sigs = signatures(pp, T, with_normal, fl.fused_d1);
     if (pp.tmpl < 0) {
         for (const KernelSig& sig : sigs)
             lines += kernel(os, cx, fl, patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
@@ -174,12 +178,16 @@ void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlav
        << " J[3][4]) {\n"
        << fl.prefix << "    " << T << " A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];\n"
        << "    const auto& a = patches[pairs[k].a];\n"
-       << "    const auto& b = patches[pairs[k].b];\n"
-       << "    a.eval(u[0], u[1], A);\n"
-       << "    a.d1(u[0], u[1], Au, Av);\n"
-       << "    b.eval(u[2], u[3], B);\n"
-       << "    b.d1(u[2], u[3], Bu, Bv);\n"
-       << "    for (int i = 0; i < 3; ++i) {\n"
+       << "    const auto& b = patches[pairs[k].b];\n";
+    if (fl.fused_d1)
+        os << "    a.ed1(u[0], u[1], A, Au, Av);\n"
+           << "    b.ed1(u[2], u[3], B, Bu, Bv);\n";
+    else
+        os << "    a.eval(u[0], u[1], A);\n"
+           << "    a.d1(u[0], u[1], Au, Av);\n"
+           << "    b.eval(u[2], u[3], B);\n"
+           << "    b.d1(u[2], u[3], Bu, Bv);\n";
+    os << "    for (int i = 0; i < 3; ++i) {\n"
        << "        F[i] = A[i] - B[i];\n"
        << "        J[i][0] = Au[i];\n"
        << "        J[i][1] = Av[i];\n"

@@ -19,6 +19,11 @@ struct CppFlavour {
     std::string prefix; // statements opening every public kernel (e.g. a rounding guard)
     // The expression for template parameter j read from `const double* k`.
     std::function<std::string(int)> param_ref;
+    // The first derivatives in one kernel with the position, <name>_ed1(u, v,
+    // P, Pu, Pv), instead of <name>_d1: they share most of their work (the
+    // interval code's centred forms above all), and the pair Jacobian always
+    // wants both.
+    bool fused_d1 = false;
 };
 
 // Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code

@@ -42,6 +42,7 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
        << "::iv {\n\nusing shapes::Interval;\nusing shapes::range;\n";
     CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n",
                   [](int j) { return "Interval(k[" + std::to_string(j) + "])"; }};
+    fl.fused_d1 = true;
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.kernel == pp.patch && pp.second)
             e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
@@ -50,7 +51,7 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
           "struct PatchInfo {\n"
           "    const char* name;\n"
           "    void (*eval)(const Interval&, const Interval&, Interval*);\n"
-          "    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);\n"
+          "    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);\n"
           "    void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);\n"
           "};\n"
           "static constexpr PatchInfo patches[] = {\n";
@@ -58,7 +59,7 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
         const std::string& n = cx.scene.patches[pp.patch].name;
         const std::string& k = cx.scene.patches[pp.kernel].name; // the shared kernels
         if (pp.in_pair)
-            os << "    {\"" << n << "\", " << k << "_eval, " << k << "_d1, " << k << "_d2},\n";
+            os << "    {\"" << n << "\", " << k << "_eval, " << k << "_ed1, " << k << "_d2},\n";
         else
             os << "    {\"" << n << "\", nullptr, nullptr, nullptr},\n";
     }

@@ -57,9 +57,9 @@ TEST(Interval, BoxesContainPointResults) {
                 return Interval(a, a + w);
             };
             Interval U = side(pp.u_lo, pp.u_hi), V = side(pp.v_lo, pp.v_hi);
-            Interval P[3], Pu[3], Pv[3], Puu[3], Puv[3], Pvv[3];
+            Interval P[3], Pe[3], Pu[3], Pv[3], Puu[3], Puv[3], Pvv[3];
             ip.eval(U, V, P);
-            ip.d1(U, V, Pu, Pv);
+            ip.ed1(U, V, Pe, Pu, Pv); // the position again, with the first derivatives
             ip.d2(U, V, Puu, Puv, Pvv);
             for (int s = 0; s < 3; ++s, ++points) {
                 double u = U.lo + (U.hi - U.lo) * unit(rng), v = V.lo + (V.hi - V.lo) * unit(rng);
@@ -74,9 +74,10 @@ TEST(Interval, BoxesContainPointResults) {
                     const double* point;
                     const std::array<shapes::ir::NodeId, 3>* node;
                     const char* what;
-                } checks[] = {{P, p, &nodes.position, "P"},  {Pu, pu, &nodes.du, "Pu"},
-                              {Pv, pv, &nodes.dv, "Pv"},     {Puu, puu, &nodes.duu, "Puu"},
-                              {Puv, puv, &nodes.duv, "Puv"}, {Pvv, pvv, &nodes.dvv, "Pvv"}};
+                } checks[] = {{P, p, &nodes.position, "P"},  {Pe, p, &nodes.position, "P of ed1"},
+                              {Pu, pu, &nodes.du, "Pu"},     {Pv, pv, &nodes.dv, "Pv"},
+                              {Puu, puu, &nodes.duu, "Puu"}, {Puv, puv, &nodes.duv, "Puv"},
+                              {Pvv, pvv, &nodes.dvv, "Pvv"}};
                 for (const Check& c : checks)
                     for (int k = 0; k < 3; ++k) {
                         if (shapes::contains(c.box[k], c.point[k])) continue;

@@ -19,17 +19,22 @@ static inline void row_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.3) * shapes::cos(u) + Interval(2.0);
 }
-static inline void row_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void row_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.3) * shapes::sin(u);
-    const Interval t3 = Interval(0.3) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.3) * shapes::cos(u);
+    P[0] = t3;
+    P[1] = t4;
+    P[2] = t5 + Interval(2.0);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void row_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -60,17 +65,22 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.3) * shapes::cos(u) + Interval(2.0);
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.3) * shapes::sin(u);
-    const Interval t3 = Interval(0.3) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.3) * shapes::cos(u);
+    P[0] = t3 + Interval(k[0]);
+    P[1] = t4;
+    P[2] = t5 + Interval(2.0);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -93,13 +103,13 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double row_1_k[] = {0.7};
 static inline void row_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_1_k); }
-static inline void row_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_1_k); }
+static inline void row_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, row_1_k); }
 static inline void row_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_1_k); }
 
 // patch row_2: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double row_2_k[] = {1.4};
 static inline void row_2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, row_2_k); }
-static inline void row_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, row_2_k); }
+static inline void row_2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, row_2_k); }
 static inline void row_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, row_2_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -107,14 +117,14 @@ static inline void row_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]]
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
     {"part_0", nullptr, nullptr, nullptr},
-    {"row_0", row_0_eval, row_0_d1, row_0_d2},
-    {"row_1", row_1_eval, row_1_d1, row_1_d2},
-    {"row_2", row_2_eval, row_2_d1, row_2_d2},
+    {"row_0", row_0_eval, row_0_ed1, row_0_d2},
+    {"row_1", row_1_eval, row_1_ed1, row_1_d2},
+    {"row_2", row_2_eval, row_2_ed1, row_2_d2},
 };
 static constexpr int patch_count = 4;
 
@@ -143,10 +153,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -18,10 +18,15 @@ static inline void flange_0_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = shapes::sin(u);
     P[2] = v;
 }
-static inline void flange_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -shapes::sin(u);
-    Pu[1] = shapes::cos(u);
+    const Interval t0 = shapes::cos(u);
+    const Interval t1 = shapes::sin(u);
+    P[0] = t0;
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.0);
     Pv[1] = Interval(0.0);
@@ -47,8 +52,11 @@ static inline void flange_4_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void flange_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -80,18 +88,24 @@ static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = t1 * t2 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
-static inline void flange_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = shapes::cos(v);
     const Interval t3 = shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.5) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
     Pu[0] = t2 + Interval(-0.5);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.6366197723675814) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -120,18 +134,24 @@ static inline void flange_6_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.0);
 }
-static inline void flange_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.5) * t2 + t4;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.6366197723675814) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -160,18 +180,24 @@ static inline void flange_7_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = u * shapes::sin(v) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void flange_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
+    P[0] = t3 + Interval(-0.5) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.0);
     Pu[0] = t0 + Interval(0.5);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.6366197723675814) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -200,18 +226,24 @@ static inline void flange_8_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.0);
 }
-static inline void flange_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.5) * (Interval(1.0) - y2) + Interval(0.5) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.5) * (Interval(1.0) - y5) + Interval(0.5) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.5) * t2;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.5);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.6366197723675814) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.6366197723675814) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -236,8 +268,11 @@ static inline void flange_9_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = v;
     P[2] = Interval(0.2);
 }
-static inline void flange_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.2);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -269,18 +304,24 @@ static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = t1 * t2 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
-static inline void flange_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = shapes::cos(v);
     const Interval t3 = shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.5) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.2);
     Pu[0] = t2 + Interval(-0.5);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.6366197723675814) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -309,18 +350,24 @@ static inline void flange_11_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
     P[2] = Interval(0.2);
 }
-static inline void flange_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.5) * t2 + t4;
+    P[2] = Interval(0.2);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.5);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.6366197723675814) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.6366197723675814) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -349,18 +396,24 @@ static inline void flange_12_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * shapes::sin(v) + t0 * t2;
     P[2] = Interval(0.2);
 }
-static inline void flange_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.5) * (Interval(1.0) - y2) + Interval(-0.5) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
+    P[0] = t3 + Interval(-0.5) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.2);
     Pu[0] = t0 + Interval(0.5);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.6366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.6366197723675814) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -389,18 +442,24 @@ static inline void flange_13_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
     P[2] = Interval(0.2);
 }
-static inline void flange_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.5) * (Interval(1.0) - y2) + Interval(0.5) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.5) * (Interval(1.0) - y5) + Interval(0.5) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.5) * t2;
+    P[2] = Interval(0.2);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.5);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.6366197723675814) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.6366197723675814) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -425,10 +484,15 @@ static inline void flange_14_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.12) * shapes::sin(u);
     P[2] = v + Interval(-0.2);
 }
-static inline void flange_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.12) * shapes::sin(u));
-    Pu[1] = Interval(0.12) * shapes::cos(u);
+    const Interval t0 = Interval(0.12) * shapes::cos(u);
+    const Interval t1 = Interval(0.12) * shapes::sin(u);
+    P[0] = t0 + Interval(0.6);
+    P[1] = t1;
+    P[2] = v + Interval(-0.2);
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -454,8 +518,11 @@ static inline void flange_18_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = Interval(-0.2);
 }
-static inline void flange_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_18_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(0.6);
+    P[1] = v;
+    P[2] = Interval(-0.2);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -487,18 +554,24 @@ static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
-static inline void flange_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.06);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.06) * t1 + t5 + Interval(0.6);
+    P[1] = t1 * t2 + t6;
+    P[2] = Interval(-0.2);
+    Pu[0] = t3 + Interval(-0.06);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.07639437268410976) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -527,18 +600,24 @@ static inline void flange_20_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(-0.2);
 }
-static inline void flange_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.06);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.6);
+    P[1] = Interval(0.06) * t0 + t5;
+    P[2] = Interval(-0.2);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.06);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.07639437268410976) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -567,18 +646,24 @@ static inline void flange_21_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(-0.2);
 }
-static inline void flange_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    Pu[0] = t1 + Interval(0.06);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    P[1] = t5 + t0 * t6;
+    P[2] = Interval(-0.2);
+    Pu[0] = t2 + Interval(0.06);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.07639437268410976) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -607,18 +692,24 @@ static inline void flange_22_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(-0.2);
 }
-static inline void flange_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.06);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.6);
+    P[1] = t5 + Interval(-0.06) * t0;
+    P[2] = Interval(-0.2);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.06);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.07639437268410976) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -643,8 +734,11 @@ static inline void flange_23_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_23_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(0.6);
+    P[1] = v;
+    P[2] = Interval(0.39999999999999997);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -676,18 +770,24 @@ static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_24_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.06);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.06) * t1 + t5 + Interval(0.6);
+    P[1] = t1 * t2 + t6;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t3 + Interval(-0.06);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.07639437268410976) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -716,18 +816,24 @@ static inline void flange_25_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.06);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.6);
+    P[1] = Interval(0.06) * t0 + t5;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.06);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.07639437268410976) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -756,18 +862,24 @@ static inline void flange_26_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    Pu[0] = t1 + Interval(0.06);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    P[0] = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    P[1] = t5 + t0 * t6;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t2 + Interval(0.06);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.07639437268410976) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -796,18 +908,24 @@ static inline void flange_27_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.06);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.6);
+    P[1] = t5 + Interval(-0.06) * t0;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.06);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.07639437268410976) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -835,12 +953,18 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[2]) * t0 + Interval(k[3]) * t1;
     P[2] = v + Interval(-0.2);
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(u);
     const Interval t1 = shapes::sin(u);
-    Pu[0] = -(Interval(k[2]) * t1) - Interval(k[1]) * t0;
-    Pu[1] = Interval(k[2]) * t0 - Interval(k[1]) * t1;
+    const Interval t2 = Interval(0.12) * t0 + Interval(0.6);
+    const Interval t3 = Interval(k[2]) * t1;
+    const Interval t4 = Interval(k[1]) * t1;
+    P[0] = Interval(k[0]) * t2 - t4;
+    P[1] = t3 + Interval(k[3]) * t2;
+    P[2] = v + Interval(-0.2);
+    Pu[0] = -t3 - Interval(k[1]) * t0;
+    Pu[1] = Interval(k[2]) * t0 - t4;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -862,7 +986,7 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_28_k[] = {0.5000000000000001, 0.10392304845413262, 0.06000000000000001, 0.8660254037844386};
 static inline void flange_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_28_k); }
-static inline void flange_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
+static inline void flange_28_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, flange_28_k); }
 static inline void flange_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
 
 // patch flange_32: x in [-0.06, 0.06], y in [-0.06, 0.06]
@@ -874,8 +998,12 @@ static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
     P[2] = Interval(k[1]);
 }
-static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = Interval(0.5000000000000001) * t0 - Interval(k[0]) * v;
+    P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
+    P[2] = Interval(k[1]);
     Pu[0] = Interval(0.5000000000000001);
     Pu[1] = Interval(k[0]);
     Pu[2] = Interval(0.0);
@@ -897,7 +1025,7 @@ static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_32_k[] = {0.8660254037844386, -0.2, -0.8660254037844386, -1.0};
 static inline void flange_32_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_32_k); }
-static inline void flange_32_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
+static inline void flange_32_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, flange_32_k); }
 static inline void flange_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -914,22 +1042,29 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
-static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    const Interval t4 = u * t3;
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = t3 - t1;
-    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    const Interval t7 = t1 * t2 + t6;
+    const Interval t8 = Interval(0.06) * t1 + t5 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = t4 - t2;
+    const Interval t11 = t5 + Interval(0.07639437268410976) * t1;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(-0.2);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t4) - Interval(k[1]) * t7;
-    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t4;
+    Pv[0] = -(Interval(k[0]) * t6) - Interval(k[1]) * t11;
+    Pv[1] = Interval(k[0]) * t11 - Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -951,7 +1086,7 @@ static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_33_k); }
-static inline void flange_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
+static inline void flange_33_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, flange_33_k); }
 static inline void flange_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -968,22 +1103,29 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
-static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 - t4;
-    const Interval t6 = t2 + Interval(-0.06);
-    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = Interval(0.06) * t0 + t5;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t2 - t6;
+    const Interval t10 = t3 + Interval(-0.06);
+    const Interval t11 = Interval(-0.07639437268410976) * t0 - t5;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(-0.2);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
+    Pv[0] = Interval(k[0]) * t11 - Interval(k[1]) * t4;
+    Pv[1] = Interval(k[0]) * t4 + Interval(k[1]) * t11;
     Pv[2] = Interval(0.0);
 }
 static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1005,7 +1147,7 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_34_k); }
-static inline void flange_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
+static inline void flange_34_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, flange_34_k); }
 static inline void flange_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -1022,22 +1164,29 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
-static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 + Interval(0.06);
-    const Interval t6 = t2 - t4;
-    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = t5 + t0 * t6;
+    const Interval t8 = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    const Interval t9 = t2 + Interval(0.06);
+    const Interval t10 = t3 - t6;
+    const Interval t11 = t4 + Interval(-0.07639437268410976) * t0;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(-0.2);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t7;
-    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t5) - Interval(k[1]) * t11;
+    Pv[1] = Interval(k[0]) * t11 - Interval(k[1]) * t5;
     Pv[2] = Interval(0.0);
 }
 static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1059,7 +1208,7 @@ static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_35_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_35_k); }
-static inline void flange_35_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
+static inline void flange_35_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, flange_35_k); }
 static inline void flange_35_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -1076,22 +1225,29 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(-0.2);
 }
-static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
-    const Interval t4 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t5 = t1 - t4;
-    const Interval t6 = t2 + Interval(0.06);
-    const Interval t7 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t7 = t5 + Interval(-0.06) * t0;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t2 - t6;
+    const Interval t10 = t3 + Interval(0.06);
+    const Interval t11 = Interval(0.07639437268410976) * t0 - t5;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(-0.2);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
+    Pv[0] = Interval(k[0]) * t11 - Interval(k[1]) * t4;
+    Pv[1] = Interval(k[0]) * t4 + Interval(k[1]) * t11;
     Pv[2] = Interval(0.0);
 }
 static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1113,7 +1269,7 @@ static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_36_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_36_k); }
-static inline void flange_36_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
+static inline void flange_36_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, flange_36_k); }
 static inline void flange_36_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
 
 // patch flange_37: x in [-0.06, 0.06], y in [-0.06, 0.06]
@@ -1125,8 +1281,12 @@ static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
     P[2] = Interval(k[1]);
 }
-static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = Interval(0.5000000000000001) * t0 - Interval(k[0]) * v;
+    P[1] = Interval(0.5000000000000001) * v + Interval(k[0]) * t0;
+    P[2] = Interval(k[1]);
     Pu[0] = Interval(0.5000000000000001);
     Pu[1] = Interval(k[0]);
     Pu[2] = Interval(0.0);
@@ -1148,7 +1308,7 @@ static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_37_k[] = {0.8660254037844386, 0.39999999999999997, -0.8660254037844386, 1.0};
 static inline void flange_37_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_37_k); }
-static inline void flange_37_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
+static inline void flange_37_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, flange_37_k); }
 static inline void flange_37_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -1165,22 +1325,29 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
-static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    const Interval t4 = u * t3;
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = t3 - t1;
-    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    const Interval t7 = t1 * t2 + t6;
+    const Interval t8 = Interval(0.06) * t1 + t5 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = t4 - t2;
+    const Interval t11 = t5 + Interval(0.07639437268410976) * t1;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(k[2]);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t4) - Interval(k[1]) * t7;
-    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t4;
+    Pv[0] = -(Interval(k[0]) * t6) - Interval(k[1]) * t11;
+    Pv[1] = Interval(k[0]) * t11 - Interval(k[1]) * t6;
     Pv[2] = Interval(0.0);
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1202,7 +1369,7 @@ static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_38_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_38_k); }
-static inline void flange_38_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
+static inline void flange_38_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, flange_38_k); }
 static inline void flange_38_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -1219,22 +1386,29 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
-static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 - t4;
-    const Interval t6 = t2 + Interval(-0.06);
-    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = Interval(0.06) * t0 + t5;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t2 - t6;
+    const Interval t10 = t3 + Interval(-0.06);
+    const Interval t11 = Interval(-0.07639437268410976) * t0 - t5;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(k[2]);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
+    Pv[0] = Interval(k[0]) * t11 - Interval(k[1]) * t4;
+    Pv[1] = Interval(k[0]) * t4 + Interval(k[1]) * t11;
     Pv[2] = Interval(0.0);
 }
 static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1256,7 +1430,7 @@ static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_39_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_39_k); }
-static inline void flange_39_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
+static inline void flange_39_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, flange_39_k); }
 static inline void flange_39_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -1273,22 +1447,29 @@ static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
-static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 + Interval(0.06);
-    const Interval t6 = t2 - t4;
-    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = t5 + t0 * t6;
+    const Interval t8 = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    const Interval t9 = t2 + Interval(0.06);
+    const Interval t10 = t3 - t6;
+    const Interval t11 = t4 + Interval(-0.07639437268410976) * t0;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(k[2]);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(Interval(k[0]) * t3) - Interval(k[1]) * t7;
-    Pv[1] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
+    Pv[0] = -(Interval(k[0]) * t5) - Interval(k[1]) * t11;
+    Pv[1] = Interval(k[0]) * t11 - Interval(k[1]) * t5;
     Pv[2] = Interval(0.0);
 }
 static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1310,7 +1491,7 @@ static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
 static inline void flange_40_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_40_k); }
-static inline void flange_40_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
+static inline void flange_40_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, flange_40_k); }
 static inline void flange_40_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -1327,22 +1508,29 @@ static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(k[0]) * t3 + Interval(k[1]) * t4;
     P[2] = Interval(k[2]);
 }
-static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
-    const Interval t4 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t5 = t1 - t4;
-    const Interval t6 = t2 + Interval(0.06);
-    const Interval t7 = Interval(0.07639437268410976) * (Interval(1.0) - u) - u * t2;
-    Pu[0] = Interval(k[0]) * t5 - Interval(k[1]) * t6;
-    Pu[1] = Interval(k[0]) * t6 + Interval(k[1]) * t5;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t7 = t5 + Interval(-0.06) * t0;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t2 - t6;
+    const Interval t10 = t3 + Interval(0.06);
+    const Interval t11 = Interval(0.07639437268410976) * t0 - t5;
+    P[0] = Interval(k[0]) * t8 - Interval(k[1]) * t7;
+    P[1] = Interval(k[0]) * t7 + Interval(k[1]) * t8;
+    P[2] = Interval(k[2]);
+    Pu[0] = Interval(k[0]) * t9 - Interval(k[1]) * t10;
+    Pu[1] = Interval(k[0]) * t10 + Interval(k[1]) * t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[0]) * t7 - Interval(k[1]) * t3;
-    Pv[1] = Interval(k[0]) * t3 + Interval(k[1]) * t7;
+    Pv[0] = Interval(k[0]) * t11 - Interval(k[1]) * t4;
+    Pv[1] = Interval(k[0]) * t4 + Interval(k[1]) * t11;
     Pv[2] = Interval(0.0);
 }
 static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -1364,13 +1552,13 @@ static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
 static inline void flange_41_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_41_k); }
-static inline void flange_41_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
+static inline void flange_41_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, flange_41_k); }
 static inline void flange_41_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_42_k[] = {-0.4999999999999998, 0.10392304845413264, -0.05999999999999997, 0.8660254037844387};
 static inline void flange_42_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_42_k); }
-static inline void flange_42_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
+static inline void flange_42_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, flange_42_k); }
 static inline void flange_42_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
 
 // patch flange_46: x in [-0.06, 0.06], y in [-0.06, 0.06]
@@ -1382,8 +1570,12 @@ static inline void shape11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
     P[2] = Interval(-0.2);
 }
-static inline void shape11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = Interval(k[0]) * t0 - Interval(k[1]) * v;
+    P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
+    P[2] = Interval(-0.2);
     Pu[0] = Interval(k[0]);
     Pu[1] = Interval(k[1]);
     Pu[2] = Interval(0.0);
@@ -1405,31 +1597,31 @@ static inline void shape11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static constexpr double flange_46_k[] = {-0.4999999999999998, 0.8660254037844387, -0.8660254037844387};
 static inline void flange_46_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_46_k); }
-static inline void flange_46_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
+static inline void flange_46_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape11_ed1(u, v, P, Pu, Pv, flange_46_k); }
 static inline void flange_46_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_47_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_47_k); }
-static inline void flange_47_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
+static inline void flange_47_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, flange_47_k); }
 static inline void flange_47_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_48_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_48_k); }
-static inline void flange_48_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
+static inline void flange_48_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, flange_48_k); }
 static inline void flange_48_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_49_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_49_k); }
-static inline void flange_49_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
+static inline void flange_49_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, flange_49_k); }
 static inline void flange_49_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_50_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_50_k); }
-static inline void flange_50_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
+static inline void flange_50_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, flange_50_k); }
 static inline void flange_50_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
 
 // patch flange_51: x in [-0.06, 0.06], y in [-0.06, 0.06]
@@ -1441,8 +1633,12 @@ static inline void shape12_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
     P[2] = Interval(k[2]);
 }
-static inline void shape12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = Interval(k[0]) * t0 - Interval(k[1]) * v;
+    P[1] = Interval(k[0]) * v + Interval(k[1]) * t0;
+    P[2] = Interval(k[2]);
     Pu[0] = Interval(k[0]);
     Pu[1] = Interval(k[1]);
     Pu[2] = Interval(0.0);
@@ -1464,31 +1660,31 @@ static inline void shape12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static constexpr double flange_51_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.8660254037844387};
 static inline void flange_51_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_51_k); }
-static inline void flange_51_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
+static inline void flange_51_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape12_ed1(u, v, P, Pu, Pv, flange_51_k); }
 static inline void flange_51_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_52_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_52_k); }
-static inline void flange_52_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
+static inline void flange_52_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, flange_52_k); }
 static inline void flange_52_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_53_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_53_k); }
-static inline void flange_53_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
+static inline void flange_53_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, flange_53_k); }
 static inline void flange_53_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
 static inline void flange_54_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_54_k); }
-static inline void flange_54_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
+static inline void flange_54_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, flange_54_k); }
 static inline void flange_54_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
 static inline void flange_55_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_55_k); }
-static inline void flange_55_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
+static inline void flange_55_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, flange_55_k); }
 static inline void flange_55_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
 
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
@@ -1500,12 +1696,19 @@ static inline void flange_56_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t1 - Interval(0.12) * t0;
     P[2] = v + Interval(-0.2);
 }
-static inline void flange_56_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_56_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(u);
     const Interval t1 = shapes::sin(u);
-    Pu[0] = Interval(0.12) * t1 - Interval(1.4695761589768237e-17) * t0;
-    Pu[1] = -(Interval(1.4695761589768237e-17) * t1) - Interval(0.12) * t0;
+    const Interval t2 = Interval(0.12) * t0;
+    const Interval t3 = Interval(0.12) * t1;
+    const Interval t4 = t2 + Interval(0.6);
+    const Interval t5 = Interval(1.4695761589768237e-17) * t1;
+    P[0] = -t4 - t5;
+    P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
+    P[2] = v + Interval(-0.2);
+    Pu[0] = t3 - Interval(1.4695761589768237e-17) * t0;
+    Pu[1] = -t5 - t2;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(-0.0);
     Pv[1] = Interval(0.0);
@@ -1534,8 +1737,12 @@ static inline void flange_60_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t0 - v;
     P[2] = Interval(-0.2);
 }
-static inline void flange_60_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_60_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = -t0 - Interval(1.2246467991473532e-16) * v;
+    P[1] = Interval(1.2246467991473532e-16) * t0 - v;
+    P[2] = Interval(-0.2);
     Pu[0] = Interval(-1.0);
     Pu[1] = Interval(1.2246467991473532e-16);
     Pu[2] = Interval(0.0);
@@ -1569,22 +1776,29 @@ static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
-static inline void flange_61_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_61_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    const Interval t4 = u * t3;
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = t3 - t1;
-    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    const Interval t7 = t1 * t2 + t6;
+    const Interval t8 = Interval(0.06) * t1 + t5 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = t4 - t2;
+    const Interval t11 = t5 + Interval(0.07639437268410976) * t1;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(-0.2);
+    Pu[0] = -t9 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * t9 - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - Interval(1.2246467991473532e-16) * t7;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t4) - t7;
+    Pv[0] = t6 - Interval(1.2246467991473532e-16) * t11;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t6) - t11;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1619,22 +1833,28 @@ static inline void flange_62_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
-static inline void flange_62_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_62_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
-    const Interval t5 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t6 = t2 + Interval(-0.06);
-    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t6;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = Interval(0.06) * t0 + t5;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = Interval(-0.07639437268410976) * t0;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(-0.2);
+    Pu[0] = t6 - t2 - Interval(1.2246467991473532e-16) * t9;
+    Pu[1] = Interval(1.2246467991473532e-16) * (t2 - t6) - t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - t7 - Interval(1.2246467991473532e-16) * t3;
-    Pv[1] = Interval(1.2246467991473532e-16) * (t7 - t4) - t3;
+    Pv[0] = t5 - t10 - Interval(1.2246467991473532e-16) * t4;
+    Pv[1] = Interval(1.2246467991473532e-16) * (t10 - t5) - t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_62_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1668,22 +1888,29 @@ static inline void flange_63_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
-static inline void flange_63_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_63_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 + Interval(0.06);
-    const Interval t6 = t2 - t4;
-    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = t5 + t0 * t6;
+    const Interval t8 = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    const Interval t9 = t2 + Interval(0.06);
+    const Interval t10 = t3 - t6;
+    const Interval t11 = t4 + Interval(-0.07639437268410976) * t0;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(-0.2);
+    Pu[0] = -t9 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * t9 - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t7;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t7;
+    Pv[0] = t5 - Interval(1.2246467991473532e-16) * t11;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t5) - t11;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1718,22 +1945,28 @@ static inline void flange_64_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(-0.2);
 }
-static inline void flange_64_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_64_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
-    const Interval t5 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u);
-    const Interval t7 = t2 + Interval(0.06);
-    Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t7;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t7;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t7 = t5 + Interval(-0.06) * t0;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = Interval(0.07639437268410976) * t0;
+    const Interval t10 = t3 + Interval(0.06);
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(-0.2);
+    Pu[0] = t6 - t2 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * (t2 - t6) - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - t6 - Interval(1.2246467991473532e-16) * t3;
-    Pv[1] = Interval(1.2246467991473532e-16) * (t6 - t4) - t3;
+    Pv[0] = t5 - t9 - Interval(1.2246467991473532e-16) * t4;
+    Pv[1] = Interval(1.2246467991473532e-16) * (t9 - t5) - t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_64_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1762,8 +1995,12 @@ static inline void flange_65_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t0 - v;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_65_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_65_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    const Interval t0 = u + Interval(0.6);
+    P[0] = -t0 - Interval(1.2246467991473532e-16) * v;
+    P[1] = Interval(1.2246467991473532e-16) * t0 - v;
+    P[2] = Interval(0.39999999999999997);
     Pu[0] = Interval(-1.0);
     Pu[1] = Interval(1.2246467991473532e-16);
     Pu[2] = Interval(0.0);
@@ -1797,22 +2034,29 @@ static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_66_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_66_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t2 = Interval(0.12) * shapes::cos(v);
-    const Interval t3 = Interval(0.12) * shapes::sin(v);
-    const Interval t4 = u * t3;
-    const Interval t5 = t2 + Interval(-0.06);
-    const Interval t6 = t3 - t1;
-    const Interval t7 = u * t2 + Interval(0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
+    const Interval t3 = Interval(0.12) * shapes::cos(v);
+    const Interval t4 = Interval(0.12) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    const Interval t7 = t1 * t2 + t6;
+    const Interval t8 = Interval(0.06) * t1 + t5 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = t4 - t2;
+    const Interval t11 = t5 + Interval(0.07639437268410976) * t1;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = -t9 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * t9 - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - Interval(1.2246467991473532e-16) * t7;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t4) - t7;
+    Pv[0] = t6 - Interval(1.2246467991473532e-16) * t11;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t6) - t11;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1847,22 +2091,28 @@ static inline void flange_67_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_67_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_67_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
-    const Interval t5 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t6 = t2 + Interval(-0.06);
-    const Interval t7 = Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t6;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = Interval(0.06) * t0 + t5;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = t3 + Interval(-0.06);
+    const Interval t10 = Interval(-0.07639437268410976) * t0;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t6 - t2 - Interval(1.2246467991473532e-16) * t9;
+    Pu[1] = Interval(1.2246467991473532e-16) * (t2 - t6) - t9;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - t7 - Interval(1.2246467991473532e-16) * t3;
-    Pv[1] = Interval(1.2246467991473532e-16) * (t7 - t4) - t3;
+    Pv[0] = t5 - t10 - Interval(1.2246467991473532e-16) * t4;
+    Pv[1] = Interval(1.2246467991473532e-16) * (t10 - t5) - t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_67_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1896,22 +2146,29 @@ static inline void flange_68_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_68_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_68_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t2;
-    const Interval t4 = range(Interval(0.06) * (Interval(1.0) - y0) + Interval(-0.06) * y0);
-    const Interval t5 = t1 + Interval(0.06);
-    const Interval t6 = t2 - t4;
-    const Interval t7 = u * t1 + Interval(-0.07639437268410976) * (Interval(1.0) - u);
-    Pu[0] = -t5 - Interval(1.2246467991473532e-16) * t6;
-    Pu[1] = Interval(1.2246467991473532e-16) * t5 - t6;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
+    const Interval t7 = t5 + t0 * t6;
+    const Interval t8 = t4 + Interval(-0.06) * t0 + Interval(0.6);
+    const Interval t9 = t2 + Interval(0.06);
+    const Interval t10 = t3 - t6;
+    const Interval t11 = t4 + Interval(-0.07639437268410976) * t0;
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = -t9 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * t9 - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t3 - Interval(1.2246467991473532e-16) * t7;
-    Pv[1] = -(Interval(1.2246467991473532e-16) * t3) - t7;
+    Pv[0] = t5 - Interval(1.2246467991473532e-16) * t11;
+    Pv[1] = -(Interval(1.2246467991473532e-16) * t5) - t11;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1946,22 +2203,28 @@ static inline void flange_69_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(1.2246467991473532e-16) * t4 - t3;
     P[2] = Interval(0.39999999999999997);
 }
-static inline void flange_69_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void flange_69_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.12) * shapes::cos(v);
-    const Interval t2 = Interval(0.12) * shapes::sin(v);
-    const Interval t3 = u * t1;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.12) * shapes::cos(v);
+    const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
-    const Interval t5 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
-    const Interval t6 = Interval(0.07639437268410976) * (Interval(1.0) - u);
-    const Interval t7 = t2 + Interval(0.06);
-    Pu[0] = t5 - t1 - Interval(1.2246467991473532e-16) * t7;
-    Pu[1] = Interval(1.2246467991473532e-16) * (t1 - t5) - t7;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
+    const Interval t7 = t5 + Interval(-0.06) * t0;
+    const Interval t8 = t4 + t0 * t6 + Interval(0.6);
+    const Interval t9 = Interval(0.07639437268410976) * t0;
+    const Interval t10 = t3 + Interval(0.06);
+    P[0] = -t8 - Interval(1.2246467991473532e-16) * t7;
+    P[1] = Interval(1.2246467991473532e-16) * t8 - t7;
+    P[2] = Interval(0.39999999999999997);
+    Pu[0] = t6 - t2 - Interval(1.2246467991473532e-16) * t10;
+    Pu[1] = Interval(1.2246467991473532e-16) * (t2 - t6) - t10;
     Pu[2] = Interval(0.0);
-    Pv[0] = t4 - t6 - Interval(1.2246467991473532e-16) * t3;
-    Pv[1] = Interval(1.2246467991473532e-16) * (t6 - t4) - t3;
+    Pv[0] = t5 - t9 - Interval(1.2246467991473532e-16) * t4;
+    Pv[1] = Interval(1.2246467991473532e-16) * (t9 - t5) - t4;
     Pv[2] = Interval(0.0);
 }
 static inline void flange_69_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -1985,133 +2248,133 @@ static inline void flange_69_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_70_k[] = {-0.5000000000000004, -0.1039230484541326, -0.06000000000000005, -0.8660254037844384};
 static inline void flange_70_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_70_k); }
-static inline void flange_70_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
+static inline void flange_70_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, flange_70_k); }
 static inline void flange_70_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
 
 // patch flange_74: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_74_k[] = {-0.5000000000000004, -0.8660254037844384, 0.8660254037844384};
 static inline void flange_74_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, flange_74_k); }
-static inline void flange_74_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
+static inline void flange_74_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape11_ed1(u, v, P, Pu, Pv, flange_74_k); }
 static inline void flange_74_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_75_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_75_k); }
-static inline void flange_75_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
+static inline void flange_75_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, flange_75_k); }
 static inline void flange_75_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_76_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_76_k); }
-static inline void flange_76_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
+static inline void flange_76_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, flange_76_k); }
 static inline void flange_76_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_77_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_77_k); }
-static inline void flange_77_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
+static inline void flange_77_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, flange_77_k); }
 static inline void flange_77_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_78_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_78_k); }
-static inline void flange_78_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
+static inline void flange_78_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, flange_78_k); }
 static inline void flange_78_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
 
 // patch flange_79: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_79_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, 0.8660254037844384};
 static inline void flange_79_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape12_eval(u, v, P, flange_79_k); }
-static inline void flange_79_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
+static inline void flange_79_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape12_ed1(u, v, P, Pu, Pv, flange_79_k); }
 static inline void flange_79_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_80_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_80_k); }
-static inline void flange_80_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
+static inline void flange_80_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, flange_80_k); }
 static inline void flange_80_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_81_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_81_k); }
-static inline void flange_81_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
+static inline void flange_81_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, flange_81_k); }
 static inline void flange_81_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
 static inline void flange_82_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_82_k); }
-static inline void flange_82_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
+static inline void flange_82_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, flange_82_k); }
 static inline void flange_82_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
 static inline void flange_83_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_83_k); }
-static inline void flange_83_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
+static inline void flange_83_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, flange_83_k); }
 static inline void flange_83_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_84_k[] = {0.5000000000000001, -0.10392304845413262, 0.06000000000000001, -0.8660254037844386};
 static inline void flange_84_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, flange_84_k); }
-static inline void flange_84_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
+static inline void flange_84_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, flange_84_k); }
 static inline void flange_84_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
 
 // patch flange_88: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_88_k[] = {-0.8660254037844386, -0.2, 0.8660254037844386, -1.0};
 static inline void flange_88_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, flange_88_k); }
-static inline void flange_88_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
+static inline void flange_88_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, flange_88_k); }
 static inline void flange_88_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_89_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, flange_89_k); }
-static inline void flange_89_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
+static inline void flange_89_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, flange_89_k); }
 static inline void flange_89_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_90_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, flange_90_k); }
-static inline void flange_90_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
+static inline void flange_90_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, flange_90_k); }
 static inline void flange_90_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_91_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, flange_91_k); }
-static inline void flange_91_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
+static inline void flange_91_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, flange_91_k); }
 static inline void flange_91_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_92_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, flange_92_k); }
-static inline void flange_92_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
+static inline void flange_92_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, flange_92_k); }
 static inline void flange_92_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
 
 // patch flange_93: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_93_k[] = {-0.8660254037844386, 0.39999999999999997, 0.8660254037844386, 1.0};
 static inline void flange_93_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, flange_93_k); }
-static inline void flange_93_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
+static inline void flange_93_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, flange_93_k); }
 static inline void flange_93_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_94_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, flange_94_k); }
-static inline void flange_94_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
+static inline void flange_94_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, flange_94_k); }
 static inline void flange_94_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_95_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, flange_95_k); }
-static inline void flange_95_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
+static inline void flange_95_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, flange_95_k); }
 static inline void flange_95_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
 static inline void flange_96_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, flange_96_k); }
-static inline void flange_96_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
+static inline void flange_96_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, flange_96_k); }
 static inline void flange_96_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
 static inline void flange_97_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, flange_97_k); }
-static inline void flange_97_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
+static inline void flange_97_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, flange_97_k); }
 static inline void flange_97_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -2119,108 +2382,108 @@ static inline void flange_97_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"flange_0", flange_0_eval, flange_0_d1, flange_0_d2},
-    {"flange_1", flange_0_eval, flange_0_d1, flange_0_d2},
-    {"flange_2", flange_0_eval, flange_0_d1, flange_0_d2},
-    {"flange_3", flange_0_eval, flange_0_d1, flange_0_d2},
-    {"flange_4", flange_4_eval, flange_4_d1, flange_4_d2},
-    {"flange_5", flange_5_eval, flange_5_d1, flange_5_d2},
-    {"flange_6", flange_6_eval, flange_6_d1, flange_6_d2},
-    {"flange_7", flange_7_eval, flange_7_d1, flange_7_d2},
-    {"flange_8", flange_8_eval, flange_8_d1, flange_8_d2},
-    {"flange_9", flange_9_eval, flange_9_d1, flange_9_d2},
-    {"flange_10", flange_10_eval, flange_10_d1, flange_10_d2},
-    {"flange_11", flange_11_eval, flange_11_d1, flange_11_d2},
-    {"flange_12", flange_12_eval, flange_12_d1, flange_12_d2},
-    {"flange_13", flange_13_eval, flange_13_d1, flange_13_d2},
-    {"flange_14", flange_14_eval, flange_14_d1, flange_14_d2},
-    {"flange_15", flange_14_eval, flange_14_d1, flange_14_d2},
-    {"flange_16", flange_14_eval, flange_14_d1, flange_14_d2},
-    {"flange_17", flange_14_eval, flange_14_d1, flange_14_d2},
-    {"flange_18", flange_18_eval, flange_18_d1, flange_18_d2},
-    {"flange_19", flange_19_eval, flange_19_d1, flange_19_d2},
-    {"flange_20", flange_20_eval, flange_20_d1, flange_20_d2},
-    {"flange_21", flange_21_eval, flange_21_d1, flange_21_d2},
-    {"flange_22", flange_22_eval, flange_22_d1, flange_22_d2},
-    {"flange_23", flange_23_eval, flange_23_d1, flange_23_d2},
-    {"flange_24", flange_24_eval, flange_24_d1, flange_24_d2},
-    {"flange_25", flange_25_eval, flange_25_d1, flange_25_d2},
-    {"flange_26", flange_26_eval, flange_26_d1, flange_26_d2},
-    {"flange_27", flange_27_eval, flange_27_d1, flange_27_d2},
-    {"flange_28", flange_28_eval, flange_28_d1, flange_28_d2},
-    {"flange_29", flange_28_eval, flange_28_d1, flange_28_d2},
-    {"flange_30", flange_28_eval, flange_28_d1, flange_28_d2},
-    {"flange_31", flange_28_eval, flange_28_d1, flange_28_d2},
-    {"flange_32", flange_32_eval, flange_32_d1, flange_32_d2},
-    {"flange_33", flange_33_eval, flange_33_d1, flange_33_d2},
-    {"flange_34", flange_34_eval, flange_34_d1, flange_34_d2},
-    {"flange_35", flange_35_eval, flange_35_d1, flange_35_d2},
-    {"flange_36", flange_36_eval, flange_36_d1, flange_36_d2},
-    {"flange_37", flange_37_eval, flange_37_d1, flange_37_d2},
-    {"flange_38", flange_38_eval, flange_38_d1, flange_38_d2},
-    {"flange_39", flange_39_eval, flange_39_d1, flange_39_d2},
-    {"flange_40", flange_40_eval, flange_40_d1, flange_40_d2},
-    {"flange_41", flange_41_eval, flange_41_d1, flange_41_d2},
-    {"flange_42", flange_42_eval, flange_42_d1, flange_42_d2},
-    {"flange_43", flange_42_eval, flange_42_d1, flange_42_d2},
-    {"flange_44", flange_42_eval, flange_42_d1, flange_42_d2},
-    {"flange_45", flange_42_eval, flange_42_d1, flange_42_d2},
-    {"flange_46", flange_46_eval, flange_46_d1, flange_46_d2},
-    {"flange_47", flange_47_eval, flange_47_d1, flange_47_d2},
-    {"flange_48", flange_48_eval, flange_48_d1, flange_48_d2},
-    {"flange_49", flange_49_eval, flange_49_d1, flange_49_d2},
-    {"flange_50", flange_50_eval, flange_50_d1, flange_50_d2},
-    {"flange_51", flange_51_eval, flange_51_d1, flange_51_d2},
-    {"flange_52", flange_52_eval, flange_52_d1, flange_52_d2},
-    {"flange_53", flange_53_eval, flange_53_d1, flange_53_d2},
-    {"flange_54", flange_54_eval, flange_54_d1, flange_54_d2},
-    {"flange_55", flange_55_eval, flange_55_d1, flange_55_d2},
-    {"flange_56", flange_56_eval, flange_56_d1, flange_56_d2},
-    {"flange_57", flange_56_eval, flange_56_d1, flange_56_d2},
-    {"flange_58", flange_56_eval, flange_56_d1, flange_56_d2},
-    {"flange_59", flange_56_eval, flange_56_d1, flange_56_d2},
-    {"flange_60", flange_60_eval, flange_60_d1, flange_60_d2},
-    {"flange_61", flange_61_eval, flange_61_d1, flange_61_d2},
-    {"flange_62", flange_62_eval, flange_62_d1, flange_62_d2},
-    {"flange_63", flange_63_eval, flange_63_d1, flange_63_d2},
-    {"flange_64", flange_64_eval, flange_64_d1, flange_64_d2},
-    {"flange_65", flange_65_eval, flange_65_d1, flange_65_d2},
-    {"flange_66", flange_66_eval, flange_66_d1, flange_66_d2},
-    {"flange_67", flange_67_eval, flange_67_d1, flange_67_d2},
-    {"flange_68", flange_68_eval, flange_68_d1, flange_68_d2},
-    {"flange_69", flange_69_eval, flange_69_d1, flange_69_d2},
-    {"flange_70", flange_70_eval, flange_70_d1, flange_70_d2},
-    {"flange_71", flange_70_eval, flange_70_d1, flange_70_d2},
-    {"flange_72", flange_70_eval, flange_70_d1, flange_70_d2},
-    {"flange_73", flange_70_eval, flange_70_d1, flange_70_d2},
-    {"flange_74", flange_74_eval, flange_74_d1, flange_74_d2},
-    {"flange_75", flange_75_eval, flange_75_d1, flange_75_d2},
-    {"flange_76", flange_76_eval, flange_76_d1, flange_76_d2},
-    {"flange_77", flange_77_eval, flange_77_d1, flange_77_d2},
-    {"flange_78", flange_78_eval, flange_78_d1, flange_78_d2},
-    {"flange_79", flange_79_eval, flange_79_d1, flange_79_d2},
-    {"flange_80", flange_80_eval, flange_80_d1, flange_80_d2},
-    {"flange_81", flange_81_eval, flange_81_d1, flange_81_d2},
-    {"flange_82", flange_82_eval, flange_82_d1, flange_82_d2},
-    {"flange_83", flange_83_eval, flange_83_d1, flange_83_d2},
-    {"flange_84", flange_84_eval, flange_84_d1, flange_84_d2},
-    {"flange_85", flange_84_eval, flange_84_d1, flange_84_d2},
-    {"flange_86", flange_84_eval, flange_84_d1, flange_84_d2},
-    {"flange_87", flange_84_eval, flange_84_d1, flange_84_d2},
-    {"flange_88", flange_88_eval, flange_88_d1, flange_88_d2},
-    {"flange_89", flange_89_eval, flange_89_d1, flange_89_d2},
-    {"flange_90", flange_90_eval, flange_90_d1, flange_90_d2},
-    {"flange_91", flange_91_eval, flange_91_d1, flange_91_d2},
-    {"flange_92", flange_92_eval, flange_92_d1, flange_92_d2},
-    {"flange_93", flange_93_eval, flange_93_d1, flange_93_d2},
-    {"flange_94", flange_94_eval, flange_94_d1, flange_94_d2},
-    {"flange_95", flange_95_eval, flange_95_d1, flange_95_d2},
-    {"flange_96", flange_96_eval, flange_96_d1, flange_96_d2},
-    {"flange_97", flange_97_eval, flange_97_d1, flange_97_d2},
+    {"flange_0", flange_0_eval, flange_0_ed1, flange_0_d2},
+    {"flange_1", flange_0_eval, flange_0_ed1, flange_0_d2},
+    {"flange_2", flange_0_eval, flange_0_ed1, flange_0_d2},
+    {"flange_3", flange_0_eval, flange_0_ed1, flange_0_d2},
+    {"flange_4", flange_4_eval, flange_4_ed1, flange_4_d2},
+    {"flange_5", flange_5_eval, flange_5_ed1, flange_5_d2},
+    {"flange_6", flange_6_eval, flange_6_ed1, flange_6_d2},
+    {"flange_7", flange_7_eval, flange_7_ed1, flange_7_d2},
+    {"flange_8", flange_8_eval, flange_8_ed1, flange_8_d2},
+    {"flange_9", flange_9_eval, flange_9_ed1, flange_9_d2},
+    {"flange_10", flange_10_eval, flange_10_ed1, flange_10_d2},
+    {"flange_11", flange_11_eval, flange_11_ed1, flange_11_d2},
+    {"flange_12", flange_12_eval, flange_12_ed1, flange_12_d2},
+    {"flange_13", flange_13_eval, flange_13_ed1, flange_13_d2},
+    {"flange_14", flange_14_eval, flange_14_ed1, flange_14_d2},
+    {"flange_15", flange_14_eval, flange_14_ed1, flange_14_d2},
+    {"flange_16", flange_14_eval, flange_14_ed1, flange_14_d2},
+    {"flange_17", flange_14_eval, flange_14_ed1, flange_14_d2},
+    {"flange_18", flange_18_eval, flange_18_ed1, flange_18_d2},
+    {"flange_19", flange_19_eval, flange_19_ed1, flange_19_d2},
+    {"flange_20", flange_20_eval, flange_20_ed1, flange_20_d2},
+    {"flange_21", flange_21_eval, flange_21_ed1, flange_21_d2},
+    {"flange_22", flange_22_eval, flange_22_ed1, flange_22_d2},
+    {"flange_23", flange_23_eval, flange_23_ed1, flange_23_d2},
+    {"flange_24", flange_24_eval, flange_24_ed1, flange_24_d2},
+    {"flange_25", flange_25_eval, flange_25_ed1, flange_25_d2},
+    {"flange_26", flange_26_eval, flange_26_ed1, flange_26_d2},
+    {"flange_27", flange_27_eval, flange_27_ed1, flange_27_d2},
+    {"flange_28", flange_28_eval, flange_28_ed1, flange_28_d2},
+    {"flange_29", flange_28_eval, flange_28_ed1, flange_28_d2},
+    {"flange_30", flange_28_eval, flange_28_ed1, flange_28_d2},
+    {"flange_31", flange_28_eval, flange_28_ed1, flange_28_d2},
+    {"flange_32", flange_32_eval, flange_32_ed1, flange_32_d2},
+    {"flange_33", flange_33_eval, flange_33_ed1, flange_33_d2},
+    {"flange_34", flange_34_eval, flange_34_ed1, flange_34_d2},
+    {"flange_35", flange_35_eval, flange_35_ed1, flange_35_d2},
+    {"flange_36", flange_36_eval, flange_36_ed1, flange_36_d2},
+    {"flange_37", flange_37_eval, flange_37_ed1, flange_37_d2},
+    {"flange_38", flange_38_eval, flange_38_ed1, flange_38_d2},
+    {"flange_39", flange_39_eval, flange_39_ed1, flange_39_d2},
+    {"flange_40", flange_40_eval, flange_40_ed1, flange_40_d2},
+    {"flange_41", flange_41_eval, flange_41_ed1, flange_41_d2},
+    {"flange_42", flange_42_eval, flange_42_ed1, flange_42_d2},
+    {"flange_43", flange_42_eval, flange_42_ed1, flange_42_d2},
+    {"flange_44", flange_42_eval, flange_42_ed1, flange_42_d2},
+    {"flange_45", flange_42_eval, flange_42_ed1, flange_42_d2},
+    {"flange_46", flange_46_eval, flange_46_ed1, flange_46_d2},
+    {"flange_47", flange_47_eval, flange_47_ed1, flange_47_d2},
+    {"flange_48", flange_48_eval, flange_48_ed1, flange_48_d2},
+    {"flange_49", flange_49_eval, flange_49_ed1, flange_49_d2},
+    {"flange_50", flange_50_eval, flange_50_ed1, flange_50_d2},
+    {"flange_51", flange_51_eval, flange_51_ed1, flange_51_d2},
+    {"flange_52", flange_52_eval, flange_52_ed1, flange_52_d2},
+    {"flange_53", flange_53_eval, flange_53_ed1, flange_53_d2},
+    {"flange_54", flange_54_eval, flange_54_ed1, flange_54_d2},
+    {"flange_55", flange_55_eval, flange_55_ed1, flange_55_d2},
+    {"flange_56", flange_56_eval, flange_56_ed1, flange_56_d2},
+    {"flange_57", flange_56_eval, flange_56_ed1, flange_56_d2},
+    {"flange_58", flange_56_eval, flange_56_ed1, flange_56_d2},
+    {"flange_59", flange_56_eval, flange_56_ed1, flange_56_d2},
+    {"flange_60", flange_60_eval, flange_60_ed1, flange_60_d2},
+    {"flange_61", flange_61_eval, flange_61_ed1, flange_61_d2},
+    {"flange_62", flange_62_eval, flange_62_ed1, flange_62_d2},
+    {"flange_63", flange_63_eval, flange_63_ed1, flange_63_d2},
+    {"flange_64", flange_64_eval, flange_64_ed1, flange_64_d2},
+    {"flange_65", flange_65_eval, flange_65_ed1, flange_65_d2},
+    {"flange_66", flange_66_eval, flange_66_ed1, flange_66_d2},
+    {"flange_67", flange_67_eval, flange_67_ed1, flange_67_d2},
+    {"flange_68", flange_68_eval, flange_68_ed1, flange_68_d2},
+    {"flange_69", flange_69_eval, flange_69_ed1, flange_69_d2},
+    {"flange_70", flange_70_eval, flange_70_ed1, flange_70_d2},
+    {"flange_71", flange_70_eval, flange_70_ed1, flange_70_d2},
+    {"flange_72", flange_70_eval, flange_70_ed1, flange_70_d2},
+    {"flange_73", flange_70_eval, flange_70_ed1, flange_70_d2},
+    {"flange_74", flange_74_eval, flange_74_ed1, flange_74_d2},
+    {"flange_75", flange_75_eval, flange_75_ed1, flange_75_d2},
+    {"flange_76", flange_76_eval, flange_76_ed1, flange_76_d2},
+    {"flange_77", flange_77_eval, flange_77_ed1, flange_77_d2},
+    {"flange_78", flange_78_eval, flange_78_ed1, flange_78_d2},
+    {"flange_79", flange_79_eval, flange_79_ed1, flange_79_d2},
+    {"flange_80", flange_80_eval, flange_80_ed1, flange_80_d2},
+    {"flange_81", flange_81_eval, flange_81_ed1, flange_81_d2},
+    {"flange_82", flange_82_eval, flange_82_ed1, flange_82_d2},
+    {"flange_83", flange_83_eval, flange_83_ed1, flange_83_d2},
+    {"flange_84", flange_84_eval, flange_84_ed1, flange_84_d2},
+    {"flange_85", flange_84_eval, flange_84_ed1, flange_84_d2},
+    {"flange_86", flange_84_eval, flange_84_ed1, flange_84_d2},
+    {"flange_87", flange_84_eval, flange_84_ed1, flange_84_d2},
+    {"flange_88", flange_88_eval, flange_88_ed1, flange_88_d2},
+    {"flange_89", flange_89_eval, flange_89_ed1, flange_89_d2},
+    {"flange_90", flange_90_eval, flange_90_ed1, flange_90_d2},
+    {"flange_91", flange_91_eval, flange_91_ed1, flange_91_d2},
+    {"flange_92", flange_92_eval, flange_92_ed1, flange_92_d2},
+    {"flange_93", flange_93_eval, flange_93_ed1, flange_93_d2},
+    {"flange_94", flange_94_eval, flange_94_ed1, flange_94_d2},
+    {"flange_95", flange_95_eval, flange_95_ed1, flange_95_d2},
+    {"flange_96", flange_96_eval, flange_96_ed1, flange_96_d2},
+    {"flange_97", flange_97_eval, flange_97_ed1, flange_97_d2},
 };
 static constexpr int patch_count = 98;
 
@@ -6362,10 +6625,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -18,10 +18,15 @@ static inline void drilled_0_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.6) * shapes::sin(u);
     P[2] = v;
 }
-static inline void drilled_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.6) * shapes::sin(u));
-    Pu[1] = Interval(0.6) * shapes::cos(u);
+    const Interval t0 = Interval(0.6) * shapes::cos(u);
+    const Interval t1 = Interval(0.6) * shapes::sin(u);
+    P[0] = t0;
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -47,8 +52,11 @@ static inline void drilled_4_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void drilled_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -80,18 +88,24 @@ static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = t1 * t2 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void drilled_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(0.6) * shapes::cos(v);
     const Interval t3 = Interval(0.6) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.3) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
     Pu[0] = t2 + Interval(-0.3);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.38197186342054884) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -120,18 +134,24 @@ static inline void drilled_6_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void drilled_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.3) * t2 + t4;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.38197186342054884) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -160,18 +180,24 @@ static inline void drilled_7_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void drilled_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
+    P[0] = t3 + Interval(-0.3) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.0);
     Pu[0] = t0 + Interval(0.3);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.38197186342054884) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -200,18 +226,24 @@ static inline void drilled_8_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(0.0);
 }
-static inline void drilled_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.3) * (Interval(1.0) - y2) + Interval(0.3) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.3) * (Interval(1.0) - y5) + Interval(0.3) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.3) * t2;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.3);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.38197186342054884) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.38197186342054884) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -236,8 +268,11 @@ static inline void drilled_9_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void drilled_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(1.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -269,18 +304,24 @@ static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = t1 * t2 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void drilled_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(0.6) * shapes::cos(v);
     const Interval t3 = Interval(0.6) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.3) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(1.0);
     Pu[0] = t2 + Interval(-0.3);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.38197186342054884) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -309,18 +350,24 @@ static inline void drilled_11_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void drilled_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.3) * t2 + t4;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.3);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.38197186342054884) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.38197186342054884) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -349,18 +396,24 @@ static inline void drilled_12_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
-static inline void drilled_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.3) * (Interval(1.0) - y2) + Interval(-0.3) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
+    P[0] = t3 + Interval(-0.3) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(1.0);
     Pu[0] = t0 + Interval(0.3);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.38197186342054884) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.38197186342054884) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -389,18 +442,24 @@ static inline void drilled_13_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
     P[2] = Interval(1.0);
 }
-static inline void drilled_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.3) * (Interval(1.0) - y2) + Interval(0.3) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.3) * (Interval(1.0) - y5) + Interval(0.3) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.3) * t2;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.3);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.38197186342054884) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.38197186342054884) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -425,10 +484,15 @@ static inline void drilled_14_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = Interval(0.15) * shapes::sin(u) + Interval(0.05);
     P[2] = v + Interval(-0.5);
 }
-static inline void drilled_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.15) * shapes::sin(u));
-    Pu[1] = Interval(0.15) * shapes::cos(u);
+    const Interval t0 = Interval(0.15) * shapes::cos(u);
+    const Interval t1 = Interval(0.15) * shapes::sin(u);
+    P[0] = t0 + Interval(0.3);
+    P[1] = t1 + Interval(0.05);
+    P[2] = v + Interval(-0.5);
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -454,8 +518,11 @@ static inline void drilled_18_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = v + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_18_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(0.3);
+    P[1] = v + Interval(0.05);
+    P[2] = Interval(-0.5);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -487,18 +554,24 @@ static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = t1 * t2 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
-    const Interval t2 = Interval(0.15) * shapes::cos(v);
-    const Interval t3 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.075);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    const Interval t3 = Interval(0.15) * shapes::cos(v);
+    const Interval t4 = Interval(0.15) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.075) * t1 + t5 + Interval(0.3);
+    P[1] = t1 * t2 + t6 + Interval(0.05);
+    P[2] = Interval(-0.5);
+    Pu[0] = t3 + Interval(-0.075);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.09549296585513721) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -527,18 +600,24 @@ static inline void drilled_20_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.075);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.3);
+    P[1] = Interval(0.075) * t0 + t5 + Interval(0.05);
+    P[2] = Interval(-0.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.075);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.09549296585513721) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -567,18 +646,24 @@ static inline void drilled_21_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
-    Pu[0] = t1 + Interval(0.075);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = t4 + Interval(-0.075) * t0 + Interval(0.3);
+    P[1] = t5 + t0 * t6 + Interval(0.05);
+    P[2] = Interval(-0.5);
+    Pu[0] = t2 + Interval(0.075);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.09549296585513721) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -607,18 +692,24 @@ static inline void drilled_22_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(-0.5);
 }
-static inline void drilled_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.075);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.3);
+    P[1] = t5 + Interval(-0.075) * t0 + Interval(0.05);
+    P[2] = Interval(-0.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.075);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.09549296585513721) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.09549296585513721) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -643,8 +734,11 @@ static inline void drilled_23_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = v + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_23_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(0.3);
+    P[1] = v + Interval(0.05);
+    P[2] = Interval(1.5);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -676,18 +770,24 @@ static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = t1 * t2 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_24_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
-    const Interval t2 = Interval(0.15) * shapes::cos(v);
-    const Interval t3 = Interval(0.15) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.075);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
+    const Interval t3 = Interval(0.15) * shapes::cos(v);
+    const Interval t4 = Interval(0.15) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.075) * t1 + t5 + Interval(0.3);
+    P[1] = t1 * t2 + t6 + Interval(0.05);
+    P[2] = Interval(1.5);
+    Pu[0] = t3 + Interval(-0.075);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.09549296585513721) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -716,18 +816,24 @@ static inline void drilled_25_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.075);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.3);
+    P[1] = Interval(0.075) * t0 + t5 + Interval(0.05);
+    P[2] = Interval(1.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.075);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.09549296585513721) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.09549296585513721) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -756,18 +862,24 @@ static inline void drilled_26_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.075) * (Interval(1.0) - y0) + Interval(-0.075) * y0);
-    Pu[0] = t1 + Interval(0.075);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
+    P[0] = t4 + Interval(-0.075) * t0 + Interval(0.3);
+    P[1] = t5 + t0 * t6 + Interval(0.05);
+    P[2] = Interval(1.5);
+    Pu[0] = t2 + Interval(0.075);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.09549296585513721) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.09549296585513721) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -796,18 +908,24 @@ static inline void drilled_27_eval([[maybe_unused]] const Interval& u, [[maybe_u
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
     P[2] = Interval(1.5);
 }
-static inline void drilled_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void drilled_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.15) * shapes::cos(v);
-    const Interval t2 = Interval(0.15) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.075);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.15) * shapes::cos(v);
+    const Interval t3 = Interval(0.15) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
+    P[0] = t4 + t0 * t6 + Interval(0.3);
+    P[1] = t5 + Interval(-0.075) * t0 + Interval(0.05);
+    P[2] = Interval(1.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.075);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.09549296585513721) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.09549296585513721) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void drilled_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -830,38 +948,38 @@ static inline void drilled_27_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"drilled_0", drilled_0_eval, drilled_0_d1, drilled_0_d2},
-    {"drilled_1", drilled_0_eval, drilled_0_d1, drilled_0_d2},
-    {"drilled_2", drilled_0_eval, drilled_0_d1, drilled_0_d2},
-    {"drilled_3", drilled_0_eval, drilled_0_d1, drilled_0_d2},
-    {"drilled_4", drilled_4_eval, drilled_4_d1, drilled_4_d2},
-    {"drilled_5", drilled_5_eval, drilled_5_d1, drilled_5_d2},
-    {"drilled_6", drilled_6_eval, drilled_6_d1, drilled_6_d2},
-    {"drilled_7", drilled_7_eval, drilled_7_d1, drilled_7_d2},
-    {"drilled_8", drilled_8_eval, drilled_8_d1, drilled_8_d2},
-    {"drilled_9", drilled_9_eval, drilled_9_d1, drilled_9_d2},
-    {"drilled_10", drilled_10_eval, drilled_10_d1, drilled_10_d2},
-    {"drilled_11", drilled_11_eval, drilled_11_d1, drilled_11_d2},
-    {"drilled_12", drilled_12_eval, drilled_12_d1, drilled_12_d2},
-    {"drilled_13", drilled_13_eval, drilled_13_d1, drilled_13_d2},
-    {"drilled_14", drilled_14_eval, drilled_14_d1, drilled_14_d2},
-    {"drilled_15", drilled_14_eval, drilled_14_d1, drilled_14_d2},
-    {"drilled_16", drilled_14_eval, drilled_14_d1, drilled_14_d2},
-    {"drilled_17", drilled_14_eval, drilled_14_d1, drilled_14_d2},
-    {"drilled_18", drilled_18_eval, drilled_18_d1, drilled_18_d2},
-    {"drilled_19", drilled_19_eval, drilled_19_d1, drilled_19_d2},
-    {"drilled_20", drilled_20_eval, drilled_20_d1, drilled_20_d2},
-    {"drilled_21", drilled_21_eval, drilled_21_d1, drilled_21_d2},
-    {"drilled_22", drilled_22_eval, drilled_22_d1, drilled_22_d2},
-    {"drilled_23", drilled_23_eval, drilled_23_d1, drilled_23_d2},
-    {"drilled_24", drilled_24_eval, drilled_24_d1, drilled_24_d2},
-    {"drilled_25", drilled_25_eval, drilled_25_d1, drilled_25_d2},
-    {"drilled_26", drilled_26_eval, drilled_26_d1, drilled_26_d2},
-    {"drilled_27", drilled_27_eval, drilled_27_d1, drilled_27_d2},
+    {"drilled_0", drilled_0_eval, drilled_0_ed1, drilled_0_d2},
+    {"drilled_1", drilled_0_eval, drilled_0_ed1, drilled_0_d2},
+    {"drilled_2", drilled_0_eval, drilled_0_ed1, drilled_0_d2},
+    {"drilled_3", drilled_0_eval, drilled_0_ed1, drilled_0_d2},
+    {"drilled_4", drilled_4_eval, drilled_4_ed1, drilled_4_d2},
+    {"drilled_5", drilled_5_eval, drilled_5_ed1, drilled_5_d2},
+    {"drilled_6", drilled_6_eval, drilled_6_ed1, drilled_6_d2},
+    {"drilled_7", drilled_7_eval, drilled_7_ed1, drilled_7_d2},
+    {"drilled_8", drilled_8_eval, drilled_8_ed1, drilled_8_d2},
+    {"drilled_9", drilled_9_eval, drilled_9_ed1, drilled_9_d2},
+    {"drilled_10", drilled_10_eval, drilled_10_ed1, drilled_10_d2},
+    {"drilled_11", drilled_11_eval, drilled_11_ed1, drilled_11_d2},
+    {"drilled_12", drilled_12_eval, drilled_12_ed1, drilled_12_d2},
+    {"drilled_13", drilled_13_eval, drilled_13_ed1, drilled_13_d2},
+    {"drilled_14", drilled_14_eval, drilled_14_ed1, drilled_14_d2},
+    {"drilled_15", drilled_14_eval, drilled_14_ed1, drilled_14_d2},
+    {"drilled_16", drilled_14_eval, drilled_14_ed1, drilled_14_d2},
+    {"drilled_17", drilled_14_eval, drilled_14_ed1, drilled_14_d2},
+    {"drilled_18", drilled_18_eval, drilled_18_ed1, drilled_18_d2},
+    {"drilled_19", drilled_19_eval, drilled_19_ed1, drilled_19_d2},
+    {"drilled_20", drilled_20_eval, drilled_20_ed1, drilled_20_d2},
+    {"drilled_21", drilled_21_eval, drilled_21_ed1, drilled_21_d2},
+    {"drilled_22", drilled_22_eval, drilled_22_ed1, drilled_22_d2},
+    {"drilled_23", drilled_23_eval, drilled_23_ed1, drilled_23_d2},
+    {"drilled_24", drilled_24_eval, drilled_24_ed1, drilled_24_d2},
+    {"drilled_25", drilled_25_eval, drilled_25_ed1, drilled_25_d2},
+    {"drilled_26", drilled_26_eval, drilled_26_ed1, drilled_26_d2},
+    {"drilled_27", drilled_27_eval, drilled_27_ed1, drilled_27_d2},
 };
 static constexpr int patch_count = 28;
 
@@ -1083,10 +1201,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

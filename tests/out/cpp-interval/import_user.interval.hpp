@@ -18,10 +18,15 @@ static inline void pegs_0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.2) * shapes::sin(u);
     P[2] = v;
 }
-static inline void pegs_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.2) * shapes::sin(u));
-    Pu[1] = Interval(0.2) * shapes::cos(u);
+    const Interval t0 = Interval(0.2) * shapes::cos(u);
+    const Interval t1 = Interval(0.2) * shapes::sin(u);
+    P[0] = t0;
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -47,8 +52,11 @@ static inline void pegs_4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void pegs_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -80,18 +88,24 @@ static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void pegs_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.1) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
     Pu[0] = t2 + Interval(-0.1);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.12732395447351627) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -120,18 +134,24 @@ static inline void pegs_6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void pegs_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.1) * t2 + t4;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -160,18 +180,24 @@ static inline void pegs_7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void pegs_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + Interval(-0.1) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.0);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.12732395447351627) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -200,18 +226,24 @@ static inline void pegs_8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
-static inline void pegs_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.1) * t2;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -236,8 +268,11 @@ static inline void pegs_9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void pegs_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(1.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -269,18 +304,24 @@ static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void pegs_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.1) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(1.0);
     Pu[0] = t2 + Interval(-0.1);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.12732395447351627) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -309,18 +350,24 @@ static inline void pegs_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void pegs_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.1) * t2 + t4;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -349,18 +396,24 @@ static inline void pegs_12_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
-static inline void pegs_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + Interval(-0.1) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(1.0);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.12732395447351627) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -389,18 +442,24 @@ static inline void pegs_13_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
-static inline void pegs_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.1) * t2;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -426,17 +485,22 @@ static inline void pegs_14_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.24) * shapes::cos(u) + Interval(1.0);
 }
-static inline void pegs_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void pegs_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.24) * shapes::sin(u);
-    const Interval t3 = Interval(0.24) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.24) * shapes::cos(u);
+    P[0] = t3;
+    P[1] = t4;
+    P[2] = t5 + Interval(1.0);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void pegs_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -466,10 +530,15 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.2) * shapes::sin(u);
     P[2] = v;
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.2) * shapes::sin(u));
-    Pu[1] = Interval(0.2) * shapes::cos(u);
+    const Interval t0 = Interval(0.2) * shapes::cos(u);
+    const Interval t1 = Interval(0.2) * shapes::sin(u);
+    P[0] = t0 + Interval(k[0]);
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -489,7 +558,7 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_15_k[] = {0.65};
 static inline void pegs_15_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_15_k); }
-static inline void pegs_15_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
+static inline void pegs_15_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, pegs_15_k); }
 static inline void pegs_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
 
 // patch pegs_19: x in [-0.1, 0.1], y in [-0.1, 0.1]
@@ -500,8 +569,11 @@ static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(k[0]);
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -523,7 +595,7 @@ static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_19_k[] = {0.65};
 static inline void pegs_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_19_k); }
-static inline void pegs_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
+static inline void pegs_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, pegs_19_k); }
 static inline void pegs_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
 
 // patch pegs_20: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -538,18 +610,24 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.1) * t4 + t5 + Interval(k[0]);
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
     Pu[0] = t2 + Interval(-0.1);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.12732395447351627) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -568,7 +646,7 @@ static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_20_k[] = {0.65};
 static inline void pegs_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_20_k); }
-static inline void pegs_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
+static inline void pegs_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, pegs_20_k); }
 static inline void pegs_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
 
 // patch pegs_21: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -583,18 +661,24 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + t2 * t6 + Interval(k[0]);
+    P[1] = Interval(0.1) * t2 + t4;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -613,7 +697,7 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_21_k[] = {0.65};
 static inline void pegs_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_21_k); }
-static inline void pegs_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
+static inline void pegs_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, pegs_21_k); }
 static inline void pegs_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
 
 // patch pegs_22: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -628,18 +712,24 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + Interval(-0.1) * t2 + Interval(k[0]);
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.0);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.12732395447351627) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -658,7 +748,7 @@ static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_22_k[] = {0.65};
 static inline void pegs_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_22_k); }
-static inline void pegs_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
+static inline void pegs_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, pegs_22_k); }
 static inline void pegs_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
 
 // patch pegs_23: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -673,18 +763,24 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(0.0);
 }
-static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
+    P[0] = t3 + t2 * t6 + Interval(k[0]);
+    P[1] = t4 + Interval(-0.1) * t2;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -703,7 +799,7 @@ static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_23_k[] = {0.65};
 static inline void pegs_23_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_23_k); }
-static inline void pegs_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
+static inline void pegs_23_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, pegs_23_k); }
 static inline void pegs_23_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
 
 // patch pegs_24: x in [-0.1, 0.1], y in [-0.1, 0.1]
@@ -714,8 +810,11 @@ static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(k[0]);
+    P[1] = v;
+    P[2] = Interval(1.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -737,7 +836,7 @@ static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_24_k[] = {0.65};
 static inline void pegs_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_24_k); }
-static inline void pegs_24_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
+static inline void pegs_24_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, pegs_24_k); }
 static inline void pegs_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
 
 // patch pegs_25: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -752,18 +851,24 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = t1 * t2 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.1) * t4 + t5 + Interval(k[0]);
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(1.0);
     Pu[0] = t2 + Interval(-0.1);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.12732395447351627) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -782,7 +887,7 @@ static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_25_k[] = {0.65};
 static inline void pegs_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_25_k); }
-static inline void pegs_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
+static inline void pegs_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, pegs_25_k); }
 static inline void pegs_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
 
 // patch pegs_26: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
@@ -797,18 +902,24 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + t2 * t6 + Interval(k[0]);
+    P[1] = Interval(0.1) * t2 + t4;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -827,7 +938,7 @@ static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_26_k[] = {0.65};
 static inline void pegs_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_26_k); }
-static inline void pegs_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
+static inline void pegs_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, pegs_26_k); }
 static inline void pegs_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
 
 // patch pegs_27: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -842,18 +953,24 @@ static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
-static inline void shape9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.1) * (Interval(1.0) - y2) + Interval(-0.1) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
+    P[0] = t3 + Interval(-0.1) * t2 + Interval(k[0]);
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(1.0);
     Pu[0] = t0 + Interval(0.1);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.12732395447351627) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.12732395447351627) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -872,7 +989,7 @@ static inline void shape9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pegs_27_k[] = {0.65};
 static inline void pegs_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_27_k); }
-static inline void pegs_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
+static inline void pegs_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, pegs_27_k); }
 static inline void pegs_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
 
 // patch pegs_28: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -887,18 +1004,24 @@ static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
     P[2] = Interval(1.0);
 }
-static inline void shape10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.1) * (Interval(1.0) - y2) + Interval(0.1) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
+    P[0] = t3 + t2 * t6 + Interval(k[0]);
+    P[1] = t4 + Interval(-0.1) * t2;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.1);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.12732395447351627) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.12732395447351627) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -917,7 +1040,7 @@ static inline void shape10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static constexpr double pegs_28_k[] = {0.65};
 static inline void pegs_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_28_k); }
-static inline void pegs_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
+static inline void pegs_28_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, pegs_28_k); }
 static inline void pegs_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
 
 // patch pegs_29: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
@@ -929,17 +1052,22 @@ static inline void shape11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.24) * shapes::cos(u) + Interval(1.0);
 }
-static inline void shape11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.24) * shapes::sin(u);
-    const Interval t3 = Interval(0.24) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.24) * shapes::cos(u);
+    P[0] = t3 + Interval(k[0]);
+    P[1] = t4;
+    P[2] = t5 + Interval(1.0);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -962,79 +1090,79 @@ static inline void shape11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 }
 static constexpr double pegs_29_k[] = {0.65};
 static inline void pegs_29_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_29_k); }
-static inline void pegs_29_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
+static inline void pegs_29_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape11_ed1(u, v, P, Pu, Pv, pegs_29_k); }
 static inline void pegs_29_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
 
 // patch pegs_30: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static constexpr double pegs_30_k[] = {1.3};
 static inline void pegs_30_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pegs_30_k); }
-static inline void pegs_30_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
+static inline void pegs_30_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, pegs_30_k); }
 static inline void pegs_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
 
 // patch pegs_34: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_34_k[] = {1.3};
 static inline void pegs_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, pegs_34_k); }
-static inline void pegs_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
+static inline void pegs_34_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, pegs_34_k); }
 static inline void pegs_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
 
 // patch pegs_35: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_35_k[] = {1.3};
 static inline void pegs_35_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, pegs_35_k); }
-static inline void pegs_35_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
+static inline void pegs_35_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, pegs_35_k); }
 static inline void pegs_35_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
 
 // patch pegs_36: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_36_k[] = {1.3};
 static inline void pegs_36_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, pegs_36_k); }
-static inline void pegs_36_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
+static inline void pegs_36_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, pegs_36_k); }
 static inline void pegs_36_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
 
 // patch pegs_37: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_37_k[] = {1.3};
 static inline void pegs_37_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, pegs_37_k); }
-static inline void pegs_37_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
+static inline void pegs_37_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, pegs_37_k); }
 static inline void pegs_37_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
 
 // patch pegs_38: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_38_k[] = {1.3};
 static inline void pegs_38_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, pegs_38_k); }
-static inline void pegs_38_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
+static inline void pegs_38_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, pegs_38_k); }
 static inline void pegs_38_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
 
 // patch pegs_39: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_39_k[] = {1.3};
 static inline void pegs_39_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, pegs_39_k); }
-static inline void pegs_39_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
+static inline void pegs_39_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, pegs_39_k); }
 static inline void pegs_39_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
 
 // patch pegs_40: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_40_k[] = {1.3};
 static inline void pegs_40_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, pegs_40_k); }
-static inline void pegs_40_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
+static inline void pegs_40_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, pegs_40_k); }
 static inline void pegs_40_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
 
 // patch pegs_41: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_41_k[] = {1.3};
 static inline void pegs_41_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, pegs_41_k); }
-static inline void pegs_41_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
+static inline void pegs_41_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, pegs_41_k); }
 static inline void pegs_41_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
 
 // patch pegs_42: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_42_k[] = {1.3};
 static inline void pegs_42_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape9_eval(u, v, P, pegs_42_k); }
-static inline void pegs_42_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
+static inline void pegs_42_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape9_ed1(u, v, P, Pu, Pv, pegs_42_k); }
 static inline void pegs_42_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
 
 // patch pegs_43: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_43_k[] = {1.3};
 static inline void pegs_43_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape10_eval(u, v, P, pegs_43_k); }
-static inline void pegs_43_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
+static inline void pegs_43_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape10_ed1(u, v, P, Pu, Pv, pegs_43_k); }
 static inline void pegs_43_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
 
 // patch pegs_44: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pegs_44_k[] = {1.3};
 static inline void pegs_44_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape11_eval(u, v, P, pegs_44_k); }
-static inline void pegs_44_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
+static inline void pegs_44_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape11_ed1(u, v, P, Pu, Pv, pegs_44_k); }
 static inline void pegs_44_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -1042,55 +1170,55 @@ static inline void pegs_44_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"pegs_0", pegs_0_eval, pegs_0_d1, pegs_0_d2},
-    {"pegs_1", pegs_0_eval, pegs_0_d1, pegs_0_d2},
-    {"pegs_2", pegs_0_eval, pegs_0_d1, pegs_0_d2},
-    {"pegs_3", pegs_0_eval, pegs_0_d1, pegs_0_d2},
-    {"pegs_4", pegs_4_eval, pegs_4_d1, pegs_4_d2},
-    {"pegs_5", pegs_5_eval, pegs_5_d1, pegs_5_d2},
-    {"pegs_6", pegs_6_eval, pegs_6_d1, pegs_6_d2},
-    {"pegs_7", pegs_7_eval, pegs_7_d1, pegs_7_d2},
-    {"pegs_8", pegs_8_eval, pegs_8_d1, pegs_8_d2},
-    {"pegs_9", pegs_9_eval, pegs_9_d1, pegs_9_d2},
-    {"pegs_10", pegs_10_eval, pegs_10_d1, pegs_10_d2},
-    {"pegs_11", pegs_11_eval, pegs_11_d1, pegs_11_d2},
-    {"pegs_12", pegs_12_eval, pegs_12_d1, pegs_12_d2},
-    {"pegs_13", pegs_13_eval, pegs_13_d1, pegs_13_d2},
-    {"pegs_14", pegs_14_eval, pegs_14_d1, pegs_14_d2},
-    {"pegs_15", pegs_15_eval, pegs_15_d1, pegs_15_d2},
-    {"pegs_16", pegs_15_eval, pegs_15_d1, pegs_15_d2},
-    {"pegs_17", pegs_15_eval, pegs_15_d1, pegs_15_d2},
-    {"pegs_18", pegs_15_eval, pegs_15_d1, pegs_15_d2},
-    {"pegs_19", pegs_19_eval, pegs_19_d1, pegs_19_d2},
-    {"pegs_20", pegs_20_eval, pegs_20_d1, pegs_20_d2},
-    {"pegs_21", pegs_21_eval, pegs_21_d1, pegs_21_d2},
-    {"pegs_22", pegs_22_eval, pegs_22_d1, pegs_22_d2},
-    {"pegs_23", pegs_23_eval, pegs_23_d1, pegs_23_d2},
-    {"pegs_24", pegs_24_eval, pegs_24_d1, pegs_24_d2},
-    {"pegs_25", pegs_25_eval, pegs_25_d1, pegs_25_d2},
-    {"pegs_26", pegs_26_eval, pegs_26_d1, pegs_26_d2},
-    {"pegs_27", pegs_27_eval, pegs_27_d1, pegs_27_d2},
-    {"pegs_28", pegs_28_eval, pegs_28_d1, pegs_28_d2},
-    {"pegs_29", pegs_29_eval, pegs_29_d1, pegs_29_d2},
-    {"pegs_30", pegs_30_eval, pegs_30_d1, pegs_30_d2},
-    {"pegs_31", pegs_30_eval, pegs_30_d1, pegs_30_d2},
-    {"pegs_32", pegs_30_eval, pegs_30_d1, pegs_30_d2},
-    {"pegs_33", pegs_30_eval, pegs_30_d1, pegs_30_d2},
-    {"pegs_34", pegs_34_eval, pegs_34_d1, pegs_34_d2},
-    {"pegs_35", pegs_35_eval, pegs_35_d1, pegs_35_d2},
-    {"pegs_36", pegs_36_eval, pegs_36_d1, pegs_36_d2},
-    {"pegs_37", pegs_37_eval, pegs_37_d1, pegs_37_d2},
-    {"pegs_38", pegs_38_eval, pegs_38_d1, pegs_38_d2},
-    {"pegs_39", pegs_39_eval, pegs_39_d1, pegs_39_d2},
-    {"pegs_40", pegs_40_eval, pegs_40_d1, pegs_40_d2},
-    {"pegs_41", pegs_41_eval, pegs_41_d1, pegs_41_d2},
-    {"pegs_42", pegs_42_eval, pegs_42_d1, pegs_42_d2},
-    {"pegs_43", pegs_43_eval, pegs_43_d1, pegs_43_d2},
-    {"pegs_44", pegs_44_eval, pegs_44_d1, pegs_44_d2},
+    {"pegs_0", pegs_0_eval, pegs_0_ed1, pegs_0_d2},
+    {"pegs_1", pegs_0_eval, pegs_0_ed1, pegs_0_d2},
+    {"pegs_2", pegs_0_eval, pegs_0_ed1, pegs_0_d2},
+    {"pegs_3", pegs_0_eval, pegs_0_ed1, pegs_0_d2},
+    {"pegs_4", pegs_4_eval, pegs_4_ed1, pegs_4_d2},
+    {"pegs_5", pegs_5_eval, pegs_5_ed1, pegs_5_d2},
+    {"pegs_6", pegs_6_eval, pegs_6_ed1, pegs_6_d2},
+    {"pegs_7", pegs_7_eval, pegs_7_ed1, pegs_7_d2},
+    {"pegs_8", pegs_8_eval, pegs_8_ed1, pegs_8_d2},
+    {"pegs_9", pegs_9_eval, pegs_9_ed1, pegs_9_d2},
+    {"pegs_10", pegs_10_eval, pegs_10_ed1, pegs_10_d2},
+    {"pegs_11", pegs_11_eval, pegs_11_ed1, pegs_11_d2},
+    {"pegs_12", pegs_12_eval, pegs_12_ed1, pegs_12_d2},
+    {"pegs_13", pegs_13_eval, pegs_13_ed1, pegs_13_d2},
+    {"pegs_14", pegs_14_eval, pegs_14_ed1, pegs_14_d2},
+    {"pegs_15", pegs_15_eval, pegs_15_ed1, pegs_15_d2},
+    {"pegs_16", pegs_15_eval, pegs_15_ed1, pegs_15_d2},
+    {"pegs_17", pegs_15_eval, pegs_15_ed1, pegs_15_d2},
+    {"pegs_18", pegs_15_eval, pegs_15_ed1, pegs_15_d2},
+    {"pegs_19", pegs_19_eval, pegs_19_ed1, pegs_19_d2},
+    {"pegs_20", pegs_20_eval, pegs_20_ed1, pegs_20_d2},
+    {"pegs_21", pegs_21_eval, pegs_21_ed1, pegs_21_d2},
+    {"pegs_22", pegs_22_eval, pegs_22_ed1, pegs_22_d2},
+    {"pegs_23", pegs_23_eval, pegs_23_ed1, pegs_23_d2},
+    {"pegs_24", pegs_24_eval, pegs_24_ed1, pegs_24_d2},
+    {"pegs_25", pegs_25_eval, pegs_25_ed1, pegs_25_d2},
+    {"pegs_26", pegs_26_eval, pegs_26_ed1, pegs_26_d2},
+    {"pegs_27", pegs_27_eval, pegs_27_ed1, pegs_27_d2},
+    {"pegs_28", pegs_28_eval, pegs_28_ed1, pegs_28_d2},
+    {"pegs_29", pegs_29_eval, pegs_29_ed1, pegs_29_d2},
+    {"pegs_30", pegs_30_eval, pegs_30_ed1, pegs_30_d2},
+    {"pegs_31", pegs_30_eval, pegs_30_ed1, pegs_30_d2},
+    {"pegs_32", pegs_30_eval, pegs_30_ed1, pegs_30_d2},
+    {"pegs_33", pegs_30_eval, pegs_30_ed1, pegs_30_d2},
+    {"pegs_34", pegs_34_eval, pegs_34_ed1, pegs_34_d2},
+    {"pegs_35", pegs_35_eval, pegs_35_ed1, pegs_35_d2},
+    {"pegs_36", pegs_36_eval, pegs_36_ed1, pegs_36_d2},
+    {"pegs_37", pegs_37_eval, pegs_37_ed1, pegs_37_d2},
+    {"pegs_38", pegs_38_eval, pegs_38_ed1, pegs_38_d2},
+    {"pegs_39", pegs_39_eval, pegs_39_ed1, pegs_39_d2},
+    {"pegs_40", pegs_40_eval, pegs_40_ed1, pegs_40_d2},
+    {"pegs_41", pegs_41_eval, pegs_41_ed1, pegs_41_d2},
+    {"pegs_42", pegs_42_eval, pegs_42_ed1, pegs_42_d2},
+    {"pegs_43", pegs_43_eval, pegs_43_ed1, pegs_43_d2},
+    {"pegs_44", pegs_44_eval, pegs_44_ed1, pegs_44_d2},
 };
 static constexpr int patch_count = 45;
 
@@ -1833,10 +1961,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -18,8 +18,11 @@ static inline void rounded_0_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u;
     P[2] = v;
 }
-static inline void rounded_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(0.5);
+    P[1] = u;
+    P[2] = v;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -47,8 +50,11 @@ static inline void rounded_1_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = u;
 }
-static inline void rounded_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(-0.5);
+    P[1] = v;
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -76,8 +82,11 @@ static inline void rounded_2_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(0.5);
     P[2] = u;
 }
-static inline void rounded_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = Interval(0.5);
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -105,8 +114,11 @@ static inline void rounded_3_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = Interval(-0.5);
     P[2] = v;
 }
-static inline void rounded_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = Interval(-0.5);
+    P[2] = v;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -134,8 +146,11 @@ static inline void rounded_4_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void rounded_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(1.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -163,8 +178,11 @@ static inline void rounded_5_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void rounded_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = u;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -193,17 +211,22 @@ static inline void rounded_6_eval([[maybe_unused]] const Interval& u, [[maybe_un
     P[1] = t0 * shapes::sin(v);
     P[2] = Interval(0.65) * shapes::cos(u) + Interval(0.5);
 }
-static inline void rounded_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void rounded_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.65) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.65) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.65) * shapes::cos(u);
+    P[0] = t2;
+    P[1] = t4;
+    P[2] = t5 + Interval(0.5);
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void rounded_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -230,17 +253,17 @@ static inline void rounded_6_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"rounded_0", rounded_0_eval, rounded_0_d1, rounded_0_d2},
-    {"rounded_1", rounded_1_eval, rounded_1_d1, rounded_1_d2},
-    {"rounded_2", rounded_2_eval, rounded_2_d1, rounded_2_d2},
-    {"rounded_3", rounded_3_eval, rounded_3_d1, rounded_3_d2},
-    {"rounded_4", rounded_4_eval, rounded_4_d1, rounded_4_d2},
-    {"rounded_5", rounded_5_eval, rounded_5_d1, rounded_5_d2},
-    {"rounded_6", rounded_6_eval, rounded_6_d1, rounded_6_d2},
+    {"rounded_0", rounded_0_eval, rounded_0_ed1, rounded_0_d2},
+    {"rounded_1", rounded_1_eval, rounded_1_ed1, rounded_1_d2},
+    {"rounded_2", rounded_2_eval, rounded_2_ed1, rounded_2_d2},
+    {"rounded_3", rounded_3_eval, rounded_3_ed1, rounded_3_d2},
+    {"rounded_4", rounded_4_eval, rounded_4_ed1, rounded_4_d2},
+    {"rounded_5", rounded_5_eval, rounded_5_ed1, rounded_5_d2},
+    {"rounded_6", rounded_6_eval, rounded_6_ed1, rounded_6_d2},
 };
 static constexpr int patch_count = 7;
 
@@ -272,10 +295,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -20,17 +20,22 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.2) * shapes::cos(u);
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.2) * shapes::sin(u);
-    const Interval t3 = Interval(0.2) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.2) * shapes::cos(u);
+    P[0] = t3 + Interval(k[0]);
+    P[1] = t4;
+    P[2] = t5;
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -53,13 +58,13 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double pair_0_k[] = {2.0};
 static inline void pair_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pair_0_k); }
-static inline void pair_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_0_k); }
+static inline void pair_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, pair_0_k); }
 static inline void pair_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_0_k); }
 
 // patch pair_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pair_1_k[] = {3.0};
 static inline void pair_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, pair_1_k); }
-static inline void pair_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_1_k); }
+static inline void pair_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, pair_1_k); }
 static inline void pair_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_1_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -67,7 +72,7 @@ static inline void pair_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
@@ -85,8 +90,8 @@ static constexpr PatchInfo patches[] = {
     {"tilted_11", nullptr, nullptr, nullptr},
     {"tilted_12", nullptr, nullptr, nullptr},
     {"tilted_13", nullptr, nullptr, nullptr},
-    {"pair_0", pair_0_eval, pair_0_d1, pair_0_d2},
-    {"pair_1", pair_1_eval, pair_1_d1, pair_1_d2},
+    {"pair_0", pair_0_eval, pair_0_ed1, pair_0_d2},
+    {"pair_1", pair_1_eval, pair_1_ed1, pair_1_d2},
 };
 static constexpr int patch_count = 16;
 
@@ -113,10 +118,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -19,17 +19,22 @@ static inline void beads_0_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2;
+    P[1] = t4 + Interval(0.5);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -59,17 +64,22 @@ static inline void beads_1_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2;
+    P[1] = t4 + Interval(1.0);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -99,17 +109,22 @@ static inline void beads_2_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2 + Interval(0.5);
+    P[1] = t4 + Interval(0.5);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -139,17 +154,22 @@ static inline void beads_3_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2 + Interval(0.5);
+    P[1] = t4 + Interval(1.0);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -179,17 +199,22 @@ static inline void beads_4_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(0.5);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2 + Interval(1.0);
+    P[1] = t4 + Interval(0.5);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -219,17 +244,22 @@ static inline void beads_5_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t0 * shapes::sin(v) + Interval(1.0);
     P[2] = Interval(0.15) * shapes::cos(u);
 }
-static inline void beads_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void beads_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = Interval(0.15) * shapes::sin(u);
     const Interval t1 = shapes::cos(v);
-    const Interval t2 = shapes::sin(v);
-    const Interval t3 = Interval(0.15) * shapes::cos(u);
-    Pu[0] = t1 * t3;
-    Pu[1] = t2 * t3;
+    const Interval t2 = t0 * t1;
+    const Interval t3 = shapes::sin(v);
+    const Interval t4 = t0 * t3;
+    const Interval t5 = Interval(0.15) * shapes::cos(u);
+    P[0] = t2 + Interval(1.0);
+    P[1] = t4 + Interval(1.0);
+    P[2] = t5;
+    Pu[0] = t1 * t5;
+    Pu[1] = t3 * t5;
     Pu[2] = -t0;
-    Pv[0] = -(t0 * t2);
-    Pv[1] = t0 * t1;
+    Pv[0] = -t4;
+    Pv[1] = t2;
     Pv[2] = Interval(0.0);
 }
 static inline void beads_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -256,16 +286,16 @@ static inline void beads_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"beads_0", beads_0_eval, beads_0_d1, beads_0_d2},
-    {"beads_1", beads_1_eval, beads_1_d1, beads_1_d2},
-    {"beads_2", beads_2_eval, beads_2_d1, beads_2_d2},
-    {"beads_3", beads_3_eval, beads_3_d1, beads_3_d2},
-    {"beads_4", beads_4_eval, beads_4_d1, beads_4_d2},
-    {"beads_5", beads_5_eval, beads_5_d1, beads_5_d2},
+    {"beads_0", beads_0_eval, beads_0_ed1, beads_0_d2},
+    {"beads_1", beads_1_eval, beads_1_ed1, beads_1_d2},
+    {"beads_2", beads_2_eval, beads_2_ed1, beads_2_d2},
+    {"beads_3", beads_3_eval, beads_3_ed1, beads_3_d2},
+    {"beads_4", beads_4_eval, beads_4_ed1, beads_4_d2},
+    {"beads_5", beads_5_eval, beads_5_ed1, beads_5_d2},
 };
 static constexpr int patch_count = 6;
 
@@ -306,10 +336,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -18,8 +18,11 @@ static inline void part_0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u;
     P[2] = v;
 }
-static inline void part_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(0.6);
+    P[1] = u;
+    P[2] = v;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -47,8 +50,11 @@ static inline void part_1_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = u;
 }
-static inline void part_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(-0.6);
+    P[1] = v;
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -76,8 +82,11 @@ static inline void part_2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.6);
     P[2] = u;
 }
-static inline void part_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = Interval(0.6);
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -105,8 +114,11 @@ static inline void part_3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(-0.6);
     P[2] = v;
 }
-static inline void part_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = Interval(-0.6);
+    P[2] = v;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -134,8 +146,11 @@ static inline void part_4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(0.4);
 }
-static inline void part_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.4);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -163,8 +178,11 @@ static inline void part_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void part_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = u;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -193,10 +211,15 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[0]) * shapes::sin(u);
     P[2] = v + Interval(0.1);
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(k[0]) * shapes::sin(u));
-    Pu[1] = Interval(k[0]) * shapes::cos(u);
+    const Interval t0 = Interval(k[0]) * shapes::cos(u);
+    const Interval t1 = Interval(k[0]) * shapes::sin(u);
+    P[0] = t0;
+    P[1] = t1;
+    P[2] = v + Interval(0.1);
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -216,7 +239,7 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_6_k[] = {0.4, 0.8};
 static inline void part_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_6_k); }
-static inline void part_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
+static inline void part_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, part_6_k); }
 static inline void part_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
 
 // patch part_10: x in [-0.2, 0.2], y in [-0.2, 0.2]
@@ -227,8 +250,11 @@ static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(0.1);
 }
-static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.1);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -250,7 +276,7 @@ static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_10_k[] = {0.8};
 static inline void part_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_10_k); }
-static inline void part_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
+static inline void part_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, part_10_k); }
 static inline void part_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
 
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -264,18 +290,24 @@ static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void part_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(0.4) * shapes::cos(v);
     const Interval t3 = Interval(0.4) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.2) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.1);
     Pu[0] = t2 + Interval(-0.2);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.25464790894703254) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.25464790894703254) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -305,18 +337,24 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(k[1]) * t2 + t4;
+    P[2] = Interval(0.1);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[3]) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(k[3]) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -335,7 +373,7 @@ static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.8};
 static inline void part_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_12_k); }
-static inline void part_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
+static inline void part_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, part_12_k); }
 static inline void part_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -350,18 +388,24 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.1);
 }
-static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[2]) * (Interval(1.0) - y2) + Interval(k[1]) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[2]) * (Interval(1.0) - y5) + Interval(k[1]) * y5);
+    P[0] = t3 + Interval(k[1]) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.1);
     Pu[0] = t0 + Interval(k[2]);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(k[3]) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(k[3]) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -380,7 +424,7 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.8};
 static inline void part_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_13_k); }
-static inline void part_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
+static inline void part_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, part_13_k); }
 static inline void part_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
 
 // patch part_14: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -395,18 +439,24 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(0.1);
 }
-static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(k[1]) * t2;
+    P[2] = Interval(0.1);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[3]) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(k[3]) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -425,7 +475,7 @@ static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_14_k[] = {0.4, -0.2, 0.2, 0.25464790894703254, 0.8};
 static inline void part_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_14_k); }
-static inline void part_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
+static inline void part_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, part_14_k); }
 static inline void part_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
 
 // patch part_15: x in [-0.2, 0.2], y in [-0.2, 0.2]
@@ -436,8 +486,11 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(k[0]);
 }
-static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(k[0]);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -459,7 +512,7 @@ static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_15_k[] = {0.9, 0.8};
 static inline void part_15_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_15_k); }
-static inline void part_15_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
+static inline void part_15_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, part_15_k); }
 static inline void part_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
 
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -473,18 +526,24 @@ static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.4) * shapes::sin(v));
     P[2] = Interval(0.9);
 }
-static inline void part_16_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_16_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(0.4) * shapes::cos(v);
     const Interval t3 = Interval(0.4) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.2) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.9);
     Pu[0] = t2 + Interval(-0.2);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.25464790894703254) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.25464790894703254) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -514,18 +573,24 @@ static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
     P[2] = Interval(k[3]);
 }
-static inline void shape6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(k[1]) * t2 + t4;
+    P[2] = Interval(k[3]);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[4]) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(k[4]) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -544,7 +609,7 @@ static inline void shape6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_17_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_17_k); }
-static inline void part_17_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
+static inline void part_17_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, part_17_k); }
 static inline void part_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
@@ -559,18 +624,24 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(k[3]);
 }
-static inline void shape7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[2]) * (Interval(1.0) - y2) + Interval(k[1]) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[2]) * (Interval(1.0) - y5) + Interval(k[1]) * y5);
+    P[0] = t3 + Interval(k[1]) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(k[3]);
     Pu[0] = t0 + Interval(k[2]);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(k[4]) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(k[4]) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -589,7 +660,7 @@ static inline void shape7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.8};
 static inline void part_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_18_k); }
-static inline void part_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
+static inline void part_18_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, part_18_k); }
 static inline void part_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
 
 // patch part_19: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
@@ -604,18 +675,24 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
     P[2] = Interval(k[3]);
 }
-static inline void shape8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(k[1]) * (Interval(1.0) - y2) + Interval(k[2]) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(k[1]) * t2;
+    P[2] = Interval(k[3]);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(k[2]);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(k[4]) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(k[4]) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3], [[maybe_unused]] const double* k) {
@@ -634,7 +711,7 @@ static inline void shape8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double part_19_k[] = {0.4, -0.2, 0.2, 0.9, 0.25464790894703254, 0.8};
 static inline void part_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_19_k); }
-static inline void part_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
+static inline void part_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, part_19_k); }
 static inline void part_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
 
 // patch part_20: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
@@ -645,17 +722,22 @@ static inline void part_20_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.5) * shapes::cos(u) + Interval(0.9);
 }
-static inline void part_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.5) * shapes::sin(u);
-    const Interval t3 = Interval(0.5) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.5) * shapes::cos(u);
+    P[0] = t3;
+    P[1] = t4;
+    P[2] = t5 + Interval(0.9);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void part_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -680,13 +762,13 @@ static inline void part_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_21: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
 static constexpr double part_21_k[] = {0.3, 2.0};
 static inline void part_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, part_21_k); }
-static inline void part_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
+static inline void part_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, part_21_k); }
 static inline void part_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
 
 // patch part_25: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_25_k[] = {0.6};
 static inline void part_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, part_25_k); }
-static inline void part_25_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
+static inline void part_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, part_25_k); }
 static inline void part_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
 
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -700,18 +782,24 @@ static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.1);
 }
-static inline void part_26_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
-    const Interval t2 = Interval(0.3) * shapes::cos(v);
-    const Interval t3 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.15);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t3 = Interval(0.3) * shapes::cos(v);
+    const Interval t4 = Interval(0.3) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.15) * t1 + t5;
+    P[1] = t1 * t2 + t6;
+    P[2] = Interval(0.1);
+    Pu[0] = t3 + Interval(-0.15);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.19098593171027442) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void part_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -732,25 +820,25 @@ static inline void part_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.6};
 static inline void part_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, part_27_k); }
-static inline void part_27_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
+static inline void part_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, part_27_k); }
 static inline void part_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.6};
 static inline void part_28_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, part_28_k); }
-static inline void part_28_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
+static inline void part_28_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, part_28_k); }
 static inline void part_28_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
 
 // patch part_29: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_29_k[] = {0.3, -0.15, 0.15, 0.19098593171027442, 0.6};
 static inline void part_29_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, part_29_k); }
-static inline void part_29_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
+static inline void part_29_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, part_29_k); }
 static inline void part_29_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
 
 // patch part_30: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_30_k[] = {2.1, 0.6};
 static inline void part_30_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, part_30_k); }
-static inline void part_30_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
+static inline void part_30_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, part_30_k); }
 static inline void part_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
 
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
@@ -764,18 +852,24 @@ static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(2.1);
 }
-static inline void part_31_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void part_31_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
-    const Interval t2 = Interval(0.3) * shapes::cos(v);
-    const Interval t3 = Interval(0.3) * shapes::sin(v);
-    Pu[0] = t2 + Interval(-0.15);
-    Pu[1] = t3 - t1;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
+    const Interval t3 = Interval(0.3) * shapes::cos(v);
+    const Interval t4 = Interval(0.3) * shapes::sin(v);
+    const Interval t5 = u * t3;
+    const Interval t6 = u * t4;
+    P[0] = Interval(0.15) * t1 + t5;
+    P[1] = t1 * t2 + t6;
+    P[2] = Interval(2.1);
+    Pu[0] = t3 + Interval(-0.15);
+    Pu[1] = t4 - t2;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.19098593171027442) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void part_31_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -796,19 +890,19 @@ static inline void part_31_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_32_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape6_eval(u, v, P, part_32_k); }
-static inline void part_32_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
+static inline void part_32_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape6_ed1(u, v, P, Pu, Pv, part_32_k); }
 static inline void part_32_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.6};
 static inline void part_33_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape7_eval(u, v, P, part_33_k); }
-static inline void part_33_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
+static inline void part_33_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape7_ed1(u, v, P, Pu, Pv, part_33_k); }
 static inline void part_33_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
 
 // patch part_34: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_34_k[] = {0.3, -0.15, 0.15, 2.1, 0.19098593171027442, 0.6};
 static inline void part_34_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape8_eval(u, v, P, part_34_k); }
-static inline void part_34_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
+static inline void part_34_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape8_ed1(u, v, P, Pu, Pv, part_34_k); }
 static inline void part_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -816,45 +910,45 @@ static inline void part_34_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"part_0", part_0_eval, part_0_d1, part_0_d2},
-    {"part_1", part_1_eval, part_1_d1, part_1_d2},
-    {"part_2", part_2_eval, part_2_d1, part_2_d2},
-    {"part_3", part_3_eval, part_3_d1, part_3_d2},
-    {"part_4", part_4_eval, part_4_d1, part_4_d2},
-    {"part_5", part_5_eval, part_5_d1, part_5_d2},
-    {"part_6", part_6_eval, part_6_d1, part_6_d2},
-    {"part_7", part_6_eval, part_6_d1, part_6_d2},
-    {"part_8", part_6_eval, part_6_d1, part_6_d2},
-    {"part_9", part_6_eval, part_6_d1, part_6_d2},
-    {"part_10", part_10_eval, part_10_d1, part_10_d2},
-    {"part_11", part_11_eval, part_11_d1, part_11_d2},
-    {"part_12", part_12_eval, part_12_d1, part_12_d2},
-    {"part_13", part_13_eval, part_13_d1, part_13_d2},
-    {"part_14", part_14_eval, part_14_d1, part_14_d2},
-    {"part_15", part_15_eval, part_15_d1, part_15_d2},
-    {"part_16", part_16_eval, part_16_d1, part_16_d2},
-    {"part_17", part_17_eval, part_17_d1, part_17_d2},
-    {"part_18", part_18_eval, part_18_d1, part_18_d2},
-    {"part_19", part_19_eval, part_19_d1, part_19_d2},
-    {"part_20", part_20_eval, part_20_d1, part_20_d2},
-    {"part_21", part_21_eval, part_21_d1, part_21_d2},
-    {"part_22", part_21_eval, part_21_d1, part_21_d2},
-    {"part_23", part_21_eval, part_21_d1, part_21_d2},
-    {"part_24", part_21_eval, part_21_d1, part_21_d2},
-    {"part_25", part_25_eval, part_25_d1, part_25_d2},
-    {"part_26", part_26_eval, part_26_d1, part_26_d2},
-    {"part_27", part_27_eval, part_27_d1, part_27_d2},
-    {"part_28", part_28_eval, part_28_d1, part_28_d2},
-    {"part_29", part_29_eval, part_29_d1, part_29_d2},
-    {"part_30", part_30_eval, part_30_d1, part_30_d2},
-    {"part_31", part_31_eval, part_31_d1, part_31_d2},
-    {"part_32", part_32_eval, part_32_d1, part_32_d2},
-    {"part_33", part_33_eval, part_33_d1, part_33_d2},
-    {"part_34", part_34_eval, part_34_d1, part_34_d2},
+    {"part_0", part_0_eval, part_0_ed1, part_0_d2},
+    {"part_1", part_1_eval, part_1_ed1, part_1_d2},
+    {"part_2", part_2_eval, part_2_ed1, part_2_d2},
+    {"part_3", part_3_eval, part_3_ed1, part_3_d2},
+    {"part_4", part_4_eval, part_4_ed1, part_4_d2},
+    {"part_5", part_5_eval, part_5_ed1, part_5_d2},
+    {"part_6", part_6_eval, part_6_ed1, part_6_d2},
+    {"part_7", part_6_eval, part_6_ed1, part_6_d2},
+    {"part_8", part_6_eval, part_6_ed1, part_6_d2},
+    {"part_9", part_6_eval, part_6_ed1, part_6_d2},
+    {"part_10", part_10_eval, part_10_ed1, part_10_d2},
+    {"part_11", part_11_eval, part_11_ed1, part_11_d2},
+    {"part_12", part_12_eval, part_12_ed1, part_12_d2},
+    {"part_13", part_13_eval, part_13_ed1, part_13_d2},
+    {"part_14", part_14_eval, part_14_ed1, part_14_d2},
+    {"part_15", part_15_eval, part_15_ed1, part_15_d2},
+    {"part_16", part_16_eval, part_16_ed1, part_16_d2},
+    {"part_17", part_17_eval, part_17_ed1, part_17_d2},
+    {"part_18", part_18_eval, part_18_ed1, part_18_d2},
+    {"part_19", part_19_eval, part_19_ed1, part_19_d2},
+    {"part_20", part_20_eval, part_20_ed1, part_20_d2},
+    {"part_21", part_21_eval, part_21_ed1, part_21_d2},
+    {"part_22", part_21_eval, part_21_ed1, part_21_d2},
+    {"part_23", part_21_eval, part_21_ed1, part_21_d2},
+    {"part_24", part_21_eval, part_21_ed1, part_21_d2},
+    {"part_25", part_25_eval, part_25_ed1, part_25_d2},
+    {"part_26", part_26_eval, part_26_ed1, part_26_d2},
+    {"part_27", part_27_eval, part_27_ed1, part_27_d2},
+    {"part_28", part_28_eval, part_28_ed1, part_28_d2},
+    {"part_29", part_29_eval, part_29_ed1, part_29_d2},
+    {"part_30", part_30_eval, part_30_ed1, part_30_d2},
+    {"part_31", part_31_eval, part_31_ed1, part_31_d2},
+    {"part_32", part_32_eval, part_32_ed1, part_32_d2},
+    {"part_33", part_33_eval, part_33_ed1, part_33_d2},
+    {"part_34", part_34_eval, part_34_ed1, part_34_d2},
 };
 static constexpr int patch_count = 35;
 
@@ -1278,10 +1372,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

@@ -19,8 +19,11 @@ static inline void shape0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u;
     P[2] = v;
 }
-static inline void shape0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(k[0]);
+    P[1] = u;
+    P[2] = v;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -42,7 +45,7 @@ static inline void shape0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_0_k[] = {0.225, 0.35};
 static inline void blocks_0_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, blocks_0_k); }
-static inline void blocks_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_0_k); }
+static inline void blocks_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, blocks_0_k); }
 static inline void blocks_0_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_0_k); }
 
 // patch blocks_1: z in [0.0, 0.35], y in [-0.15, 0.15]
@@ -53,8 +56,11 @@ static inline void shape1_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = u;
 }
-static inline void shape1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = Interval(k[0]);
+    P[1] = v;
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -76,7 +82,7 @@ static inline void shape1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_1_k[] = {-0.225, 0.35};
 static inline void blocks_1_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, blocks_1_k); }
-static inline void blocks_1_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_1_k); }
+static inline void blocks_1_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, blocks_1_k); }
 static inline void blocks_1_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_1_k); }
 
 // patch blocks_2: z in [0.0, 0.35], x in [-0.225, 0.225]
@@ -86,8 +92,11 @@ static inline void blocks_2_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = Interval(0.15);
     P[2] = u;
 }
-static inline void blocks_2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void blocks_2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = Interval(0.15);
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -115,8 +124,11 @@ static inline void blocks_3_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = Interval(-0.15);
     P[2] = v;
 }
-static inline void blocks_3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void blocks_3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = Interval(-0.15);
+    P[2] = v;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -144,8 +156,11 @@ static inline void blocks_4_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = v;
     P[2] = Interval(0.35);
 }
-static inline void blocks_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void blocks_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.35);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -173,8 +188,11 @@ static inline void blocks_5_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void blocks_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void blocks_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = v;
+    P[1] = u;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -198,13 +216,13 @@ static inline void blocks_5_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch blocks_6: y in [-0.15, 0.15], z in [0.0, 0.44999999999999996]
 static constexpr double blocks_6_k[] = {0.825, 0.44999999999999996};
 static inline void blocks_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, blocks_6_k); }
-static inline void blocks_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_6_k); }
+static inline void blocks_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, blocks_6_k); }
 static inline void blocks_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_6_k); }
 
 // patch blocks_7: z in [0.0, 0.44999999999999996], y in [-0.15, 0.15]
 static constexpr double blocks_7_k[] = {0.375, 0.44999999999999996};
 static inline void blocks_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, blocks_7_k); }
-static inline void blocks_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_7_k); }
+static inline void blocks_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, blocks_7_k); }
 static inline void blocks_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_7_k); }
 
 // patch blocks_8: z in [0.0, 0.44999999999999996], x in [-0.225, 0.225]
@@ -215,8 +233,11 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.15);
     P[2] = u;
 }
-static inline void shape2_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = v + Interval(k[0]);
+    P[1] = Interval(0.15);
+    P[2] = u;
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(1.0);
@@ -238,7 +259,7 @@ static inline void shape2_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_8_k[] = {0.6, 0.44999999999999996};
 static inline void blocks_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, blocks_8_k); }
-static inline void blocks_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_8_k); }
+static inline void blocks_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, blocks_8_k); }
 static inline void blocks_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_8_k); }
 
 // patch blocks_9: x in [-0.225, 0.225], z in [0.0, 0.44999999999999996]
@@ -249,8 +270,11 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(-0.15);
     P[2] = v;
 }
-static inline void shape3_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(k[0]);
+    P[1] = Interval(-0.15);
+    P[2] = v;
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -272,7 +296,7 @@ static inline void shape3_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_9_k[] = {0.6, 0.44999999999999996};
 static inline void blocks_9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, blocks_9_k); }
-static inline void blocks_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_9_k); }
+static inline void blocks_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, blocks_9_k); }
 static inline void blocks_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_9_k); }
 
 // patch blocks_10: x in [-0.225, 0.225], y in [-0.15, 0.15]
@@ -283,8 +307,11 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(k[1]);
 }
-static inline void shape4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(k[0]);
+    P[1] = v;
+    P[2] = Interval(k[1]);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -306,7 +333,7 @@ static inline void shape4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_10_k[] = {0.6, 0.44999999999999996};
 static inline void blocks_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, blocks_10_k); }
-static inline void blocks_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_10_k); }
+static inline void blocks_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, blocks_10_k); }
 static inline void blocks_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_10_k); }
 
 // patch blocks_11: y in [-0.15, 0.15], x in [-0.225, 0.225]
@@ -317,8 +344,11 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u;
     P[2] = Interval(0.0);
 }
-static inline void shape5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
+static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
+    P[0] = v + Interval(k[0]);
+    P[1] = u;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(0.0);
     Pu[1] = Interval(1.0);
     Pu[2] = Interval(0.0);
@@ -340,79 +370,79 @@ static inline void shape5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 }
 static constexpr double blocks_11_k[] = {0.6};
 static inline void blocks_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, blocks_11_k); }
-static inline void blocks_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_11_k); }
+static inline void blocks_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, blocks_11_k); }
 static inline void blocks_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_11_k); }
 
 // patch blocks_12: y in [-0.15, 0.15], z in [0.0, 0.55]
 static constexpr double blocks_12_k[] = {1.425, 0.55};
 static inline void blocks_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, blocks_12_k); }
-static inline void blocks_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_12_k); }
+static inline void blocks_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, blocks_12_k); }
 static inline void blocks_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_12_k); }
 
 // patch blocks_13: z in [0.0, 0.55], y in [-0.15, 0.15]
 static constexpr double blocks_13_k[] = {0.975, 0.55};
 static inline void blocks_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, blocks_13_k); }
-static inline void blocks_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_13_k); }
+static inline void blocks_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, blocks_13_k); }
 static inline void blocks_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_13_k); }
 
 // patch blocks_14: z in [0.0, 0.55], x in [-0.225, 0.225]
 static constexpr double blocks_14_k[] = {1.2, 0.55};
 static inline void blocks_14_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, blocks_14_k); }
-static inline void blocks_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_14_k); }
+static inline void blocks_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, blocks_14_k); }
 static inline void blocks_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_14_k); }
 
 // patch blocks_15: x in [-0.225, 0.225], z in [0.0, 0.55]
 static constexpr double blocks_15_k[] = {1.2, 0.55};
 static inline void blocks_15_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, blocks_15_k); }
-static inline void blocks_15_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_15_k); }
+static inline void blocks_15_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, blocks_15_k); }
 static inline void blocks_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_15_k); }
 
 // patch blocks_16: x in [-0.225, 0.225], y in [-0.15, 0.15]
 static constexpr double blocks_16_k[] = {1.2, 0.55};
 static inline void blocks_16_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, blocks_16_k); }
-static inline void blocks_16_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_16_k); }
+static inline void blocks_16_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, blocks_16_k); }
 static inline void blocks_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_16_k); }
 
 // patch blocks_17: y in [-0.15, 0.15], x in [-0.225, 0.225]
 static constexpr double blocks_17_k[] = {1.2};
 static inline void blocks_17_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, blocks_17_k); }
-static inline void blocks_17_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_17_k); }
+static inline void blocks_17_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, blocks_17_k); }
 static inline void blocks_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_17_k); }
 
 // patch blocks_18: y in [-0.15, 0.15], z in [0.0, 0.65]
 static constexpr double blocks_18_k[] = {2.025, 0.65};
 static inline void blocks_18_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape0_eval(u, v, P, blocks_18_k); }
-static inline void blocks_18_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_18_k); }
+static inline void blocks_18_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape0_ed1(u, v, P, Pu, Pv, blocks_18_k); }
 static inline void blocks_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_18_k); }
 
 // patch blocks_19: z in [0.0, 0.65], y in [-0.15, 0.15]
 static constexpr double blocks_19_k[] = {1.5749999999999997, 0.65};
 static inline void blocks_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape1_eval(u, v, P, blocks_19_k); }
-static inline void blocks_19_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_19_k); }
+static inline void blocks_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape1_ed1(u, v, P, Pu, Pv, blocks_19_k); }
 static inline void blocks_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_19_k); }
 
 // patch blocks_20: z in [0.0, 0.65], x in [-0.225, 0.225]
 static constexpr double blocks_20_k[] = {1.7999999999999998, 0.65};
 static inline void blocks_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape2_eval(u, v, P, blocks_20_k); }
-static inline void blocks_20_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_20_k); }
+static inline void blocks_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape2_ed1(u, v, P, Pu, Pv, blocks_20_k); }
 static inline void blocks_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_20_k); }
 
 // patch blocks_21: x in [-0.225, 0.225], z in [0.0, 0.65]
 static constexpr double blocks_21_k[] = {1.7999999999999998, 0.65};
 static inline void blocks_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape3_eval(u, v, P, blocks_21_k); }
-static inline void blocks_21_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_21_k); }
+static inline void blocks_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape3_ed1(u, v, P, Pu, Pv, blocks_21_k); }
 static inline void blocks_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_21_k); }
 
 // patch blocks_22: x in [-0.225, 0.225], y in [-0.15, 0.15]
 static constexpr double blocks_22_k[] = {1.7999999999999998, 0.65};
 static inline void blocks_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape4_eval(u, v, P, blocks_22_k); }
-static inline void blocks_22_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_22_k); }
+static inline void blocks_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape4_ed1(u, v, P, Pu, Pv, blocks_22_k); }
 static inline void blocks_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_22_k); }
 
 // patch blocks_23: y in [-0.15, 0.15], x in [-0.225, 0.225]
 static constexpr double blocks_23_k[] = {1.7999999999999998};
 static inline void blocks_23_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) { shape5_eval(u, v, P, blocks_23_k); }
-static inline void blocks_23_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_23_k); }
+static inline void blocks_23_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) { shape5_ed1(u, v, P, Pu, Pv, blocks_23_k); }
 static inline void blocks_23_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_23_k); }
 
 // Indexed like the point code's patches; null for patches outside every CSG
@@ -420,34 +450,34 @@ static inline void blocks_23_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"blocks_0", blocks_0_eval, blocks_0_d1, blocks_0_d2},
-    {"blocks_1", blocks_1_eval, blocks_1_d1, blocks_1_d2},
-    {"blocks_2", blocks_2_eval, blocks_2_d1, blocks_2_d2},
-    {"blocks_3", blocks_3_eval, blocks_3_d1, blocks_3_d2},
-    {"blocks_4", blocks_4_eval, blocks_4_d1, blocks_4_d2},
-    {"blocks_5", blocks_5_eval, blocks_5_d1, blocks_5_d2},
-    {"blocks_6", blocks_6_eval, blocks_6_d1, blocks_6_d2},
-    {"blocks_7", blocks_7_eval, blocks_7_d1, blocks_7_d2},
-    {"blocks_8", blocks_8_eval, blocks_8_d1, blocks_8_d2},
-    {"blocks_9", blocks_9_eval, blocks_9_d1, blocks_9_d2},
-    {"blocks_10", blocks_10_eval, blocks_10_d1, blocks_10_d2},
-    {"blocks_11", blocks_11_eval, blocks_11_d1, blocks_11_d2},
-    {"blocks_12", blocks_12_eval, blocks_12_d1, blocks_12_d2},
-    {"blocks_13", blocks_13_eval, blocks_13_d1, blocks_13_d2},
-    {"blocks_14", blocks_14_eval, blocks_14_d1, blocks_14_d2},
-    {"blocks_15", blocks_15_eval, blocks_15_d1, blocks_15_d2},
-    {"blocks_16", blocks_16_eval, blocks_16_d1, blocks_16_d2},
-    {"blocks_17", blocks_17_eval, blocks_17_d1, blocks_17_d2},
-    {"blocks_18", blocks_18_eval, blocks_18_d1, blocks_18_d2},
-    {"blocks_19", blocks_19_eval, blocks_19_d1, blocks_19_d2},
-    {"blocks_20", blocks_20_eval, blocks_20_d1, blocks_20_d2},
-    {"blocks_21", blocks_21_eval, blocks_21_d1, blocks_21_d2},
-    {"blocks_22", blocks_22_eval, blocks_22_d1, blocks_22_d2},
-    {"blocks_23", blocks_23_eval, blocks_23_d1, blocks_23_d2},
+    {"blocks_0", blocks_0_eval, blocks_0_ed1, blocks_0_d2},
+    {"blocks_1", blocks_1_eval, blocks_1_ed1, blocks_1_d2},
+    {"blocks_2", blocks_2_eval, blocks_2_ed1, blocks_2_d2},
+    {"blocks_3", blocks_3_eval, blocks_3_ed1, blocks_3_d2},
+    {"blocks_4", blocks_4_eval, blocks_4_ed1, blocks_4_d2},
+    {"blocks_5", blocks_5_eval, blocks_5_ed1, blocks_5_d2},
+    {"blocks_6", blocks_6_eval, blocks_6_ed1, blocks_6_d2},
+    {"blocks_7", blocks_7_eval, blocks_7_ed1, blocks_7_d2},
+    {"blocks_8", blocks_8_eval, blocks_8_ed1, blocks_8_d2},
+    {"blocks_9", blocks_9_eval, blocks_9_ed1, blocks_9_d2},
+    {"blocks_10", blocks_10_eval, blocks_10_ed1, blocks_10_d2},
+    {"blocks_11", blocks_11_eval, blocks_11_ed1, blocks_11_d2},
+    {"blocks_12", blocks_12_eval, blocks_12_ed1, blocks_12_d2},
+    {"blocks_13", blocks_13_eval, blocks_13_ed1, blocks_13_d2},
+    {"blocks_14", blocks_14_eval, blocks_14_ed1, blocks_14_d2},
+    {"blocks_15", blocks_15_eval, blocks_15_ed1, blocks_15_d2},
+    {"blocks_16", blocks_16_eval, blocks_16_ed1, blocks_16_d2},
+    {"blocks_17", blocks_17_eval, blocks_17_ed1, blocks_17_d2},
+    {"blocks_18", blocks_18_eval, blocks_18_ed1, blocks_18_d2},
+    {"blocks_19", blocks_19_eval, blocks_19_ed1, blocks_19_d2},
+    {"blocks_20", blocks_20_eval, blocks_20_ed1, blocks_20_d2},
+    {"blocks_21", blocks_21_eval, blocks_21_ed1, blocks_21_d2},
+    {"blocks_22", blocks_22_eval, blocks_22_ed1, blocks_22_d2},
+    {"blocks_23", blocks_23_eval, blocks_23_ed1, blocks_23_d2},
 };
 static constexpr int patch_count = 24;
 
@@ -689,10 +719,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];

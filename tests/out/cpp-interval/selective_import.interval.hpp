@@ -18,10 +18,15 @@ static inline void post_0_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.3) * shapes::sin(u);
     P[2] = v;
 }
-static inline void post_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.3) * shapes::sin(u));
-    Pu[1] = Interval(0.3) * shapes::cos(u);
+    const Interval t0 = Interval(0.3) * shapes::cos(u);
+    const Interval t1 = Interval(0.3) * shapes::sin(u);
+    P[0] = t0;
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -47,8 +52,11 @@ static inline void post_4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void post_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -80,18 +88,24 @@ static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void post_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(0.3) * shapes::cos(v);
     const Interval t3 = Interval(0.3) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.15) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
     Pu[0] = t2 + Interval(-0.15);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.19098593171027442) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void post_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -120,18 +134,24 @@ static inline void post_6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void post_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.15) * t2 + t4;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.19098593171027442) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void post_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -160,18 +180,24 @@ static inline void post_7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void post_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
+    P[0] = t3 + Interval(-0.15) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(0.0);
     Pu[0] = t0 + Interval(0.15);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.19098593171027442) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void post_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -200,18 +226,24 @@ static inline void post_8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(0.0);
 }
-static inline void post_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.15) * (Interval(1.0) - y2) + Interval(0.15) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.15) * (Interval(1.0) - y5) + Interval(0.15) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.15) * t2;
+    P[2] = Interval(0.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.15);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.19098593171027442) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.19098593171027442) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void post_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -236,8 +268,11 @@ static inline void post_9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
     P[1] = v;
     P[2] = Interval(1.0);
 }
-static inline void post_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u;
+    P[1] = v;
+    P[2] = Interval(1.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -269,18 +304,24 @@ static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void post_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(0.3) * shapes::cos(v);
     const Interval t3 = Interval(0.3) * shapes::sin(v);
+    const Interval t4 = Interval(1.0) - u;
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.15) * t4 + t5;
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(1.0);
     Pu[0] = t2 + Interval(-0.15);
     Pu[1] = t3 - t1;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t3);
-    Pv[1] = u * t2 + Interval(0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.19098593171027442) * t4;
     Pv[2] = Interval(0.0);
 }
 static inline void post_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -309,18 +350,24 @@ static inline void post_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
     P[2] = Interval(1.0);
 }
-static inline void post_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = Interval(0.15) * t2 + t4;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(-0.15);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.19098593171027442) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(-0.19098593171027442) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void post_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -349,18 +396,24 @@ static inline void post_12_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(1.0);
 }
-static inline void post_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(0.15) * (Interval(1.0) - y2) + Interval(-0.15) * y2);
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
+    P[0] = t3 + Interval(-0.15) * t2;
+    P[1] = t4 + t2 * t6;
+    P[2] = Interval(1.0);
     Pu[0] = t0 + Interval(0.15);
-    Pu[1] = t1 - t3;
+    Pu[1] = t1 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t1);
-    Pv[1] = u * t0 + Interval(-0.19098593171027442) * (Interval(1.0) - u);
+    Pv[0] = -t4;
+    Pv[1] = t3 + Interval(-0.19098593171027442) * t2;
     Pv[2] = Interval(0.0);
 }
 static inline void post_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -389,18 +442,24 @@ static inline void post_13_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
     P[2] = Interval(1.0);
 }
-static inline void post_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
-    const shapes::Taylor<1> y2 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t3 = range(Interval(-0.15) * (Interval(1.0) - y2) + Interval(0.15) * y2);
-    Pu[0] = t0 - t3;
+    const Interval t2 = Interval(1.0) - u;
+    const Interval t3 = u * t0;
+    const Interval t4 = u * t1;
+    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t6 = range(Interval(-0.15) * (Interval(1.0) - y5) + Interval(0.15) * y5);
+    P[0] = t3 + t2 * t6;
+    P[1] = t4 + Interval(-0.15) * t2;
+    P[2] = Interval(1.0);
+    Pu[0] = t0 - t6;
     Pu[1] = t1 + Interval(0.15);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.19098593171027442) * (Interval(1.0) - u) - u * t1;
-    Pv[1] = u * t0;
+    Pv[0] = Interval(0.19098593171027442) * t2 - t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void post_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -426,18 +485,23 @@ static inline void post_14_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = shapes::sin(u) * t0;
     P[2] = Interval(0.1) * shapes::sin(v) + Interval(0.5);
 }
-static inline void post_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void post_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(u);
     const Interval t1 = shapes::sin(u);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = t2 + Interval(0.35);
-    const Interval t4 = Interval(0.1) * shapes::sin(v);
-    Pu[0] = -(t1 * t3);
-    Pu[1] = t0 * t3;
+    const Interval t4 = t0 * t3;
+    const Interval t5 = t1 * t3;
+    const Interval t6 = Interval(0.1) * shapes::sin(v);
+    P[0] = t4;
+    P[1] = t5;
+    P[2] = t6 + Interval(0.5);
+    Pu[0] = -t5;
+    Pu[1] = t4;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(t0 * t4);
-    Pv[1] = -(t1 * t4);
+    Pv[0] = -(t0 * t6);
+    Pv[1] = -(t1 * t6);
     Pv[2] = t2;
 }
 static inline void post_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -465,10 +529,15 @@ static inline void stake_0_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(0.1) * shapes::sin(u);
     P[2] = v;
 }
-static inline void stake_0_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_0_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    Pu[0] = -(Interval(0.1) * shapes::sin(u));
-    Pu[1] = Interval(0.1) * shapes::cos(u);
+    const Interval t0 = Interval(0.1) * shapes::cos(u);
+    const Interval t1 = Interval(0.1) * shapes::sin(u);
+    P[0] = t0 + Interval(2.0);
+    P[1] = t1;
+    P[2] = v;
+    Pu[0] = -t1;
+    Pu[1] = t0;
     Pu[2] = Interval(0.0);
     Pv[0] = Interval(0.0);
     Pv[1] = Interval(0.0);
@@ -494,8 +563,11 @@ static inline void stake_4_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = v;
     P[2] = Interval(0.0);
 }
-static inline void stake_4_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(2.0);
+    P[1] = v;
+    P[2] = Interval(0.0);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -527,18 +599,24 @@ static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = t1 * t2 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void stake_5_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
-    Pu[0] = t1 + Interval(-0.05);
-    Pu[1] = t2 - t3;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.05) * t1 + t5 + Interval(2.0);
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.0);
+    Pu[0] = t2 + Interval(-0.05);
+    Pu[1] = t3 - t4;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.06366197723675814) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -567,18 +645,24 @@ static inline void stake_6_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.0);
 }
-static inline void stake_6_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.05);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = t4 + t0 * t6 + Interval(2.0);
+    P[1] = Interval(0.05) * t0 + t5;
+    P[2] = Interval(0.0);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.05);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.06366197723675814) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -607,18 +691,24 @@ static inline void stake_7_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.0);
 }
-static inline void stake_7_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
-    Pu[0] = t1 + Interval(0.05);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = t4 + Interval(-0.05) * t0 + Interval(2.0);
+    P[1] = t5 + t0 * t6;
+    P[2] = Interval(0.0);
+    Pu[0] = t2 + Interval(0.05);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.06366197723675814) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -647,18 +737,24 @@ static inline void stake_8_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.0);
 }
-static inline void stake_8_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.05);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
+    P[0] = t4 + t0 * t6 + Interval(2.0);
+    P[1] = t5 + Interval(-0.05) * t0;
+    P[2] = Interval(0.0);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.05);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.06366197723675814) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.06366197723675814) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_8_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -683,8 +779,11 @@ static inline void stake_9_eval([[maybe_unused]] const Interval& u, [[maybe_unus
     P[1] = v;
     P[2] = Interval(0.5);
 }
-static inline void stake_9_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
+    P[0] = u + Interval(2.0);
+    P[1] = v;
+    P[2] = Interval(0.5);
     Pu[0] = Interval(1.0);
     Pu[1] = Interval(0.0);
     Pu[2] = Interval(0.0);
@@ -716,18 +815,24 @@ static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = t1 * t2 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
-static inline void stake_10_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
     const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
-    Pu[0] = t1 + Interval(-0.05);
-    Pu[1] = t2 - t3;
+    const Interval t1 = Interval(1.0) - u;
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
+    const Interval t5 = u * t2;
+    const Interval t6 = u * t3;
+    P[0] = Interval(0.05) * t1 + t5 + Interval(2.0);
+    P[1] = t1 * t4 + t6;
+    P[2] = Interval(0.5);
+    Pu[0] = t2 + Interval(-0.05);
+    Pu[1] = t3 - t4;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(0.06366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t6;
+    Pv[1] = t5 + Interval(0.06366197723675814) * t1;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -756,18 +861,24 @@ static inline void stake_11_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
     P[2] = Interval(0.5);
 }
-static inline void stake_11_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(-0.05);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = t4 + t0 * t6 + Interval(2.0);
+    P[1] = Interval(0.05) * t0 + t5;
+    P[2] = Interval(0.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(-0.05);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(-0.06366197723675814) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(-0.06366197723675814) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -796,18 +907,24 @@ static inline void stake_12_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
     P[2] = Interval(0.5);
 }
-static inline void stake_12_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(0.05) * (Interval(1.0) - y0) + Interval(-0.05) * y0);
-    Pu[0] = t1 + Interval(0.05);
-    Pu[1] = t2 - t3;
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
+    P[0] = t4 + Interval(-0.05) * t0 + Interval(2.0);
+    P[1] = t5 + t0 * t6;
+    P[2] = Interval(0.5);
+    Pu[0] = t2 + Interval(0.05);
+    Pu[1] = t3 - t6;
     Pu[2] = Interval(0.0);
-    Pv[0] = -(u * t2);
-    Pv[1] = u * t1 + Interval(-0.06366197723675814) * (Interval(1.0) - u);
+    Pv[0] = -t5;
+    Pv[1] = t4 + Interval(-0.06366197723675814) * t0;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -836,18 +953,24 @@ static inline void stake_13_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
     P[2] = Interval(0.5);
 }
-static inline void stake_13_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
-    const Interval t1 = Interval(0.1) * shapes::cos(v);
-    const Interval t2 = Interval(0.1) * shapes::sin(v);
-    const Interval t3 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
-    Pu[0] = t1 - t3;
-    Pu[1] = t2 + Interval(0.05);
+    const Interval t0 = Interval(1.0) - u;
+    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const Interval t2 = Interval(0.1) * shapes::cos(v);
+    const Interval t3 = Interval(0.1) * shapes::sin(v);
+    const Interval t4 = u * t2;
+    const Interval t5 = u * t3;
+    const Interval t6 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
+    P[0] = t4 + t0 * t6 + Interval(2.0);
+    P[1] = t5 + Interval(-0.05) * t0;
+    P[2] = Interval(0.5);
+    Pu[0] = t2 - t6;
+    Pu[1] = t3 + Interval(0.05);
     Pu[2] = Interval(0.0);
-    Pv[0] = Interval(0.06366197723675814) * (Interval(1.0) - u) - u * t2;
-    Pv[1] = u * t1;
+    Pv[0] = Interval(0.06366197723675814) * t0 - t5;
+    Pv[1] = t4;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -873,17 +996,22 @@ static inline void stake_14_eval([[maybe_unused]] const Interval& u, [[maybe_unu
     P[1] = shapes::sin(v) * t0;
     P[2] = Interval(0.12) * shapes::cos(u) + Interval(0.5);
 }
-static inline void stake_14_d1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Pu[3], Interval Pv[3]) {
+static inline void stake_14_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(0.12) * shapes::sin(u);
-    const Interval t3 = Interval(0.12) * shapes::cos(u);
-    Pu[0] = t0 * t3;
-    Pu[1] = t1 * t3;
+    const Interval t3 = t0 * t2;
+    const Interval t4 = t1 * t2;
+    const Interval t5 = Interval(0.12) * shapes::cos(u);
+    P[0] = t3 + Interval(2.0);
+    P[1] = t4;
+    P[2] = t5 + Interval(0.5);
+    Pu[0] = t0 * t5;
+    Pu[1] = t1 * t5;
     Pu[2] = -t2;
-    Pv[0] = -(t1 * t2);
-    Pv[1] = t0 * t2;
+    Pv[0] = -t4;
+    Pv[1] = t3;
     Pv[2] = Interval(0.0);
 }
 static inline void stake_14_d2([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval Puu[3], Interval Puv[3], Interval Pvv[3]) {
@@ -910,40 +1038,40 @@ static inline void stake_14_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 struct PatchInfo {
     const char* name;
     void (*eval)(const Interval&, const Interval&, Interval*);
-    void (*d1)(const Interval&, const Interval&, Interval*, Interval*);
+    void (*ed1)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
     void (*d2)(const Interval&, const Interval&, Interval*, Interval*, Interval*);
 };
 static constexpr PatchInfo patches[] = {
-    {"post_0", post_0_eval, post_0_d1, post_0_d2},
-    {"post_1", post_0_eval, post_0_d1, post_0_d2},
-    {"post_2", post_0_eval, post_0_d1, post_0_d2},
-    {"post_3", post_0_eval, post_0_d1, post_0_d2},
-    {"post_4", post_4_eval, post_4_d1, post_4_d2},
-    {"post_5", post_5_eval, post_5_d1, post_5_d2},
-    {"post_6", post_6_eval, post_6_d1, post_6_d2},
-    {"post_7", post_7_eval, post_7_d1, post_7_d2},
-    {"post_8", post_8_eval, post_8_d1, post_8_d2},
-    {"post_9", post_9_eval, post_9_d1, post_9_d2},
-    {"post_10", post_10_eval, post_10_d1, post_10_d2},
-    {"post_11", post_11_eval, post_11_d1, post_11_d2},
-    {"post_12", post_12_eval, post_12_d1, post_12_d2},
-    {"post_13", post_13_eval, post_13_d1, post_13_d2},
-    {"post_14", post_14_eval, post_14_d1, post_14_d2},
-    {"stake_0", stake_0_eval, stake_0_d1, stake_0_d2},
-    {"stake_1", stake_0_eval, stake_0_d1, stake_0_d2},
-    {"stake_2", stake_0_eval, stake_0_d1, stake_0_d2},
-    {"stake_3", stake_0_eval, stake_0_d1, stake_0_d2},
-    {"stake_4", stake_4_eval, stake_4_d1, stake_4_d2},
-    {"stake_5", stake_5_eval, stake_5_d1, stake_5_d2},
-    {"stake_6", stake_6_eval, stake_6_d1, stake_6_d2},
-    {"stake_7", stake_7_eval, stake_7_d1, stake_7_d2},
-    {"stake_8", stake_8_eval, stake_8_d1, stake_8_d2},
-    {"stake_9", stake_9_eval, stake_9_d1, stake_9_d2},
-    {"stake_10", stake_10_eval, stake_10_d1, stake_10_d2},
-    {"stake_11", stake_11_eval, stake_11_d1, stake_11_d2},
-    {"stake_12", stake_12_eval, stake_12_d1, stake_12_d2},
-    {"stake_13", stake_13_eval, stake_13_d1, stake_13_d2},
-    {"stake_14", stake_14_eval, stake_14_d1, stake_14_d2},
+    {"post_0", post_0_eval, post_0_ed1, post_0_d2},
+    {"post_1", post_0_eval, post_0_ed1, post_0_d2},
+    {"post_2", post_0_eval, post_0_ed1, post_0_d2},
+    {"post_3", post_0_eval, post_0_ed1, post_0_d2},
+    {"post_4", post_4_eval, post_4_ed1, post_4_d2},
+    {"post_5", post_5_eval, post_5_ed1, post_5_d2},
+    {"post_6", post_6_eval, post_6_ed1, post_6_d2},
+    {"post_7", post_7_eval, post_7_ed1, post_7_d2},
+    {"post_8", post_8_eval, post_8_ed1, post_8_d2},
+    {"post_9", post_9_eval, post_9_ed1, post_9_d2},
+    {"post_10", post_10_eval, post_10_ed1, post_10_d2},
+    {"post_11", post_11_eval, post_11_ed1, post_11_d2},
+    {"post_12", post_12_eval, post_12_ed1, post_12_d2},
+    {"post_13", post_13_eval, post_13_ed1, post_13_d2},
+    {"post_14", post_14_eval, post_14_ed1, post_14_d2},
+    {"stake_0", stake_0_eval, stake_0_ed1, stake_0_d2},
+    {"stake_1", stake_0_eval, stake_0_ed1, stake_0_d2},
+    {"stake_2", stake_0_eval, stake_0_ed1, stake_0_d2},
+    {"stake_3", stake_0_eval, stake_0_ed1, stake_0_d2},
+    {"stake_4", stake_4_eval, stake_4_ed1, stake_4_d2},
+    {"stake_5", stake_5_eval, stake_5_ed1, stake_5_d2},
+    {"stake_6", stake_6_eval, stake_6_ed1, stake_6_d2},
+    {"stake_7", stake_7_eval, stake_7_ed1, stake_7_d2},
+    {"stake_8", stake_8_eval, stake_8_ed1, stake_8_d2},
+    {"stake_9", stake_9_eval, stake_9_ed1, stake_9_d2},
+    {"stake_10", stake_10_eval, stake_10_ed1, stake_10_d2},
+    {"stake_11", stake_11_eval, stake_11_ed1, stake_11_d2},
+    {"stake_12", stake_12_eval, stake_12_ed1, stake_12_d2},
+    {"stake_13", stake_13_eval, stake_13_ed1, stake_13_d2},
+    {"stake_14", stake_14_eval, stake_14_ed1, stake_14_d2},
 };
 static constexpr int patch_count = 30;
 
@@ -997,10 +1125,8 @@ static inline void pair_FJ(int k, const Interval u[4], Interval F[3], Interval J
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     const auto& a = patches[pairs[k].a];
     const auto& b = patches[pairs[k].b];
-    a.eval(u[0], u[1], A);
-    a.d1(u[0], u[1], Au, Av);
-    b.eval(u[2], u[3], B);
-    b.d1(u[2], u[3], Bu, Bv);
+    a.ed1(u[0], u[1], A, Au, Av);
+    b.ed1(u[2], u[3], B, Bu, Bv);
     for (int i = 0; i < 3; ++i) {
         F[i] = A[i] - B[i];
         J[i][0] = Au[i];
