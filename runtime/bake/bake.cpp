@@ -85,6 +85,7 @@ std::vector<Cell> patch_cells(const Module& m, int patch, int n) {
         vs[i] = i == n ? d.hi[1] : d.lo[1] + (d.hi[1] - d.lo[1]) * t;
     }
     std::vector<Cell> cells;
+    cells.reserve(size_t(n) * size_t(n));
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             Cell c;

@@ -141,12 +141,26 @@ template <int N> Taylor<N> operator/(const Taylor<N>& x, Interval c) {
     t.d = x.d;
     return t;
 }
-// x^k for k >= 0, by repeated products.
+// x^2: each cross product once (doubled) and the squares by sqr, which
+// is tighter than a product of an interval with itself and never negative.
+template <int N> Taylor<N> sqr(const Taylor<N>& x) {
+    Taylor<N> t;
+    t.d = 2 * x.d < N ? 2 * x.d : N;
+    for (int k = 0; k <= t.d; ++k) {
+        const int lo = k - x.d > 0 ? k - x.d : 0;
+        Interval s = k % 2 == 0 ? sqr(x.a[k / 2]) : Interval(0.0);
+        for (int i = lo; 2 * i < k; ++i) s += Interval(2.0) * (x.a[i] * x.a[k - i]);
+        t.a[k] = s;
+    }
+    t.r = x.r;
+    return t;
+}
+// x^k for k >= 0: squares and products.
 template <int N> Taylor<N> powi(const Taylor<N>& x, int k) {
     if (k == 0) return Taylor<N>::constant(Interval(1.0), x.r);
-    Taylor<N> t = x;
-    for (int i = 1; i < k; ++i) t = t * x;
-    return t;
+    if (k == 1) return x;
+    const Taylor<N> h = powi(x, k / 2);
+    return k % 2 == 0 ? sqr(h) : sqr(h) * x;
 }
 
 } // namespace shapes
