@@ -212,12 +212,13 @@ Result bake(const Module& module, const Options& options) {
         // Stage 1: cell bounds of every patch in a pair, the object's frame.
         const auto t0 = Clock::now();
         constexpr int grid = 8;
-        std::map<int, std::vector<Cell>> cells;
+        // By patch index (empty: the patch is in none of the object's pairs).
+        std::vector<std::vector<Cell>> cells(module.patches.size());
         for (int k : pairs)
             for (int p : {module.pairs[k].a, module.pairs[k].b})
-                if (!cells.count(p)) cells[p] = patch_cells(module, p, grid);
+                if (cells[p].empty()) cells[p] = patch_cells(module, p, grid);
         std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-        for (auto& [p, cs] : cells)
+        for (const std::vector<Cell>& cs : cells)
             for (const Cell& c : cs)
                 for (int i = 0; i < 3; ++i)
                     if (finite(c.p[i])) {
@@ -235,10 +236,11 @@ Result bake(const Module& module, const Options& options) {
         // only if each cell overlaps the other patch's hull, so the hulls go
         // first: most pairs end there, and the rest pair only the cells that
         // pass (the same seeds, in the same order, as all cell pairs give).
-        std::map<int, std::array<Interval, 3>> hulls;
-        for (auto& [p, cs] : cells) {
-            std::array<Interval, 3> h = cs[0].p;
-            for (const Cell& c : cs)
+        std::vector<std::array<Interval, 3>> hulls(module.patches.size());
+        for (size_t p = 0; p < cells.size(); ++p) {
+            if (cells[p].empty()) continue;
+            std::array<Interval, 3> h = cells[p][0].p;
+            for (const Cell& c : cells[p])
                 for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c.p[i]);
             hulls[p] = h;
         }
@@ -260,16 +262,42 @@ Result bake(const Module& module, const Options& options) {
                     if (overlap(ha, y.p)) cb.push_back(&y);
             }
             bool any = false;
+            if (seeds) {
+                for (const Cell* x : ca)
+                    for (const Cell* y : cb)
+                        if (overlap(x->p, y->p)) {
+                            const Box b{x->u, x->v, y->u, y->v};
+                            seeds->push_back(b);
+                            if (!any) seed_hull = b;
+                            for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
+                            any = true;
+                        }
+                return any;
+            }
+            // The hull only: that of the seeds (x, y) is the hull of the
+            // cells x that overlap some y times that of the cells y that
+            // overlap some x, so each cell's scan stops at its first partner.
+            bool any_b = false;
             for (const Cell* x : ca)
                 for (const Cell* y : cb)
                     if (overlap(x->p, y->p)) {
-                        const Box b{x->u, x->v, y->u, y->v};
-                        if (seeds) seeds->push_back(b);
-                        if (!any) seed_hull = b;
-                        for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
+                        if (!any) seed_hull[0] = x->u, seed_hull[1] = x->v;
+                        seed_hull[0] = hull(seed_hull[0], x->u);
+                        seed_hull[1] = hull(seed_hull[1], x->v);
                         any = true;
+                        break;
                     }
-            return any;
+            if (!any) return false;
+            for (const Cell* y : cb)
+                for (const Cell* x : ca)
+                    if (overlap(x->p, y->p)) {
+                        if (!any_b) seed_hull[2] = y->u, seed_hull[3] = y->v;
+                        seed_hull[2] = hull(seed_hull[2], y->u);
+                        seed_hull[3] = hull(seed_hull[3], y->v);
+                        any_b = true;
+                        break;
+                    }
+            return any_b;
         };
         std::vector<std::pair<int, Box>> seeded;
         for (int k : pairs) {

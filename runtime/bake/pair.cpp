@@ -805,7 +805,7 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             Box region = a.box;
             for (int p = 0; p < 4; ++p) {
                 if (!((a.mask >> p) & 1)) continue;
-                const Contracted X = contract(p, a.box[p], a.box);
+                const Contracted X = contract(p, region[p], region);
                 if (X.empty) {
                     search = 0;
                     break;

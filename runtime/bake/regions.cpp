@@ -203,7 +203,7 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
     // shrinks the box to it), not of the box: a box much wider than its
     // curve puts its centre nearer another root (a second circle of the pair).
     if (contains(bx[p], c)) {
-        const Contracted X = contract(p, Interval(c), bx, 4);
+        const Contracted X = contract(p, Interval(c), bx, 2);
         if (!X.empty)
             for (int i = 0, n = 0; i < 4; ++i)
                 if (i != p) u[i] = mid(X.X[n++]);
