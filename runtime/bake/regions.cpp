@@ -435,6 +435,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
     RoundingGuard rounding;
     double a = run.lo;
     const double total = run.hi - run.lo;
+    double last_len = 0; // the previous region's length (0: none yet)
     failed_at_ = a;
     while (a < run.hi) {
         failed_at_ = a;
@@ -458,6 +459,17 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         }
         double good = 0, bad = run.hi - a;
         std::array<double, 3> good_s{};
+        // The previous region's length first, when it is shorter than what
+        // is left: along a run the provable length changes slowly, and each
+        // halving from the whole remainder down to it is a failed attempt.
+        if (last_len > 0 && last_len < 0.5 * bad) {
+            if (attempt(a + last_len, s)) {
+                good = last_len, good_s = s;
+                bad = std::fmin(bad, 2 * last_len);
+            } else {
+                bad = last_len;
+            }
+        }
         // Halve until something is proven, then bisect between the two.
         for (int depth = 0; good == 0 && depth < o_.max_conv_depth; ++depth) {
             const double len = 0.5 * bad;
@@ -483,6 +495,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         const double b = a + good;
         out.push_back({a, b, good_s});
         a = b;
+        last_len = good;
     }
     return true;
 }

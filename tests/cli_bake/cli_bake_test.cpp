@@ -203,15 +203,17 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     EXPECT_TRUE(tangency);
 }
 
-// --conv-refine reaches the bake: on wheel2's groove (a circle that one
-// start point covers only in part, so each circle needs many convergence
-// regions) no refinement stores more regions than the default, and both are
-// certified on every sampled parameter value. Out of range is refused.
+// --conv-refine reaches the bake: on two_objects' "bitten" (a sphere minus
+// a smaller one, whose curve's provable convergence lengths vary along its
+// regions) no refinement stores more convergence regions than the default
+// (17 against 12 when this was written), and both are certified on every
+// sampled parameter value. Out of range is refused.
 TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
-    const std::string model = (models / "groove.shape").string();
+    const std::string model = (models / "two_objects.shape").string();
     auto conv_regions = [&](const std::vector<std::string>& extra) -> size_t {
-        const std::string obj = path("groove.shobj");
-        std::vector<std::string> args{"bake", model, "-o", obj, "--verify", "20000", "--quiet"};
+        const std::string obj = path("bitten.shobj");
+        std::vector<std::string> args{"bake",   model,      "-o",    obj,      "--object",
+                                      "bitten", "--verify", "20000", "--quiet"};
         args.insert(args.end(), extra.begin(), extra.end());
         Outcome r = shapes(args);
         EXPECT_EQ(r.status, 0) << r.out << r.err;

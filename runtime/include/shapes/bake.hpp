@@ -99,10 +99,10 @@ struct Options {
     int max_proof_depth = 16;
     // After the first proven length of a convergence region, bisection
     // steps between it and the shortest failed one that lengthen the region
-    // (each a whole proof attempt). Measured at 1144ec7+ on the samples
-    // (bench/bake/README.md): 0, 1, 2, 3, 4 steps store the same regions on
-    // speaker, wheel0, wheel1 and the tire, and 321, 317, 316, 316, 316 on
-    // wheel2; the speaker's t_conv is 0.020, 0.024, 0.034, 0.045, 0.059 s.
+    // (each a whole proof attempt). Measured at 48c2fcf+ (bench/bake/README.md):
+    // 0 to 4 steps store the same regions on every sample; on
+    // tests/cli_bake/two_objects.shape's "bitten" 0 steps store 17 and 1 to 4
+    // store 12; the speaker's t_conv is 0.029, 0.032, 0.039, 0.049, 0.062 s.
     int conv_refinements = 2;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
