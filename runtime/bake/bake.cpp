@@ -141,6 +141,26 @@ void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
                          works[e.work].k, e.piece, e.end, pc.end_edges[e.end],
                          pc.end_point[e.end][0], pc.end_point[e.end][1], pc.end_point[e.end][2]);
         }
+    // Candidates by their x coordinate: an end farther than tol in x is
+    // farther than tol (the distance below is the max norm), so each end
+    // looks only at the ends within tol of its x, not at all of them
+    // (quadratic: 10^4 pieces made 4 * 10^8 tests). Ties still go to the
+    // lowest index, as in the full scan, which runs where a coordinate is
+    // not finite (fmax ignores a NaN coordinate there).
+    auto x_of = [&](size_t i) {
+        return works[ends[i].work].pieces[ends[i].piece].end_point[ends[i].end][0];
+    };
+    bool finite_ends = true;
+    for (size_t i = 0; i < ends.size() && finite_ends; ++i)
+        for (double c : works[ends[i].work].pieces[ends[i].piece].end_point[ends[i].end])
+            finite_ends &= std::isfinite(c);
+    std::vector<size_t> by_x(ends.size());
+    std::iota(by_x.begin(), by_x.end(), size_t(0));
+    if (finite_ends)
+        std::sort(by_x.begin(), by_x.end(), [&](size_t a, size_t b) {
+            return x_of(a) < x_of(b) || (x_of(a) == x_of(b) && a < b);
+        });
+    std::vector<size_t> near;
     for (size_t i = 0; i < ends.size(); ++i) {
         Piece& A = works[ends[i].work].pieces[ends[i].piece];
         if (A.link[ends[i].end] >= 0) continue;
@@ -148,7 +168,17 @@ void link_pieces(const Module& m, std::vector<PairWork>& works, double tol) {
         const int ma = A.end_edges[ends[i].end];
         int best = -1;
         double best_d = tol;
-        for (size_t j = 0; j < ends.size(); ++j) {
+        near.clear();
+        if (finite_ends) {
+            const double xi = x_of(i);
+            auto it = std::lower_bound(by_x.begin(), by_x.end(), xi - tol,
+                                       [&](size_t a, double v) { return x_of(a) < v; });
+            for (; it != by_x.end() && x_of(*it) <= xi + tol; ++it) near.push_back(*it);
+            std::sort(near.begin(), near.end());
+        } else {
+            near = by_x;
+        }
+        for (size_t j : near) {
             if (j == i) continue;
             Piece& B = works[ends[j].work].pieces[ends[j].piece];
             if (B.link[ends[j].end] >= 0) continue;
