@@ -79,7 +79,10 @@ Poly poly_of(const ir::Node& n, const std::vector<Poly>& p) {
     case Op::Neg:
         return p[n.a];
     case Op::Powi:
-        if (n.k >= 0 && p[n.a].var != -2) return {p[n.a].var, p[n.a].deg * n.k, p[n.a].occ};
+        // k is bounded first: deg * k must not overflow (the language takes
+        // exponents up to 2^31 - 1) and pass the degree cap by wrapping.
+        if (n.k >= 0 && n.k <= kMaxTaylorDegree && p[n.a].var != -2)
+            return {p[n.a].var, p[n.a].deg * n.k, p[n.a].occ};
         return {};
     default:
         return {};
@@ -182,7 +185,10 @@ int KernelEmitter::emit(std::ostream& os, const std::vector<std::string>& inputs
             continue;
         }
         if (n.op == Op::Const) continue;
-        if (in_tw[i] && tuses[i] >= 2) {
+        // A Taylor temporary for a value used twice, counting the range()
+        // of an exit as a use (else an exit with one Taylor-world user would
+        // be computed twice).
+        if (in_tw[i] && tuses[i] + exit[i] >= 2) {
             std::string t = "y" + std::to_string(temps++);
             os << pad << "const " << taylor_type(i) << " " << t << " = " << expr(i, true).text
                << ";\n";

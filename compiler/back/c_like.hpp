@@ -32,9 +32,10 @@ struct Dialect {
     std::set<std::string> reserved;
     // Interval code only: the centred-form type template ("shapes::Taylor",
     // runtime/include/shapes/taylor.hpp). Where it is set, every polynomial
-    // subexpression of one input of degree 2 or more is computed as
-    // Taylor<N> and converted with range() where a non-polynomial operation
-    // or an output uses it. Empty: plain expressions.
+    // subexpression of one input in which the input occurs more than once
+    // (of degree at most 8) is computed as Taylor<N>, N the largest degree
+    // among them, and converted with range() where a non-polynomial
+    // operation or an output uses it. Empty: plain expressions.
     std::string taylor = {};
 };
 

@@ -21,7 +21,7 @@ using T6 = Taylor<kDegree>;
 
 // A polynomial expression tree in one variable x.
 struct Node {
-    enum Op { Const, X, Add, Sub, Mul, Neg, Pow } op;
+    enum Op { Const, X, Add, Sub, Mul, Div, Neg, Pow } op;
     double c = 0.0;
     int a = -1, b = -1, k = 0;
     int deg = 0;
@@ -38,11 +38,27 @@ class Tree {
         const T6 x = T6::seed(u);
         return range(eval_t(root_, x));
     }
-    // MPFI's enclosure at a point.
-    Interval at(double x) const {
-        Ref r;
-        eval_ref(root_, x, r.get());
-        return r.outward();
+    // MPFI's enclosure at a point, at `bits` of precision (Ref's 128 bits
+    // by default; far more where x is huge, so that (c + x) - x comes out
+    // as c and the reference is tight).
+    Interval at(double x, mpfr_prec_t bits = kRefPrec) const {
+        mpfi_t r;
+        mpfi_init2(r, bits);
+        eval_ref(root_, x, r, bits);
+        mpfr_t e;
+        mpfr_init2(e, bits);
+        Interval out;
+        if (mpfi_nan_p(r)) {
+            out = {detail::kNaN, detail::kNaN};
+        } else {
+            mpfi_get_left(e, r);
+            out.lo = mpfr_get_d(e, MPFR_RNDD);
+            mpfi_get_right(e, r);
+            out.hi = mpfr_get_d(e, MPFR_RNDU);
+        }
+        mpfr_clear(e);
+        mpfi_clear(r);
+        return out;
     }
     std::string text() const { return print(root_); }
 
@@ -68,11 +84,19 @@ class Tree {
             const int b = grow(budget - nodes_[a].deg, depth + 1);
             return add({Node::Mul, 0, a, b, 0, nodes_[a].deg + nodes_[b].deg});
         }
-        if (pick < 0.85) {
+        if (pick < 0.8) {
             const int a = grow(budget, depth + 1);
             return add({Node::Neg, 0, a, -1, 0, nodes_[a].deg});
         }
-        const int k = s_.integer(0, 3);
+        if (pick < 0.87) {
+            // Division by a constant, as the generated code divides (by pi/2).
+            const int a = grow(budget, depth + 1);
+            const int b = add({Node::Const, s_.uniform(0.25, 3.0) * (s_.chance(0.5) ? 1 : -1)});
+            return add({Node::Div, 0, a, b, 0, nodes_[a].deg});
+        }
+        // Up to x^8: the graph merges nested powers (powi(powi(a, 2), 3) is
+        // powi(a, 6)), so the generated code has them.
+        const int k = s_.integer(0, 8);
         const int a = grow(k == 0 ? budget : budget / k, depth + 1);
         return add({Node::Pow, 0, a, -1, k, nodes_[a].deg * k});
     }
@@ -89,6 +113,8 @@ class Tree {
             return eval_iv(n.a, u) - eval_iv(n.b, u);
         case Node::Mul:
             return eval_iv(n.a, u) * eval_iv(n.b, u);
+        case Node::Div:
+            return eval_iv(n.a, u) / eval_iv(n.b, u);
         case Node::Neg:
             return -eval_iv(n.a, u);
         case Node::Pow:
@@ -118,6 +144,8 @@ class Tree {
             if (is_const(n.a)) return Interval(nodes_[n.a].c) * eval_t(n.b, x);
             if (is_const(n.b)) return eval_t(n.a, x) * Interval(nodes_[n.b].c);
             return eval_t(n.a, x) * eval_t(n.b, x);
+        case Node::Div:
+            return eval_t(n.a, x) / Interval(nodes_[n.b].c);
         case Node::Neg:
             return -eval_t(n.a, x);
         case Node::Pow:
@@ -125,35 +153,41 @@ class Tree {
         }
         return x;
     }
-    void eval_ref(int i, double x, mpfi_ptr out) const {
+    void eval_ref(int i, double x, mpfi_ptr out, mpfr_prec_t bits) const {
         const Node& n = nodes_[i];
-        Ref a, b;
+        mpfi_t a, b;
+        mpfi_init2(a, bits);
+        mpfi_init2(b, bits);
         switch (n.op) {
         case Node::Const:
             mpfi_set_d(out, n.c);
-            return;
+            break;
         case Node::X:
             mpfi_set_d(out, x);
-            return;
+            break;
         case Node::Add:
         case Node::Sub:
         case Node::Mul:
-            eval_ref(n.a, x, a.get());
-            eval_ref(n.b, x, b.get());
-            if (n.op == Node::Add) mpfi_add(out, a.get(), b.get());
-            if (n.op == Node::Sub) mpfi_sub(out, a.get(), b.get());
-            if (n.op == Node::Mul) mpfi_mul(out, a.get(), b.get());
-            return;
+        case Node::Div:
+            eval_ref(n.a, x, a, bits);
+            eval_ref(n.b, x, b, bits);
+            if (n.op == Node::Add) mpfi_add(out, a, b);
+            if (n.op == Node::Sub) mpfi_sub(out, a, b);
+            if (n.op == Node::Mul) mpfi_mul(out, a, b);
+            if (n.op == Node::Div) mpfi_div(out, a, b);
+            break;
         case Node::Neg:
-            eval_ref(n.a, x, a.get());
-            mpfi_neg(out, a.get());
-            return;
+            eval_ref(n.a, x, a, bits);
+            mpfi_neg(out, a);
+            break;
         case Node::Pow:
-            eval_ref(n.a, x, a.get());
+            eval_ref(n.a, x, a, bits);
             mpfi_set_d(out, 1.0);
-            for (int j = 0; j < n.k; ++j) mpfi_mul(out, out, a.get());
-            return;
+            for (int j = 0; j < n.k; ++j) mpfi_mul(out, out, a);
+            break;
         }
+        mpfi_clear(a);
+        mpfi_clear(b);
     }
     std::string print(int i) const {
         const Node& n = nodes_[i];
@@ -168,6 +202,8 @@ class Tree {
             return "(" + print(n.a) + " - " + print(n.b) + ")";
         case Node::Mul:
             return "(" + print(n.a) + " * " + print(n.b) + ")";
+        case Node::Div:
+            return "(" + print(n.a) + " / " + print(n.b) + ")";
         case Node::Neg:
             return "-" + print(n.a);
         case Node::Pow:
@@ -198,6 +234,53 @@ TEST(TaylorForm, ContainsThePolynomialEverywhereSampled) {
     }
     t.report();
     EXPECT_GT(t.cases(), 100000);
+}
+
+// Unbounded and huge intervals (a midpoint of +-DBL_MAX, an infinite
+// radius): still a superset at every finite sampled point, or NaN.
+TEST(TaylorForm, ContainsThePolynomialOverUnboundedIntervals) {
+    Tally t("taylor-unbounded");
+    Sampler s(53);
+    const double inf = kInf;
+    const Interval us[] = {{-inf, -3.0},    {2.0, inf},     {-inf, inf},
+                           {-1e300, 1e300}, {1e200, 2e200}, {-0.5, 1e15}};
+    for (int c = 0; c < 400; ++c) {
+        const Tree tree(s);
+        for (const Interval u : us) {
+            const Interval ours = guarded([&] { return tree.centred(u); });
+            std::vector<double> xs;
+            for (double x : {u.lo, u.hi, -1e10, -3.0, 0.0, 2.0, 1e10, 1e250})
+                if (std::isfinite(x) && x >= u.lo && x <= u.hi) xs.push_back(x);
+            for (double x : xs) {
+                // 16384 bits: the sums below are exact (powers up to x^8 of
+                // |x| < 2^1024 and constants drawn from [-4, 4]).
+                const Interval ref = tree.at(x, 16384);
+                if (is_nan(ours) || is_nan(ref)) continue; // NaN: no claim either way
+                t.check(ours, ref, false, 0,
+                        [&] { return tree.text() + " over " + show(u) + " at " + show(x); });
+            }
+        }
+    }
+    t.report();
+}
+
+// Beyond the form's degree a product or a power is never cut off: an
+// assertion fires (these tests keep assertions on), and without assertions
+// the result is the entire line. The code generator never asks for one: it
+// picks N as the largest degree of the values it writes in the form. A
+// negative power is no polynomial.
+TEST(TaylorForm, NoProductIsCutOffAtTheDegree) {
+    using T2 = Taylor<2>;
+    EXPECT_DEATH(guarded([] {
+                     const T2 x = T2::seed(Interval(0.5, 0.75));
+                     return range(sqr(x) * x);
+                 }),
+                 "beyond the form's degree");
+    EXPECT_DEATH(guarded([] {
+                     const T2 x = T2::seed(Interval(0.5, 0.75));
+                     return range(powi(x, -1));
+                 }),
+                 "negative power");
 }
 
 // A point: the centred form is the polynomial's value, a few roundings wide.

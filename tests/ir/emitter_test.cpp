@@ -50,3 +50,62 @@ TEST(Emitter, LiteralsRoundTrip) {
     back::Dialect d = plain();
     EXPECT_EQ(back::safe_name(d, "double"), "double_");
 }
+
+namespace {
+// The interval dialect's shape (cpp_interval.cpp) with the centred forms on.
+std::string emit_taylor(const ir::Graph& g, ir::NodeId n) {
+    back::Dialect d{"Interval",
+                    "const Interval",
+                    [](double v) { return "Interval(" + back::double_literal(v) + ")"; },
+                    back::math_names("shapes::", "atan2"),
+                    true,
+                    {},
+                    "shapes::Taylor"};
+    back::KernelEmitter em(g, d);
+    std::ostringstream os;
+    em.emit(os, {"u", "v"}, {{"r", n}}, 0);
+    return os.str();
+}
+} // namespace
+
+// u (u + 0.5): u occurs twice, so the product is a centred form of degree 2,
+// converted where the output uses it; v stays plain.
+TEST(Emitter, PolynomialOfOneInputBecomesACentredForm) {
+    ir::Graph g;
+    ir::NodeId u = g.var(0), v = g.var(1);
+    const ir::NodeId p = g.mul(u, g.add(u, g.constant(0.5)));
+    EXPECT_EQ(emit_taylor(g, g.mul(p, v)),
+              "const shapes::Taylor<2> s_u = shapes::Taylor<2>::seed(u);\n"
+              "const Interval t0 = range(s_u * (s_u + Interval(0.5)));\n"
+              "r = v * t0;\n");
+    // One occurrence: the plain expression is already the exact range.
+    EXPECT_EQ(emit_taylor(g, g.mul(g.powi(u, 3), v)), "r = v * shapes::powi(u, 3);\n");
+}
+
+// An exponent too large for the degree cap is no polynomial here (before,
+// deg * k overflowed and passed the cap: the form then cut the power off at
+// its degree and its range missed the value).
+TEST(Emitter, HugePowerStaysPlain) {
+    ir::Graph g;
+    ir::NodeId u = g.var(0);
+    const ir::NodeId p = g.mul(u, g.add(u, g.constant(0.5)));
+    const std::string text = emit_taylor(g, g.unary(Op::Sin, g.powi(p, 1073741824)));
+    EXPECT_NE(text.find("shapes::powi(t0, 1073741824)"), std::string::npos) << text;
+    EXPECT_EQ(emit_taylor(g, g.unary(Op::Sin, g.powi(p, 1431655767))).find("powi(s_u"),
+              std::string::npos);
+}
+
+// An exit with one Taylor-world user is computed once, into a temporary
+// that both its range() and its user read.
+TEST(Emitter, ExitUsedInsideTheFormIsComputedOnce) {
+    ir::Graph g;
+    ir::NodeId u = g.var(0);
+    const ir::NodeId p = g.mul(u, g.add(u, g.constant(0.5)));
+    const std::string text =
+        emit_taylor(g, g.add(g.unary(Op::Sin, p), g.unary(Op::Cos, g.powi(p, 3))));
+    size_t count = 0;
+    for (size_t at = text.find("s_u + Interval(0.5)"); at != std::string::npos;
+         at = text.find("s_u + Interval(0.5)", at + 1))
+        ++count;
+    EXPECT_EQ(count, 1u) << text;
+}

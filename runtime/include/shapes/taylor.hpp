@@ -13,21 +13,24 @@
 // Taylor<N> holds p(m + r) = a_0 + a_1 r + ... + a_N r^N about the midpoint m
 // of the parameter's interval U, with interval coefficients (enclosures of
 // the exact ones) and R = U - m. For a polynomial of degree at most N the
-// expansion is exact (no remainder term), and truncating every intermediate
-// product at degree N changes nothing: truncation is a ring homomorphism onto
-// polynomials modulo r^(N+1), and the result's own degree is at most N. So
+// expansion is exact (no remainder term), so
 //     p(U) is inside a_0 + a_1 R + a_2 R^2 + ... + a_N R^N,
 // every term enclosed soundly by Interval's operations. Its width is
 // 2 |a_1| rad(U) + O(rad(U)^2): second order, where the natural extension is
-// first order with a much larger constant.
+// first order with a much larger constant. Nothing is ever truncated: a
+// product or power whose degree bound exceeds N, or a negative power, gives
+// the form of the entire line (sound, and never made by the code generator,
+// which picks N as the largest degree of any value it writes in this type).
 //
 // The code generator (compiler/back/c_like.cpp, Dialect::taylor) writes every
-// polynomial subexpression of one parameter with degree 2 or more in this
-// type and converts it with range() where a non-polynomial operation or a
-// kernel output uses it. Everything here rounds through Interval, so the
-// including translation unit needs the interval flags and a RoundingGuard,
-// as for interval.hpp.
+// polynomial subexpression of one parameter in which the parameter occurs
+// more than once in this type and converts it with range() where a
+// non-polynomial operation or a kernel output uses it. Everything here rounds through Interval, so
+// the including translation unit needs the interval flags and a RoundingGuard, as for interval.hpp.
 #pragma once
+
+#include <cassert>
+#include <limits>
 
 #include "shapes/interval.hpp"
 
@@ -58,6 +61,12 @@ template <int N> struct Taylor {
         t.a[0] = c;
         t.r = r;
         return t;
+    }
+    // Every value: what an operation returns where it cannot be exact.
+    static Taylor entire(Interval r) {
+        return constant(Interval(-std::numeric_limits<double>::infinity(),
+                                 std::numeric_limits<double>::infinity()),
+                        r);
     }
 };
 
@@ -111,8 +120,10 @@ template <int N> Taylor<N> operator-(Interval c, const Taylor<N>& x) {
 // The product truncated at degree N (see the header comment for why that is
 // exact here).
 template <int N> Taylor<N> operator*(const Taylor<N>& x, const Taylor<N>& y) {
+    assert(x.d + y.d <= N && "a Taylor product beyond the form's degree");
+    if (x.d + y.d > N) return Taylor<N>::entire(x.r);
     Taylor<N> t;
-    t.d = x.d + y.d < N ? x.d + y.d : N;
+    t.d = x.d + y.d;
     for (int k = 0; k <= t.d; ++k) {
         // a_k = sum of x_i y_(k-i) over i <= x.d, k - i <= y.d.
         const int lo = k - y.d > 0 ? k - y.d : 0, hi = k < x.d ? k : x.d;
@@ -144,8 +155,10 @@ template <int N> Taylor<N> operator/(const Taylor<N>& x, Interval c) {
 // x^2: each cross product once (doubled) and the squares by sqr, which
 // is tighter than a product of an interval with itself and never negative.
 template <int N> Taylor<N> sqr(const Taylor<N>& x) {
+    assert(2 * x.d <= N && "a Taylor square beyond the form's degree");
+    if (2 * x.d > N) return Taylor<N>::entire(x.r);
     Taylor<N> t;
-    t.d = 2 * x.d < N ? 2 * x.d : N;
+    t.d = 2 * x.d;
     for (int k = 0; k <= t.d; ++k) {
         const int lo = k - x.d > 0 ? k - x.d : 0;
         Interval s = k % 2 == 0 ? sqr(x.a[k / 2]) : Interval(0.0);
@@ -155,8 +168,10 @@ template <int N> Taylor<N> sqr(const Taylor<N>& x) {
     t.r = x.r;
     return t;
 }
-// x^k for k >= 0: squares and products.
+// x^k for k >= 0: squares and products. (A negative k is not a polynomial.)
 template <int N> Taylor<N> powi(const Taylor<N>& x, int k) {
+    assert(k >= 0 && "a negative power of a Taylor form");
+    if (k < 0) return Taylor<N>::entire(x.r);
     if (k == 0) return Taylor<N>::constant(Interval(1.0), x.r);
     if (k == 1) return x;
     const Taylor<N> h = powi(x, k / 2);
