@@ -719,7 +719,7 @@ Table histogram_table(const std::vector<SampleRun>& runs,
 
 struct KnobRow {
     std::string sample, object;
-    int depth = 0;
+    int depth = 0; // the knob's value (max_proof_depth or conv_refinements)
     Value json;
 };
 
@@ -732,17 +732,19 @@ std::map<std::string, std::string> knob_programs() {
     return out;
 }
 
-std::vector<KnobRow> read_knob(const fs::path& dir, const std::string& sample) {
+// The driver's files of one knob: `marker` ".depth" or ".refine".
+std::vector<KnobRow> read_knob(const fs::path& dir, const std::string& sample,
+                               const std::string& marker) {
     std::vector<KnobRow> rows;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
         const std::string f = e.path().filename().string();
-        const size_t d = f.rfind(".depth");
+        const size_t d = f.rfind(marker);
         if (!f.starts_with(sample + ".") || d == std::string::npos || !f.ends_with(".json"))
             continue;
         KnobRow r;
         r.sample = sample;
-        r.depth = std::atoi(f.c_str() + d + 6);
+        r.depth = std::atoi(f.c_str() + d + marker.size());
         try {
             r.json = bake_bench::json::parse(read_text(e.path()));
         } catch (const std::exception& ex) {
@@ -758,12 +760,21 @@ std::vector<KnobRow> read_knob(const fs::path& dir, const std::string& sample) {
     return rows;
 }
 
-Table knob_table(const std::vector<KnobRow>& rows, int base_depth) {
+Table knob_table(const std::vector<KnobRow>& rows, int base_depth, const std::string& knob) {
     Table t;
-    t.title = "The knob: bake::Options::max_proof_depth (bench driver bake_knob_<sample>)";
-    t.head = {"sample",       "object",       "max_proof_depth", "param regions",
-              "conv regions", "conv / param", "data bytes",      "conv regions bytes",
-              "t_param",      "t_conv",       "data vs default", "t_conv vs default",
+    t.title = "The knob: bake::Options::" + knob + " (bench driver bake_knob_<sample>)";
+    t.head = {"sample",
+              "object",
+              knob,
+              "param regions",
+              "conv regions",
+              "conv / param",
+              "data bytes",
+              "conv regions bytes",
+              "t_param",
+              "t_conv",
+              "data vs default",
+              "t_conv vs default",
               "unresolved"};
     for (const KnobRow& r : rows) {
         const KnobRow* base = nullptr;
@@ -785,7 +796,7 @@ Table knob_table(const std::vector<KnobRow>& rows, int base_depth) {
                           std::to_string(j["unresolved"].array.size()) +
                               (j["unresolved"].array.empty() ? "" : " (" + conditions(j) + ")")});
     }
-    t.note = "Every other option at its default; ratios against the default depth (" +
+    t.note = "Every other option at its default; ratios against the default " + knob + " (" +
              std::to_string(base_depth) + ") of the same bench run.";
     return t;
 }
@@ -1000,9 +1011,10 @@ int main(int argc, char** argv) {
         else if (s.have_run || !s.objects.empty())
             shown.push_back(s);
 
-    // The knob.
+    // The knobs.
     const int base_depth = shapes::bake::Options{}.max_proof_depth;
-    std::vector<KnobRow> knob_rows;
+    const int base_refine = shapes::bake::Options{}.conv_refinements;
+    std::vector<KnobRow> knob_rows, refine_rows;
     std::string knob_note;
     if (args.knob && !g_stop) {
         std::vector<int> depths = args.knob_depths;
@@ -1024,11 +1036,13 @@ int main(int argc, char** argv) {
                     if (e.path().filename().string().starts_with(sample + "."))
                         fs::remove(e.path(), ec);
                 const fs::path log = kdir / (sample + ".log");
-                std::printf("bake_bench: knob: %s --depths %s --out-dir %s (log %s)\n",
-                            program.c_str(), dlist.c_str(), kdir.c_str(), log.c_str());
+                std::printf(
+                    "bake_bench: knob: %s --depths %s --refines 0,1,2,3,4 --out-dir %s (log %s)\n",
+                    program.c_str(), dlist.c_str(), kdir.c_str(), log.c_str());
                 std::fflush(stdout);
-                const Proc p = run_command({program, "--depths", dlist, "--out-dir", kdir.string()},
-                                           log, args.timeout * double(depths.size()));
+                const Proc p = run_command({program, "--depths", dlist, "--refines", "0,1,2,3,4",
+                                            "--out-dir", kdir.string()},
+                                           log, args.timeout * double(depths.size() + 5));
                 std::printf("bake_bench: knob: %s: exit %d%s after %.1f s\n", sample.c_str(),
                             p.status, p.timed_out ? " (TIMEOUT)" : "", p.wall_s);
                 if (p.status != 0 || p.timed_out)
@@ -1037,7 +1051,9 @@ int main(int argc, char** argv) {
                         (p.timed_out ? std::string("a timeout") : std::to_string(p.status)) + " (" +
                         log.string() + "). ";
             }
-            for (KnobRow& r : read_knob(kdir, sample)) knob_rows.push_back(std::move(r));
+            for (KnobRow& r : read_knob(kdir, sample, ".depth")) knob_rows.push_back(std::move(r));
+            for (KnobRow& r : read_knob(kdir, sample, ".refine"))
+                refine_rows.push_back(std::move(r));
         }
     }
 
@@ -1065,7 +1081,11 @@ int main(int argc, char** argv) {
             per_region));
     }
     if (!knob_rows.empty()) {
-        tables.push_back(knob_table(knob_rows, base_depth));
+        tables.push_back(knob_table(knob_rows, base_depth, "max_proof_depth"));
+        if (!knob_note.empty()) tables.back().note += " " + knob_note;
+    }
+    if (!refine_rows.empty()) {
+        tables.push_back(knob_table(refine_rows, base_refine, "conv_refinements"));
         if (!knob_note.empty()) tables.back().note += " " + knob_note;
     }
 

@@ -1,4 +1,5 @@
-// The proof-depth knob (bake::Options::max_proof_depth) for bake_bench.
+// The knobs bake::Options::max_proof_depth and conv_refinements for
+// bake_bench.
 //
 // The bake program that `shapesc bake` builds (runtime/bake/program.cpp)
 // has no option for max_proof_depth, so this is a bench-only driver of the
@@ -10,9 +11,10 @@
 // program.cpp computes it; `code` is null, the code does not depend on the
 // depth) and prints one summary line.
 //
-//   bake_knob_<sample> --depths 4,8,12 --out-dir DIR
+//   bake_knob_<sample> --depths 4,8,12 [--refines 0,1,2] --out-dir DIR
 // writes DIR/<sample>.depth<D>.json (DIR/<sample>.<object>.depth<D>.json when
-// the model has several objects with CSG).
+// the model has several objects with CSG), and with --refines, at the
+// default depth, DIR/<sample>.refine<R>.json for conv_refinements = R.
 //
 // Compile definitions: SHAPES_KNOB_POINT_HEADER, SHAPES_KNOB_INTERVAL_HEADER
 // (paths), SHAPES_KNOB_NS (the generated namespace), SHAPES_KNOB_SAMPLE (the
@@ -71,7 +73,7 @@ std::vector<int> parse_depths(const std::string& s) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::vector<int> depths;
+    std::vector<int> depths, refines;
     std::string out_dir = ".";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -81,10 +83,17 @@ int main(int argc, char** argv) {
                 std::fprintf(stderr, "bake_knob: --depths expects a list such as 4,8,12\n");
                 return 2;
             }
+        } else if (a == "--refines" && i + 1 < argc) {
+            refines = parse_depths(argv[++i]);
+            if (refines.empty()) {
+                std::fprintf(stderr, "bake_knob: --refines expects a list such as 0,1,2\n");
+                return 2;
+            }
         } else if (a == "--out-dir" && i + 1 < argc) {
             out_dir = argv[++i];
         } else {
-            std::fprintf(stderr, "usage: %s --depths 4,8,12 [--out-dir DIR]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s --depths 4,8,12 [--refines 0,1,2] [--out-dir DIR]\n",
+                         argv[0]);
             return 2;
         }
     }
@@ -94,11 +103,26 @@ int main(int argc, char** argv) {
         return 1;
     }
     const shapes::bake::Module module = generated_module(0);
-    for (int d : depths) {
+    // One bake per setting: (knob name, value, the options).
+    struct Run {
+        const char* knob;
+        int value;
         shapes::bake::Options options;
-        options.max_proof_depth = d;
+    };
+    std::vector<Run> runs;
+    for (int d : depths) {
+        Run r{"depth", d, {}};
+        r.options.max_proof_depth = d;
+        runs.push_back(r);
+    }
+    for (int c : refines) {
+        Run r{"refine", c, {}};
+        r.options.conv_refinements = c;
+        runs.push_back(r);
+    }
+    for (const Run& run : runs) {
         const auto t0 = std::chrono::steady_clock::now();
-        const shapes::bake::Result result = shapes::bake::bake(module, options);
+        const shapes::bake::Result result = shapes::bake::bake(module, run.options);
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const bool several = result.objects.size() > 1;
@@ -110,15 +134,16 @@ int main(int argc, char** argv) {
             object.curves = r.curves;
             const shobj::Footprint f = shobj::footprint(shobj::layout(object));
             const std::string path = out_dir + "/" + SHAPES_KNOB_SAMPLE +
-                                     (several ? "." + r.name : std::string()) + ".depth" +
-                                     std::to_string(d) + ".json";
+                                     (several ? "." + r.name : std::string()) + "." + run.knob +
+                                     std::to_string(run.value) + ".json";
             std::ofstream(path, std::ios::binary | std::ios::trunc)
                 << shapes::bake::report_json(r, bytes_json(f));
-            std::printf("%s depth %d: %zu param regions, %zu conv regions, data %llu bytes, "
+            std::printf("%s %s %d: %zu param regions, %zu conv regions, data %llu bytes, "
                         "t_param %.3f s, t_conv %.3f s, %zu unresolved; bake() %.2f s -> %s\n",
-                        r.name.c_str(), d, r.curves.regions.size(), r.curves.conv.size(),
-                        static_cast<unsigned long long>(f.data), r.stats.t_param_s,
-                        r.stats.t_conv_s, r.unresolved.size(), wall, path.c_str());
+                        r.name.c_str(), run.knob, run.value, r.curves.regions.size(),
+                        r.curves.conv.size(), static_cast<unsigned long long>(f.data),
+                        r.stats.t_param_s, r.stats.t_conv_s, r.unresolved.size(), wall,
+                        path.c_str());
             std::fflush(stdout);
         }
     }
