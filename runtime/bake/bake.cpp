@@ -307,27 +307,21 @@ Result bake(const Module& module, const Options& options) {
             // The hull only: that of the seeds (x, y) is the hull of the
             // cells x that overlap some y times that of the cells y that
             // overlap some x, so each cell's scan stops at its first partner.
-            bool any_b = false;
-            for (const Cell* x : ca)
-                for (const Cell* y : cb)
-                    if (overlap(x->p, y->p)) {
-                        if (!any) seed_hull[0] = x->u, seed_hull[1] = x->v;
-                        seed_hull[0] = hull(seed_hull[0], x->u);
-                        seed_hull[1] = hull(seed_hull[1], x->v);
-                        any = true;
-                        break;
-                    }
-            if (!any) return false;
-            for (const Cell* y : cb)
-                for (const Cell* x : ca)
-                    if (overlap(x->p, y->p)) {
-                        if (!any_b) seed_hull[2] = y->u, seed_hull[3] = y->v;
-                        seed_hull[2] = hull(seed_hull[2], y->u);
-                        seed_hull[3] = hull(seed_hull[3], y->v);
-                        any_b = true;
-                        break;
-                    }
-            return any_b;
+            auto hull_of = [](const std::vector<const Cell*>& cs,
+                              const std::vector<const Cell*>& others, Interval& u, Interval& v) {
+                bool found = false;
+                for (const Cell* c : cs)
+                    for (const Cell* o : others)
+                        if (overlap(c->p, o->p)) {
+                            u = found ? hull(u, c->u) : c->u;
+                            v = found ? hull(v, c->v) : c->v;
+                            found = true;
+                            break;
+                        }
+                return found;
+            };
+            return hull_of(ca, cb, seed_hull[0], seed_hull[1]) &&
+                   hull_of(cb, ca, seed_hull[2], seed_hull[3]);
         };
         std::vector<std::pair<int, Box>> seeded;
         for (int k : pairs) {

@@ -796,6 +796,9 @@ bool PairBaker::curves(const std::vector<Box>& seeds, PairWork& work) {
             // hardly moves in, such as the profile parameter along an arc of
             // constant radius), which the curve need not cross at all.
             //
+            // Each further regular variable is contracted from the region
+            // the ones before left, which holds every curve point of the box.
+            //
             // The same X bounds every curve point of the box, so the faces
             // searched are searched only over X (region), and a face of a
             // variable j != p whose value lies outside X_j holds none. Face

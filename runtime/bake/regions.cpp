@@ -462,6 +462,8 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         // The previous region's length first, when it is shorter than what
         // is left: along a run the provable length changes slowly, and each
         // halving from the whole remainder down to it is a failed attempt.
+        // Proven, it is lengthened by bisection towards twice itself at most
+        // (2 * last_len is not tried: it only bounds the bisection).
         if (last_len > 0 && last_len < 0.5 * bad) {
             if (attempt(a + last_len, s)) {
                 good = last_len, good_s = s;
