@@ -372,6 +372,7 @@ class RegionBaker {
     double failed_at() const { return failed_at_; }
 
   private:
+    void narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const;
     bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
                      int depth);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);

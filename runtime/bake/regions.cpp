@@ -3,6 +3,7 @@
 // regions proven by the interval Kantorovich test (the step is step_impl;
 // RegionBaker drives it).
 #include "internal.hpp"
+#include <limits>
 
 namespace shapes::bake {
 
@@ -415,6 +416,22 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     return false;
 }
 
+// The .shobj stores a start point in single precision where that is exact
+// (runtime/object/format.hpp), so the start is rounded to float before it
+// is proven, and the proof holds for the value stored. Only on a region at
+// least 2^-16 of its variable's domain long: the rounding (2^-24 relative)
+// then moves the start a few hundredths of a percent of the distance the
+// curve travels over the region, which Newton does not notice, while a
+// region near a tangency or a singular point, where every digit of the start
+// may count, keeps its double start.
+void RegionBaker::narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const {
+    const Interval dom = pb_.domain()[run.var];
+    if (!(b - a >= std::ldexp(dom.hi - dom.lo, -16))) return;
+    for (double& x : s)
+        if (std::isfinite(x) && std::fabs(x) <= double(std::numeric_limits<float>::max()))
+            x = double(static_cast<float>(x));
+}
+
 // The paper's convergence(): the same start point, the parameter interval
 // halved for the proof only, both halves proven.
 bool RegionBaker::convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
@@ -442,6 +459,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
         auto attempt = [&](double b, std::array<double, 3>& s) {
             s = start_point(run, 0.5 * a + 0.5 * b);
+            narrow_start(run, a, b, s);
             // The pieces at both ends, at the finest split, first: they lie
             // farthest from the start point and fail first when [a, b] is
             // too long, and convergence() would otherwise prove all of one

@@ -71,6 +71,13 @@ const KindInfo* find_kind(uint32_t kind) {
     return nullptr;
 }
 
+std::vector<uint32_t> wide_starts(const curve::CurveSet& cs) {
+    std::vector<uint32_t> wide;
+    for (size_t k = 0; k < cs.conv.size(); ++k)
+        if (!narrow(cs.conv[k].start)) wide.push_back(uint32_t(k));
+    return wide;
+}
+
 uint64_t file_checksum(const uint8_t* bytes, uint64_t size) {
     return crc64({bytes + checksum_from, size - checksum_from});
 }

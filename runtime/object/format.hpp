@@ -1,10 +1,10 @@
-// The .shobj byte layout, format 1.1, and the little-endian byte helpers the
+// The .shobj byte layout, format 2.0, and the little-endian byte helpers the
 // reader and the writer share. All multi-byte values are little-endian;
-// doubles are IEEE-754 binary64 bit patterns.
+// doubles are IEEE-754 binary64 and floats binary32 bit patterns.
 //
 // Header, 32 bytes at offset 0:
 //    0   6  magic "SHOBJ\0"
-//    6   2  u16 format major version (this code: 1)
+//    6   2  u16 format major version (this code: 2)
 //    8   8  u64 CRC-64/XZ of bytes [16, total size)
 //   16   2  u16 format minor version
 //   18   2  u16 header flags (none defined: must be 0)
@@ -12,7 +12,7 @@
 //   24   8  u64 total size of the file in bytes
 // The magic and the major version sit before the checksum so that a future
 // major version may change everything after them, the checksum included, and
-// still be recognised as newer.
+// still be recognised as newer (or, by this reader, a 1.x file as older).
 //
 // Section table, N entries of 32 bytes at offset 32:
 //    0   4  u32 kind (shobj.hpp SectionKind; unknown kinds are skipped)
@@ -24,33 +24,56 @@
 // last ends at the total size, so every byte of a file belongs to exactly one
 // of header, table or a section. Each known kind appears at most once.
 //
-// Section contents (count: what the element count counts):
+// Section contents (count: what the element count counts). Nothing that can
+// be derived is stored: a curve's parameterization regions follow the
+// previous curve's, and a region's convergence regions the previous
+// region's, so only counts are stored, not ranges; convergence regions tile
+// their region, so only the points where they meet are stored.
 //   identity (1, required)      count = module name length L; size = 12 + L
 //      u64 code hash, u32 pair count, L bytes of module name
 //   frame (2, required)         count = 1; size = 32
 //      f64 scale, f64 origin[3]
-//   curves (3, required)        16 bytes per curve
-//      u32 pair, u32 first_region, u32 region_count, u32 flags (bit 0 closed)
-//   param regions (4, required) 28 bytes per region
-//      u32 var, u32 first_conv, u32 conv_count, f64 lo, f64 hi
-//   conv regions (5, required)  40 bytes per region
-//      f64 lo, f64 hi, f64 start[3]
+//   curves (3, required)        8 bytes per curve
+//      u32 pair, u32 bit 0 closed | region count << 1
+//      (curve i holds the region_count regions after those of curves < i)
+//   param regions (4, required) 20 bytes per region
+//      u32 var (bits 0-1) | convergence region count << 2, f64 lo, f64 hi
+//   conv regions (5, required)  12 bytes per region
+//      f32 start[3]: the dependent variables' start values; all three 0 for
+//      a region listed in wide starts
 //   spline (6, required, may be absent = empty)  8 bytes per double
-//   curve links (8, optional, format 1.1; may be absent = no links)
+//   curve links (8, optional; may be absent = no links)
 //                               8 bytes per curve, count = the curves' count
 //      u32 prev, u32 next (0xffffffff: none; else a curve index)
-//   object name (9, optional, format 1.1; may be absent = empty name)
+//   object name (9, optional; may be absent = empty name)
 //                               count = name length L (0..255); size = L
 //      L bytes of printable ASCII
-// The writer lays the sections out in kind order and always writes every
-// kind but the static domain triangles (7, not yet defined); the reader
-// accepts any table order. Both 1.1 kinds are optional so that a 1.0 reader
-// skips them: it can still use the curves, which is all it knows about.
+//   conv splits (10, required)  8 bytes per split
+//      f64, for each parameterization region in order, the conv_count - 1
+//      values where its convergence regions meet, ascending: its regions are
+//      [lo, s_1], [s_1, s_2], ..., [s_last, hi]. count = the convergence
+//      regions' count - the parameterization regions' count.
+//   wide starts (11, required)  28 bytes per entry
+//      u32 convergence region index, f64 start[3], for the start points that
+//      are not exact in binary32 (the bake rounds a start to float before it
+//      proves it, except on regions so short that every digit may count);
+//      indices strictly ascending. Both must exist, empty or not: a file
+//      without them could not be told from one that had lost them.
+// The writer lays the sections out in kind order and writes every kind but
+// the static domain triangles (7, not yet defined); the reader accepts any
+// table order.
+//
+// Format 1 (1.0 and 1.1) stored every range and bound as a u32 or f64, and
+// the start points as f64: 92 bytes per curve piece with one region each
+// against 48 now. A 1.x file is refused with a request to bake it again.
 #pragma once
 
+#include <array>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "shapes/shobj.hpp"
@@ -73,23 +96,41 @@ inline constexpr uint64_t entry_size_bytes = 32;
 inline constexpr uint64_t identity_fixed = 12; // hash + pair count, before the name
 inline constexpr uint64_t module_max = 255;
 inline constexpr uint64_t frame_bytes = 32;
-inline constexpr uint64_t curve_bytes = 16;
-inline constexpr uint64_t param_region_bytes = 28;
-inline constexpr uint64_t conv_region_bytes = 40;
+inline constexpr uint64_t curve_bytes = 8;
+inline constexpr uint64_t param_region_bytes = 20;
+inline constexpr uint64_t conv_region_bytes = 12;
 inline constexpr uint64_t spline_bytes = 8;
 inline constexpr uint64_t link_bytes = 8;
 inline constexpr uint64_t name_bytes = 1;
+inline constexpr uint64_t split_bytes = 8;
+inline constexpr uint64_t wide_start_bytes = 28;
 inline constexpr uint64_t object_name_max = 255;
 
-// Field offsets inside records, for error positions.
-inline constexpr uint64_t curve_pair = 0, curve_first = 4, curve_count = 8, curve_flags = 12;
-inline constexpr uint64_t region_var = 0, region_first = 4, region_count = 8, region_lo = 12,
-                          region_hi = 20;
-inline constexpr uint64_t conv_lo = 0, conv_hi = 8, conv_start = 16;
+// Field offsets inside records, for error positions. A derived value's
+// error points at what it is derived from (a range's start at its count).
+inline constexpr uint64_t curve_pair = 0, curve_word = 4;
+inline constexpr uint64_t region_word = 0, region_lo = 4, region_hi = 12;
+inline constexpr uint64_t conv_start = 0;
 inline constexpr uint64_t link_prev = 0, link_next = 4;
+inline constexpr uint64_t wide_index = 0, wide_start = 4;
 inline constexpr uint32_t curve_closed = 1;
+// The counts' limits, from the bits the words leave them.
+inline constexpr uint64_t max_region_count = (uint64_t(1) << 31) - 1;
+inline constexpr uint64_t max_conv_count = (uint64_t(1) << 30) - 1;
 
-// What format 1 defines per known kind: its flags and its record size (0 for
+// A start point is stored in binary32 when each value is finite and exact
+// in it.
+inline bool narrow(double x) {
+    return std::isfinite(x) && std::fabs(x) <= double(std::numeric_limits<float>::max()) &&
+           double(static_cast<float>(x)) == x;
+}
+inline bool narrow(const std::array<double, 3>& s) {
+    return narrow(s[0]) && narrow(s[1]) && narrow(s[2]);
+}
+// The convergence regions whose start goes to the wide starts section.
+std::vector<uint32_t> wide_starts(const curve::CurveSet& cs);
+
+// What format 2 defines per known kind: its flags and its record size (0 for
 // the identity section, whose size is computed from its count), in kind
 // order, which is the order the writer lays them out in.
 struct KindInfo {
@@ -108,6 +149,8 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::spline, "spline", section_required, spline_bytes, false},
     {SectionKind::curve_links, "curve links", 0, link_bytes, false},
     {SectionKind::object_name, "object name", 0, name_bytes, false},
+    {SectionKind::conv_splits, "conv splits", section_required, split_bytes, true},
+    {SectionKind::wide_starts, "wide starts", section_required, wide_start_bytes, true},
 };
 const KindInfo* find_kind(uint32_t kind);
 
@@ -129,6 +172,9 @@ inline uint64_t load_u64(const uint8_t* p) {
 inline double load_f64(const uint8_t* p) {
     return std::bit_cast<double>(load(p, 8));
 }
+inline float load_f32(const uint8_t* p) {
+    return std::bit_cast<float>(uint32_t(load(p, 4)));
+}
 
 // Appending little-endian stores.
 inline void put(std::vector<uint8_t>& out, uint64_t v, int n) {
@@ -146,6 +192,9 @@ inline void put_u64(std::vector<uint8_t>& out, uint64_t v) {
 inline void put_f64(std::vector<uint8_t>& out, double v) {
     put(out, std::bit_cast<uint64_t>(v), 8);
 }
+inline void put_f32(std::vector<uint8_t>& out, float v) {
+    put(out, std::bit_cast<uint32_t>(v), 4);
+}
 // Overwrites n bytes at offset (the writer's back-patching of the checksum).
 inline void poke(std::vector<uint8_t>& out, uint64_t offset, uint64_t v, int n) {
     for (int i = 0; i < n; ++i) out[offset + i] = uint8_t(v >> (8 * i));
@@ -155,7 +204,9 @@ inline void poke(std::vector<uint8_t>& out, uint64_t offset, uint64_t v, int n) 
 uint64_t file_checksum(const uint8_t* bytes, uint64_t size);
 
 // Locates an invariant violation found in decoded data: the record of `kind`
-// numbered `index`, field at byte `field` of the record.
+// numbered `index`, field at byte `field` of the record (in the sections as
+// the writer lays them out: find_flaw maps a derived value to the stored one
+// it comes from).
 struct Flaw {
     SectionKind kind;
     uint64_t index = 0, field = 0;

@@ -41,6 +41,7 @@ struct Bytes {
     uint32_t u32(uint64_t offset) { return uint32_t(get(offset, 4)); }
     uint64_t u64(uint64_t offset) { return get(offset, 8); }
     double f64(uint64_t offset) { return std::bit_cast<double>(get(offset, 8)); }
+    float f32(uint64_t offset) { return std::bit_cast<float>(uint32_t(get(offset, 4))); }
 };
 
 std::string str(uint64_t v) {
@@ -71,7 +72,11 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
     if (major == 0) return Error{at_major, "format version 0 does not exist"};
     if (major > format_major)
         return Error{at_major, "made by a newer shapes (format " + str(major) +
-                                   ", this reader reads up to " + str(format_major) + ")"};
+                                   ", this reader reads format " + str(format_major) + ")"};
+    if (major < format_major)
+        return Error{at_major, "made by an older shapes (format " + str(major) +
+                                   ", this reader reads format " + str(format_major) +
+                                   "): bake the model again with this shapesc"};
     if (size < header_size)
         return Error{size,
                      "truncated: " + str(size) + " bytes, the header alone is " + str(header_size)};
@@ -190,62 +195,143 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
         cs.scale = b.f64(s->offset);
         for (int k = 0; k < 3; ++k) cs.origin[k] = b.f64(s->offset + 8 + 8 * k);
     }
+    // Ranges from counts. A count is at most 2^31 and there are at most
+    // 2^32 of them, so the 64-bit sums cannot wrap; each is checked against
+    // the next section's count before it is stored.
+    auto table_count = [&](const SectionInfo* s) {
+        const uint64_t i = uint64_t(s - loaded.sections.data());
+        return header_size + i * entry_size_bytes + entry_count;
+    };
+    const SectionInfo* regions_s = section(SectionKind::param_regions);
+    const SectionInfo* conv_s = section(SectionKind::conv_regions);
     {
         const SectionInfo* s = section(SectionKind::curves);
         cs.curves.resize(s->count);
+        uint64_t first = 0;
         for (uint64_t i = 0; i < s->count; ++i) {
             const uint64_t r = s->offset + i * curve_bytes;
             curve::Curve& c = cs.curves[i];
             c.pair = b.u32(r + curve_pair);
-            c.first_region = b.u32(r + curve_first);
-            c.region_count = b.u32(r + curve_count);
-            const uint32_t flags = b.u32(r + curve_flags);
-            if (flags & ~curve_closed)
-                return Error{r + curve_flags,
-                             "curve " + str(i) + ": unknown curve flags " + str(flags)};
-            c.closed = flags & curve_closed;
+            const uint32_t word = b.u32(r + curve_word);
+            c.closed = word & curve_closed;
+            c.region_count = word >> 1;
+            if (c.region_count == 0)
+                return Error{r + curve_word,
+                             "curve " + str(i) + ": has no parameterization regions"};
+            if (first + c.region_count > regions_s->count)
+                return Error{r + curve_word, "curve " + str(i) + ": parameterization regions " +
+                                                 str(first) + " + " + str(c.region_count) +
+                                                 " run past the " + str(regions_s->count) +
+                                                 " there are"};
+            c.first_region = uint32_t(first);
+            first += c.region_count;
         }
+        if (first != regions_s->count)
+            return Error{table_count(regions_s), "the curves hold " + str(first) +
+                                                     " parameterization regions, the section " +
+                                                     str(regions_s->count)};
     }
     {
-        const SectionInfo* s = section(SectionKind::param_regions);
+        const SectionInfo* s = regions_s;
         cs.regions.resize(s->count);
+        uint64_t first = 0;
         for (uint64_t j = 0; j < s->count; ++j) {
             const uint64_t r = s->offset + j * param_region_bytes;
             curve::ParamRegion& p = cs.regions[j];
-            const uint32_t var = b.u32(r + region_var);
-            if (var > 3)
-                return Error{r + region_var, "parameterization region " + str(j) + ": variable u" +
-                                                 str(var) + " is not 0..3"};
-            p.var = uint8_t(var);
-            p.first_conv = b.u32(r + region_first);
-            p.conv_count = b.u32(r + region_count);
+            const uint32_t word = b.u32(r + region_word);
+            p.var = uint8_t(word & 3);
+            p.conv_count = word >> 2;
             p.lo = b.f64(r + region_lo);
             p.hi = b.f64(r + region_hi);
+            if (p.conv_count == 0)
+                return Error{r + region_word,
+                             "parameterization region " + str(j) + ": has no convergence regions"};
+            if (first + p.conv_count > conv_s->count)
+                return Error{r + region_word, "parameterization region " + str(j) +
+                                                  ": convergence regions " + str(first) + " + " +
+                                                  str(p.conv_count) + " run past the " +
+                                                  str(conv_s->count) + " there are"};
+            p.first_conv = uint32_t(first);
+            first += p.conv_count;
         }
+        if (first != conv_s->count)
+            return Error{table_count(conv_s), "the parameterization regions hold " + str(first) +
+                                                  " convergence regions, the section " +
+                                                  str(conv_s->count)};
     }
     {
-        const SectionInfo* s = section(SectionKind::conv_regions);
+        const SectionInfo* s = conv_s;
         cs.conv.resize(s->count);
         for (uint64_t k = 0; k < s->count; ++k) {
             const uint64_t r = s->offset + k * conv_region_bytes;
-            curve::ConvergenceRegion& v = cs.conv[k];
-            v.lo = b.f64(r + conv_lo);
-            v.hi = b.f64(r + conv_hi);
-            for (int d = 0; d < 3; ++d) v.start[d] = b.f64(r + conv_start + 8 * d);
+            for (int d = 0; d < 3; ++d) {
+                const float x = b.f32(r + conv_start + 4 * uint64_t(d));
+                if (!std::isfinite(x))
+                    return Error{r + conv_start + 4 * uint64_t(d),
+                                 "convergence region " + str(k) + ": start[" + str(uint64_t(d)) +
+                                     "] is not finite"};
+                cs.conv[k].start[d] = x;
+            }
+        }
+        // Bounds: a region's lo and hi, the splits between.
+        const SectionInfo* sp = section(SectionKind::conv_splits);
+        const uint64_t n_splits = sp ? sp->count : 0;
+        if (n_splits != cs.conv.size() - cs.regions.size()) // conv >= regions: each has one
+            return Error{sp ? table_count(sp) : header_size,
+                         str(n_splits) + " conv splits for " + str(cs.conv.size()) +
+                             " convergence regions in " + str(cs.regions.size()) +
+                             " parameterization regions (one fewer per parameterization region)"};
+        uint64_t split = 0;
+        for (const curve::ParamRegion& p : cs.regions) {
+            double lo = p.lo;
+            for (uint32_t i = 0; i < p.conv_count; ++i) {
+                curve::ConvergenceRegion& v = cs.conv[p.first_conv + i];
+                v.lo = lo;
+                v.hi = i + 1 < p.conv_count ? b.f64(sp->offset + split_bytes * split++) : p.hi;
+                lo = v.hi;
+            }
+        }
+    }
+    if (const SectionInfo* s = section(SectionKind::wide_starts)) {
+        uint64_t next = 0; // the lowest index the next entry may have
+        for (uint64_t e = 0; e < s->count; ++e) {
+            const uint64_t r = s->offset + e * wide_start_bytes;
+            const uint64_t k = b.u32(r + wide_index);
+            if (k < next || k >= cs.conv.size())
+                return Error{r + wide_index,
+                             "wide start " + str(e) + ": convergence region " + str(k) +
+                                 (k >= cs.conv.size()
+                                      ? ", but there are " + str(cs.conv.size())
+                                      : std::string(", not after the entry before it"))};
+            next = k + 1;
+            const uint64_t narrow_at = conv_s->offset + k * conv_region_bytes;
+            if (const uint8_t* p = b.at(narrow_at, conv_region_bytes))
+                for (uint64_t i = 0; i < conv_region_bytes; ++i)
+                    if (p[i])
+                        return Error{narrow_at + i,
+                                     "convergence region " + str(k) +
+                                         ": its start is in wide starts, so its three floats must "
+                                         "be 0"};
+            std::array<double, 3>& start = cs.conv[k].start;
+            for (int d = 0; d < 3; ++d) start[d] = b.f64(r + wide_start + 8 * uint64_t(d));
+            if (narrow(start))
+                return Error{r + wide_start, "wide start " + str(e) + ": convergence region " +
+                                                 str(k) +
+                                                 "'s start is exact in binary32, so it belongs in "
+                                                 "the conv regions section"};
         }
     }
     if (const SectionInfo* s = section(SectionKind::spline)) {
         obj.spline.resize(s->count);
         for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);
     }
-    // Format 1.1. Absent (a 1.0 file): every curve keeps no_curve links and
-    // the object has no name.
+    // Absent: every curve keeps no_curve links, and the object has no name.
     if (const SectionInfo* s = section(SectionKind::curve_links)) {
         if (s->count != cs.curves.size()) {
             const uint64_t i = uint64_t(s - loaded.sections.data());
-            return Error{header_size + i * entry_size_bytes + entry_count,
-                         entry_name(i, s->kind) + ": " + str(s->count) + " links for " +
-                             str(cs.curves.size()) + " curves (one per curve, in curve order)"};
+            return Error{table_count(s), entry_name(i, s->kind) + ": " + str(s->count) +
+                                             " links for " + str(cs.curves.size()) +
+                                             " curves (one per curve, in curve order)"};
         }
         for (uint64_t i = 0; i < s->count; ++i) {
             const uint64_t r = s->offset + i * link_bytes;

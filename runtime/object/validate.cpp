@@ -5,9 +5,11 @@
 //  - frame: scale finite and > 0, origin finite;
 //  - every curve names a CSG pair below the identity's pair count and a
 //    non-empty range of parameterization regions inside `regions`; the curves'
-//    ranges partition `regions` (no region shared, none orphaned);
+//    ranges follow each other in curve order and cover `regions` (the file
+//    stores only the counts);
 //  - every parameterization region has var <= 3, finite lo <= hi and a
-//    non-empty range inside `conv`; the regions' ranges partition `conv`;
+//    non-empty range inside `conv`; the ranges follow each other in region
+//    order and cover `conv`;
 //  - a region's convergence regions tile [lo, hi] exactly: the first starts
 //    at lo, each ends where the next starts, the last ends at hi (so they are
 //    sorted), and each has finite lo <= hi and a finite start point;
@@ -21,7 +23,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 
 #include "format.hpp"
 
@@ -33,28 +34,6 @@ std::string num(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.17g", v);
     return buf;
-}
-
-// Checks that the ranges [first(i), first(i) + count(i)) of n owners
-// partition [0, size); the ranges were checked to lie inside it. On failure
-// returns {owner, item}: the owner whose range overlaps the ranges before it
-// (in order of first) and the item where those end, or {n, item} with the
-// first item that no owner holds.
-template <class First, class Count>
-std::optional<std::pair<uint64_t, uint64_t>> partition_flaw(uint64_t n, uint64_t size, First first,
-                                                            Count count) {
-    std::vector<uint64_t> order(n);
-    std::iota(order.begin(), order.end(), uint64_t(0));
-    std::stable_sort(order.begin(), order.end(),
-                     [&](uint64_t a, uint64_t b) { return first(a) < first(b); });
-    uint64_t next = 0;
-    for (uint64_t i : order) {
-        if (first(i) > next) return std::pair{n, next};
-        if (first(i) < next) return std::pair{i, next};
-        next += count(i);
-    }
-    if (next != size) return std::pair{n, next};
-    return std::nullopt;
 }
 
 } // namespace
@@ -99,6 +78,7 @@ std::optional<Flaw> find_flaw(const Object& object) {
                         "origin[" + std::to_string(k) + "] is " + num(cs.origin[k]));
 
     const uint64_t n_regions = cs.regions.size(), n_conv = cs.conv.size();
+    uint64_t next_region = 0; // where curve i's regions must start
     for (uint64_t i = 0; i < cs.curves.size(); ++i) {
         const curve::Curve& c = cs.curves[i];
         auto at = [&](uint64_t field, std::string m) {
@@ -107,12 +87,26 @@ std::optional<Flaw> find_flaw(const Object& object) {
         if (c.pair >= id.pair_count)
             return at(curve_pair, "CSG pair " + std::to_string(c.pair) + " is not below the " +
                                       std::to_string(id.pair_count) + " pairs of the code");
-        if (c.region_count == 0) return at(curve_count, "has no parameterization regions");
-        if (uint64_t(c.first_region) + c.region_count > n_regions)
-            return at(curve_first, "parameterization regions " + std::to_string(c.first_region) +
-                                       " + " + std::to_string(c.region_count) + " run past the " +
-                                       std::to_string(n_regions) + " there are");
+        if (c.region_count == 0) return at(curve_word, "has no parameterization regions");
+        if (c.region_count > max_region_count)
+            return at(curve_word, std::to_string(c.region_count) +
+                                      " parameterization regions, more than the format's " +
+                                      std::to_string(max_region_count));
+        if (c.first_region != next_region)
+            return at(curve_word, "its regions start at " + std::to_string(c.first_region) +
+                                      ", but must start at " + std::to_string(next_region) +
+                                      ", where the curves before it end (regions are stored in "
+                                      "curve order)");
+        next_region += c.region_count;
+        if (next_region > n_regions)
+            return at(curve_word, "parameterization regions " + std::to_string(c.first_region) +
+                                      " + " + std::to_string(c.region_count) + " run past the " +
+                                      std::to_string(n_regions) + " there are");
     }
+    if (next_region != n_regions)
+        return flaw(SectionKind::param_regions, next_region, 0,
+                    "parameterization region " + std::to_string(next_region) +
+                        " belongs to no curve");
 
     // Curve links: every link in range first, then their agreement, so that
     // a link to a curve that does not exist is named as such.
@@ -154,92 +148,84 @@ std::optional<Flaw> find_flaw(const Object& object) {
             }
         }
 
+    uint64_t next_conv = 0; // where region j's convergence regions must start
     for (uint64_t j = 0; j < n_regions; ++j) {
         const curve::ParamRegion& r = cs.regions[j];
         auto at = [&](uint64_t field, std::string m) {
             return flaw(SectionKind::param_regions, j, field,
                         "parameterization region " + std::to_string(j) + ": " + m);
         };
-        if (r.var > 3) return at(region_var, "variable u" + std::to_string(r.var) + " is not 0..3");
+        if (r.var > 3)
+            return at(region_word, "variable u" + std::to_string(r.var) + " is not 0..3");
         if (!std::isfinite(r.lo)) return at(region_lo, "lo is " + num(r.lo));
         if (!std::isfinite(r.hi)) return at(region_hi, "hi is " + num(r.hi));
         if (!(r.lo <= r.hi)) return at(region_lo, "lo " + num(r.lo) + " > hi " + num(r.hi));
-        if (r.conv_count == 0) return at(region_count, "has no convergence regions");
-        if (uint64_t(r.first_conv) + r.conv_count > n_conv)
-            return at(region_first, "convergence regions " + std::to_string(r.first_conv) + " + " +
-                                        std::to_string(r.conv_count) + " run past the " +
-                                        std::to_string(n_conv) + " there are");
+        if (r.conv_count == 0) return at(region_word, "has no convergence regions");
+        if (r.conv_count > max_conv_count)
+            return at(region_word, std::to_string(r.conv_count) +
+                                       " convergence regions, more than the format's " +
+                                       std::to_string(max_conv_count));
+        if (r.first_conv != next_conv)
+            return at(region_word, "its convergence regions start at " +
+                                       std::to_string(r.first_conv) + ", but must start at " +
+                                       std::to_string(next_conv) +
+                                       ", where the regions before it end (convergence regions "
+                                       "are stored in region order)");
+        next_conv += r.conv_count;
+        if (next_conv > n_conv)
+            return at(region_word, "convergence regions " + std::to_string(r.first_conv) + " + " +
+                                       std::to_string(r.conv_count) + " run past the " +
+                                       std::to_string(n_conv) + " there are");
     }
+    if (next_conv != n_conv)
+        return flaw(SectionKind::conv_regions, next_conv, 0,
+                    "convergence region " + std::to_string(next_conv) +
+                        " belongs to no parameterization region");
 
-    for (uint64_t k = 0; k < n_conv; ++k) {
-        const curve::ConvergenceRegion& v = cs.conv[k];
-        auto at = [&](uint64_t field, std::string m) {
-            return flaw(SectionKind::conv_regions, k, field,
-                        "convergence region " + std::to_string(k) + ": " + m);
+    // Where a convergence region's bounds are stored: the first one's lo is
+    // its region's lo, the last one's hi its region's hi, and the others are
+    // conv splits (region j's splits follow the j regions' before it).
+    uint64_t wide_before = 0; // start points before k that are stored wide
+    for (uint64_t j = 0; j < n_regions; ++j) {
+        const curve::ParamRegion& r = cs.regions[j];
+        const uint64_t first = r.first_conv, last = first + r.conv_count - 1;
+        auto bound = [&](uint64_t k, bool hi, std::string m) {
+            m = "convergence region " + std::to_string(k) + ": " + m;
+            if (!hi && k == first) return flaw(SectionKind::param_regions, j, region_lo, m);
+            if (hi && k == last) return flaw(SectionKind::param_regions, j, region_hi, m);
+            return flaw(SectionKind::conv_splits, (hi ? k + 1 : k) - j - 1, 0, m);
         };
-        if (!std::isfinite(v.lo)) return at(conv_lo, "lo is " + num(v.lo));
-        if (!std::isfinite(v.hi)) return at(conv_hi, "hi is " + num(v.hi));
-        if (!(v.lo <= v.hi)) return at(conv_lo, "lo " + num(v.lo) + " > hi " + num(v.hi));
-        for (int s = 0; s < 3; ++s)
-            if (!std::isfinite(v.start[s]))
-                return at(conv_start + 8 * s,
-                          "start[" + std::to_string(s) + "] is " + num(v.start[s]));
+        double expect = r.lo;
+        for (uint64_t k = first; k <= last; ++k) {
+            const curve::ConvergenceRegion& v = cs.conv[k];
+            if (!std::isfinite(v.lo)) return bound(k, false, "lo is " + num(v.lo));
+            if (!std::isfinite(v.hi)) return bound(k, true, "hi is " + num(v.hi));
+            if (!(v.lo <= v.hi)) return bound(k, false, "lo " + num(v.lo) + " > hi " + num(v.hi));
+            if (v.lo != expect)
+                return bound(k, false,
+                             "starts at " + num(v.lo) + ", but must start at " + num(expect) +
+                                 " to tile parameterization region " + std::to_string(j) + " [" +
+                                 num(r.lo) + ", " + num(r.hi) + "]");
+            expect = v.hi;
+            // A start that is not finite is not narrow: it is stored wide.
+            const bool wide = !narrow(v.start);
+            for (int d = 0; d < 3; ++d)
+                if (!std::isfinite(v.start[d]))
+                    return flaw(SectionKind::wide_starts, wide_before, wide_start + 8 * uint64_t(d),
+                                "convergence region " + std::to_string(k) + ": start[" +
+                                    std::to_string(d) + "] is " + num(v.start[d]));
+            wide_before += wide;
+        }
+        if (expect != r.hi)
+            return bound(last, true,
+                         "ends at " + num(expect) + ", but parameterization region " +
+                             std::to_string(j) + " ends at " + num(r.hi));
     }
 
     for (uint64_t j = 0; j < object.spline.size(); ++j)
         if (!std::isfinite(object.spline[j]))
             return flaw(SectionKind::spline, j, 0,
                         "spline value " + std::to_string(j) + " is " + num(object.spline[j]));
-
-    if (auto p = partition_flaw(
-            cs.curves.size(), n_regions, [&](uint64_t i) { return cs.curves[i].first_region; },
-            [&](uint64_t i) { return cs.curves[i].region_count; })) {
-        auto [owner, item] = *p;
-        if (owner == cs.curves.size())
-            return flaw(SectionKind::param_regions, item, 0,
-                        "parameterization region " + std::to_string(item) + " belongs to no curve");
-        return flaw(SectionKind::curves, owner, curve_first,
-                    "curve " + std::to_string(owner) + ": its regions start at " +
-                        std::to_string(cs.curves[owner].first_region) +
-                        ", but the curves before it end at " + std::to_string(item) +
-                        " (regions shared)");
-    }
-    if (auto p = partition_flaw(
-            n_regions, n_conv, [&](uint64_t j) { return cs.regions[j].first_conv; },
-            [&](uint64_t j) { return cs.regions[j].conv_count; })) {
-        auto [owner, item] = *p;
-        if (owner == n_regions)
-            return flaw(SectionKind::conv_regions, item, 0,
-                        "convergence region " + std::to_string(item) +
-                            " belongs to no parameterization region");
-        return flaw(SectionKind::param_regions, owner, region_first,
-                    "parameterization region " + std::to_string(owner) +
-                        ": its convergence regions start at " +
-                        std::to_string(cs.regions[owner].first_conv) +
-                        ", but the regions before it end at " + std::to_string(item) +
-                        " (convergence regions shared)");
-    }
-
-    for (uint64_t j = 0; j < n_regions; ++j) {
-        const curve::ParamRegion& r = cs.regions[j];
-        double expect = r.lo;
-        for (uint64_t k = r.first_conv; k < uint64_t(r.first_conv) + r.conv_count; ++k) {
-            if (cs.conv[k].lo != expect)
-                return flaw(SectionKind::conv_regions, k, conv_lo,
-                            "convergence region " + std::to_string(k) + " starts at " +
-                                num(cs.conv[k].lo) + ", but must start at " + num(expect) +
-                                " to tile parameterization region " + std::to_string(j) + " [" +
-                                num(r.lo) + ", " + num(r.hi) + "]");
-            expect = cs.conv[k].hi;
-        }
-        if (expect != r.hi) {
-            uint64_t last = uint64_t(r.first_conv) + r.conv_count - 1;
-            return flaw(SectionKind::conv_regions, last, conv_hi,
-                        "convergence region " + std::to_string(last) + " ends at " + num(expect) +
-                            ", but parameterization region " + std::to_string(j) + " ends at " +
-                            num(r.hi));
-        }
-    }
     return std::nullopt;
 }
 

@@ -15,6 +15,8 @@ using namespace format;
 
 std::vector<SectionInfo> layout(const Object& object) {
     const curve::CurveSet& cs = object.curves;
+    const uint64_t splits =
+        cs.conv.size() >= cs.regions.size() ? cs.conv.size() - cs.regions.size() : 0;
     const std::pair<SectionKind, uint64_t> counts[] = {
         {SectionKind::identity, object.identity.module.size()},
         {SectionKind::frame, 1},
@@ -24,6 +26,8 @@ std::vector<SectionInfo> layout(const Object& object) {
         {SectionKind::spline, object.spline.size()},
         {SectionKind::curve_links, cs.curves.size()},
         {SectionKind::object_name, object.object_name.size()},
+        {SectionKind::conv_splits, splits},
+        {SectionKind::wide_starts, wide_starts(cs).size()},
     };
     std::vector<SectionInfo> sections;
     uint64_t offset = header_size + std::size(counts) * entry_size_bytes;
@@ -64,26 +68,23 @@ Result<std::vector<uint8_t>> write(const Object& object) {
     put_u32(out, id.pair_count);
     out.insert(out.end(), id.module.begin(), id.module.end());
 
+    // find_flaw has checked the ranges are in order and the counts fit
+    // their bits, so counts alone describe them.
     const curve::CurveSet& cs = object.curves;
     put_f64(out, cs.scale);
     for (double o : cs.origin) put_f64(out, o);
     for (const curve::Curve& c : cs.curves) {
         put_u32(out, c.pair);
-        put_u32(out, c.first_region);
-        put_u32(out, c.region_count);
-        put_u32(out, c.closed ? curve_closed : 0);
+        put_u32(out, (c.region_count << 1) | (c.closed ? curve_closed : 0));
     }
     for (const curve::ParamRegion& r : cs.regions) {
-        put_u32(out, r.var);
-        put_u32(out, r.first_conv);
-        put_u32(out, r.conv_count);
+        put_u32(out, uint32_t(r.var) | (r.conv_count << 2));
         put_f64(out, r.lo);
         put_f64(out, r.hi);
     }
     for (const curve::ConvergenceRegion& v : cs.conv) {
-        put_f64(out, v.lo);
-        put_f64(out, v.hi);
-        for (double s : v.start) put_f64(out, s);
+        const bool n = narrow(v.start);
+        for (double x : v.start) put_f32(out, n ? static_cast<float>(x) : 0.0f);
     }
     for (double d : object.spline) put_f64(out, d);
     for (const curve::Curve& c : cs.curves) {
@@ -91,6 +92,12 @@ Result<std::vector<uint8_t>> write(const Object& object) {
         put_u32(out, c.next);
     }
     out.insert(out.end(), object.object_name.begin(), object.object_name.end());
+    for (const curve::ParamRegion& r : cs.regions)
+        for (uint32_t k = 1; k < r.conv_count; ++k) put_f64(out, cs.conv[r.first_conv + k].lo);
+    for (uint32_t k : wide_starts(cs)) {
+        put_u32(out, k);
+        for (double x : cs.conv[k].start) put_f64(out, x);
+    }
 
     if (out.size() != total)
         return Error{out.size(), "internal error: wrote " + std::to_string(out.size()) +

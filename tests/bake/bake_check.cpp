@@ -162,6 +162,20 @@ bool check_structure(const SceneRun& run, const bake::ObjectResult& obj) {
             for (double s : cr.start)
                 if (!std::isfinite(s))
                     fail("convergence region " + std::to_string(k) + ": start not finite");
+            // The bake rounds the start of a region at least 2^-16 of its
+            // variable's domain long to binary32 before proving it, so the
+            // .shobj stores it in 12 bytes (lang-spec/bake.md).
+            if (region_owner[r] >= 0) {
+                const auto& pair = run.module.pairs[cs.curves[size_t(region_owner[r])].pair];
+                const auto& patch = run.module.patches[pr.var < 2 ? pair.a : pair.b];
+                const double dom = patch.hi[pr.var % 2] - patch.lo[pr.var % 2];
+                bool narrow = true;
+                for (double s : cr.start) narrow &= double(static_cast<float>(s)) == s;
+                if (cr.hi - cr.lo >= std::ldexp(dom, -16) && !narrow)
+                    fail("convergence region " + std::to_string(k) +
+                         ": start not exact in binary32 on a region of length " +
+                         std::to_string(cr.hi - cr.lo));
+            }
             if (k + 1 < pr.first_conv + pr.conv_count && cs.conv[k + 1].lo != cr.hi)
                 fail(name + ": convergence regions " + std::to_string(k) + " and " +
                      std::to_string(k + 1) + " do not tile (gap or overlap)");

@@ -162,7 +162,7 @@ TEST_F(CliBake, TwoSpheresMeetInOneClosedCurve) {
 
     Outcome info = shapes({"info", obj});
     ASSERT_EQ(info.status, 0) << info.err;
-    for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "format 1.1",
+    for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "format 2.0",
                           "conv regions", "curves: 1 (1 closed)"})
         EXPECT_NE(info.out.find(s), std::string::npos) << s << "\n" << info.out;
 }

@@ -20,9 +20,11 @@ std::vector<uint8_t> sample_bytes() {
 }
 
 // Offsets in the sample (roundtrip_test checks them).
-constexpr uint64_t table = 32, identity_at = 288, frame_at = 312, curves_at = 344, regions_at = 392,
-                   conv_at = 504, spline_at = 784, links_at = 816, name_at = 840, file_size = 845;
-constexpr int links_entry = 6, name_entry = 7;
+constexpr uint64_t table = 32, identity_at = 352, frame_at = 376, curves_at = 408, regions_at = 432,
+                   conv_at = 512, spline_at = 596, links_at = 628, name_at = 652, splits_at = 657,
+                   wide_at = 681, file_size = 765;
+constexpr int regions_entry = 3, conv_entry = 4, links_entry = 6, name_entry = 7, splits_entry = 8,
+              wide_entry = 9;
 constexpr uint64_t entry(int i) {
     return table + 32 * uint64_t(i);
 }
@@ -149,19 +151,22 @@ TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
 }
 
 TEST(ShobjBitFlip, IndexFieldsAlwaysRefused) {
-    // The range fields of curves and regions (first, count) are never left
-    // valid by a single flip: the ranges must partition their targets. Nor
-    // are the curve links: they must agree both ways, so changing one end of
-    // a link breaks the other.
+    // The counts of curves and regions are never left valid by a single
+    // flip: they must add up to the next section's count. Nor are the curve
+    // links (they must agree both ways, so changing one end of a link breaks
+    // the other), or the indices of the wide starts (ascending, and the
+    // region they name must have zero floats).
     const std::vector<uint8_t> f = sample_bytes();
-    std::vector<uint64_t> fields;
-    for (int c = 0; c < 3; ++c)
-        fields.insert(fields.end(), {curves_at + 16 * c + 4, curves_at + 16 * c + 8,
-                                     links_at + 8 * c, links_at + 8 * c + 4});
-    for (int r = 0; r < 4; ++r)
-        fields.insert(fields.end(), {regions_at + 28 * r + 4, regions_at + 28 * r + 8});
-    for (uint64_t at : fields)
-        for (int bit = 0; bit < 32; ++bit) {
+    std::vector<std::pair<uint64_t, int>> fields; // byte, first bit of the field
+    for (int c = 0; c < 3; ++c) {
+        fields.push_back({curves_at + 8 * c + 4, 1}); // the count above the closed bit
+        fields.push_back({links_at + 8 * c, 0});
+        fields.push_back({links_at + 8 * c + 4, 0});
+        fields.push_back({wide_at + 28 * c, 0});
+    }
+    for (int r = 0; r < 4; ++r) fields.push_back({regions_at + 20 * r, 2}); // above the variable
+    for (auto [at, from] : fields)
+        for (int bit = from; bit < 32; ++bit) {
             std::vector<uint8_t> c = f;
             c[at + bit / 8] ^= uint8_t(1u << (bit % 8));
             fix_checksum(c);
@@ -180,12 +185,14 @@ TEST(ShobjHeader, NotAShobj) {
 
 TEST(ShobjHeader, NewerMajorVersionRefused) {
     std::vector<uint8_t> f = sample_bytes();
-    poke(f, 6, 2, 2);
-    expect_refused(f, "made by a newer shapes (format 2, this reader reads up to 1)", 6);
+    poke(f, 6, 3, 2);
+    expect_refused(f, "made by a newer shapes (format 3, this reader reads format 2)", 6);
     // Only the magic and the major version are read for that verdict: a newer
     // format may change everything after them.
     expect_refused({'S', 'H', 'O', 'B', 'J', 0, 7, 0},
-                   "made by a newer shapes (format 7, this reader reads up to 1)", 6);
+                   "made by a newer shapes (format 7, this reader reads format 2)", 6);
+    poke(f, 6, 1, 2);
+    expect_refused(f, "made by an older shapes (format 1, this reader reads format 2): bake", 6);
     poke(f, 6, 0xffff, 2);
     expect_refused(f, "format 65535", 6);
     poke(f, 6, 0, 2);
@@ -207,7 +214,7 @@ TEST(ShobjHeader, SizeAndChecksum) {
     expect_refused(f, "1 bytes follow the end of the object", file_size);
     f = sample_bytes();
     poke(f, 24, file_size + 1, 8);
-    expect_refused(f, "truncated: the header says the file is 846 bytes", file_size);
+    expect_refused(f, "truncated: the header says the file is 766 bytes", file_size);
     f = sample_bytes();
     poke(f, 24, ~uint64_t(0), 8);
     expect_refused(f, "truncated", file_size);
@@ -222,10 +229,10 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     expect_structural_refusal([](auto& f) { poke(f, 20, 0xffffffff, 4); },
                               "section count 4294967295", 20);
     expect_structural_refusal([](auto& f) { poke(f, 20, 7, 4); },
-                              "starts at byte 288, but must start at 256", entry(0) + 8);
-    // count * 16 wraps around to the real size.
-    expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 60) + 3, 8); },
-                              "elements of 16 bytes do not make its 48 bytes", entry(2) + 24);
+                              "starts at byte 352, but must start at 256", entry(0) + 8);
+    // count * 8 wraps around to the real size.
+    expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 61) + 3, 8); },
+                              "elements of 8 bytes do not make its 24 bytes", entry(2) + 24);
     expect_structural_refusal(
         [](auto& f) { poke(f, entry(links_entry) + 24, (uint64_t(1) << 61) + 3, 8); },
         "elements of 8 bytes do not make its 24 bytes", entry(links_entry) + 24);
@@ -234,13 +241,16 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
                               entry(name_entry) + 24);
     expect_structural_refusal([](auto& f) { poke(f, entry(5) + 24, ~uint64_t(0), 8); },
                               "do not make its 32 bytes", entry(5) + 24);
+    expect_structural_refusal([](auto& f) { poke(f, entry(wide_entry) + 24, ~uint64_t(0), 8); },
+                              "elements of 28 bytes do not make its 84 bytes",
+                              entry(wide_entry) + 24);
     // offset + size wraps around.
     expect_structural_refusal(
         [](auto& f) {
             poke(f, entry(5) + 8, ~uint64_t(0) - 15, 8);
             poke(f, entry(5) + 16, 48, 8);
         },
-        "must start at 784", entry(5) + 8);
+        "must start at 596", entry(5) + 8);
     expect_structural_refusal([](auto& f) { poke(f, entry(5) + 16, ~uint64_t(0), 8); },
                               "run past the end of the file", entry(5) + 16);
     expect_structural_refusal([](auto& f) { poke(f, entry(0) + 16, ~uint64_t(0) - 11, 8); },
@@ -248,19 +258,14 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     // Identity: size < 12, and a count that does not fit.
     expect_structural_refusal([](auto& f) { poke(f, entry(0) + 24, ~uint64_t(0), 8); },
                               "cannot hold 12 + a", entry(0) + 24);
-    // Region indices that wrap in 32 bits: first + count = 2^32 + 1.
-    expect_structural_refusal(
-        [](auto& f) {
-            poke(f, curves_at + 4, 0xffffffff, 4);
-            poke(f, curves_at + 8, 2, 4);
-        },
-        "run past the 4 there are", curves_at + 4);
-    expect_structural_refusal(
-        [](auto& f) {
-            poke(f, regions_at + 4, 0xffffffff, 4);
-            poke(f, regions_at + 8, 0xffffffff, 4);
-        },
-        "run past the 7 there are", regions_at + 4);
+    // The largest counts the words hold.
+    expect_structural_refusal([](auto& f) { poke(f, curves_at + 4, 0xffffffff, 4); },
+                              "curve 0: parameterization regions 0 + 2147483647 run past the 4 "
+                              "there are",
+                              curves_at + 4);
+    expect_structural_refusal([](auto& f) { poke(f, regions_at, 0xffffffff, 4); },
+                              "convergence regions 0 + 1073741823 run past the 7 there are",
+                              regions_at);
     EXPECT_LT(largest_allocation(), size_t(4096));
 }
 
@@ -270,12 +275,12 @@ TEST(ShobjTable, SectionsMustBeContiguous) {
     std::vector<uint8_t> f = assemble(s);
     poke(f, entry(1) + 8, frame_at + 1, 8);
     fix_checksum(f);
-    expect_refused(f, "starts at byte 313, but must start at 312", entry(1) + 8);
+    expect_refused(f, "starts at byte 377, but must start at 376", entry(1) + 8);
     // Overlap.
     f = assemble(s);
     poke(f, entry(2) + 8, curves_at - 8, 8);
     fix_checksum(f);
-    expect_refused(f, "must start at 344", entry(2) + 8);
+    expect_refused(f, "must start at 408", entry(2) + 8);
     // Bytes after the last section that the header's total size includes.
     s[5].payload.resize(s[5].payload.size() - 8); // spline: 3 doubles
     s[5].count = 3;
@@ -290,11 +295,11 @@ TEST(ShobjTable, UnknownOptionalSectionSkipped) {
     std::vector<RawSection> s = split(sample_bytes());
     s.insert(s.begin() + 3, RawSection{99, 0, 7, std::vector<uint8_t>(13, 0xab)});
     s.push_back(RawSection{100, 0, 0, {}});
-    Result<Loaded> r = read(assemble(s, 1, 3));
+    Result<Loaded> r = read(assemble(s, 2, 3));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, sample_object()));
     EXPECT_EQ(r->minor, 3);
-    ASSERT_EQ(r->sections.size(), 10u);
+    ASSERT_EQ(r->sections.size(), 12u);
     EXPECT_FALSE(r->sections[3].known);
     EXPECT_EQ(r->sections[3].kind, 99u);
     EXPECT_EQ(r->sections[3].size, 13u);
@@ -319,7 +324,7 @@ TEST(ShobjTable, KnownSectionRules) {
     expect_refused(assemble(t), "a second curves section", entry(3));
     t = s;
     t[1].flags = 0;
-    expect_refused(assemble(t), "section 1 (frame): flags 0, format 1 defines 1", entry(1) + 4);
+    expect_refused(assemble(t), "section 1 (frame): flags 0, format 2 defines 1", entry(1) + 4);
     t = s;
     t[1].flags = 3;
     expect_refused(assemble(t), "unknown flags 3", entry(1) + 4);
@@ -329,16 +334,23 @@ TEST(ShobjTable, KnownSectionRules) {
     expect_refused(assemble(t), "2 frames, must be 1", entry(1) + 24);
     t = s;
     t[links_entry].flags = 1;
-    expect_refused(assemble(t), "section 6 (curve links): flags 1, format 1 defines 0",
+    expect_refused(assemble(t), "section 6 (curve links): flags 1, format 2 defines 0",
                    entry(links_entry) + 4);
+    // The splits and the wide starts must be there, even empty.
+    for (int k : {splits_entry, wide_entry}) {
+        t = s;
+        t.erase(t.begin() + k);
+        expect_refused(assemble(t), k == splits_entry ? "no conv splits section" : "no wide starts",
+                       32);
+    }
     // The spline section may be absent.
     t = s;
     t.erase(t.begin() + 5);
     Result<Loaded> r = read(assemble(t));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(r->object.spline.empty());
-    // So may the 1.1 sections, in any order, and the table need not be in
-    // kind order.
+    // So may the optional sections, and the table need not be in kind
+    // order.
     t = s;
     std::swap(t[0], t[7]);
     t.erase(t.begin() + links_entry);
@@ -347,7 +359,7 @@ TEST(ShobjTable, KnownSectionRules) {
     EXPECT_EQ(r->object.object_name, "wheel");
     for (const curve::Curve& c : r->object.curves.curves) EXPECT_EQ(c.next, curve::no_curve);
     t = s;
-    t.pop_back();
+    t.erase(t.begin() + name_entry);
     r = read(assemble(t));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(r->object.object_name.empty());
@@ -360,53 +372,75 @@ TEST(ShobjTable, KnownSectionRules) {
 }
 
 TEST(ShobjValidation, CurveSetInvariants) {
-    const uint64_t c0 = curves_at, c1 = curves_at + 16, r0 = regions_at, r1 = regions_at + 28,
-                   r2 = regions_at + 56, v1 = conv_at + 40, v3 = conv_at + 120, v4 = conv_at + 160;
+    const uint64_t c0 = curves_at, c1 = curves_at + 8, r0 = regions_at, r1 = regions_at + 20,
+                   r2 = regions_at + 40, v3 = conv_at + 36, w1 = wide_at + 28;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
     auto u32 = [](uint64_t at, uint32_t v) { return [=](auto& f) { poke(f, at, v, 4); }; };
     auto f64 = [](uint64_t at, double v) { return [=](auto& f) { poke_f64(f, at, v); }; };
 
+    // Curves: pair, and the counts (closed | count << 1).
     expect_structural_refusal(u32(c1, 3), "curve 1: CSG pair 3 is not below the 3 pairs", c1);
-    expect_structural_refusal(u32(c0 + 12, 3), "curve 0: unknown curve flags 3", c0 + 12);
-    expect_structural_refusal(u32(c1 + 8, 0), "curve 1: has no parameterization regions", c1 + 8);
-    expect_structural_refusal(u32(c1 + 4, 4), "curve 1: parameterization regions 4 + 1 run past",
-                              c1 + 4);
+    expect_structural_refusal(u32(c1 + 4, 0), "curve 1: has no parameterization regions", c1 + 4);
+    expect_structural_refusal(u32(c1 + 4, 4 << 1),
+                              "curve 1: parameterization regions 2 + 4 run past the 4", c1 + 4);
+    expect_structural_refusal(u32(c0 + 4, 1 | 1 << 1),
+                              "the curves hold 3 parameterization regions, the section 4",
+                              entry(regions_entry) + 24);
+    // Parameterization regions: var | count << 2, lo, hi.
+    expect_structural_refusal(f64(r1 + 4, 2.0), "parameterization region 1: lo 2 > hi 1", r1 + 4);
+    expect_structural_refusal(f64(r1 + 12, nan), "parameterization region 1: hi is nan", r1 + 12);
+    expect_structural_refusal(f64(r0 + 4, -inf), "lo is -inf", r0 + 4);
+    expect_structural_refusal(u32(r1, 2), "parameterization region 1: has no convergence", r1);
+    expect_structural_refusal(u32(r2, 3 | 5 << 2), "convergence regions 3 + 5 run past the 7", r2);
+    expect_structural_refusal(u32(r0, 0 | 1 << 2),
+                              "the parameterization regions hold 6 convergence regions, the "
+                              "section 7",
+                              entry(conv_entry) + 24);
+    // Splits: region 0's (index 0), region 2's (1, 2). Out of order, each
+    // makes a convergence region end before it starts.
+    expect_structural_refusal(f64(splits_at, 1.5), "convergence region 1: lo 1.5 > hi 1",
+                              splits_at);
+    expect_structural_refusal(f64(splits_at + 8, 0.625), "convergence region 4: lo 0.625 > hi 0.5",
+                              splits_at + 8);
+    expect_structural_refusal(f64(splits_at + 16, 0.875),
+                              "convergence region 5: lo 0.875 > hi 0.75", splits_at + 16);
+    expect_structural_refusal(f64(splits_at, nan), "convergence region 0: hi is nan", splits_at);
+    {
+        std::vector<RawSection> s = split(sample_bytes());
+        s[splits_entry].count = 2;
+        s[splits_entry].payload.resize(16);
+        expect_refused(assemble(s),
+                       "2 conv splits for 7 convergence regions in 4 parameterization regions",
+                       entry(splits_entry) + 24);
+    }
+    // Start points: binary32 ones finite; wide ones ascending, in range,
+    // over zero floats, not exact in binary32, finite.
     expect_structural_refusal(
-        [](auto& f) {
-            poke(f, curves_at + 16 + 4, 1, 4); // curve 1 takes region 1 too
-            poke(f, curves_at + 16 + 8, 2, 4);
+        [=](auto& f) { poke_f32(f, v3 + 4, std::numeric_limits<float>::quiet_NaN()); },
+        "convergence region 3: start[1] is not finite", v3 + 4);
+    expect_structural_refusal(
+        [=](auto& f) { poke_f32(f, v3 + 8, std::numeric_limits<float>::infinity()); },
+        "convergence region 3: start[2] is not finite", v3 + 8);
+    expect_structural_refusal(
+        u32(w1, 0), "wide start 1: convergence region 0, not after the entry before it", w1);
+    expect_structural_refusal(u32(wide_at + 56, 7),
+                              "wide start 2: convergence region 7, but there are 7", wide_at + 56);
+    expect_structural_refusal(u32(wide_at + 56, 3),
+                              "convergence region 3: its start is in wide starts, so its three "
+                              "floats must be 0",
+                              v3 + 2); // 1.0f is 00 00 80 3f
+    expect_structural_refusal([](auto& f) { poke_f32(f, conv_at + 16, -0.0f); },
+                              "convergence region 1: its start is in wide starts", conv_at + 19);
+    expect_structural_refusal(
+        [=](auto& f) {
+            for (int d = 0; d < 3; ++d) poke_f64(f, w1 + 4 + 8 * d, 0.5 * d);
         },
-        "curve 1: its regions start at 1, but the curves before it end at 2", c1 + 4);
-    expect_structural_refusal(u32(c0 + 8, 1), "parameterization region 1 belongs to no curve", r1);
-    expect_structural_refusal(u32(r2, 4), "parameterization region 2: variable u4 is not 0..3", r2);
-    expect_structural_refusal(u32(r2, 256), "variable u256", r2); // not narrowed to u0
-    expect_structural_refusal(f64(r1 + 12, 2.0), "parameterization region 1: lo 2 > hi 1", r1 + 12);
-    expect_structural_refusal(f64(r1 + 20, nan), "parameterization region 1: hi is nan", r1 + 20);
-    expect_structural_refusal(f64(r0 + 12, -inf), "lo is -inf", r0 + 12);
-    expect_structural_refusal(u32(r1 + 8, 0), "parameterization region 1: has no convergence",
-                              r1 + 8);
-    expect_structural_refusal(u32(r2 + 8, 5), "convergence regions 3 + 5 run past the 7", r2 + 4);
-    expect_structural_refusal(u32(r0 + 8, 1),
-                              "convergence region 1 belongs to no parameterization region", v1);
-    expect_structural_refusal(f64(v1 + 16 + 8, nan), "convergence region 1: start[1] is nan",
-                              v1 + 24);
-    expect_structural_refusal(
-        f64(v4, 0.4), "convergence region 4 starts at 0.40000000000000002, but must start at 0.375",
-        v4);
-    expect_structural_refusal(
-        f64(v1 + 8, 0.9),
-        "convergence region 1 ends at 0.90000000000000002, but parameterization region 0 ends at 1",
-        v1 + 8);
-    expect_structural_refusal(f64(v3 + 8, 0.2),
-                              "convergence region 3: lo 0.25 > hi 0.20000000000000001", v3);
-    // Unsorted: swap convergence regions 3 and 4.
-    expect_structural_refusal(
-        [](auto& f) {
-            std::swap_ranges(f.begin() + conv_at + 120, f.begin() + conv_at + 160,
-                             f.begin() + conv_at + 160);
-        },
-        "convergence region 3 starts at 0.375, but must start at 0.25", v3);
+        "wide start 1: convergence region 1's start is exact in binary32", w1 + 4);
+    expect_structural_refusal(f64(w1 + 12, nan), "convergence region 1: start[1] is nan", w1 + 12);
+    expect_structural_refusal(f64(w1 + 20, -inf), "convergence region 1: start[2] is -inf",
+                              w1 + 20);
+    // The rest.
     expect_structural_refusal(f64(frame_at, 0.0), "scale is 0, must be finite and positive",
                               frame_at);
     expect_structural_refusal(f64(frame_at, -1.0), "scale is -1", frame_at);
@@ -454,7 +488,7 @@ TEST(ShobjValidation, ObjectNameLength) {
     std::vector<RawSection> s = split(*w);
     s[name_entry].payload.push_back('n');
     s[name_entry].count = 256;
-    expect_refused(assemble(s), "object name is 256 bytes long, at most 255", w->size() - 255);
+    expect_refused(assemble(s), "object name is 256 bytes long, at most 255", name_at);
 }
 
 TEST(ShobjValidation, ModuleNameLength) {

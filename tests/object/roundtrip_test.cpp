@@ -1,5 +1,7 @@
 // .shobj round trips, the byte layout, the writer's refusals, the identity
 // check and the footprint report.
+#include <bit>
+#include <cstdlib>
 #include <filesystem>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -35,7 +37,7 @@ TEST(ShobjRoundTrip, EmptyObject) {
     o.identity = {1, 0, "m"};
     Result<std::vector<uint8_t>> w = write(o);
     ASSERT_TRUE(w) << w.error().to_string();
-    EXPECT_EQ(w->size(), 32u + 8 * 32 + 13 + 32); // empty links and name sections
+    EXPECT_EQ(w->size(), 32u + 10 * 32 + 13 + 32); // and eight empty sections
     Result<Loaded> r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
@@ -54,20 +56,21 @@ TEST(ShobjRoundTrip, SpecialDoublesSurviveBitExactly) {
 
 TEST(ShobjLayout, HeaderAndTableBytes) {
     const std::vector<uint8_t> f = sample_bytes();
-    ASSERT_EQ(f.size(), 845u);
+    ASSERT_EQ(f.size(), 765u);
     EXPECT_EQ(std::string(f.begin(), f.begin() + 6), std::string("SHOBJ\0", 6));
-    EXPECT_EQ(peek(f, 6, 2), 1u);    // major
-    EXPECT_EQ(peek(f, 16, 2), 1u);   // minor
+    EXPECT_EQ(peek(f, 6, 2), 2u);    // major
+    EXPECT_EQ(peek(f, 16, 2), 0u);   // minor
     EXPECT_EQ(peek(f, 18, 2), 0u);   // flags
-    EXPECT_EQ(peek(f, 20, 4), 8u);   // sections
-    EXPECT_EQ(peek(f, 24, 8), 845u); // total size
+    EXPECT_EQ(peek(f, 20, 4), 10u);  // sections
+    EXPECT_EQ(peek(f, 24, 8), 765u); // total size
     EXPECT_EQ(peek(f, 8, 8), crc64({f.data() + 16, f.size() - 16}));
-    // kind, flags, offset, size, count of each section, in kind order; the
-    // 1.1 kinds (curve links, object name) are optional (flags 0).
-    const uint64_t expect[8][5] = {{1, 1, 288, 24, 12}, {2, 1, 312, 32, 1},  {3, 1, 344, 48, 3},
-                                   {4, 1, 392, 112, 4}, {5, 1, 504, 280, 7}, {6, 1, 784, 32, 4},
-                                   {8, 0, 816, 24, 3},  {9, 0, 840, 5, 5}};
-    for (int i = 0; i < 8; ++i) {
+    // kind, flags, offset, size, count of each section, in kind order; curve
+    // links and object name are optional (flags 0).
+    const uint64_t expect[10][5] = {{1, 1, 352, 24, 12}, {2, 1, 376, 32, 1}, {3, 1, 408, 24, 3},
+                                    {4, 1, 432, 80, 4},  {5, 1, 512, 84, 7}, {6, 1, 596, 32, 4},
+                                    {8, 0, 628, 24, 3},  {9, 0, 652, 5, 5},  {10, 1, 657, 24, 3},
+                                    {11, 1, 681, 84, 3}};
+    for (int i = 0; i < 10; ++i) {
         const uint64_t e = 32 + 32 * i;
         EXPECT_EQ(peek(f, e, 4), expect[i][0]) << i;
         EXPECT_EQ(peek(f, e + 4, 4), expect[i][1]) << i;
@@ -76,64 +79,105 @@ TEST(ShobjLayout, HeaderAndTableBytes) {
         EXPECT_EQ(peek(f, e + 24, 8), expect[i][4]) << i;
     }
     const std::vector<SectionInfo> l = layout(sample_object());
-    ASSERT_EQ(l.size(), 8u);
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(l[i].offset, expect[i][2]);
+    ASSERT_EQ(l.size(), 10u);
+    for (int i = 0; i < 10; ++i) EXPECT_EQ(l[i].offset, expect[i][2]);
 }
 
 TEST(ShobjLayout, LittleEndianValues) {
     const std::vector<uint8_t> f = sample_bytes();
     // identity: code hash 0x0123456789abcdef, low byte first
     const uint8_t hash[8] = {0xef, 0xcd, 0xab, 0x89, 0x67, 0x45, 0x23, 0x01};
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[288 + i], hash[i]);
-    EXPECT_EQ(std::string(f.begin() + 300, f.begin() + 312), "sample_model");
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[352 + i], hash[i]);
+    EXPECT_EQ(std::string(f.begin() + 364, f.begin() + 376), "sample_model");
     // frame: scale 2.5 = 0x4004000000000000
     const uint8_t scale[8] = {0, 0, 0, 0, 0, 0, 0x04, 0x40};
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[312 + i], scale[i]);
-    // curve 1: pair 2, first 2, count 1, open
-    EXPECT_EQ(peek(f, 360, 4), 2u);
-    EXPECT_EQ(peek(f, 364, 4), 2u);
-    EXPECT_EQ(peek(f, 368, 4), 1u);
-    EXPECT_EQ(peek(f, 372, 4), 0u);
-    EXPECT_EQ(peek(f, 356, 4), 1u); // curve 0 closed
-    // region 2: var 3, first 3, count 3, lo 0.25 = 0x3fd0000000000000
-    EXPECT_EQ(peek(f, 392 + 56, 4), 3u);
-    EXPECT_EQ(peek(f, 392 + 56 + 12, 8), 0x3fd0000000000000u);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[376 + i], scale[i]);
+    // curve 0: pair 0, closed with 2 regions (1 | 2 << 1); curve 1: pair 2,
+    // open with 1 region
+    EXPECT_EQ(peek(f, 408, 4), 0u);
+    EXPECT_EQ(peek(f, 412, 4), 5u);
+    EXPECT_EQ(peek(f, 416, 4), 2u);
+    EXPECT_EQ(peek(f, 420, 4), 2u);
+    // region 2: var 3 with 3 convergence regions (3 | 3 << 2), lo 0.25 =
+    // 0x3fd0000000000000, hi 0.75 = 0x3fe8000000000000
+    EXPECT_EQ(peek(f, 432 + 40, 4), 15u);
+    EXPECT_EQ(peek(f, 432 + 44, 8), 0x3fd0000000000000u);
+    EXPECT_EQ(peek(f, 432 + 52, 8), 0x3fe8000000000000u);
+    // convergence regions 0-2 are wide: three zero floats; 3 starts at
+    // (1, 2, 3) in binary32 (1.0f = 0x3f800000)
+    for (int i = 0; i < 36; ++i) EXPECT_EQ(f[512 + i], 0) << i;
+    EXPECT_EQ(peek(f, 548, 4), 0x3f800000u);
+    EXPECT_EQ(peek(f, 552, 4), 0x40000000u);
+    EXPECT_EQ(peek(f, 556, 4), 0x40400000u);
     // links: curve 0 none, none; curve 1 none, 2; curve 2 1, none
     const uint64_t links[6] = {0xffffffff, 0xffffffff, 0xffffffff, 2, 1, 0xffffffff};
-    for (int i = 0; i < 6; ++i) EXPECT_EQ(peek(f, 816 + 4 * i, 4), links[i]) << i;
-    EXPECT_EQ(std::string(f.begin() + 840, f.end()), "wheel");
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(peek(f, 628 + 4 * i, 4), links[i]) << i;
+    EXPECT_EQ(std::string(f.begin() + 652, f.begin() + 657), "wheel");
+    // splits: region 0's 0.5, region 2's 0.375 and 0.5
+    EXPECT_EQ(peek(f, 657, 8), 0x3fe0000000000000u);
+    EXPECT_EQ(peek(f, 665, 8), 0x3fd8000000000000u);
+    EXPECT_EQ(peek(f, 673, 8), 0x3fe0000000000000u);
+    // wide starts: 0 (0.1, 0.2, 0.3), 1, 2
+    EXPECT_EQ(peek(f, 681, 4), 0u);
+    EXPECT_EQ(peek(f, 685, 8), std::bit_cast<uint64_t>(0.1));
+    EXPECT_EQ(peek(f, 701, 8), std::bit_cast<uint64_t>(0.3));
+    EXPECT_EQ(peek(f, 709, 4), 1u);
+    EXPECT_EQ(peek(f, 737, 4), 2u);
+    EXPECT_EQ(peek(f, 757, 8), std::bit_cast<uint64_t>(0.1));
 }
 
-TEST(ShobjCompatibility, Format10FileReads) {
-    // A file the format 1.0 writer wrote (the fuzz seed, committed before
-    // 1.1): read as the 1.0 sample, with unlinked curves and no name; written
-    // again as 1.1, it keeps that content.
-    Result<Loaded> r = read_file(SHAPES_SHOBJ_CORPUS_DIR "/sample.shobj");
+TEST(ShobjLayout, StartPointsNarrowOnlyWhereExact) {
+    // A start exact in binary32 is stored in 12 bytes, any other in 12 + 28;
+    // both read back bit for bit (0.1f widened is exact; 0.1 is not).
+    Object o = sample_object();
+    for (curve::ConvergenceRegion& v : o.curves.conv)
+        v.start = {double(0.1f), -0.0, double(1e-40f)};
+    Result<std::vector<uint8_t>> w = write(o);
+    ASSERT_TRUE(w) << w.error().to_string();
+    EXPECT_EQ(w->size(), 765u - 3 * 28);
+    Result<Loaded> r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
-    EXPECT_EQ(r->minor, 0);
-    EXPECT_EQ(r->sections.size(), 6u);
-    EXPECT_TRUE(same(r->object, sample_object_1_0()));
-    for (const curve::Curve& c : r->object.curves.curves) {
-        EXPECT_EQ(c.prev, curve::no_curve);
-        EXPECT_EQ(c.next, curve::no_curve);
-    }
-    EXPECT_TRUE(r->object.object_name.empty());
-    EXPECT_NE(info_report(*r).find("object (unnamed)"), std::string::npos);
-    Result<std::vector<uint8_t>> again = write(r->object);
-    ASSERT_TRUE(again);
-    Result<Loaded> back = read(*again);
-    ASSERT_TRUE(back);
-    EXPECT_EQ(back->minor, format_minor);
-    EXPECT_TRUE(same(back->object, r->object));
+    EXPECT_TRUE(same(r->object, o));
+    o.curves.conv[5].start[2] = 1e-50; // below binary32's subnormals
+    o.curves.conv[6].start[0] = 1e39;  // above its largest
+    w = write(o);
+    ASSERT_TRUE(w);
+    EXPECT_EQ(w->size(), 765u - 1 * 28);
+    r = read(*w);
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(same(r->object, o));
+}
 
-    // The same by construction: the 1.0 sample written as 1.1, without the
-    // 1.1 sections, stamped 1.0.
-    std::vector<RawSection> s = split(*write(sample_object_1_0()));
-    ASSERT_EQ(s.size(), 8u);
-    s.resize(6);
-    Result<Loaded> old = read(assemble(s, 1, 0));
-    ASSERT_TRUE(old) << old.error().to_string();
-    EXPECT_TRUE(same(old->object, sample_object_1_0()));
+TEST(ShobjCompatibility, Format1FilesRefused) {
+    // Files the format 1.0 and 1.1 writers wrote (fuzz seeds committed then):
+    // refused by their major version, with what to do.
+    for (const char* name : {"/sample.shobj", "/sample_1_1.shobj", "/empty.shobj"}) {
+        Result<Loaded> r = read_file(std::string(SHAPES_SHOBJ_CORPUS_DIR) + name);
+        ASSERT_FALSE(r) << name;
+        EXPECT_EQ(r.error().offset, 6u) << name;
+        EXPECT_NE(r.error().message.find("made by an older shapes (format 1, this reader reads "
+                                         "format 2): bake the model again"),
+                  std::string::npos)
+            << r.error().to_string();
+    }
+}
+
+TEST(ShobjCompatibility, Format2SeedsAreTheWritersOutput) {
+    // The fuzz seeds of format 2 are the writer's output for the sample and
+    // for an empty object; `cmake --build build --target update-shobj-seeds`
+    // writes them again (SHAPES_UPDATE_SEEDS=1).
+    Object empty;
+    empty.identity = {1, 0, "m"};
+    const std::pair<const char*, Object> seeds[] = {{"/sample_2_0.shobj", sample_object()},
+                                                    {"/empty_2_0.shobj", empty}};
+    for (const auto& [name, object] : seeds) {
+        const std::string path = std::string(SHAPES_SHOBJ_CORPUS_DIR) + name;
+        if (std::getenv("SHAPES_UPDATE_SEEDS")) ASSERT_FALSE(write_file(path, object));
+        Result<Loaded> r = read_file(path);
+        ASSERT_TRUE(r) << r.error().to_string();
+        EXPECT_TRUE(same(r->object, object)) << name;
+        EXPECT_EQ(r->file_size, write(object)->size()) << name;
+    }
 }
 
 TEST(ShobjChecksum, Crc64CheckValue) {
@@ -147,18 +191,34 @@ TEST(ShobjChecksum, Crc64CheckValue) {
 
 TEST(ShobjWriter, RefusesInvalidObjectWithTheOffsetItWouldHave) {
     Object o = sample_object();
-    o.curves.regions[2].var = 4;
+    o.curves.regions[2].lo = 0.8; // > hi 0.75
     Result<std::vector<uint8_t>> w = write(o);
     ASSERT_FALSE(w);
-    EXPECT_EQ(w.error().offset, 392u + 2 * 28);
+    EXPECT_EQ(w.error().offset, 432u + 2 * 20 + 4);
     EXPECT_NE(w.error().message.find("parameterization region 2"), std::string::npos);
     ASSERT_TRUE(validate(o));
-    EXPECT_EQ(validate(o)->offset, 392u + 2 * 28);
+    EXPECT_EQ(validate(o)->offset, 432u + 2 * 20 + 4);
 
     o = sample_object();
     o.curves.conv[4].lo = 0.4; // gap after conv 3, which ends at 0.375
     ASSERT_FALSE(write(o));
     EXPECT_NE(write(o).error().message.find("tile"), std::string::npos);
+    EXPECT_EQ(write(o).error().offset, 665u); // conv 4's lo is the second split
+
+    // The format stores counts, not ranges: the regions must be in order.
+    o = sample_object();
+    std::swap(o.curves.curves[1], o.curves.curves[2]);
+    o.curves.curves[1].next = 1;
+    o.curves.curves[2].prev = 2;
+    ASSERT_FALSE(write(o));
+    EXPECT_NE(write(o).error().message.find("curve 1: its regions start at 3, but must start at 2"),
+              std::string::npos)
+        << write(o).error().to_string();
+    EXPECT_EQ(write(o).error().offset, 420u);
+    o = sample_object();
+    o.curves.regions[3].first_conv = 5;
+    ASSERT_FALSE(write(o));
+    EXPECT_NE(write(o).error().message.find("must start at 6"), std::string::npos);
 
     o = sample_object();
     o.identity.module = "";
@@ -217,16 +277,21 @@ TEST(ShobjFootprint, SectionsAddUpToTheFile) {
     Result<Loaded> r = read(f);
     ASSERT_TRUE(r);
     const Footprint fp = footprint(r->sections);
-    ASSERT_EQ(fp.sections.size(), 8u);
+    ASSERT_EQ(fp.sections.size(), 10u);
     EXPECT_EQ(fp.sections[4].name, "conv regions");
     EXPECT_EQ(fp.sections[4].count, 7u);
-    EXPECT_EQ(fp.sections[4].bytes, 280u);
+    EXPECT_EQ(fp.sections[4].bytes, 84u);
+    EXPECT_EQ(fp.sections[8].name, "conv splits");
+    EXPECT_EQ(fp.sections[8].bytes, 24u);
+    EXPECT_EQ(fp.sections[9].name, "wide starts");
+    EXPECT_EQ(fp.sections[9].count, 3u);
+    EXPECT_EQ(fp.sections[9].bytes, 84u);
     EXPECT_EQ(fp.sections[6].name, "curve links");
     EXPECT_EQ(fp.sections[6].bytes, 24u);
     EXPECT_EQ(fp.sections[7].name, "object name");
     EXPECT_EQ(fp.sections[7].bytes, 5u);
-    EXPECT_EQ(fp.overhead, 288u);
-    EXPECT_EQ(fp.data, 557u);
+    EXPECT_EQ(fp.overhead, 352u);
+    EXPECT_EQ(fp.data, 413u);
     EXPECT_EQ(fp.total, f.size());
     // The writer's layout accounts for the same bytes without writing.
     EXPECT_EQ(footprint(layout(sample_object())).total, f.size());
@@ -238,7 +303,7 @@ TEST(ShobjFootprint, SectionsAddUpToTheFile) {
     const std::string info = info_report(*r);
     for (const char* s :
          {"object wheel\n", "module sample_model", "0x0123456789abcdef", "3 CSG pairs",
-          "format 1.1, 845 bytes", "conv regions", "curve links", "object name", "header and table",
+          "format 2.0, 765 bytes", "conv regions", "curve links", "object name", "header and table",
           "total", "curves: 3 (1 closed)", "linked pieces: 2, in 1 open chains and 0 closed loops",
           "mean 1.33", "mean 1.75"})
         EXPECT_NE(info.find(s), std::string::npos) << s << "\n" << info;

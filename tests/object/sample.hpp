@@ -16,7 +16,9 @@ namespace shapes::shobj::test {
 // regions (two and one convergence regions); an open one with one region of
 // three convergence regions, continued across a patch edge by a third piece
 // (of another pair) with one region of one convergence region; four spline
-// doubles; object name "wheel".
+// doubles; object name "wheel". The start points of convergence regions 0-2
+// are not exact in binary32 (0.1, ...), so the file stores them wide; those
+// of 3-6 are.
 inline Object sample_object() {
     Object o;
     o.identity = {0x0123456789abcdefull, 3, "sample_model"};
@@ -32,19 +34,6 @@ inline Object sample_object() {
                {0.375, 0.5, {4.0, 5.0, 6.0}}, {0.5, 0.75, {7.0, 8.0, 9.0}},
                {0.0, 2.0, {0.5, 0.25, 0.125}}};
     o.spline = {0.0, 1.0, 0.5, -0.25};
-    return o;
-}
-
-// The format 1.0 sample (runtime/object/fuzz/corpus/sample.shobj was written
-// from it by the 1.0 writer): the first two curves above, unlinked, no name.
-inline Object sample_object_1_0() {
-    Object o = sample_object();
-    o.object_name.clear();
-    curve::CurveSet& cs = o.curves;
-    cs.curves.pop_back();
-    cs.curves[1].next = curve::no_curve;
-    cs.regions.pop_back();
-    cs.conv.pop_back();
     return o;
 }
 
@@ -101,6 +90,9 @@ inline uint64_t peek(const std::vector<uint8_t>& f, uint64_t at, int n) {
 inline void poke_f64(std::vector<uint8_t>& f, uint64_t at, double v) {
     poke(f, at, std::bit_cast<uint64_t>(v), 8);
 }
+inline void poke_f32(std::vector<uint8_t>& f, uint64_t at, float v) {
+    poke(f, at, std::bit_cast<uint32_t>(v), 4);
+}
 // Rewrites the header checksum (CRC-64 of bytes 16..end) after a corruption,
 // so that what the reader sees next is its structural validation alone.
 inline void fix_checksum(std::vector<uint8_t>& f) {
@@ -133,8 +125,8 @@ inline std::vector<RawSection> split(const std::vector<uint8_t>& f) {
 }
 
 // Header, table (sections contiguous in order) and checksum.
-inline std::vector<uint8_t> assemble(const std::vector<RawSection>& sections, uint16_t major = 1,
-                                     uint16_t minor = 1, uint16_t flags = 0) {
+inline std::vector<uint8_t> assemble(const std::vector<RawSection>& sections, uint16_t major = 2,
+                                     uint16_t minor = 0, uint16_t flags = 0) {
     std::vector<uint8_t> f = {'S', 'H', 'O', 'B', 'J', 0};
     auto put = [&](uint64_t v, int n) {
         for (int i = 0; i < n; ++i) f.push_back(uint8_t(v >> (8 * i)));

@@ -33,11 +33,12 @@
 
 namespace shapes::shobj {
 
-inline constexpr uint16_t format_major = 1; // this code reads and writes up to this
-inline constexpr uint16_t format_minor = 1; // what this writer stamps
-// Minor versions: 1.0 had kinds 1-6; 1.1 added curve_links and object_name
-// (both optional: a 1.0 reader skips them, and this reader reads a 1.0 file
-// as an object with unlinked curves and no object name).
+inline constexpr uint16_t format_major = 2; // this code reads and writes this major version
+inline constexpr uint16_t format_minor = 0; // what this writer stamps
+// Format 1 (1.0, 1.1) stored every range and bound in full; format 2 stores
+// counts instead of ranges, the meeting points of convergence regions once,
+// and start points in binary32 where that is exact (format.hpp). This reader
+// refuses a 1.x file and asks for the model to be baked again.
 
 // Which generated code an object belongs to. The player compares it with its
 // own code's before it uses the object (check_identity).
@@ -50,7 +51,7 @@ struct Identity {
 struct Object {
     Identity identity;
     // The object's name in the model (`object wheel = ...`): printable ASCII,
-    // 0..255 bytes; empty when unknown (a format 1.0 file).
+    // 0..255 bytes; empty when unknown (the section is optional).
     std::string object_name;
     curve::CurveSet curves;
     std::vector<double> spline; // opaque to this format; the compiler defines its layout
@@ -65,8 +66,10 @@ enum class SectionKind : uint32_t {
     conv_regions = 5,  // curve::ConvergenceRegion records
     spline = 6,        // opaque doubles
     // 7: static domain triangles (the trimming issue)
-    curve_links = 8, // curve::Curve prev and next (format 1.1)
-    object_name = 9, // Object::object_name (format 1.1)
+    curve_links = 8,  // curve::Curve prev and next
+    object_name = 9,  // Object::object_name
+    conv_splits = 10, // where a region's convergence regions meet
+    wide_starts = 11, // start points not exact in binary32
 };
 
 // One entry of a file's section table, as read or as the writer lays it out.

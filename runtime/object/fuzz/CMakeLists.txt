@@ -5,10 +5,11 @@
 #   mkdir -p /tmp/shobj-corpus   # new inputs go there, the seeds stay as committed
 #   build-fuzz-object/runtime/object/fuzz/fuzz_shobj -runs=1000000 -max_len=4096 \
 #       -malloc_limit_mb=8 /tmp/shobj-corpus runtime/object/fuzz/corpus
-# The seeds (sample, empty, one with an unknown optional section) are the
-# tests' sample object written by the format 1.0 library (tests/object reads
-# sample.shobj as the 1.0 compatibility file: keep it as it is);
-# sample_1_1.shobj is the 1.1 sample (curve links, object name).
+# The seeds: sample_2_0 and empty_2_0 are the tests' sample object and an
+# empty one as the format 2.0 writer writes them (`update-shobj-seeds` writes
+# them again; tests/object checks they are the writer's output); sample,
+# empty, unknown_optional (format 1.0) and sample_1_1 (1.1) are older files,
+# which tests/object checks are refused as such: keep them as they are.
 # runtime/object/CMakeLists.txt adds this folder when SHAPES_FUZZ is on.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SHAPES_FUZZ needs clang: configure with CXX=clang++")
