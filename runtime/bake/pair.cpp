@@ -120,8 +120,7 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* alon
         // along which the curve hardly moves is split last: its faces would
         // be nearly parallel to the curve, where crossings are ill-conditioned.
         e[j] = std::isfinite(g[j]) ? w * std::fmax(g[j], 1e-300) : INFINITY;
-        static const double W_ = std::getenv("TW") ? std::atof(std::getenv("TW")) : 0.05;
-        const double s = e[j] * (W_ + t[j]);
+        const double s = e[j] * (0.05 + t[j]);
         if (s > best_s) best_s = s, best = j;
         if (e[j] > widest_e) widest_e = e[j], widest = j;
     }
@@ -152,53 +151,6 @@ double PairBaker::split_at(const Box& b, int d, uint64_t salt) const {
     return s;
 }
 
-namespace {
-// The rows of C: the eigenvectors of J J^T (J's left singular vectors), by
-// cyclic Jacobi rotations, round to nearest. False when J is not finite.
-bool left_singular_rows(const double J[3][4], double C[3][3]) {
-    NearestScope nearest;
-    double A[3][3];
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) {
-            A[i][k] = 0;
-            for (int j = 0; j < 4; ++j) A[i][k] += J[i][j] * J[k][j];
-            if (!std::isfinite(A[i][k])) return false;
-        }
-    double V[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    for (int sweep = 0; sweep < 8; ++sweep) {
-        double off = std::fabs(A[0][1]) + std::fabs(A[0][2]) + std::fabs(A[1][2]);
-        double diag = std::fabs(A[0][0]) + std::fabs(A[1][1]) + std::fabs(A[2][2]);
-        if (!(off > 1e-15 * diag)) break;
-        for (int p = 0; p < 2; ++p)
-            for (int q = p + 1; q < 3; ++q) {
-                if (A[p][q] == 0) continue;
-                const double theta = (A[q][q] - A[p][p]) / (2 * A[p][q]);
-                const double t = (theta >= 0 ? 1.0 : -1.0) /
-                                 (std::fabs(theta) + std::sqrt(theta * theta + 1));
-                const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
-                for (int k = 0; k < 3; ++k) {
-                    const double akp = A[k][p], akq = A[k][q];
-                    A[k][p] = c * akp - sn * akq;
-                    A[k][q] = sn * akp + c * akq;
-                }
-                for (int k = 0; k < 3; ++k) {
-                    const double apk = A[p][k], aqk = A[q][k];
-                    A[p][k] = c * apk - sn * aqk;
-                    A[q][k] = sn * apk + c * aqk;
-                }
-                for (int k = 0; k < 3; ++k) {
-                    const double vkp = V[k][p], vkq = V[k][q];
-                    V[k][p] = c * vkp - sn * vkq;
-                    V[k][q] = sn * vkp + c * vkq;
-                }
-            }
-    }
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) C[i][k] = V[k][i];
-    return true;
-}
-} // namespace
-
 // Stage 2: conditions 5 and 6 over a stack of boxes.
 bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                           std::vector<Box>& unresolved, uint64_t& visited, int& max_depth) {
@@ -220,7 +172,6 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         Interval Fv[3], J[3][4];
         FJ(b, Fv, J);
         if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) continue;
-        std::optional<Probe> pr_first;
         // Condition 5 again with the mean value form F(m) + J (b - m), which
         // is much tighter than the natural enclosure on small boxes.
         {
@@ -236,29 +187,15 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
                 if (is_nan(c)) out = false; // no information
             }
             if (out) continue;
-            if (std::getenv("PRECOND")) {
-                pr_first = probe(b);
-                double C[3][3];
-                if (left_singular_rows(pr_first->J, C)) {
-                    for (int i = 0; i < 3 && !out; ++i) {
-                        Interval c = Interval(C[i][0]) * Fm[0] + Interval(C[i][1]) * Fm[1] + Interval(C[i][2]) * Fm[2];
-                        for (int j = 0; j < 4; ++j) {
-                            Interval cj = Interval(C[i][0]) * J[0][j] + Interval(C[i][1]) * J[1][j] + Interval(C[i][2]) * J[2][j];
-                            c += cj * (b[j] - m[j]);
-                        }
-                        out = excludes_zero(c) && !is_nan(c);
-                    }
-                    if (out) continue;
-                }
-            }
         }
         uint8_t mask = regular_mask(J);
         // Condition 6 again with the Jacobian in mean value form, where the
         // curve is likely near (the probe's Newton step stays in the box):
         // it costs the second derivatives over the box, and a box far from
         // the curve is excluded by condition 5 further down anyway.
+        std::optional<Probe> pr_first;
         if (!((mask & 3) && (mask & 12))) {
-            if (!pr_first) pr_first = probe(b);
+            pr_first = probe(b);
             if (pr_first->near && tighten_J(b, J)) mask = regular_mask(J);
         }
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '5' && visited % 5000 == 0) {
@@ -351,11 +288,6 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         }
         const int d = split_dim(b, J, &pr);
         const double s = split_away(b, d, salt_ * 7919 + uint64_t(depth), pr);
-        if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '9') {
-            char e[200];
-            std::snprintf(e, sizeof e, "split %d mask %d depth %d near %d t %.2g %.2g %.2g %.2g", d, mask, depth, int(pr.near), pr.t[0], pr.t[1], pr.t[2], pr.t[3]);
-            trace_box("split", k_, b, e);
-        }
         if (debugging() && depth > 90 && std::getenv("SHAPES_BAKE_DEBUG")[0] == '4') {
             char e[64];
             std::snprintf(e, sizeof e, "split %d at %.17g depth %d", d, s, depth);
