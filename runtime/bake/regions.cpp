@@ -512,10 +512,17 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
             else
                 bad = len;
         }
-        const double b = a + good;
+        // The .shobj stores a meeting point exact in binary32 in 4 bytes
+        // instead of 8: the largest float not above a + good, when it is
+        // above a, ends the region. Every c in [a, a + good] was proven, so
+        // every c in the shorter region is.
+        double b = a + good;
+        float f = static_cast<float>(b);
+        if (double(f) > b) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+        if (double(f) > a) b = double(f);
         out.push_back({a, b, good_s});
+        last_len = b - a;
         a = b;
-        last_len = good;
     }
     return true;
 }

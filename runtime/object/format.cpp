@@ -78,6 +78,36 @@ std::vector<uint32_t> wide_starts(const curve::CurveSet& cs) {
     return wide;
 }
 
+std::vector<double> bounds(const curve::CurveSet& cs) {
+    std::vector<double> v;
+    v.reserve(cs.regions.size() + cs.conv.size());
+    for (const curve::ParamRegion& r : cs.regions) {
+        v.push_back(r.lo);
+        for (uint32_t k = 1; k < r.conv_count; ++k) v.push_back(cs.conv[r.first_conv + k].lo);
+        v.push_back(r.hi);
+    }
+    return v;
+}
+
+LinkCode encode_links(const curve::CurveSet& cs) {
+    LinkCode code;
+    const size_t n = cs.curves.size();
+    code.bits.assign(n, 0);
+    size_t run = 0; // the first curve of the run curve i is in
+    for (size_t i = 0; i < n; ++i) {
+        if (i > 0 && cs.curves[i - 1].next != i) run = i;
+        const uint32_t next = cs.curves[i].next;
+        if (next == curve::no_curve) continue;
+        if (next == i + 1)
+            code.bits[i] = curve_next_follows;
+        else if (next == run && run != i)
+            code.bits[i] = curve_closes_run;
+        else
+            code.others.push_back({uint32_t(i), next});
+    }
+    return code;
+}
+
 uint64_t file_checksum(const uint8_t* bytes, uint64_t size) {
     return crc64({bytes + checksum_from, size - checksum_from});
 }

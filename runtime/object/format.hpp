@@ -28,44 +28,54 @@
 // be derived is stored: a curve's parameterization regions follow the
 // previous curve's, and a region's convergence regions the previous
 // region's, so only counts are stored, not ranges; convergence regions tile
-// their region, so only the points where they meet are stored.
+// their region, so only the points where they meet are stored; a link
+// between consecutive pieces is a bit; a value exact in binary32 takes 4
+// bytes.
 //   identity (1, required)      count = module name length L; size = 12 + L
 //      u64 code hash, u32 pair count, L bytes of module name
 //   frame (2, required)         count = 1; size = 32
 //      f64 scale, f64 origin[3]
 //   curves (3, required)        8 bytes per curve
-//      u32 pair, u32 bit 0 closed | region count << 1
+//      u32 pair, u32 word: bit 0 closed, bit 1 next is the following curve,
+//      bit 2 next is the first curve of its run (the curves before it joined
+//      by bit 1: a closed loop of pieces), bits 3-31 region count
 //      (curve i holds the region_count regions after those of curves < i)
-//   param regions (4, required) 20 bytes per region
-//      u32 var (bits 0-1) | convergence region count << 2, f64 lo, f64 hi
+//   param regions (4, required) 4 bytes per region
+//      u32 var (bits 0-1) | convergence region count << 2
 //   conv regions (5, required)  12 bytes per region
 //      f32 start[3]: the dependent variables' start values; all three 0 for
 //      a region listed in wide starts
 //   spline (6, required, may be absent = empty)  8 bytes per double
-//   curve links (8, optional; may be absent = no links)
-//                               8 bytes per curve, count = the curves' count
-//      u32 prev, u32 next (0xffffffff: none; else a curve index)
+//   curve links (8, required)   8 bytes per link
+//      u32 curve, u32 next: the links the curve words do not give,
+//      ascending by curve (a link sets the curve's next and the next's prev)
 //   object name (9, optional; may be absent = empty name)
 //                               count = name length L (0..255); size = L
 //      L bytes of printable ASCII
-//   conv splits (10, required)  8 bytes per split
-//      f64, for each parameterization region in order, the conv_count - 1
-//      values where its convergence regions meet, ascending: its regions are
-//      [lo, s_1], [s_1, s_2], ..., [s_last, hi]. count = the convergence
-//      regions' count - the parameterization regions' count.
+//   value kinds (10, required)  1 byte per 8 bounds
+//      The bounds: for each parameterization region in order, its lo, the
+//      conv_count - 1 values where its convergence regions meet (ascending:
+//      its regions are [lo, s_1], [s_1, s_2], ..., [s_last, hi]), its hi.
+//      Bit b (bit b % 8 of byte b / 8): bound b is in wide values (1) or in
+//      narrow values (0); the bits past the last bound are 0.
 //   wide starts (11, required)  28 bytes per entry
 //      u32 convergence region index, f64 start[3], for the start points that
 //      are not exact in binary32 (the bake rounds a start to float before it
 //      proves it, except on regions so short that every digit may count);
-//      indices strictly ascending. Both must exist, empty or not: a file
-//      without them could not be told from one that had lost them.
+//      indices strictly ascending.
+//   narrow values (12, required) 4 bytes per value: f32 bounds, in order
+//   wide values (13, required)   8 bytes per value: f64 bounds not exact in
+//      binary32, in order
+// Every required section must exist, empty or not: a file without one could
+// not be told from one that had lost it.
 // The writer lays the sections out in kind order and writes every kind but
 // the static domain triangles (7, not yet defined); the reader accepts any
 // table order.
 //
-// Format 1 (1.0 and 1.1) stored every range and bound as a u32 or f64, and
-// the start points as f64: 92 bytes per curve piece with one region each
-// against 48 now. A 1.x file is refused with a request to bake it again.
+// Format 1 (1.0 and 1.1) stored every range and bound as a u32 or f64, its
+// links as two u32 per curve and the start points as f64: 92 bytes per curve
+// piece of one region, against 24 + 4 or 8 per bound now. A 1.x file is
+// refused with a request to bake it again.
 #pragma once
 
 #include <array>
@@ -97,29 +107,32 @@ inline constexpr uint64_t identity_fixed = 12; // hash + pair count, before the 
 inline constexpr uint64_t module_max = 255;
 inline constexpr uint64_t frame_bytes = 32;
 inline constexpr uint64_t curve_bytes = 8;
-inline constexpr uint64_t param_region_bytes = 20;
+inline constexpr uint64_t param_region_bytes = 4;
 inline constexpr uint64_t conv_region_bytes = 12;
 inline constexpr uint64_t spline_bytes = 8;
 inline constexpr uint64_t link_bytes = 8;
 inline constexpr uint64_t name_bytes = 1;
-inline constexpr uint64_t split_bytes = 8;
+inline constexpr uint64_t kind_bytes = 1;
 inline constexpr uint64_t wide_start_bytes = 28;
+inline constexpr uint64_t narrow_value_bytes = 4;
+inline constexpr uint64_t wide_value_bytes = 8;
 inline constexpr uint64_t object_name_max = 255;
 
 // Field offsets inside records, for error positions. A derived value's
-// error points at what it is derived from (a range's start at its count).
+// error points at what it is derived from (a range's start at its count, a
+// link at the curve word or the link record).
 inline constexpr uint64_t curve_pair = 0, curve_word = 4;
-inline constexpr uint64_t region_word = 0, region_lo = 4, region_hi = 12;
+inline constexpr uint64_t region_word = 0;
 inline constexpr uint64_t conv_start = 0;
-inline constexpr uint64_t link_prev = 0, link_next = 4;
+inline constexpr uint64_t link_curve = 0, link_next = 4;
 inline constexpr uint64_t wide_index = 0, wide_start = 4;
-inline constexpr uint32_t curve_closed = 1;
+inline constexpr uint32_t curve_closed = 1, curve_next_follows = 2, curve_closes_run = 4;
+inline constexpr int curve_count_shift = 3, region_count_shift = 2;
 // The counts' limits, from the bits the words leave them.
-inline constexpr uint64_t max_region_count = (uint64_t(1) << 31) - 1;
+inline constexpr uint64_t max_region_count = (uint64_t(1) << 29) - 1;
 inline constexpr uint64_t max_conv_count = (uint64_t(1) << 30) - 1;
 
-// A start point is stored in binary32 when each value is finite and exact
-// in it.
+// A value is stored in binary32 when it is finite and exact in it.
 inline bool narrow(double x) {
     return std::isfinite(x) && std::fabs(x) <= double(std::numeric_limits<float>::max()) &&
            double(static_cast<float>(x)) == x;
@@ -127,6 +140,16 @@ inline bool narrow(double x) {
 inline bool narrow(const std::array<double, 3>& s) {
     return narrow(s[0]) && narrow(s[1]) && narrow(s[2]);
 }
+// The bounds in file order (see value kinds). Bound j + k is convergence
+// region k's lo and j + k + 1 its hi, for k in parameterization region j.
+std::vector<double> bounds(const curve::CurveSet& cs);
+// The curve words' link bits and the links they do not give, from the
+// curves' next (prev is implied: the links agree, find_flaw checks).
+struct LinkCode {
+    std::vector<uint32_t> bits;                        // per curve
+    std::vector<std::pair<uint32_t, uint32_t>> others; // (curve, next), by curve
+};
+LinkCode encode_links(const curve::CurveSet& cs);
 // The convergence regions whose start goes to the wide starts section.
 std::vector<uint32_t> wide_starts(const curve::CurveSet& cs);
 
@@ -147,10 +170,12 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::param_regions, "param regions", section_required, param_region_bytes, true},
     {SectionKind::conv_regions, "conv regions", section_required, conv_region_bytes, true},
     {SectionKind::spline, "spline", section_required, spline_bytes, false},
-    {SectionKind::curve_links, "curve links", 0, link_bytes, false},
+    {SectionKind::curve_links, "curve links", section_required, link_bytes, true},
     {SectionKind::object_name, "object name", 0, name_bytes, false},
-    {SectionKind::conv_splits, "conv splits", section_required, split_bytes, true},
+    {SectionKind::value_kinds, "value kinds", section_required, kind_bytes, true},
     {SectionKind::wide_starts, "wide starts", section_required, wide_start_bytes, true},
+    {SectionKind::narrow_values, "narrow values", section_required, narrow_value_bytes, true},
+    {SectionKind::wide_values, "wide values", section_required, wide_value_bytes, true},
 };
 const KindInfo* find_kind(uint32_t kind);
 

@@ -195,41 +195,99 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
         cs.scale = b.f64(s->offset);
         for (int k = 0; k < 3; ++k) cs.origin[k] = b.f64(s->offset + 8 + 8 * k);
     }
-    // Ranges from counts. A count is at most 2^31 and there are at most
+    // Ranges from counts. A count is below 2^30 and there are fewer than
     // 2^32 of them, so the 64-bit sums cannot wrap; each is checked against
     // the next section's count before it is stored.
     auto table_count = [&](const SectionInfo* s) {
         const uint64_t i = uint64_t(s - loaded.sections.data());
         return header_size + i * entry_size_bytes + entry_count;
     };
+    const SectionInfo* curves_s = section(SectionKind::curves);
+    std::vector<uint64_t> run_start; // per curve: the first curve of its run
     const SectionInfo* regions_s = section(SectionKind::param_regions);
     const SectionInfo* conv_s = section(SectionKind::conv_regions);
     {
-        const SectionInfo* s = section(SectionKind::curves);
+        const SectionInfo* s = curves_s;
         cs.curves.resize(s->count);
-        uint64_t first = 0;
+        run_start.resize(s->count);
+        uint64_t first = 0, run = 0; // run: the first curve of curve i's run
         for (uint64_t i = 0; i < s->count; ++i) {
             const uint64_t r = s->offset + i * curve_bytes;
             curve::Curve& c = cs.curves[i];
             c.pair = b.u32(r + curve_pair);
             const uint32_t word = b.u32(r + curve_word);
             c.closed = word & curve_closed;
-            c.region_count = word >> 1;
-            if (c.region_count == 0)
-                return Error{r + curve_word,
-                             "curve " + str(i) + ": has no parameterization regions"};
+            c.region_count = word >> curve_count_shift;
+            auto at = [&](std::string m) {
+                return Error{r + curve_word, "curve " + str(i) + ": " + m};
+            };
+            if (c.region_count == 0) return at("has no parameterization regions");
             if (first + c.region_count > regions_s->count)
-                return Error{r + curve_word, "curve " + str(i) + ": parameterization regions " +
-                                                 str(first) + " + " + str(c.region_count) +
-                                                 " run past the " + str(regions_s->count) +
-                                                 " there are"};
+                return at("parameterization regions " + str(first) + " + " + str(c.region_count) +
+                          " run past the " + str(regions_s->count) + " there are");
             c.first_region = uint32_t(first);
             first += c.region_count;
+            // Links from the word: to the following curve, or back to the
+            // first of the run (which is not this curve: that would be a
+            // link to itself).
+            if (i > 0 && !(cs.curves[i - 1].next == i)) run = i;
+            run_start[i] = run;
+            if ((word & curve_next_follows) && (word & curve_closes_run))
+                return at("both link bits set");
+            if (word & curve_next_follows) {
+                if (i + 1 == s->count) return at("the last curve links to the following one");
+                c.next = uint32_t(i + 1);
+            }
+            if (word & curve_closes_run) {
+                if (run == i) return at("closes a run of pieces it alone is in");
+                c.next = uint32_t(run);
+                cs.curves[run].prev = uint32_t(i);
+            }
+            if (i > 0 && cs.curves[i - 1].next == i) c.prev = uint32_t(i - 1);
         }
         if (first != regions_s->count)
             return Error{table_count(regions_s), "the curves hold " + str(first) +
                                                      " parameterization regions, the section " +
                                                      str(regions_s->count)};
+    }
+    {
+        // The other links, ascending by curve, to curves whose prev is free,
+        // from curves whose word gives no next.
+        const SectionInfo* s = section(SectionKind::curve_links);
+        uint64_t after = 0; // the lowest curve the next record may name
+        for (uint64_t e = 0; e < s->count; ++e) {
+            const uint64_t r = s->offset + e * link_bytes;
+            const uint64_t from = b.u32(r + link_curve), to = b.u32(r + link_next);
+            const std::string name = "link " + str(e) + ": ";
+            if (from >= cs.curves.size() || from < after)
+                return Error{r + link_curve,
+                             name + "curve " + str(from) +
+                                 (from >= cs.curves.size()
+                                      ? ", but there are " + str(cs.curves.size()) + " curves"
+                                      : std::string(", not after the link before it"))};
+            after = from + 1;
+            if (to >= cs.curves.size())
+                return Error{r + link_next, name + "next is curve " + str(to) + ", but there are " +
+                                                str(cs.curves.size()) + " curves"};
+            if (cs.curves[from].next != curve::no_curve)
+                return Error{r + link_curve,
+                             name + "curve " + str(from) + "'s word already gives its next"};
+            if (cs.curves[to].prev != curve::no_curve)
+                return Error{r + link_next, name + "curve " + str(to) + " already has a prev"};
+            if (to == run_start[from] && to != from)
+                return Error{r + link_next, name + "curve " + str(from) + "'s link back to curve " +
+                                                str(to) +
+                                                ", the first of its run, is its word's bit"};
+            if (to == from + 1 || to == from)
+                return Error{r + link_next,
+                             name + (to == from
+                                         ? std::string("links curve ") + str(from) + " to itself"
+                                         : "curve " + str(from) +
+                                               "'s next is the following curve: that is "
+                                               "its word's bit")};
+            cs.curves[from].next = uint32_t(to);
+            cs.curves[to].prev = uint32_t(from);
+        }
     }
     {
         const SectionInfo* s = regions_s;
@@ -240,9 +298,7 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
             curve::ParamRegion& p = cs.regions[j];
             const uint32_t word = b.u32(r + region_word);
             p.var = uint8_t(word & 3);
-            p.conv_count = word >> 2;
-            p.lo = b.f64(r + region_lo);
-            p.hi = b.f64(r + region_hi);
+            p.conv_count = word >> region_count_shift;
             if (p.conv_count == 0)
                 return Error{r + region_word,
                              "parameterization region " + str(j) + ": has no convergence regions"};
@@ -273,23 +329,64 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
                 cs.conv[k].start[d] = x;
             }
         }
-        // Bounds: a region's lo and hi, the splits between.
-        const SectionInfo* sp = section(SectionKind::conv_splits);
-        const uint64_t n_splits = sp ? sp->count : 0;
-        if (n_splits != cs.conv.size() - cs.regions.size()) // conv >= regions: each has one
-            return Error{sp ? table_count(sp) : header_size,
-                         str(n_splits) + " conv splits for " + str(cs.conv.size()) +
-                             " convergence regions in " + str(cs.regions.size()) +
-                             " parameterization regions (one fewer per parameterization region)"};
-        uint64_t split = 0;
-        for (const curve::ParamRegion& p : cs.regions) {
-            double lo = p.lo;
-            for (uint32_t i = 0; i < p.conv_count; ++i) {
-                curve::ConvergenceRegion& v = cs.conv[p.first_conv + i];
-                v.lo = lo;
-                v.hi = i + 1 < p.conv_count ? b.f64(sp->offset + split_bytes * split++) : p.hi;
-                lo = v.hi;
+    }
+    {
+        // The bounds: which kind each is, then the values in order.
+        const SectionInfo* kinds = section(SectionKind::value_kinds);
+        const SectionInfo* nv = section(SectionKind::narrow_values);
+        const SectionInfo* wv = section(SectionKind::wide_values);
+        const uint64_t n_bounds = cs.regions.size() + cs.conv.size();
+        if (kinds->count != (n_bounds + 7) / 8)
+            return Error{table_count(kinds), str(kinds->count) + " bytes of value kinds for " +
+                                                 str(n_bounds) + " bounds (one bit each)"};
+        uint64_t wide = 0;
+        for (uint64_t v = 0; v < kinds->count * 8; ++v) {
+            const bool bit = (b.get(kinds->offset + v / 8, 1) >> (v % 8)) & 1;
+            if (v >= n_bounds && bit)
+                return Error{kinds->offset + v / 8,
+                             "value kinds: bit " + str(v % 8) + " is past the last bound"};
+            wide += bit;
+        }
+        if (wv->count != wide || nv->count != n_bounds - wide)
+            return Error{table_count(wv->count != wide ? wv : nv),
+                         str(nv->count) + " narrow and " + str(wv->count) +
+                             " wide values, but the value kinds say " + str(n_bounds - wide) +
+                             " and " + str(wide)};
+        uint64_t v = 0, in = 0, iw = 0;
+        auto next = [&]() -> Result<double> {
+            const bool is_wide = (b.get(kinds->offset + v / 8, 1) >> (v % 8)) & 1;
+            ++v;
+            if (!is_wide) {
+                const uint64_t at = nv->offset + narrow_value_bytes * in++;
+                const float x = b.f32(at);
+                if (!std::isfinite(x))
+                    return Error{at, "narrow value " + str(in - 1) + " is not finite"};
+                return double(x);
             }
+            const uint64_t at = wv->offset + wide_value_bytes * iw++;
+            const double x = b.f64(at);
+            if (narrow(x))
+                return Error{at, "wide value " + str(iw - 1) +
+                                     " is exact in binary32, so it belongs in narrow values"};
+            return x;
+        };
+        for (curve::ParamRegion& p : cs.regions) {
+            Result<double> lo = next();
+            if (!lo) return lo.error();
+            p.lo = *lo;
+            for (uint32_t i = 0; i < p.conv_count; ++i) {
+                curve::ConvergenceRegion& c = cs.conv[p.first_conv + i];
+                c.lo = i == 0 ? p.lo : cs.conv[p.first_conv + i - 1].hi;
+                if (i + 1 < p.conv_count) {
+                    Result<double> split = next();
+                    if (!split) return split.error();
+                    c.hi = *split;
+                }
+            }
+            Result<double> hi = next();
+            if (!hi) return hi.error();
+            p.hi = *hi;
+            cs.conv[p.first_conv + p.conv_count - 1].hi = p.hi;
         }
     }
     if (const SectionInfo* s = section(SectionKind::wide_starts)) {
@@ -324,20 +421,6 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
     if (const SectionInfo* s = section(SectionKind::spline)) {
         obj.spline.resize(s->count);
         for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);
-    }
-    // Absent: every curve keeps no_curve links, and the object has no name.
-    if (const SectionInfo* s = section(SectionKind::curve_links)) {
-        if (s->count != cs.curves.size()) {
-            const uint64_t i = uint64_t(s - loaded.sections.data());
-            return Error{table_count(s), entry_name(i, s->kind) + ": " + str(s->count) +
-                                             " links for " + str(cs.curves.size()) +
-                                             " curves (one per curve, in curve order)"};
-        }
-        for (uint64_t i = 0; i < s->count; ++i) {
-            const uint64_t r = s->offset + i * link_bytes;
-            cs.curves[i].prev = b.u32(r + link_prev);
-            cs.curves[i].next = b.u32(r + link_next);
-        }
     }
     // Its length (at most the file's size) is checked with the other
     // invariants below.

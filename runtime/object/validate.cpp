@@ -111,14 +111,16 @@ std::optional<Flaw> find_flaw(const Object& object) {
     // Curve links: every link in range first, then their agreement, so that
     // a link to a curve that does not exist is named as such.
     const uint64_t n_curves = cs.curves.size();
-    auto link_flaw = [&](uint64_t i, uint64_t field, std::string m) {
-        return flaw(SectionKind::curve_links, i, field, "curve " + std::to_string(i) + ": " + m);
+    // The file stores next links only (as curve word bits or link records),
+    // so a flaw of either end is placed at the curve's word.
+    auto link_flaw = [&](uint64_t i, bool, std::string m) {
+        return flaw(SectionKind::curves, i, curve_word, "curve " + std::to_string(i) + ": " + m);
     };
     for (int pass = 0; pass < 2; ++pass)
         for (uint64_t i = 0; i < n_curves; ++i) {
             const curve::Curve& c = cs.curves[i];
-            for (uint64_t field : {link_prev, link_next}) {
-                const bool is_prev = field == link_prev;
+            for (bool field : {true, false}) {
+                const bool is_prev = field;
                 const uint32_t link = is_prev ? c.prev : c.next;
                 const std::string name = is_prev ? "prev" : "next";
                 if (link == curve::no_curve) continue;
@@ -157,9 +159,6 @@ std::optional<Flaw> find_flaw(const Object& object) {
         };
         if (r.var > 3)
             return at(region_word, "variable u" + std::to_string(r.var) + " is not 0..3");
-        if (!std::isfinite(r.lo)) return at(region_lo, "lo is " + num(r.lo));
-        if (!std::isfinite(r.hi)) return at(region_hi, "hi is " + num(r.hi));
-        if (!(r.lo <= r.hi)) return at(region_lo, "lo " + num(r.lo) + " > hi " + num(r.hi));
         if (r.conv_count == 0) return at(region_word, "has no convergence regions");
         if (r.conv_count > max_conv_count)
             return at(region_word, std::to_string(r.conv_count) +
@@ -182,18 +181,30 @@ std::optional<Flaw> find_flaw(const Object& object) {
                     "convergence region " + std::to_string(next_conv) +
                         " belongs to no parameterization region");
 
-    // Where a convergence region's bounds are stored: the first one's lo is
-    // its region's lo, the last one's hi its region's hi, and the others are
-    // conv splits (region j's splits follow the j regions' before it).
+    // Where a bound is stored: bound j + k is convergence region k's lo and
+    // j + k + 1 its hi (k in region j), in narrow or wide values by whether
+    // it is exact in binary32, after the bounds before it of its kind.
+    const std::vector<double> values = bounds(cs);
+    auto value_flaw = [&](uint64_t v, std::string m) {
+        const bool n = narrow(values[v]);
+        uint64_t rank = 0;
+        for (uint64_t u = 0; u < v; ++u) rank += narrow(values[u]) == n;
+        return flaw(n ? SectionKind::narrow_values : SectionKind::wide_values, rank, 0,
+                    std::move(m));
+    };
     uint64_t wide_before = 0; // start points before k that are stored wide
     for (uint64_t j = 0; j < n_regions; ++j) {
         const curve::ParamRegion& r = cs.regions[j];
         const uint64_t first = r.first_conv, last = first + r.conv_count - 1;
+        const std::string name = "parameterization region " + std::to_string(j) + ": ";
+        if (!std::isfinite(r.lo)) return value_flaw(j + first, name + "lo is " + num(r.lo));
+        if (!std::isfinite(r.hi)) return value_flaw(j + last + 1, name + "hi is " + num(r.hi));
+        if (!(r.lo <= r.hi))
+            return value_flaw(j + first, name + "lo " + num(r.lo) + " > hi " + num(r.hi));
+        // The first lo and the last hi are the region's, stored once.
         auto bound = [&](uint64_t k, bool hi, std::string m) {
-            m = "convergence region " + std::to_string(k) + ": " + m;
-            if (!hi && k == first) return flaw(SectionKind::param_regions, j, region_lo, m);
-            if (hi && k == last) return flaw(SectionKind::param_regions, j, region_hi, m);
-            return flaw(SectionKind::conv_splits, (hi ? k + 1 : k) - j - 1, 0, m);
+            return value_flaw(j + k + (hi ? 1 : 0),
+                              "convergence region " + std::to_string(k) + ": " + m);
         };
         double expect = r.lo;
         for (uint64_t k = first; k <= last; ++k) {

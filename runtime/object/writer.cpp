@@ -13,10 +13,37 @@ namespace shapes::shobj {
 
 using namespace format;
 
-std::vector<SectionInfo> layout(const Object& object) {
+namespace {
+
+// What the layout and the encoder both need: the bounds, which of them are
+// narrow, the links the curve words do not give, the wide starts.
+struct Encoding {
+    std::vector<double> values;
+    std::vector<uint8_t> kinds; // the value kinds bitmap
+    uint64_t narrow = 0, wide = 0;
+    LinkCode links;
+    std::vector<uint32_t> wide_starts;
+};
+
+Encoding encode(const curve::CurveSet& cs) {
+    Encoding e;
+    e.values = bounds(cs);
+    e.kinds.assign((e.values.size() + 7) / 8, 0);
+    for (size_t b = 0; b < e.values.size(); ++b) {
+        if (narrow(e.values[b])) {
+            ++e.narrow;
+        } else {
+            ++e.wide;
+            e.kinds[b / 8] |= uint8_t(1u << (b % 8));
+        }
+    }
+    e.links = encode_links(cs);
+    e.wide_starts = wide_starts(cs);
+    return e;
+}
+
+std::vector<SectionInfo> layout(const Object& object, const Encoding& e) {
     const curve::CurveSet& cs = object.curves;
-    const uint64_t splits =
-        cs.conv.size() >= cs.regions.size() ? cs.conv.size() - cs.regions.size() : 0;
     const std::pair<SectionKind, uint64_t> counts[] = {
         {SectionKind::identity, object.identity.module.size()},
         {SectionKind::frame, 1},
@@ -24,10 +51,12 @@ std::vector<SectionInfo> layout(const Object& object) {
         {SectionKind::param_regions, cs.regions.size()},
         {SectionKind::conv_regions, cs.conv.size()},
         {SectionKind::spline, object.spline.size()},
-        {SectionKind::curve_links, cs.curves.size()},
+        {SectionKind::curve_links, e.links.others.size()},
         {SectionKind::object_name, object.object_name.size()},
-        {SectionKind::conv_splits, splits},
-        {SectionKind::wide_starts, wide_starts(cs).size()},
+        {SectionKind::value_kinds, e.kinds.size()},
+        {SectionKind::wide_starts, e.wide_starts.size()},
+        {SectionKind::narrow_values, e.narrow},
+        {SectionKind::wide_values, e.wide},
     };
     std::vector<SectionInfo> sections;
     uint64_t offset = header_size + std::size(counts) * entry_size_bytes;
@@ -40,10 +69,28 @@ std::vector<SectionInfo> layout(const Object& object) {
     return sections;
 }
 
+} // namespace
+
+std::vector<SectionInfo> layout(const Object& object) {
+    // Counts and ranges may be inconsistent here (validate() lays out an
+    // object it then refuses): bounds() reads only what they give, and the
+    // layout is only used to place an error.
+    const curve::CurveSet& cs = object.curves;
+    bool ranges_fit = true;
+    for (const curve::ParamRegion& r : cs.regions)
+        ranges_fit &= uint64_t(r.first_conv) + r.conv_count <= cs.conv.size();
+    if (ranges_fit) return layout(object, encode(cs));
+    Encoding e;
+    e.links = encode_links(cs);
+    e.wide_starts = wide_starts(cs);
+    return layout(object, e);
+}
+
 Result<std::vector<uint8_t>> write(const Object& object) {
-    const std::vector<SectionInfo> sections = layout(object);
     if (std::optional<Flaw> flaw = find_flaw(object))
-        return Error{flaw_offset(*flaw, sections), "not written: " + flaw->message};
+        return Error{flaw_offset(*flaw, layout(object)), "not written: " + flaw->message};
+    const Encoding e = encode(object.curves);
+    const std::vector<SectionInfo> sections = layout(object, e);
 
     const uint64_t total = sections.back().offset + sections.back().size;
     std::vector<uint8_t> out;
@@ -68,36 +115,38 @@ Result<std::vector<uint8_t>> write(const Object& object) {
     put_u32(out, id.pair_count);
     out.insert(out.end(), id.module.begin(), id.module.end());
 
-    // find_flaw has checked the ranges are in order and the counts fit
-    // their bits, so counts alone describe them.
+    // find_flaw has checked the ranges are in order, the counts fit their
+    // bits and the links agree, so counts and next links describe them.
     const curve::CurveSet& cs = object.curves;
     put_f64(out, cs.scale);
     for (double o : cs.origin) put_f64(out, o);
-    for (const curve::Curve& c : cs.curves) {
+    for (size_t i = 0; i < cs.curves.size(); ++i) {
+        const curve::Curve& c = cs.curves[i];
         put_u32(out, c.pair);
-        put_u32(out, (c.region_count << 1) | (c.closed ? curve_closed : 0));
+        put_u32(out, (c.region_count << curve_count_shift) | e.links.bits[i] |
+                         (c.closed ? curve_closed : 0));
     }
-    for (const curve::ParamRegion& r : cs.regions) {
-        put_u32(out, uint32_t(r.var) | (r.conv_count << 2));
-        put_f64(out, r.lo);
-        put_f64(out, r.hi);
-    }
+    for (const curve::ParamRegion& r : cs.regions)
+        put_u32(out, uint32_t(r.var) | (r.conv_count << region_count_shift));
     for (const curve::ConvergenceRegion& v : cs.conv) {
         const bool n = narrow(v.start);
         for (double x : v.start) put_f32(out, n ? static_cast<float>(x) : 0.0f);
     }
     for (double d : object.spline) put_f64(out, d);
-    for (const curve::Curve& c : cs.curves) {
-        put_u32(out, c.prev);
-        put_u32(out, c.next);
+    for (auto [from, next] : e.links.others) {
+        put_u32(out, from);
+        put_u32(out, next);
     }
     out.insert(out.end(), object.object_name.begin(), object.object_name.end());
-    for (const curve::ParamRegion& r : cs.regions)
-        for (uint32_t k = 1; k < r.conv_count; ++k) put_f64(out, cs.conv[r.first_conv + k].lo);
-    for (uint32_t k : wide_starts(cs)) {
+    out.insert(out.end(), e.kinds.begin(), e.kinds.end());
+    for (uint32_t k : e.wide_starts) {
         put_u32(out, k);
         for (double x : cs.conv[k].start) put_f64(out, x);
     }
+    for (double v : e.values)
+        if (narrow(v)) put_f32(out, static_cast<float>(v));
+    for (double v : e.values)
+        if (!narrow(v)) put_f64(out, v);
 
     if (out.size() != total)
         return Error{out.size(), "internal error: wrote " + std::to_string(out.size()) +

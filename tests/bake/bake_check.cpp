@@ -176,6 +176,17 @@ bool check_structure(const SceneRun& run, const bake::ObjectResult& obj) {
                          ": start not exact in binary32 on a region of length " +
                          std::to_string(cr.hi - cr.lo));
             }
+            // Where two convergence regions meet, the bake ends the first at
+            // the largest float not above its proven end, when that is
+            // still above its lo: the .shobj then stores the point in 4
+            // bytes.
+            if (k + 1 < pr.first_conv + pr.conv_count) {
+                float f = static_cast<float>(cr.hi);
+                if (double(f) > cr.hi) f = std::nextafter(f, -INFINITY);
+                if (double(f) != cr.hi && double(f) > cr.lo)
+                    fail("convergence region " + std::to_string(k) + ": ends at " +
+                         std::to_string(cr.hi) + ", not at the float below it");
+            }
             if (k + 1 < pr.first_conv + pr.conv_count && cs.conv[k + 1].lo != cr.hi)
                 fail(name + ": convergence regions " + std::to_string(k) + " and " +
                      std::to_string(k + 1) + " do not tile (gap or overlap)");

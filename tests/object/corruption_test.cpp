@@ -20,11 +20,11 @@ std::vector<uint8_t> sample_bytes() {
 }
 
 // Offsets in the sample (roundtrip_test checks them).
-constexpr uint64_t table = 32, identity_at = 352, frame_at = 376, curves_at = 408, regions_at = 432,
-                   conv_at = 512, spline_at = 596, links_at = 628, name_at = 652, splits_at = 657,
-                   wide_at = 681, file_size = 765;
-constexpr int regions_entry = 3, conv_entry = 4, links_entry = 6, name_entry = 7, splits_entry = 8,
-              wide_entry = 9;
+constexpr uint64_t table = 32, identity_at = 416, frame_at = 440, curves_at = 472, regions_at = 496,
+                   conv_at = 512, spline_at = 596, links_at = 628, name_at = 628, kinds_at = 633,
+                   wide_at = 635, narrow_at = 719, widev_at = 759, file_size = 767;
+constexpr int curves_entry = 2, regions_entry = 3, conv_entry = 4, links_entry = 6, name_entry = 7,
+              kinds_entry = 8, wide_entry = 9, narrow_entry = 10, widev_entry = 11;
 constexpr uint64_t entry(int i) {
     return table + 32 * uint64_t(i);
 }
@@ -88,11 +88,11 @@ TEST(ShobjBitFlip, EveryBitRefused) {
 TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
     // Every bit flip after the checksum field, with the checksum recomputed.
     // Header and table: always refused, except the minor version, which a
-    // reader accepts and reports, and the kind of an optional section (curve
-    // links, object name): a flip that makes it a kind this reader does not
-    // know makes it an unknown optional section, which a reader skips by
-    // design (forward compatibility) -- only the checksum catches that, and
-    // the object read is the sample without that section's content. Section
+    // reader accepts and reports, and the kind of the optional section (the
+    // object name): a flip that makes it a kind this reader does not know
+    // makes it an unknown optional section, which a reader skips by design
+    // (forward compatibility) -- only the checksum catches that, and the
+    // object read is the sample without a name. Section
     // data: refused, or accepted as a different object whose canonical
     // encoding is exactly the corrupted file (so no byte is silently ignored,
     // and the format has one encoding per object).
@@ -115,14 +115,6 @@ TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
             if (i == 16 || i == 17) {
                 EXPECT_EQ(r->minor, peek(c, 16, 2));
                 EXPECT_TRUE(same(r->object, original));
-                continue;
-            }
-            if (i >= entry(links_entry) && i < entry(links_entry) + 4) {
-                ASSERT_FALSE(r->sections[links_entry].known) << "byte " << i << " bit " << bit;
-                Object unlinked = original;
-                for (curve::Curve& cv : unlinked.curves.curves) cv.prev = cv.next = curve::no_curve;
-                EXPECT_TRUE(same(r->object, unlinked)) << "byte " << i << " bit " << bit;
-                ++skipped;
                 continue;
             }
             if (i >= entry(name_entry) && i < entry(name_entry) + 4) {
@@ -152,26 +144,33 @@ TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
 
 TEST(ShobjBitFlip, IndexFieldsAlwaysRefused) {
     // The counts of curves and regions are never left valid by a single
-    // flip: they must add up to the next section's count. Nor are the curve
-    // links (they must agree both ways, so changing one end of a link breaks
-    // the other), or the indices of the wide starts (ascending, and the
-    // region they name must have zero floats).
+    // flip: they must add up to the next section's count. Nor are the
+    // indices of the wide starts (ascending, and the region they name must
+    // have zero floats) or the value kinds (they must add up to the values'
+    // counts). The link bits are not among them: clearing curve 1's, or
+    // making curve 2 close the run 1..2, gives another valid object (the
+    // structural test checks it is then exactly that object's encoding).
     const std::vector<uint8_t> f = sample_bytes();
     std::vector<std::pair<uint64_t, int>> fields; // byte, first bit of the field
     for (int c = 0; c < 3; ++c) {
-        fields.push_back({curves_at + 8 * c + 4, 1}); // the count above the closed bit
-        fields.push_back({links_at + 8 * c, 0});
-        fields.push_back({links_at + 8 * c + 4, 0});
+        fields.push_back({curves_at + 8 * c + 4, 3}); // the count above the closed and link bits
         fields.push_back({wide_at + 28 * c, 0});
     }
-    for (int r = 0; r < 4; ++r) fields.push_back({regions_at + 20 * r, 2}); // above the variable
+    for (int r = 0; r < 4; ++r) fields.push_back({regions_at + 4 * r, 2}); // above the variable
     for (auto [at, from] : fields)
         for (int bit = from; bit < 32; ++bit) {
             std::vector<uint8_t> c = f;
             c[at + bit / 8] ^= uint8_t(1u << (bit % 8));
             fix_checksum(c);
-            EXPECT_FALSE(read(c)) << "field at byte " << at << " bit " << bit;
+            Result<Loaded> r = read(c);
+            EXPECT_FALSE(r) << "field at byte " << at << " bit " << bit;
         }
+    for (int bit = 0; bit < 16; ++bit) {
+        std::vector<uint8_t> c = f;
+        c[kinds_at + bit / 8] ^= uint8_t(1u << (bit % 8));
+        fix_checksum(c);
+        EXPECT_FALSE(read(c)) << "value kind bit " << bit;
+    }
 }
 
 TEST(ShobjHeader, NotAShobj) {
@@ -214,7 +213,7 @@ TEST(ShobjHeader, SizeAndChecksum) {
     expect_refused(f, "1 bytes follow the end of the object", file_size);
     f = sample_bytes();
     poke(f, 24, file_size + 1, 8);
-    expect_refused(f, "truncated: the header says the file is 766 bytes", file_size);
+    expect_refused(f, "truncated: the header says the file is 768 bytes", file_size);
     f = sample_bytes();
     poke(f, 24, ~uint64_t(0), 8);
     expect_refused(f, "truncated", file_size);
@@ -229,13 +228,13 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     expect_structural_refusal([](auto& f) { poke(f, 20, 0xffffffff, 4); },
                               "section count 4294967295", 20);
     expect_structural_refusal([](auto& f) { poke(f, 20, 7, 4); },
-                              "starts at byte 352, but must start at 256", entry(0) + 8);
+                              "starts at byte 416, but must start at 256", entry(0) + 8);
     // count * 8 wraps around to the real size.
     expect_structural_refusal([](auto& f) { poke(f, entry(2) + 24, (uint64_t(1) << 61) + 3, 8); },
                               "elements of 8 bytes do not make its 24 bytes", entry(2) + 24);
     expect_structural_refusal(
-        [](auto& f) { poke(f, entry(links_entry) + 24, (uint64_t(1) << 61) + 3, 8); },
-        "elements of 8 bytes do not make its 24 bytes", entry(links_entry) + 24);
+        [](auto& f) { poke(f, entry(regions_entry) + 24, (uint64_t(1) << 62) + 4, 8); },
+        "elements of 4 bytes do not make its 16 bytes", entry(regions_entry) + 24);
     expect_structural_refusal([](auto& f) { poke(f, entry(name_entry) + 24, ~uint64_t(0), 8); },
                               "elements of 1 bytes do not make its 5 bytes",
                               entry(name_entry) + 24);
@@ -244,6 +243,9 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     expect_structural_refusal([](auto& f) { poke(f, entry(wide_entry) + 24, ~uint64_t(0), 8); },
                               "elements of 28 bytes do not make its 84 bytes",
                               entry(wide_entry) + 24);
+    expect_structural_refusal([](auto& f) { poke(f, entry(links_entry) + 24, 1, 8); },
+                              "elements of 8 bytes do not make its 0 bytes",
+                              entry(links_entry) + 24);
     // offset + size wraps around.
     expect_structural_refusal(
         [](auto& f) {
@@ -259,8 +261,8 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     expect_structural_refusal([](auto& f) { poke(f, entry(0) + 24, ~uint64_t(0), 8); },
                               "cannot hold 12 + a", entry(0) + 24);
     // The largest counts the words hold.
-    expect_structural_refusal([](auto& f) { poke(f, curves_at + 4, 0xffffffff, 4); },
-                              "curve 0: parameterization regions 0 + 2147483647 run past the 4 "
+    expect_structural_refusal([](auto& f) { poke(f, curves_at + 4, 0xfffffff9, 4); },
+                              "curve 0: parameterization regions 0 + 536870911 run past the 4 "
                               "there are",
                               curves_at + 4);
     expect_structural_refusal([](auto& f) { poke(f, regions_at, 0xffffffff, 4); },
@@ -275,12 +277,12 @@ TEST(ShobjTable, SectionsMustBeContiguous) {
     std::vector<uint8_t> f = assemble(s);
     poke(f, entry(1) + 8, frame_at + 1, 8);
     fix_checksum(f);
-    expect_refused(f, "starts at byte 377, but must start at 376", entry(1) + 8);
+    expect_refused(f, "starts at byte 441, but must start at 440", entry(1) + 8);
     // Overlap.
     f = assemble(s);
     poke(f, entry(2) + 8, curves_at - 8, 8);
     fix_checksum(f);
-    expect_refused(f, "must start at 408", entry(2) + 8);
+    expect_refused(f, "must start at 472", entry(2) + 8);
     // Bytes after the last section that the header's total size includes.
     s[5].payload.resize(s[5].payload.size() - 8); // spline: 3 doubles
     s[5].count = 3;
@@ -299,7 +301,7 @@ TEST(ShobjTable, UnknownOptionalSectionSkipped) {
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, sample_object()));
     EXPECT_EQ(r->minor, 3);
-    ASSERT_EQ(r->sections.size(), 12u);
+    ASSERT_EQ(r->sections.size(), 14u);
     EXPECT_FALSE(r->sections[3].known);
     EXPECT_EQ(r->sections[3].kind, 99u);
     EXPECT_EQ(r->sections[3].size, 13u);
@@ -333,15 +335,15 @@ TEST(ShobjTable, KnownSectionRules) {
     t[1].payload.resize(64);
     expect_refused(assemble(t), "2 frames, must be 1", entry(1) + 24);
     t = s;
-    t[links_entry].flags = 1;
-    expect_refused(assemble(t), "section 6 (curve links): flags 1, format 2 defines 0",
-                   entry(links_entry) + 4);
-    // The splits and the wide starts must be there, even empty.
-    for (int k : {splits_entry, wide_entry}) {
+    t[name_entry].flags = 1;
+    expect_refused(assemble(t), "section 7 (object name): flags 1, format 2 defines 0",
+                   entry(name_entry) + 4);
+    // Every required section but the spline must be there, even empty.
+    for (int k : {links_entry, kinds_entry, wide_entry, narrow_entry, widev_entry}) {
         t = s;
+        const std::string name = section_name(t[k].kind);
         t.erase(t.begin() + k);
-        expect_refused(assemble(t), k == splits_entry ? "no conv splits section" : "no wide starts",
-                       32);
+        expect_refused(assemble(t), "no " + name + " section", 32);
     }
     // The spline section may be absent.
     t = s;
@@ -349,79 +351,92 @@ TEST(ShobjTable, KnownSectionRules) {
     Result<Loaded> r = read(assemble(t));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(r->object.spline.empty());
-    // So may the optional sections, and the table need not be in kind
-    // order.
+    // So may the object name, and the table need not be in kind order.
     t = s;
-    std::swap(t[0], t[7]);
-    t.erase(t.begin() + links_entry);
-    r = read(assemble(t));
-    ASSERT_TRUE(r) << r.error().to_string();
-    EXPECT_EQ(r->object.object_name, "wheel");
-    for (const curve::Curve& c : r->object.curves.curves) EXPECT_EQ(c.next, curve::no_curve);
-    t = s;
+    std::swap(t[0], t[4]);
     t.erase(t.begin() + name_entry);
     r = read(assemble(t));
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(r->object.object_name.empty());
-    // One link per curve.
-    t = s;
-    t[links_entry].count = 2;
-    t[links_entry].payload.resize(16);
-    expect_refused(assemble(t), "section 6 (curve links): 2 links for 3 curves",
-                   entry(links_entry) + 24);
+    EXPECT_EQ(r->object.curves.curves[1].next, 2u);
 }
 
 TEST(ShobjValidation, CurveSetInvariants) {
-    const uint64_t c0 = curves_at, c1 = curves_at + 8, r0 = regions_at, r1 = regions_at + 20,
-                   r2 = regions_at + 40, v3 = conv_at + 36, w1 = wide_at + 28;
+    const uint64_t c0 = curves_at, c1 = curves_at + 8, r0 = regions_at, r1 = regions_at + 4,
+                   r2 = regions_at + 8, v3 = conv_at + 36, w1 = wide_at + 28;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
     auto u32 = [](uint64_t at, uint32_t v) { return [=](auto& f) { poke(f, at, v, 4); }; };
     auto f64 = [](uint64_t at, double v) { return [=](auto& f) { poke_f64(f, at, v); }; };
+    auto f32 = [](uint64_t at, float v) { return [=](auto& f) { poke_f32(f, at, v); }; };
 
-    // Curves: pair, and the counts (closed | count << 1).
+    // Curves: pair, and the word (closed | next follows << 1 | closes run
+    // << 2 | count << 3).
     expect_structural_refusal(u32(c1, 3), "curve 1: CSG pair 3 is not below the 3 pairs", c1);
-    expect_structural_refusal(u32(c1 + 4, 0), "curve 1: has no parameterization regions", c1 + 4);
-    expect_structural_refusal(u32(c1 + 4, 4 << 1),
+    expect_structural_refusal(u32(c1 + 4, 2), "curve 1: has no parameterization regions", c1 + 4);
+    expect_structural_refusal(u32(c1 + 4, 2 | 4 << 3),
                               "curve 1: parameterization regions 2 + 4 run past the 4", c1 + 4);
-    expect_structural_refusal(u32(c0 + 4, 1 | 1 << 1),
+    expect_structural_refusal(u32(c0 + 4, 1 | 1 << 3),
                               "the curves hold 3 parameterization regions, the section 4",
                               entry(regions_entry) + 24);
-    // Parameterization regions: var | count << 2, lo, hi.
-    expect_structural_refusal(f64(r1 + 4, 2.0), "parameterization region 1: lo 2 > hi 1", r1 + 4);
-    expect_structural_refusal(f64(r1 + 12, nan), "parameterization region 1: hi is nan", r1 + 12);
-    expect_structural_refusal(f64(r0 + 4, -inf), "lo is -inf", r0 + 4);
+    expect_structural_refusal(u32(c1 + 4, 6 | 1 << 3), "curve 1: both link bits set", c1 + 4);
+    expect_structural_refusal(u32(c1 + 8 + 4, 2 | 1 << 3),
+                              "curve 2: the last curve links to the following one", c1 + 12);
+    expect_structural_refusal(u32(c1 + 4, 4 | 1 << 3),
+                              "curve 1: closes a run of pieces it alone is in", c1 + 4);
+    expect_structural_refusal(u32(c0 + 4, 3 | 2 << 3),
+                              "curve 0: is closed (a whole curve), but its next links to curve 1",
+                              c0 + 4);
+    // Curve 2 closes the run 1..2: a loop of two pieces, valid.
+    {
+        std::vector<uint8_t> f = sample_bytes();
+        poke(f, c1 + 12, 4 | 1 << 3, 4);
+        fix_checksum(f);
+        Result<Loaded> r = read(f);
+        ASSERT_TRUE(r) << r.error().to_string();
+        EXPECT_EQ(r->object.curves.curves[2].next, 1u);
+        EXPECT_EQ(r->object.curves.curves[1].prev, 2u);
+    }
+    // Parameterization regions: var | count << 2.
     expect_structural_refusal(u32(r1, 2), "parameterization region 1: has no convergence", r1);
     expect_structural_refusal(u32(r2, 3 | 5 << 2), "convergence regions 3 + 5 run past the 7", r2);
     expect_structural_refusal(u32(r0, 0 | 1 << 2),
                               "the parameterization regions hold 6 convergence regions, the "
                               "section 7",
                               entry(conv_entry) + 24);
-    // Splits: region 0's (index 0), region 2's (1, 2). Out of order, each
-    // makes a convergence region end before it starts.
-    expect_structural_refusal(f64(splits_at, 1.5), "convergence region 1: lo 1.5 > hi 1",
-                              splits_at);
-    expect_structural_refusal(f64(splits_at + 8, 0.625), "convergence region 4: lo 0.625 > hi 0.5",
-                              splits_at + 8);
-    expect_structural_refusal(f64(splits_at + 16, 0.875),
-                              "convergence region 5: lo 0.875 > hi 0.75", splits_at + 16);
-    expect_structural_refusal(f64(splits_at, nan), "convergence region 0: hi is nan", splits_at);
+    // Bounds (narrow: 0, 0.5, 1 | 1 | 0.25, 0.375, 0.5, 0.75 | 0, 2; wide:
+    // -1.1). Out of order, a region or a convergence region ends before it
+    // starts.
+    expect_structural_refusal(f32(narrow_at + 4, 1.5f), "convergence region 1: lo 1.5 > hi 1",
+                              narrow_at + 4);
+    expect_structural_refusal(f32(narrow_at + 20, 0.625f),
+                              "convergence region 4: lo 0.625 > hi 0.5", narrow_at + 20);
+    expect_structural_refusal(f32(narrow_at + 36, -1.0f), "parameterization region 3: lo 0 > hi -1",
+                              narrow_at + 32);
+    expect_structural_refusal(f64(widev_at, 1.1),
+                              "parameterization region 1: lo 1.1000000000000001 > hi 1", widev_at);
+    expect_structural_refusal(f64(widev_at, nan), "parameterization region 1: lo is nan", widev_at);
+    expect_structural_refusal(f64(widev_at, -1.0), "wide value 0 is exact in binary32", widev_at);
+    expect_structural_refusal(f32(narrow_at + 8, std::numeric_limits<float>::infinity()),
+                              "narrow value 2 is not finite", narrow_at + 8);
+    expect_structural_refusal([](auto& f) { f[kinds_at + 1] = 0x08; },
+                              "value kinds: bit 3 is past the last bound", kinds_at + 1);
+    expect_structural_refusal([](auto& f) { f[kinds_at] = 0x09; },
+                              "10 narrow and 1 wide values, but the value kinds say 9 and 2",
+                              entry(widev_entry) + 24);
     {
         std::vector<RawSection> s = split(sample_bytes());
-        s[splits_entry].count = 2;
-        s[splits_entry].payload.resize(16);
-        expect_refused(assemble(s),
-                       "2 conv splits for 7 convergence regions in 4 parameterization regions",
-                       entry(splits_entry) + 24);
+        s[kinds_entry].count = 1;
+        s[kinds_entry].payload.resize(1);
+        expect_refused(assemble(s), "1 bytes of value kinds for 11 bounds",
+                       entry(kinds_entry) + 24);
     }
     // Start points: binary32 ones finite; wide ones ascending, in range,
     // over zero floats, not exact in binary32, finite.
-    expect_structural_refusal(
-        [=](auto& f) { poke_f32(f, v3 + 4, std::numeric_limits<float>::quiet_NaN()); },
-        "convergence region 3: start[1] is not finite", v3 + 4);
-    expect_structural_refusal(
-        [=](auto& f) { poke_f32(f, v3 + 8, std::numeric_limits<float>::infinity()); },
-        "convergence region 3: start[2] is not finite", v3 + 8);
+    expect_structural_refusal(f32(v3 + 4, std::numeric_limits<float>::quiet_NaN()),
+                              "convergence region 3: start[1] is not finite", v3 + 4);
+    expect_structural_refusal(f32(v3 + 8, std::numeric_limits<float>::infinity()),
+                              "convergence region 3: start[2] is not finite", v3 + 8);
     expect_structural_refusal(
         u32(w1, 0), "wide start 1: convergence region 0, not after the entry before it", w1);
     expect_structural_refusal(u32(wide_at + 56, 7),
@@ -430,7 +445,7 @@ TEST(ShobjValidation, CurveSetInvariants) {
                               "convergence region 3: its start is in wide starts, so its three "
                               "floats must be 0",
                               v3 + 2); // 1.0f is 00 00 80 3f
-    expect_structural_refusal([](auto& f) { poke_f32(f, conv_at + 16, -0.0f); },
+    expect_structural_refusal(f32(conv_at + 16, -0.0f),
                               "convergence region 1: its start is in wide starts", conv_at + 19);
     expect_structural_refusal(
         [=](auto& f) {
@@ -452,25 +467,66 @@ TEST(ShobjValidation, CurveSetInvariants) {
                               "object name byte 2 is 32, not printable ASCII", name_at + 2);
 }
 
+// The link records, on an object that needs them: curves 0 -> 2 and 3 -> 1,
+// one region each.
+Object linked_object() {
+    Object o = sample_object();
+    curve::CurveSet& cs = o.curves;
+    cs.curves = {{0, 0, 1, false, curve::no_curve, 2},
+                 {1, 1, 1, false, 3, curve::no_curve},
+                 {2, 2, 1, false, 0, curve::no_curve},
+                 {1, 3, 1, false, curve::no_curve, 1}};
+    return o;
+}
+
 TEST(ShobjValidation, CurveLinks) {
-    // Links: curve 0 (closed) none; curve 1 next = 2; curve 2 prev = 1.
-    const uint64_t l0 = links_at, l1 = links_at + 8, l2 = links_at + 16;
-    auto u32 = [](uint64_t at, uint32_t v) { return [=](auto& f) { poke(f, at, v, 4); }; };
-    expect_structural_refusal(u32(l2, 3), "curve 2: prev is curve 3, but there are 3 curves", l2);
-    expect_structural_refusal(u32(l1 + 4, 0xfffffffe),
-                              "curve 1: next is curve 4294967294, but there are 3 curves", l1 + 4);
-    expect_structural_refusal(u32(l1 + 4, 1), "curve 1: next links the curve to itself", l1 + 4);
-    expect_structural_refusal(u32(l0 + 4, 1),
-                              "curve 0: is closed (a whole curve), but its next links to curve 1",
-                              l0 + 4);
-    // One end of a link changed: the other end disagrees.
-    expect_structural_refusal(u32(l1 + 4, curve::no_curve),
-                              "curve 2: prev is curve 1, whose next is none, not curve 2", l2);
-    expect_structural_refusal(
-        u32(l2, 0), "curve 1: next is curve 2, whose prev is curve 0, not curve 1", l1 + 4);
-    // A link added on one side only.
-    expect_structural_refusal(u32(l2 + 4, 1),
-                              "curve 2: next is curve 1, whose prev is none, not curve 2", l2 + 4);
+    const std::vector<uint8_t> good = *write(linked_object());
+    Result<Loaded> ok = read(good);
+    ASSERT_TRUE(ok) << ok.error().to_string();
+    const SectionInfo& links = ok->sections[links_entry];
+    ASSERT_EQ(links.count, 2u);
+    const uint64_t l0 = links.offset, l1 = links.offset + 8;
+    EXPECT_EQ(peek(good, l0, 4), 0u);
+    EXPECT_EQ(peek(good, l0 + 4, 4), 2u);
+    EXPECT_EQ(peek(good, l1, 4), 3u);
+    EXPECT_EQ(peek(good, l1 + 4, 4), 1u);
+    auto refused = [&](uint64_t at, uint32_t v, const std::string& what, uint64_t offset) {
+        std::vector<uint8_t> f = good;
+        poke(f, at, v, 4);
+        fix_checksum(f);
+        expect_refused(f, what, offset);
+    };
+    refused(l1, 0, "link 1: curve 0, not after the link before it", l1);
+    refused(l1, 4, "link 1: curve 4, but there are 4 curves", l1);
+    refused(l1 + 4, 9, "link 1: next is curve 9, but there are 4 curves", l1 + 4);
+    refused(l1 + 4, 2, "link 1: curve 2 already has a prev", l1 + 4);
+    refused(l1 + 4, 3, "link 1: links curve 3 to itself", l1 + 4);
+    refused(l0 + 4, 1, "link 0: curve 0's next is the following curve: that is its word's bit",
+            l0 + 4);
+    // Curve 0's word says its next follows: its record is a second next.
+    {
+        std::vector<uint8_t> f = good;
+        const uint64_t w0 = ok->sections[curves_entry].offset + 4;
+        poke(f, w0, peek(f, w0, 4) | 2, 4);
+        fix_checksum(f);
+        expect_refused(f, "link 0: curve 0's word already gives its next", l0);
+    }
+    // In memory, a link the other end does not agree with.
+    Object o = linked_object();
+    o.curves.curves[2].prev = curve::no_curve;
+    ASSERT_FALSE(write(o));
+    EXPECT_NE(
+        write(o).error().message.find("curve 0: next is curve 2, whose prev is none, not curve 0"),
+        std::string::npos)
+        << write(o).error().to_string();
+    o = linked_object();
+    o.curves.curves[0].next = 0;
+    EXPECT_NE(write(o).error().message.find("curve 0: next links the curve to itself"),
+              std::string::npos);
+    o = linked_object();
+    o.curves.curves[1].prev = 7;
+    EXPECT_NE(write(o).error().message.find("curve 1: prev is curve 7, but there are 4 curves"),
+              std::string::npos);
 }
 
 TEST(ShobjValidation, ObjectNameLength) {
@@ -489,6 +545,29 @@ TEST(ShobjValidation, ObjectNameLength) {
     s[name_entry].payload.push_back('n');
     s[name_entry].count = 256;
     expect_refused(assemble(s), "object name is 256 bytes long, at most 255", name_at);
+}
+
+TEST(ShobjValidation, LinkedObjectTruncationsAndFlips) {
+    // The same cleanliness as the sample's on a file with link records.
+    const std::vector<uint8_t> f = *write(linked_object());
+    for (size_t n = 0; n < f.size(); ++n) {
+        std::vector<uint8_t> t(f.begin(), f.begin() + n);
+        EXPECT_FALSE(read(t)) << n;
+    }
+    for (size_t i = 16; i < f.size(); ++i)
+        for (int bit = 0; bit < 8; ++bit) {
+            std::vector<uint8_t> c = f;
+            c[i] ^= uint8_t(1u << bit);
+            EXPECT_FALSE(read(c)) << i << " " << bit; // the checksum
+            fix_checksum(c);
+            Result<Loaded> r = read(c);
+            if (r && !(i >= 16 && i < 18)) {
+                Result<std::vector<uint8_t>> again = write(r->object);
+                ASSERT_TRUE(again);
+                if (r->sections.size() == 12 && r->sections[name_entry].known)
+                    EXPECT_EQ(*again, c) << "byte " << i << " bit " << bit;
+            }
+        }
 }
 
 TEST(ShobjValidation, ModuleNameLength) {

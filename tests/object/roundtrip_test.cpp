@@ -37,7 +37,7 @@ TEST(ShobjRoundTrip, EmptyObject) {
     o.identity = {1, 0, "m"};
     Result<std::vector<uint8_t>> w = write(o);
     ASSERT_TRUE(w) << w.error().to_string();
-    EXPECT_EQ(w->size(), 32u + 10 * 32 + 13 + 32); // and eight empty sections
+    EXPECT_EQ(w->size(), 32u + 12 * 32 + 13 + 32); // and ten empty sections
     Result<Loaded> r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
@@ -56,21 +56,21 @@ TEST(ShobjRoundTrip, SpecialDoublesSurviveBitExactly) {
 
 TEST(ShobjLayout, HeaderAndTableBytes) {
     const std::vector<uint8_t> f = sample_bytes();
-    ASSERT_EQ(f.size(), 765u);
+    ASSERT_EQ(f.size(), 767u);
     EXPECT_EQ(std::string(f.begin(), f.begin() + 6), std::string("SHOBJ\0", 6));
     EXPECT_EQ(peek(f, 6, 2), 2u);    // major
     EXPECT_EQ(peek(f, 16, 2), 0u);   // minor
     EXPECT_EQ(peek(f, 18, 2), 0u);   // flags
-    EXPECT_EQ(peek(f, 20, 4), 10u);  // sections
-    EXPECT_EQ(peek(f, 24, 8), 765u); // total size
+    EXPECT_EQ(peek(f, 20, 4), 12u);  // sections
+    EXPECT_EQ(peek(f, 24, 8), 767u); // total size
     EXPECT_EQ(peek(f, 8, 8), crc64({f.data() + 16, f.size() - 16}));
-    // kind, flags, offset, size, count of each section, in kind order; curve
-    // links and object name are optional (flags 0).
-    const uint64_t expect[10][5] = {{1, 1, 352, 24, 12}, {2, 1, 376, 32, 1}, {3, 1, 408, 24, 3},
-                                    {4, 1, 432, 80, 4},  {5, 1, 512, 84, 7}, {6, 1, 596, 32, 4},
-                                    {8, 0, 628, 24, 3},  {9, 0, 652, 5, 5},  {10, 1, 657, 24, 3},
-                                    {11, 1, 681, 84, 3}};
-    for (int i = 0; i < 10; ++i) {
+    // kind, flags, offset, size, count of each section, in kind order; only
+    // the object name is optional (flags 0).
+    const uint64_t expect[12][5] = {{1, 1, 416, 24, 12}, {2, 1, 440, 32, 1},   {3, 1, 472, 24, 3},
+                                    {4, 1, 496, 16, 4},  {5, 1, 512, 84, 7},   {6, 1, 596, 32, 4},
+                                    {8, 1, 628, 0, 0},   {9, 0, 628, 5, 5},    {10, 1, 633, 2, 2},
+                                    {11, 1, 635, 84, 3}, {12, 1, 719, 40, 10}, {13, 1, 759, 8, 1}};
+    for (int i = 0; i < 12; ++i) {
         const uint64_t e = 32 + 32 * i;
         EXPECT_EQ(peek(f, e, 4), expect[i][0]) << i;
         EXPECT_EQ(peek(f, e + 4, 4), expect[i][1]) << i;
@@ -79,51 +79,85 @@ TEST(ShobjLayout, HeaderAndTableBytes) {
         EXPECT_EQ(peek(f, e + 24, 8), expect[i][4]) << i;
     }
     const std::vector<SectionInfo> l = layout(sample_object());
-    ASSERT_EQ(l.size(), 10u);
-    for (int i = 0; i < 10; ++i) EXPECT_EQ(l[i].offset, expect[i][2]);
+    ASSERT_EQ(l.size(), 12u);
+    for (int i = 0; i < 12; ++i) EXPECT_EQ(l[i].offset, expect[i][2]);
 }
 
 TEST(ShobjLayout, LittleEndianValues) {
     const std::vector<uint8_t> f = sample_bytes();
     // identity: code hash 0x0123456789abcdef, low byte first
     const uint8_t hash[8] = {0xef, 0xcd, 0xab, 0x89, 0x67, 0x45, 0x23, 0x01};
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[352 + i], hash[i]);
-    EXPECT_EQ(std::string(f.begin() + 364, f.begin() + 376), "sample_model");
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[416 + i], hash[i]);
+    EXPECT_EQ(std::string(f.begin() + 428, f.begin() + 440), "sample_model");
     // frame: scale 2.5 = 0x4004000000000000
     const uint8_t scale[8] = {0, 0, 0, 0, 0, 0, 0x04, 0x40};
-    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[376 + i], scale[i]);
-    // curve 0: pair 0, closed with 2 regions (1 | 2 << 1); curve 1: pair 2,
-    // open with 1 region
-    EXPECT_EQ(peek(f, 408, 4), 0u);
-    EXPECT_EQ(peek(f, 412, 4), 5u);
-    EXPECT_EQ(peek(f, 416, 4), 2u);
-    EXPECT_EQ(peek(f, 420, 4), 2u);
-    // region 2: var 3 with 3 convergence regions (3 | 3 << 2), lo 0.25 =
-    // 0x3fd0000000000000, hi 0.75 = 0x3fe8000000000000
-    EXPECT_EQ(peek(f, 432 + 40, 4), 15u);
-    EXPECT_EQ(peek(f, 432 + 44, 8), 0x3fd0000000000000u);
-    EXPECT_EQ(peek(f, 432 + 52, 8), 0x3fe8000000000000u);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(f[440 + i], scale[i]);
+    // curves: pair, then closed | next follows << 1 | closes run << 2 |
+    // region count << 3: curve 0 closed with 2 regions, curve 1 with 1 and
+    // its next the following curve, curve 2 with 1
+    const uint64_t curves[6] = {0, 1 | 2 << 3, 2, 2 | 1 << 3, 1, 1 << 3};
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(peek(f, 472 + 4 * i, 4), curves[i]) << i;
+    // regions: var | convergence region count << 2
+    const uint64_t regions[4] = {0 | 2 << 2, 2 | 1 << 2, 3 | 3 << 2, 1 | 1 << 2};
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(peek(f, 496 + 4 * i, 4), regions[i]) << i;
     // convergence regions 0-2 are wide: three zero floats; 3 starts at
     // (1, 2, 3) in binary32 (1.0f = 0x3f800000)
     for (int i = 0; i < 36; ++i) EXPECT_EQ(f[512 + i], 0) << i;
     EXPECT_EQ(peek(f, 548, 4), 0x3f800000u);
     EXPECT_EQ(peek(f, 552, 4), 0x40000000u);
     EXPECT_EQ(peek(f, 556, 4), 0x40400000u);
-    // links: curve 0 none, none; curve 1 none, 2; curve 2 1, none
-    const uint64_t links[6] = {0xffffffff, 0xffffffff, 0xffffffff, 2, 1, 0xffffffff};
-    for (int i = 0; i < 6; ++i) EXPECT_EQ(peek(f, 628 + 4 * i, 4), links[i]) << i;
-    EXPECT_EQ(std::string(f.begin() + 652, f.begin() + 657), "wheel");
-    // splits: region 0's 0.5, region 2's 0.375 and 0.5
-    EXPECT_EQ(peek(f, 657, 8), 0x3fe0000000000000u);
-    EXPECT_EQ(peek(f, 665, 8), 0x3fd8000000000000u);
-    EXPECT_EQ(peek(f, 673, 8), 0x3fe0000000000000u);
-    // wide starts: 0 (0.1, 0.2, 0.3), 1, 2
-    EXPECT_EQ(peek(f, 681, 4), 0u);
-    EXPECT_EQ(peek(f, 685, 8), std::bit_cast<uint64_t>(0.1));
-    EXPECT_EQ(peek(f, 701, 8), std::bit_cast<uint64_t>(0.3));
-    EXPECT_EQ(peek(f, 709, 4), 1u);
-    EXPECT_EQ(peek(f, 737, 4), 2u);
-    EXPECT_EQ(peek(f, 757, 8), std::bit_cast<uint64_t>(0.1));
+    EXPECT_EQ(std::string(f.begin() + 628, f.begin() + 633), "wheel");
+    // value kinds: of the 11 bounds only bound 3 (region 1's lo) is wide
+    EXPECT_EQ(f[633], 0x08);
+    EXPECT_EQ(f[634], 0x00);
+    // wide starts: 0 (0.1, 0.2, 0.3), 1, 2 (-0.1, 0, 0.1)
+    EXPECT_EQ(peek(f, 635, 4), 0u);
+    EXPECT_EQ(peek(f, 639, 8), std::bit_cast<uint64_t>(0.1));
+    EXPECT_EQ(peek(f, 655, 8), std::bit_cast<uint64_t>(0.3));
+    EXPECT_EQ(peek(f, 663, 4), 1u);
+    EXPECT_EQ(peek(f, 691, 4), 2u);
+    EXPECT_EQ(peek(f, 695, 8), std::bit_cast<uint64_t>(-0.1));
+    EXPECT_EQ(peek(f, 711, 8), std::bit_cast<uint64_t>(0.1));
+    // narrow values: 0, 0.5, 1 | 1 | 0.25, 0.375, 0.5, 0.75 | 0, 2
+    const float narrow[10] = {0, 0.5f, 1, 1, 0.25f, 0.375f, 0.5f, 0.75f, 0, 2};
+    for (int i = 0; i < 10; ++i)
+        EXPECT_EQ(peek(f, 719 + 4 * i, 4), std::bit_cast<uint32_t>(narrow[i])) << i;
+    // wide values: -1.1
+    EXPECT_EQ(peek(f, 759, 8), std::bit_cast<uint64_t>(-1.1));
+}
+
+TEST(ShobjLayout, LinksAsBitsWherePossible) {
+    // Pieces 1 -> 2 -> 3 -> 1 (a loop) and 4 -> 0: the first two links are
+    // the "next follows" bit, the loop's last the "closes run" bit, and only
+    // 4 -> 0 needs a record.
+    Object o = sample_object();
+    curve::CurveSet& cs = o.curves;
+    // One region per curve: the sample's four and a fifth.
+    cs.curves = {{0, 0, 1, false, 4, curve::no_curve},
+                 {1, 1, 1, false, 3, 2},
+                 {2, 2, 1, false, 1, 3},
+                 {1, 3, 1, false, 2, 1},
+                 {2, 4, 1, false, curve::no_curve, 0}};
+    cs.regions.push_back({0, 0.0, 1.0, 7, 1});
+    cs.conv.push_back({0.0, 1.0, {1.0, 1.0, 1.0}});
+    Result<std::vector<uint8_t>> w = write(o);
+    ASSERT_TRUE(w) << w.error().to_string();
+    Result<Loaded> r = read(*w);
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(same(r->object, o));
+    const std::vector<SectionInfo>& t = r->sections;
+    ASSERT_EQ(t[6].kind, uint32_t(SectionKind::curve_links));
+    ASSERT_EQ(t[6].count, 1u);
+    EXPECT_EQ(peek(*w, t[6].offset, 4), 4u);
+    EXPECT_EQ(peek(*w, t[6].offset + 4, 4), 0u);
+    const uint64_t words = t[2].offset + 4;
+    EXPECT_EQ(peek(*w, words + 8 * 1, 4) & 7, 2u); // 1 -> 2: next follows
+    EXPECT_EQ(peek(*w, words + 8 * 2, 4) & 7, 2u); // 2 -> 3
+    EXPECT_EQ(peek(*w, words + 8 * 3, 4) & 7, 4u); // 3 -> 1: closes the run 1..3
+    EXPECT_EQ(peek(*w, words + 8 * 4, 4) & 7, 0u); // 4 -> 0: the record
+    const std::string info = info_report(*r);
+    EXPECT_NE(info.find("linked pieces: 5, in 1 open chains and 1 closed loops"), std::string::npos)
+        << info;
 }
 
 TEST(ShobjLayout, StartPointsNarrowOnlyWhereExact) {
@@ -134,7 +168,7 @@ TEST(ShobjLayout, StartPointsNarrowOnlyWhereExact) {
         v.start = {double(0.1f), -0.0, double(1e-40f)};
     Result<std::vector<uint8_t>> w = write(o);
     ASSERT_TRUE(w) << w.error().to_string();
-    EXPECT_EQ(w->size(), 765u - 3 * 28);
+    EXPECT_EQ(w->size(), 767u - 3 * 28);
     Result<Loaded> r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
@@ -142,7 +176,7 @@ TEST(ShobjLayout, StartPointsNarrowOnlyWhereExact) {
     o.curves.conv[6].start[0] = 1e39;  // above its largest
     w = write(o);
     ASSERT_TRUE(w);
-    EXPECT_EQ(w->size(), 765u - 1 * 28);
+    EXPECT_EQ(w->size(), 767u - 1 * 28);
     r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
@@ -191,19 +225,20 @@ TEST(ShobjChecksum, Crc64CheckValue) {
 
 TEST(ShobjWriter, RefusesInvalidObjectWithTheOffsetItWouldHave) {
     Object o = sample_object();
-    o.curves.regions[2].lo = 0.8; // > hi 0.75
+    o.curves.regions[2].lo = 1.5; // > hi 0.75
     Result<std::vector<uint8_t>> w = write(o);
     ASSERT_FALSE(w);
-    EXPECT_EQ(w.error().offset, 432u + 2 * 20 + 4);
+    EXPECT_EQ(w.error().offset, 719u + 4 * 4); // narrow value 4 (bound 5)
     EXPECT_NE(w.error().message.find("parameterization region 2"), std::string::npos);
     ASSERT_TRUE(validate(o));
-    EXPECT_EQ(validate(o)->offset, 432u + 2 * 20 + 4);
+    EXPECT_EQ(validate(o)->offset, 719u + 4 * 4);
 
     o = sample_object();
     o.curves.conv[4].lo = 0.4; // gap after conv 3, which ends at 0.375
     ASSERT_FALSE(write(o));
     EXPECT_NE(write(o).error().message.find("tile"), std::string::npos);
-    EXPECT_EQ(write(o).error().offset, 665u); // conv 4's lo is the second split
+    // conv 4's lo is bound 6, the second wide value once 0.4 is one.
+    EXPECT_EQ(write(o).error().offset, 719u + 9 * 4 + 8);
 
     // The format stores counts, not ranges: the regions must be in order.
     o = sample_object();
@@ -214,7 +249,7 @@ TEST(ShobjWriter, RefusesInvalidObjectWithTheOffsetItWouldHave) {
     EXPECT_NE(write(o).error().message.find("curve 1: its regions start at 3, but must start at 2"),
               std::string::npos)
         << write(o).error().to_string();
-    EXPECT_EQ(write(o).error().offset, 420u);
+    EXPECT_EQ(write(o).error().offset, 484u);
     o = sample_object();
     o.curves.regions[3].first_conv = 5;
     ASSERT_FALSE(write(o));
@@ -277,21 +312,25 @@ TEST(ShobjFootprint, SectionsAddUpToTheFile) {
     Result<Loaded> r = read(f);
     ASSERT_TRUE(r);
     const Footprint fp = footprint(r->sections);
-    ASSERT_EQ(fp.sections.size(), 10u);
+    ASSERT_EQ(fp.sections.size(), 12u);
     EXPECT_EQ(fp.sections[4].name, "conv regions");
     EXPECT_EQ(fp.sections[4].count, 7u);
     EXPECT_EQ(fp.sections[4].bytes, 84u);
-    EXPECT_EQ(fp.sections[8].name, "conv splits");
-    EXPECT_EQ(fp.sections[8].bytes, 24u);
+    EXPECT_EQ(fp.sections[6].name, "curve links");
+    EXPECT_EQ(fp.sections[6].bytes, 0u);
+    EXPECT_EQ(fp.sections[8].name, "value kinds");
+    EXPECT_EQ(fp.sections[8].bytes, 2u);
     EXPECT_EQ(fp.sections[9].name, "wide starts");
     EXPECT_EQ(fp.sections[9].count, 3u);
     EXPECT_EQ(fp.sections[9].bytes, 84u);
-    EXPECT_EQ(fp.sections[6].name, "curve links");
-    EXPECT_EQ(fp.sections[6].bytes, 24u);
+    EXPECT_EQ(fp.sections[10].name, "narrow values");
+    EXPECT_EQ(fp.sections[10].bytes, 40u);
+    EXPECT_EQ(fp.sections[11].name, "wide values");
+    EXPECT_EQ(fp.sections[11].bytes, 8u);
     EXPECT_EQ(fp.sections[7].name, "object name");
     EXPECT_EQ(fp.sections[7].bytes, 5u);
-    EXPECT_EQ(fp.overhead, 352u);
-    EXPECT_EQ(fp.data, 413u);
+    EXPECT_EQ(fp.overhead, 416u);
+    EXPECT_EQ(fp.data, 351u);
     EXPECT_EQ(fp.total, f.size());
     // The writer's layout accounts for the same bytes without writing.
     EXPECT_EQ(footprint(layout(sample_object())).total, f.size());
@@ -303,7 +342,7 @@ TEST(ShobjFootprint, SectionsAddUpToTheFile) {
     const std::string info = info_report(*r);
     for (const char* s :
          {"object wheel\n", "module sample_model", "0x0123456789abcdef", "3 CSG pairs",
-          "format 2.0, 765 bytes", "conv regions", "curve links", "object name", "header and table",
+          "format 2.0, 767 bytes", "conv regions", "curve links", "object name", "header and table",
           "total", "curves: 3 (1 closed)", "linked pieces: 2, in 1 open chains and 0 closed loops",
           "mean 1.33", "mean 1.75"})
         EXPECT_NE(info.find(s), std::string::npos) << s << "\n" << info;

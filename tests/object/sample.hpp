@@ -18,7 +18,8 @@ namespace shapes::shobj::test {
 // (of another pair) with one region of one convergence region; four spline
 // doubles; object name "wheel". The start points of convergence regions 0-2
 // are not exact in binary32 (0.1, ...), so the file stores them wide; those
-// of 3-6 are.
+// of 3-6 are. Of the bounds, only region 1's lo (-1.1) is not. The link
+// from curve 1 to 2 is a bit of curve 1's word; there is no link record.
 inline Object sample_object() {
     Object o;
     o.identity = {0x0123456789abcdefull, 3, "sample_model"};
@@ -28,9 +29,9 @@ inline Object sample_object() {
     cs.origin = {1.0, -2.0, 0.125};
     cs.curves = {{0, 0, 2, true}, {2, 2, 1, false, curve::no_curve, 2}, {1, 3, 1, false, 1}};
     cs.regions = {
-        {0, 0.0, 1.0, 0, 2}, {2, -1.0, 1.0, 2, 1}, {3, 0.25, 0.75, 3, 3}, {1, 0.0, 2.0, 6, 1}};
+        {0, 0.0, 1.0, 0, 2}, {2, -1.1, 1.0, 2, 1}, {3, 0.25, 0.75, 3, 3}, {1, 0.0, 2.0, 6, 1}};
     cs.conv = {{0.0, 0.5, {0.1, 0.2, 0.3}},   {0.5, 1.0, {0.4, 0.5, 0.6}},
-               {-1.0, 1.0, {-0.1, 0.0, 0.1}}, {0.25, 0.375, {1.0, 2.0, 3.0}},
+               {-1.1, 1.0, {-0.1, 0.0, 0.1}}, {0.25, 0.375, {1.0, 2.0, 3.0}},
                {0.375, 0.5, {4.0, 5.0, 6.0}}, {0.5, 0.75, {7.0, 8.0, 9.0}},
                {0.0, 2.0, {0.5, 0.25, 0.125}}};
     o.spline = {0.0, 1.0, 0.5, -0.25};

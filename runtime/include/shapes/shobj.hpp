@@ -35,10 +35,11 @@ namespace shapes::shobj {
 
 inline constexpr uint16_t format_major = 2; // this code reads and writes this major version
 inline constexpr uint16_t format_minor = 0; // what this writer stamps
-// Format 1 (1.0, 1.1) stored every range and bound in full; format 2 stores
-// counts instead of ranges, the meeting points of convergence regions once,
-// and start points in binary32 where that is exact (format.hpp). This reader
-// refuses a 1.x file and asks for the model to be baked again.
+// Format 1 (1.0, 1.1) stored every range, bound and link in full; format 2
+// stores counts instead of ranges, the meeting points of convergence regions
+// once, links between consecutive pieces as bits, and values in binary32
+// where that is exact (format.hpp). This reader refuses a 1.x file and asks
+// for the model to be baked again.
 
 // Which generated code an object belongs to. The player compares it with its
 // own code's before it uses the object (check_identity).
@@ -66,10 +67,12 @@ enum class SectionKind : uint32_t {
     conv_regions = 5,  // curve::ConvergenceRegion records
     spline = 6,        // opaque doubles
     // 7: static domain triangles (the trimming issue)
-    curve_links = 8,  // curve::Curve prev and next
-    object_name = 9,  // Object::object_name
-    conv_splits = 10, // where a region's convergence regions meet
-    wide_starts = 11, // start points not exact in binary32
+    curve_links = 8,    // curve::Curve next where the curve words do not give it
+    object_name = 9,    // Object::object_name
+    value_kinds = 10,   // which bounds are binary32, which binary64
+    wide_starts = 11,   // start points not exact in binary32
+    narrow_values = 12, // bounds exact in binary32
+    wide_values = 13,   // the other bounds
 };
 
 // One entry of a file's section table, as read or as the writer lays it out.
