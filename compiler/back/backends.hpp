@@ -22,6 +22,11 @@ struct EmitContext {
 struct Emitted {
     std::string text;
     int kernel_lines = 0; // statements in generated kernels (the paper's size measure)
+    // C++ point code: the statements of the kernels the run time calls (a
+    // curve point and the Newton iteration: position and first derivatives),
+    // what the paper's "C#" column counts. kernel_lines also counts the
+    // normal and the second derivatives, which the run time does not call.
+    int newton_lines = 0;
 };
 
 Emitted emit_glsl(const EmitContext& cx, Stage stage);

@@ -103,7 +103,8 @@ Emitted emit_cpp(const EmitContext& cx) {
     os << "namespace shapes_gen::" << cx.module << " {\n";
     CppFlavour fl{&dialect, "double", "", [](int j) { return "k[" + std::to_string(j) + "]"; }};
     for (const ir::PatchPlan& pp : cx.plan.patches)
-        if (pp.kernel == pp.patch) e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true);
+        if (pp.kernel == pp.patch)
+            e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, true, &e.newton_lines);
     emit_tables(os, cx);
     emit_cpp_pairs(os, cx, fl);
     os << "\n} // namespace shapes_gen::" << cx.module << "\n";

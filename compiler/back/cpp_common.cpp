@@ -109,7 +109,7 @@ std::vector<KernelOutput> outputs_of(const ir::PatchPlan& pp, const std::string&
 } // namespace
 
 int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
-                   const CppFlavour& fl, bool with_normal) {
+                   const CppFlavour& fl, bool with_normal, int* newton_lines) {
     const ir::Patch& patch = cx.scene.patches[pp.patch];
     const std::string& T = fl.dialect->scalar;
     // A kernel may not read both parameters (a cap is flat in one of them).
@@ -122,10 +122,15 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
        << double_literal(patch.v.lo) << ", " << double_literal(patch.v.hi) << "]"
        << (patch.v.periodic ? " periodic" : "") << "\n";
     const std::vector<KernelSig> sigs = signatures(pp, T, with_normal, fl.fused_d1);
+    auto count = [&](const KernelSig& sig, int n) {
+        lines += n;
+        if (newton_lines && sig.name != "_normal" && sig.name != "_d2") *newton_lines += n;
+    };
     if (pp.tmpl < 0) {
         for (const KernelSig& sig : sigs)
-            lines += kernel(os, cx, fl, patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
-                            outputs_of(pp, sig.name), {});
+            count(sig,
+                  kernel(os, cx, fl, patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
+                         outputs_of(pp, sig.name), {}));
         return lines;
     }
     const ir::KernelTemplate& t = cx.plan.templates[pp.tmpl];
@@ -137,10 +142,10 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
         for (size_t j = 0; j < t.params.size(); ++j)
             params[t.params[j]] = fl.param_ref(static_cast<int>(j));
         for (const KernelSig& sig : sigs)
-            lines += kernel(os, cx, fl,
-                            shape + sig.name + "(" + uv + ", " + sig.params +
-                                ", [[maybe_unused]] const double* k)",
-                            outputs_of(pp, sig.name), params);
+            count(sig, kernel(os, cx, fl,
+                              shape + sig.name + "(" + uv + ", " + sig.params +
+                                  ", [[maybe_unused]] const double* k)",
+                              outputs_of(pp, sig.name), params));
     }
     os << "static constexpr double " << patch.name << "_k[] = {";
     for (size_t j = 0; j < t.params.size(); ++j)

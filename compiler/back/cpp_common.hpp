@@ -28,8 +28,10 @@ struct CppFlavour {
 
 // Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code
 // only) and, when the plan asks for them, <name>_d2. Returns statement count.
+// Returns the kernel statements emitted; adds those of the position and first
+// derivative kernels to *newton_lines when given.
 int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
-                   const CppFlavour& fl, bool with_normal);
+                   const CppFlavour& fl, bool with_normal, int* newton_lines = nullptr);
 
 // The pair table and pair_F, pair_FJ, pair_D2 (by pair index) when the scene
 // has CSG pairs. Needs the `patches` table to be emitted before it.

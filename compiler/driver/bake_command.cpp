@@ -425,7 +425,7 @@ int bake(const BakeRequest& rq) {
         return 1;
     }
 
-    const uint64_t code_bytes = 6 * uint64_t(vs.kernel_lines + p.kernel_lines);
+    const uint64_t code_bytes = 6 * uint64_t(vs.kernel_lines + p.newton_lines);
     std::vector<std::string> run = {program.string(), "-o", rq.output};
     if (!rq.json.empty()) run.insert(run.end(), {"--json", rq.json});
     if (!rq.object.empty()) run.insert(run.end(), {"--object", rq.object});
@@ -446,8 +446,9 @@ int bake(const BakeRequest& rq) {
     }
     run.insert(run.end(), {"--code-bytes", std::to_string(code_bytes), "--code-what",
                            "6 bytes x (" + std::to_string(vs.kernel_lines) + " HLSL vertex + " +
-                               std::to_string(p.kernel_lines) +
-                               " C++ point kernel statements), the paper's Table 1 estimate"});
+                               std::to_string(p.newton_lines) +
+                               " C++ position and first-derivative kernel statements), the "
+                               "paper's Table 1 estimate"});
     const auto t_run = std::chrono::steady_clock::now();
     const Child ran = run_child(run, "");
     const double t_bake = seconds_since(t_run);

@@ -166,6 +166,7 @@ Result compile(const Request& rq) {
     }
     res.text = out.text;
     res.kernel_lines = out.kernel_lines;
+    res.newton_lines = out.newton_lines;
     res.ok = true;
     return res;
 }

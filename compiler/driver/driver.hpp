@@ -39,6 +39,7 @@ struct Result {
     std::vector<uint8_t> binary; // spirv
     SpirvSizes spirv;
     int kernel_lines = 0;
+    int newton_lines = 0; // back::Emitted::newton_lines (C++ point code)
     ir::NodeCounts counts;
     size_t patches = 0, pairs = 0;
 };

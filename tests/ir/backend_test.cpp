@@ -122,3 +122,31 @@ TEST(Backends, ModuleNamesAreValidCppIdentifiers) {
     EXPECT_EQ(back::cpp_identifier("_Hub"), "m_Hub");
     EXPECT_EQ(back::cpp_identifier("a__b"), "m_a_b");
 }
+
+TEST(Backends, NewtonLinesCountThePositionAndFirstDerivativeKernelsOnly) {
+    // The code size bake reports counts the C++ kernels the run time calls:
+    // position and first derivatives, not the normal or the second
+    // derivatives (lang-spec/bake.md, Bytes). A kernel's statements are its
+    // lines between the signature and the closing brace.
+    Built b;
+    two_spheres(b);
+    const back::Emitted e = back::emit_cpp(context(b));
+    auto statements = [&](const std::string& suffix) {
+        int n = 0;
+        for (const char* patch : {"pair_0", "pair_1"}) {
+            const std::string head = std::string("void ") + patch + suffix + "(";
+            size_t at = e.text.find(head);
+            EXPECT_NE(at, std::string::npos) << head;
+            if (at == std::string::npos) continue;
+            const size_t end = e.text.find("\n}", at);
+            for (size_t p = e.text.find('\n', at); p < end; p = e.text.find('\n', p + 1)) ++n;
+        }
+        return n;
+    };
+    const int eval = statements("_eval"), d1 = statements("_d1"), normal = statements("_normal"),
+              d2 = statements("_d2");
+    ASSERT_GT(normal, 0);
+    ASSERT_GT(d2, 0);
+    EXPECT_EQ(e.kernel_lines, eval + d1 + normal + d2);
+    EXPECT_EQ(e.newton_lines, eval + d1);
+}
