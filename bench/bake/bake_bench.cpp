@@ -604,7 +604,8 @@ Table bytes_table(const std::vector<SampleRun>& runs) {
         }
     }
     t.note = "data: the object's sections (Table 1's data column); code: the paper's estimate, 6 "
-             "bytes per HLSL vertex and C++ point kernel statement (lang-spec/bake.md, Bytes); "
+             "bytes per statement of the HLSL vertex shader and of the C++ position and "
+             "first-derivative kernels (lang-spec/bake.md, Bytes); "
              "total = data + code; file: the .shobj's size. Paper: Table 1 (K = 1000 bytes) and "
              "the figure captions. An object with unresolved parts lacks their regions.";
     return t;

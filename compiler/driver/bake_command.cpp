@@ -439,6 +439,7 @@ int bake(const BakeRequest& rq) {
         run.insert(run.end(), {"--max-proof-depth", std::to_string(rq.max_proof_depth)});
     if (rq.conv_refine >= 0)
         run.insert(run.end(), {"--conv-refine", std::to_string(rq.conv_refine)});
+    if (rq.wide_starts) run.push_back("--wide-starts");
     if (rq.time_limit > 0) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.17g", rq.time_limit);

@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
                      "bisection steps that lengthen each convergence region: fewer stored "
                      "regions, more bake time (default 2)")
         ->check(CLI::Range(0, 16));
+    bake->add_flag("--wide-starts", bake_rq.wide_starts,
+                   "keep start points in double precision: 28 more bytes per convergence "
+                   "region, about 0.2 fewer Newton iterations per curve point");
     bake->add_option("--time-limit", bake_rq.time_limit,
                      "seconds each stage of one pair may take (default 20)")
         ->check(CLI::PositiveNumber);

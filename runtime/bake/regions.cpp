@@ -426,7 +426,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
 // may count, keeps its double start.
 void RegionBaker::narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const {
     const Interval dom = pb_.domain()[run.var];
-    if (!(b - a >= std::ldexp(dom.hi - dom.lo, -16))) return;
+    if (!o_.narrow_starts || !(b - a >= std::ldexp(dom.hi - dom.lo, -16))) return;
     for (double& x : s)
         if (std::isfinite(x) && std::fabs(x) <= double(std::numeric_limits<float>::max()))
             x = double(static_cast<float>(x));

@@ -231,6 +231,46 @@ TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
     EXPECT_NE(r.err.find("--conv-refine"), std::string::npos) << r.err;
 }
 
+TEST_F(CliBake, WideStartsTradeBytesForNewtonIterations) {
+    // Start points in binary32 (the default) or in double precision
+    // (--wide-starts): the same regions, certified either way; the double
+    // ones take 28 more bytes each and save Newton iterations.
+    const std::string model = (models / "two_objects.shape").string();
+    struct Baked {
+        size_t conv = 0, wide = 0;
+        uint64_t bytes = 0;
+        double newton = 0;
+    };
+    auto bake = [&](const std::vector<std::string>& extra) {
+        Baked b;
+        const std::string obj = path("bitten.shobj"), json = path("bitten.json");
+        std::vector<std::string> args{"bake",     model,    "-o",       obj,     "--json", json,
+                                      "--object", "bitten", "--verify", "20000", "--quiet"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        Outcome r = shapes(args);
+        EXPECT_EQ(r.status, 0) << r.out << r.err;
+        EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
+        shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+        EXPECT_TRUE(loaded) << loaded.error().to_string();
+        if (!loaded) return b;
+        b.conv = loaded->object.curves.conv.size();
+        for (const shapes::shobj::SectionInfo& s : loaded->sections)
+            if (s.kind == uint32_t(shapes::shobj::SectionKind::wide_starts)) b.wide = s.count;
+        b.bytes = loaded->file_size;
+        auto j = parse_report(json);
+        EXPECT_TRUE(j);
+        if (j) b.newton = (*j)["newton_iterations_mean"].number;
+        return b;
+    };
+    const Baked narrow = bake({}), wide = bake({"--wide-starts"});
+    ASSERT_GT(narrow.conv, 0u);
+    EXPECT_EQ(narrow.conv, wide.conv);
+    EXPECT_EQ(narrow.wide, 0u);
+    EXPECT_EQ(wide.wide, wide.conv);
+    EXPECT_EQ(wide.bytes, narrow.bytes + 28 * wide.conv);
+    EXPECT_LT(wide.newton, narrow.newton);
+}
+
 TEST_F(CliBake, SeveralObjectsGetOneFileEach) {
     const std::string model = (models / "two_objects.shape").string();
     Outcome r = shapes({"bake", model, "-o", path("two.shobj"), "--json", path("two.json"),

@@ -104,6 +104,12 @@ struct Options {
     // tests/cli_bake/two_objects.shape's "bitten" 0 steps store 17 and 1 to 4
     // store 12; the speaker's t_conv is 0.029, 0.032, 0.039, 0.049, 0.062 s.
     int conv_refinements = 2;
+    // Start points rounded to binary32 before they are proven, on regions
+    // at least 2^-16 of their variable's domain long, so that the .shobj
+    // stores them in 12 bytes instead of 12 + 28 (lang-spec/bake.md).
+    // Measured (bench/bake/README.md): 0.2-0.25 more Newton iterations per
+    // curve point on average, the same regions on every sample.
+    bool narrow_starts = true;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
     double pair_time_limit_s = 20.0;
