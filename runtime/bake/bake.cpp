@@ -290,6 +290,22 @@ Result bake(const Module& module, const Options& options) {
                     if (overlap(x.p, hb)) ca.push_back(&x);
                 for (const Cell& y : cells[module.pairs[k].b])
                     if (overlap(ha, y.p)) cb.push_back(&y);
+                // A cell that misses the hull of the other side's remaining
+                // cells overlaps none of them: dropping it changes no seed,
+                // and the scans below are quadratic in what remains.
+                auto hull_cells = [](const std::vector<const Cell*>& cs) {
+                    std::array<Interval, 3> h = cs[0]->p;
+                    for (const Cell* c : cs)
+                        for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c->p[i]);
+                    return h;
+                };
+                for (int round = 0; round < 2 && !ca.empty() && !cb.empty(); ++round) {
+                    const std::array<Interval, 3> hcb = hull_cells(cb);
+                    std::erase_if(ca, [&](const Cell* x) { return !overlap(x->p, hcb); });
+                    if (ca.empty()) break;
+                    const std::array<Interval, 3> hca = hull_cells(ca);
+                    std::erase_if(cb, [&](const Cell* y) { return !overlap(hca, y->p); });
+                }
             }
             bool any = false;
             if (seeds) {
