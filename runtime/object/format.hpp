@@ -43,15 +43,15 @@
 //   param regions (4, required) 4 bytes per region
 //      u32 var (bits 0-1) | convergence region count << 2
 //   conv regions (5, required)  12 bytes per region
-//      f32 start[3]: the dependent variables' start values; all three 0 for
-//      a region listed in wide starts
+//      f32 start[3]: the dependent variables' start values; all twelve bytes
+//      0 for a region listed in wide starts
 //   spline (6, required, may be absent = empty)  8 bytes per double
 //   curve links (8, required)   8 bytes per link
 //      u32 curve, u32 next: the links the curve words do not give,
 //      ascending by curve (a link sets the curve's next and the next's prev)
 //   object name (9, optional; may be absent = empty name)
 //                               count = name length L (0..255); size = L
-//      L bytes of printable ASCII
+//      L bytes of printable ASCII other than space (0x21-0x7e)
 //   value kinds (10, required)  1 byte per 8 bounds
 //      The bounds: for each parameterization region in order, its lo, the
 //      conv_count - 1 values where its convergence regions meet (ascending:
@@ -66,8 +66,10 @@
 //   narrow values (12, required) 4 bytes per value: f32 bounds, in order
 //   wide values (13, required)   8 bytes per value: f64 bounds not exact in
 //      binary32, in order
-// Every required section must exist, empty or not: a file without one could
-// not be told from one that had lost it.
+// Every required section but the spline must exist, empty or not: a file
+// without one could not be told from one that had lost it. (The spline
+// section may be absent for no spline data; the generated code embeds its
+// spline data, so it is empty in every file written so far.)
 // The writer lays the sections out in kind order and writes every kind but
 // the static domain triangles (7, not yet defined); the reader accepts any
 // table order.

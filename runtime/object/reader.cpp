@@ -9,8 +9,9 @@
 // check again so that a mistake here is a refusal, not an overrun. Sizes are
 // compared by subtraction (size <= total - offset), never by an addition that
 // could wrap, and every element count is checked against its section's byte
-// size before anything is allocated, so an allocation never exceeds the
-// file's own size.
+// size before anything is allocated, so an allocation is at most 8 times the
+// file's size (a 4-byte region record decodes to a 32-byte ParamRegion, a
+// 12-byte convergence region to 40 bytes); read_file takes files up to 64 MiB.
 #include <fstream>
 #include <new>
 
@@ -449,14 +450,14 @@ Result<Loaded> read(std::span<const uint8_t> bytes) {
 }
 
 Result<Loaded> read_file(const std::string& path) {
-    constexpr uint64_t max_file = uint64_t(1) << 30;
+    constexpr uint64_t max_file = uint64_t(64) << 20;
     std::ifstream f(path, std::ios::binary | std::ios::ate);
     if (!f) return Error{0, path + ": cannot open"};
     const std::streamoff end = f.tellg();
     if (end < 0) return Error{0, path + ": cannot read its size"};
     if (uint64_t(end) > max_file)
         return Error{0,
-                     path + ": " + str(uint64_t(end)) + " bytes, larger than any .shobj (1 GiB)"};
+                     path + ": " + str(uint64_t(end)) + " bytes, larger than any .shobj (64 MiB)"};
     std::vector<uint8_t> bytes(static_cast<size_t>(end));
     f.seekg(0);
     if (!f.read(reinterpret_cast<char*>(bytes.data()), end))

@@ -1,7 +1,7 @@
 // The invariants of a decoded object: what the reader checks after decoding
 // and the writer checks before encoding, so that no file either produces
 // breaks them. The Newton evaluator relies on them without checking again:
-//  - identity: module name 1..255 printable ASCII bytes;
+//  - identity: module name 1..255 bytes of printable ASCII but space (0x21-0x7e);
 //  - frame: scale finite and > 0, origin finite;
 //  - every curve names a CSG pair below the identity's pair count and a
 //    non-empty range of parameterization regions inside `regions`; the curves'
@@ -14,13 +14,14 @@
 //    at lo, each ends where the next starts, the last ends at hi (so they are
 //    sorted), and each has finite lo <= hi and a finite start point;
 //  - spline data is finite;
-//  - object name: 0..255 printable ASCII bytes;
+//  - object name: 0..255 bytes of printable ASCII but space (0x21-0x7e);
 //  - curve links: prev and next are no_curve or index a curve other than the
 //    piece itself; they agree (a.next == b exactly when b.prev == a), so the
 //    pieces form disjoint chains and cycles; a closed piece is a whole curve
 //    and has no links.
 // Range checks are done in 64 bits, so first + count cannot wrap.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 
@@ -212,7 +213,9 @@ std::optional<Flaw> find_flaw(const Object& object) {
             if (!std::isfinite(v.lo)) return bound(k, false, "lo is " + num(v.lo));
             if (!std::isfinite(v.hi)) return bound(k, true, "hi is " + num(v.hi));
             if (!(v.lo <= v.hi)) return bound(k, false, "lo " + num(v.lo) + " > hi " + num(v.hi));
-            if (v.lo != expect)
+            // Bit for bit: the file stores a shared bound once, so -0 where
+            // the other copy is +0 would not survive a round trip.
+            if (std::bit_cast<uint64_t>(v.lo) != std::bit_cast<uint64_t>(expect))
                 return bound(k, false,
                              "starts at " + num(v.lo) + ", but must start at " + num(expect) +
                                  " to tile parameterization region " + std::to_string(j) + " [" +
@@ -227,7 +230,7 @@ std::optional<Flaw> find_flaw(const Object& object) {
                                     std::to_string(d) + "] is " + num(v.start[d]));
             wide_before += wide;
         }
-        if (expect != r.hi)
+        if (std::bit_cast<uint64_t>(expect) != std::bit_cast<uint64_t>(r.hi))
             return bound(last, true,
                          "ends at " + num(expect) + ", but parameterization region " +
                              std::to_string(j) + " ends at " + num(r.hi));

@@ -73,12 +73,17 @@ std::vector<SectionInfo> layout(const Object& object, const Encoding& e) {
 
 std::vector<SectionInfo> layout(const Object& object) {
     // Counts and ranges may be inconsistent here (validate() lays out an
-    // object it then refuses): bounds() reads only what they give, and the
-    // layout is only used to place an error.
+    // object it then refuses): bounds() is read only when the regions'
+    // ranges follow each other inside `conv` (else overlapping ranges could
+    // make it quadratic), and the layout is only used to place an error.
     const curve::CurveSet& cs = object.curves;
+    uint64_t next = 0;
     bool ranges_fit = true;
-    for (const curve::ParamRegion& r : cs.regions)
-        ranges_fit &= uint64_t(r.first_conv) + r.conv_count <= cs.conv.size();
+    for (const curve::ParamRegion& r : cs.regions) {
+        ranges_fit &= r.first_conv == next;
+        next += r.conv_count;
+    }
+    ranges_fit &= next <= cs.conv.size();
     if (ranges_fit) return layout(object, encode(cs));
     Encoding e;
     e.links = encode_links(cs);

@@ -271,6 +271,48 @@ TEST(ShobjTable, HostileCountsAndOffsets) {
     EXPECT_LT(largest_allocation(), size_t(4096));
 }
 
+TEST(ShobjTable, AllocationAtMostEightTimesTheFile) {
+    // A curve claiming 100 000 regions and the 400 000 bytes of region words
+    // it needs (each with no convergence region): decoded as 32-byte
+    // ParamRegions before the first one is refused.
+    constexpr uint64_t n = 100000;
+    std::vector<RawSection> s = split(sample_bytes());
+    std::vector<uint8_t>& curves = s[curves_entry].payload;
+    curves.resize(8); // curve 0 only: open, n regions
+    s[curves_entry].count = 1;
+    poke(curves, 4, n << 3, 4);
+    s[regions_entry].payload.assign(4 * n, 0);
+    s[regions_entry].count = n;
+    const std::vector<uint8_t> f = assemble(s);
+    reset_largest_allocation();
+    Result<Loaded> r = read(f);
+    const size_t largest = largest_allocation();
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("has no convergence regions"), std::string::npos)
+        << r.error().to_string();
+    EXPECT_GT(largest, 4 * n); // the test reaches the decoding
+    EXPECT_LE(largest, 8 * f.size());
+}
+
+TEST(ShobjValidation, OverlappingRangesRefusedWithoutQuadraticWork) {
+    // 3000 regions that all claim the same 3000 convergence regions: the
+    // writer's layout of the refused object must not walk 3000 x 3000 bounds.
+    Object o = sample_object();
+    curve::CurveSet& cs = o.curves;
+    constexpr uint32_t n = 3000;
+    cs.curves = {{0, 0, n, false}};
+    cs.regions.assign(n, {0, 0.0, 1.0, 0, n});
+    cs.conv.assign(n, {0.0, 1.0, {1.0, 1.0, 1.0}});
+    reset_largest_allocation();
+    std::optional<Error> e = validate(o);
+    ASSERT_TRUE(e);
+    EXPECT_NE(e->message.find("parameterization region 1: its convergence regions start at 0, "
+                              "but must start at 3000"),
+              std::string::npos)
+        << e->to_string();
+    EXPECT_LT(largest_allocation(), size_t(1) << 20);
+}
+
 TEST(ShobjTable, SectionsMustBeContiguous) {
     std::vector<RawSection> s = split(sample_bytes());
     // A gap: the frame section one byte later than the identity ends.

@@ -240,6 +240,24 @@ TEST(ShobjWriter, RefusesInvalidObjectWithTheOffsetItWouldHave) {
     // conv 4's lo is bound 6, the second wide value once 0.4 is one.
     EXPECT_EQ(write(o).error().offset, 719u + 9 * 4 + 8);
 
+    // A shared bound is stored once: -0 against +0 is a mismatch.
+    o = sample_object();
+    o.curves.conv[0].lo = -0.0;
+    ASSERT_FALSE(write(o));
+    EXPECT_NE(write(o).error().message.find("convergence region 0: starts at -0, but must start "
+                                            "at 0"),
+              std::string::npos)
+        << write(o).error().to_string();
+    o = sample_object();
+    o.curves.regions[3].lo = -0.0; // its convergence region starts at +0
+    ASSERT_FALSE(write(o));
+    o.curves.conv[6].lo = -0.0; // both -0: stored once, read back as -0
+    Result<std::vector<uint8_t>> w0 = write(o);
+    ASSERT_TRUE(w0) << w0.error().to_string();
+    Result<Loaded> r0 = read(*w0);
+    ASSERT_TRUE(r0) << r0.error().to_string();
+    EXPECT_TRUE(same(r0->object, o));
+
     // The format stores counts, not ranges: the regions must be in order.
     o = sample_object();
     std::swap(o.curves.curves[1], o.curves.curves[2]);
