@@ -5,6 +5,7 @@
 // These bake for real: they fail if the bake produces no curve for two
 // spheres that meet in a circle.
 #include <gtest/gtest.h>
+#include <optional>
 
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +72,26 @@ class CliBake : public ::testing::Test {
         return r;
     }
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
+    // Bakes two_objects.shape's "bitten" to bitten.shobj and bitten.json
+    // with these extra options, expecting 20000 of 20000 verify samples
+    // certified; the object read back (empty when it cannot be).
+    std::optional<shapes::shobj::Loaded> bake_bitten(const std::vector<std::string>& extra) {
+        std::vector<std::string> args{"bake",     (models / "two_objects.shape").string(),
+                                      "-o",       path("bitten.shobj"),
+                                      "--json",   path("bitten.json"),
+                                      "--object", "bitten",
+                                      "--verify", "20000",
+                                      "--quiet"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        Outcome r = shapes(args);
+        EXPECT_EQ(r.status, 0) << r.out << r.err;
+        EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
+        shapes::shobj::Result<shapes::shobj::Loaded> loaded =
+            shapes::shobj::read_file(path("bitten.shobj"));
+        EXPECT_TRUE(loaded) << loaded.error().to_string();
+        if (!loaded) return std::nullopt;
+        return *loaded;
+    }
 
     fs::path dir_;
 };
@@ -211,15 +232,7 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
 TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
     const std::string model = (models / "two_objects.shape").string();
     auto conv_regions = [&](const std::vector<std::string>& extra) -> size_t {
-        const std::string obj = path("bitten.shobj");
-        std::vector<std::string> args{"bake",   model,      "-o",    obj,      "--object",
-                                      "bitten", "--verify", "20000", "--quiet"};
-        args.insert(args.end(), extra.begin(), extra.end());
-        Outcome r = shapes(args);
-        EXPECT_EQ(r.status, 0) << r.out << r.err;
-        EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
-        shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
-        EXPECT_TRUE(loaded) << loaded.error().to_string();
+        const std::optional<shapes::shobj::Loaded> loaded = bake_bitten(extra);
         return loaded ? loaded->object.curves.conv.size() : 0;
     };
     const size_t none = conv_regions({"--conv-refine", "0"});
@@ -235,7 +248,6 @@ TEST_F(CliBake, WideStartsTradeBytesForNewtonIterations) {
     // Start points in binary32 (the default) or in double precision
     // (--wide-starts): the same regions, certified either way; the double
     // ones take 28 more bytes each and save Newton iterations.
-    const std::string model = (models / "two_objects.shape").string();
     struct Baked {
         size_t conv = 0, wide = 0;
         uint64_t bytes = 0;
@@ -243,21 +255,13 @@ TEST_F(CliBake, WideStartsTradeBytesForNewtonIterations) {
     };
     auto bake = [&](const std::vector<std::string>& extra) {
         Baked b;
-        const std::string obj = path("bitten.shobj"), json = path("bitten.json");
-        std::vector<std::string> args{"bake",     model,    "-o",       obj,     "--json", json,
-                                      "--object", "bitten", "--verify", "20000", "--quiet"};
-        args.insert(args.end(), extra.begin(), extra.end());
-        Outcome r = shapes(args);
-        EXPECT_EQ(r.status, 0) << r.out << r.err;
-        EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
-        shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
-        EXPECT_TRUE(loaded) << loaded.error().to_string();
+        const std::optional<shapes::shobj::Loaded> loaded = bake_bitten(extra);
         if (!loaded) return b;
         b.conv = loaded->object.curves.conv.size();
         for (const shapes::shobj::SectionInfo& s : loaded->sections)
             if (s.kind == uint32_t(shapes::shobj::SectionKind::wide_starts)) b.wide = s.count;
         b.bytes = loaded->file_size;
-        auto j = parse_report(json);
+        auto j = parse_report(path("bitten.json"));
         EXPECT_TRUE(j);
         if (j) b.newton = (*j)["newton_iterations_mean"].number;
         return b;
