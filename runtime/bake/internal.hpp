@@ -374,7 +374,7 @@ class RegionBaker {
   private:
     void narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const;
     bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
-                     int depth);
+                     int depth, bool tried = false);
     bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
     bool enclose_curve(const Run& run, Interval I, Vec3& G, int max_steps);
     using Contracted = PairBaker::Contracted;

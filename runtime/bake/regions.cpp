@@ -433,11 +433,12 @@ void RegionBaker::narrow_start(const Run& run, double a, double b, std::array<do
 }
 
 // The paper's convergence(): the same start point, the parameter interval
-// halved for the proof only, both halves proven.
+// halved for the proof only, both halves proven. tried: [lo, hi] itself has
+// already failed.
 bool RegionBaker::convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
-                              int depth) {
+                              int depth, bool tried) {
     if (pb_.timed_out()) return false;
-    if (prove(run, lo, hi, s)) return true;
+    if (!tried && prove(run, lo, hi, s)) return true;
     if (depth >= o_.max_proof_depth) return false;
     const double m = 0.5 * lo + 0.5 * hi;
     if (!(m > lo && m < hi)) return false;
@@ -460,7 +461,10 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         auto attempt = [&](double b, std::array<double, 3>& s) {
             s = start_point(run, 0.5 * a + 0.5 * b);
             narrow_start(run, a, b, s);
-            // The pieces at both ends, at the finest split, first: they lie
+            // [a, b] in one proof first: most regions need no more (every
+            // one of the tire's 842 and wheel0's 124).
+            if (prove(run, a, b, s)) return true;
+            // Then the pieces at both ends, at the finest split: they lie
             // farthest from the start point and fail first when [a, b] is
             // too long, and convergence() would otherwise prove all of one
             // half before it reached the failing end of the other.
@@ -468,7 +472,7 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
             if (leaf > 0 && a + leaf < b &&
                 (!prove(run, a, a + leaf, s) || !prove(run, b - leaf, b, s)))
                 return false;
-            return convergence(run, a, b, s, 0);
+            return convergence(run, a, b, s, 0, true);
         };
         std::array<double, 3> s;
         if (attempt(run.hi, s)) {
