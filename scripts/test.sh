@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs, builds and runs every test: the main build's CTest suite, the same
-# suites under AddressSanitizer + UndefinedBehaviorSanitizer, and a libFuzzer
-# smoke run on the front end.
+# suites under AddressSanitizer + UndefinedBehaviorSanitizer, and libFuzzer
+# smoke runs on the front end and on the .shobj reader.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -26,4 +26,9 @@ if [ -f compiler/front/fuzz/CMakeLists.txt ]; then
   mkdir -p build-fuzz/corpus
   ./build-fuzz/compiler/front/fuzz/fuzz_front -runs=20000 -max_len=512 -timeout=5 \
     build-fuzz/corpus compiler/front/fuzz/corpus
+  echo "== libFuzzer smoke run on the .shobj reader"
+  ninja -C build-fuzz -j"$jobs" fuzz_shobj
+  mkdir -p build-fuzz/shobj-corpus
+  ./build-fuzz/runtime/object/fuzz/fuzz_shobj -runs=200000 -max_len=4096 -malloc_limit_mb=64 \
+    -timeout=5 build-fuzz/shobj-corpus runtime/object/fuzz/corpus
 fi
