@@ -114,40 +114,36 @@ std::optional<Flaw> find_flaw(const Object& object) {
     const uint64_t n_curves = cs.curves.size();
     // The file stores next links only (as curve word bits or link records),
     // so a flaw of either end is placed at the curve's word.
-    auto link_flaw = [&](uint64_t i, bool, std::string m) {
+    auto link_flaw = [&](uint64_t i, std::string m) {
         return flaw(SectionKind::curves, i, curve_word, "curve " + std::to_string(i) + ": " + m);
     };
     for (int pass = 0; pass < 2; ++pass)
         for (uint64_t i = 0; i < n_curves; ++i) {
             const curve::Curve& c = cs.curves[i];
-            for (bool field : {true, false}) {
-                const bool is_prev = field;
+            for (bool is_prev : {true, false}) {
                 const uint32_t link = is_prev ? c.prev : c.next;
                 const std::string name = is_prev ? "prev" : "next";
                 if (link == curve::no_curve) continue;
                 if (pass == 0) {
                     if (c.closed)
-                        return link_flaw(i, field,
-                                         "is closed (a whole curve), but its " + name +
-                                             " links to curve " + std::to_string(link));
+                        return link_flaw(i, "is closed (a whole curve), but its " + name +
+                                                " links to curve " + std::to_string(link));
                     if (link >= n_curves)
-                        return link_flaw(i, field,
-                                         name + " is curve " + std::to_string(link) +
-                                             ", but there are " + std::to_string(n_curves) +
-                                             " curves");
-                    if (link == i) return link_flaw(i, field, name + " links the curve to itself");
+                        return link_flaw(i, name + " is curve " + std::to_string(link) +
+                                                ", but there are " + std::to_string(n_curves) +
+                                                " curves");
+                    if (link == i) return link_flaw(i, name + " links the curve to itself");
                     continue;
                 }
                 const curve::Curve& o = cs.curves[link];
                 const uint32_t back = is_prev ? o.next : o.prev;
                 if (back != i)
-                    return link_flaw(i, field,
-                                     name + " is curve " + std::to_string(link) + ", whose " +
-                                         (is_prev ? "next" : "prev") + " is " +
-                                         (back == curve::no_curve
-                                              ? std::string("none")
-                                              : "curve " + std::to_string(back)) +
-                                         ", not curve " + std::to_string(i));
+                    return link_flaw(i, name + " is curve " + std::to_string(link) + ", whose " +
+                                            (is_prev ? "next" : "prev") + " is " +
+                                            (back == curve::no_curve
+                                                 ? std::string("none")
+                                                 : "curve " + std::to_string(back)) +
+                                            ", not curve " + std::to_string(i));
             }
         }
 

@@ -19,10 +19,6 @@ struct Closed {
     std::function<std::array<double, 3>(double, double, double)> inner;
 };
 
-std::array<double, 3> centre(double, double, double z) {
-    return {0, 0, z};
-}
-
 const std::map<std::string, Closed>& closed_forms() {
     static const std::map<std::string, Closed> m{
         {"sphere_o",
