@@ -25,10 +25,8 @@ endforeach()
 add_custom_target(curve_bench_generated DEPENDS ${CURVE_BENCH_HEADERS})
 
 # Experiments (bench/curve/README.md): extra compile options, e.g.
-# -DSHAPES_CURVE_BENCH_FLAGS="-march=x86-64-v4", and glibc's vector sin/cos
-# (libmvec) for the batch's kernel loop.
+# -DSHAPES_CURVE_BENCH_FLAGS="-march=x86-64-v4".
 set(SHAPES_CURVE_BENCH_FLAGS "" CACHE STRING "Extra compile options for curve_bench")
-option(SHAPES_CURVE_BENCH_LIBMVEC "curve_bench: vector sin/cos from libmvec (needs an x86-64-v3 or later -march)" OFF)
 
 add_executable(curve_bench curve_bench.cpp)
 add_dependencies(curve_bench curve_bench_generated)
@@ -36,8 +34,3 @@ target_include_directories(curve_bench PRIVATE ${CURVE_BENCH_GEN} ${CURVE_SCENE_
 target_include_directories(curve_bench SYSTEM PRIVATE ${CERES_TINY_SOLVER_INCLUDE})
 target_compile_options(curve_bench PRIVATE ${SHAPES_CURVE_BENCH_FLAGS})
 target_link_libraries(curve_bench PRIVATE shapes_runtime Eigen3::Eigen benchmark::benchmark)
-if(SHAPES_CURVE_BENCH_LIBMVEC)
-  target_compile_definitions(curve_bench PRIVATE SHAPES_CURVE_BENCH_LIBMVEC)
-  target_compile_options(curve_bench PRIVATE -fopenmp-simd -fno-builtin-sin -fno-builtin-cos)
-  target_link_libraries(curve_bench PRIVATE mvec)
-endif()

@@ -23,22 +23,6 @@
 //
 // This is the only translation unit that includes Ceres (Eigen compiles
 // slowly).
-// SHAPES_CURVE_BENCH_LIBMVEC (an experiment, not the default): give sin and
-// cos glibc's vector versions (libmvec), so that the lanes' kernel loop can
-// vectorise. Build with -DSHAPES_CURVE_BENCH_LIBMVEC -fopenmp-simd
-// -fno-builtin-sin -fno-builtin-cos and an x86-64-v3 or later -march, link
-// -lmvec (SHAPES_CURVE_BENCH_FLAGS / SHAPES_CURVE_BENCH_LIBS). libmvec's sin
-// and cos are within 4 ulp, not glibc's scalar ones: batch results then
-// differ from scalar ones in the last bits (the check line counts how many
-// are identical).
-#ifdef SHAPES_CURVE_BENCH_LIBMVEC
-extern "C" {
-#pragma omp declare simd notinbranch
-double sin(double) noexcept __attribute__((const));
-#pragma omp declare simd notinbranch
-double cos(double) noexcept __attribute__((const));
-}
-#endif
 
 #include <benchmark/benchmark.h>
 #include <ceres/tiny_solver.h>
@@ -266,11 +250,16 @@ void scalar_region(const Workload& w, uint32_t r, BatchBuffers& buf) {
 }
 
 template <class Scene, bool Inline>
-BatchSummary batch_region(const Workload& w, uint32_t r, BatchBuffers& buf) {
+BatchSummary batch_region(const Workload& w, uint32_t r, BatchBuffers& buf,
+                          BatchIsa isa = BatchIsa::Auto) {
     const CurveSet& cs = w.sc.cs;
     const uint32_t cv = w.curve_of_region[r];
     BatchSummary s;
-    auto body = [&](const auto& kernel) { s = evaluate_batch(cs, cv, r, w.c[r], buf.out, kernel); };
+    NewtonOptions opt;
+    opt.isa = isa;
+    auto body = [&](const auto& kernel) {
+        s = evaluate_batch(cs, cv, r, w.c[r], buf.out, kernel, opt);
+    };
     if constexpr (Inline)
         Scene::with_pair(cs.curves[cv].pair, body);
     else
@@ -288,11 +277,32 @@ uint64_t ulps(double a, double b) {
     return uint64_t(ia > ib ? ia - ib : ib - ia);
 }
 
+// The instruction sets the batch can run on here, and their names.
+std::vector<BatchIsa> isas() {
+    std::vector<BatchIsa> v{BatchIsa::Baseline};
+    for (BatchIsa i : {BatchIsa::Avx2, BatchIsa::Avx512})
+        if (batch_isa(i) == i) v.push_back(i);
+    return v;
+}
+
+const char* isa_name(BatchIsa i) {
+    switch (i) {
+    case BatchIsa::Avx2:
+        return "avx2";
+    case BatchIsa::Avx512:
+        return "avx512";
+    default:
+        return "baseline";
+    }
+}
+
 template <class Scene> void check() {
     const Workload& w = workload<Scene>();
     const CurveSet& cs = w.sc.cs;
-    size_t ours_ok = 0, batch_ok = 0, tiny_ok = 0, batch_same = 0;
-    uint64_t max_ulps = 0;
+    const std::vector<BatchIsa> sets = isas();
+    size_t ours_ok = 0, tiny_ok = 0;
+    std::vector<size_t> batch_ok(sets.size()), batch_same(sets.size());
+    std::vector<uint64_t> max_ulps(sets.size());
     uint64_t ours_it = 0, tiny_it = 0;
     double max_res = 0, tiny_max_res = 0, max_du = 0;
     for (uint32_t r = 0; r < cs.regions.size(); ++r) {
@@ -300,9 +310,7 @@ template <class Scene> void check() {
         const TinyRun<Scene> t = tiny_region<Scene>(w, r, &tiny);
         tiny_ok += t.converged;
         tiny_it += t.iterations;
-        BatchBuffers buf(w.c[r].size());
-        const BatchSummary bs = batch_region<Scene, true>(w, r, buf);
-        batch_ok += bs.converged;
+        std::vector<CurvePoint> ours;
         Scene::with_pair(cs.curves[w.curve_of_region[r]].pair, [&](auto kernel) {
             for (size_t i = 0; i < w.c[r].size(); ++i) {
                 const CurvePoint p = evaluate(cs, w.curve_of_region[r], r, w.c[r][i], kernel);
@@ -311,25 +319,39 @@ template <class Scene> void check() {
                 max_res = std::max(max_res, p.residual);
                 if (tiny[i].status == Status::Converged)
                     tiny_max_res = std::max(tiny_max_res, tiny[i].residual);
-                bool same = buf.status[i] == p.status;
-                for (int j = 0; j < 4; ++j) {
-                    same &= buf.u[j][i] == p.u[j];
-                    max_ulps = std::max(max_ulps, ulps(buf.u[j][i], p.u[j]));
+                for (int j = 0; j < 4; ++j)
                     max_du = std::max(max_du, std::fabs(p.u[j] - tiny[i].u[j]));
-                }
-                batch_same += same;
+                ours.push_back(p);
             }
         });
+        for (size_t k = 0; k < sets.size(); ++k) {
+            BatchBuffers buf(w.c[r].size());
+            const BatchSummary bs = batch_region<Scene, true>(w, r, buf, sets[k]);
+            if (bs.isa != sets[k])
+                std::printf("  batch ran on %s, not %s\n", isa_name(bs.isa), isa_name(sets[k]));
+            batch_ok[k] += bs.converged;
+            for (size_t i = 0; i < ours.size(); ++i) {
+                bool same = buf.status[i] == ours[i].status;
+                for (int j = 0; j < 4; ++j) {
+                    same &= buf.u[j][i] == ours[i].u[j];
+                    max_ulps[k] = std::max(max_ulps[k], ulps(buf.u[j][i], ours[i].u[j]));
+                }
+                batch_same[k] += same;
+            }
+        }
     }
     const double n = double(w.points);
     std::printf("%s, %zu points, stop at |F| <= %.1e:\n"
-                "  evaluator   %zu converged, %.2f Newton steps/point, max |F| %.1e\n"
-                "  batch       %zu converged, %zu identical to scalar, max %llu ulp apart in u\n"
-                "  TinySolver  %zu converged, %.2f LM iterations/point, max |F| %.1e, "
-                "max |u - u_evaluator| %.1e\n",
+                "  evaluator   %zu converged, %.2f Newton steps/point, max |F| %.1e\n",
                 Scene::name, w.points, absolute_tolerance(cs, {}), ours_ok, double(ours_it) / n,
-                max_res, batch_ok, batch_same, (unsigned long long)max_ulps, tiny_ok,
-                double(tiny_it) / n, tiny_max_res, max_du);
+                max_res);
+    for (size_t k = 0; k < sets.size(); ++k)
+        std::printf(
+            "  batch %-8s %zu converged, %zu identical to scalar, max %llu ulp apart in u\n",
+            isa_name(sets[k]), batch_ok[k], batch_same[k], (unsigned long long)max_ulps[k]);
+    std::printf("  TinySolver  %zu converged, %.2f LM iterations/point, max |F| %.1e, "
+                "max |u - u_evaluator| %.1e\n",
+                tiny_ok, double(tiny_it) / n, tiny_max_res, max_du);
 }
 
 // ---- the benchmarks
@@ -348,12 +370,13 @@ template <class Scene, bool Inline> void BM_scalar(benchmark::State& state) {
 
 template <class Scene, bool Inline> void BM_batch(benchmark::State& state) {
     const Workload& w = workload<Scene>();
+    const BatchIsa isa = BatchIsa(state.range(0));
     BatchBuffers buf(kPerRegion);
     uint64_t it = 0;
     size_t ok = 0;
     for (auto _ : state) {
         for (uint32_t r = 0; r < w.c.size(); ++r) {
-            const BatchSummary s = batch_region<Scene, Inline>(w, r, buf);
+            const BatchSummary s = batch_region<Scene, Inline>(w, r, buf, isa);
             it += s.iterations;
             ok += s.converged;
             benchmark::DoNotOptimize(buf.u[0].data());
@@ -424,8 +447,18 @@ template <class Scene> void register_scene() {
     const std::string s = Scene::name;
     benchmark::RegisterBenchmark(("scalar_table/" + s).c_str(), BM_scalar<Scene, false>);
     benchmark::RegisterBenchmark(("scalar_inline/" + s).c_str(), BM_scalar<Scene, true>);
-    benchmark::RegisterBenchmark(("batch_table/" + s).c_str(), BM_batch<Scene, false>);
-    benchmark::RegisterBenchmark(("batch_inline/" + s).c_str(), BM_batch<Scene, true>);
+    // The batch on the best instruction set there is (what evaluate_batch
+    // does by default), and on each one below it.
+    const std::vector<BatchIsa> sets = isas();
+    benchmark::RegisterBenchmark(("batch_table/" + s).c_str(), BM_batch<Scene, false>)
+        ->Arg(int(BatchIsa::Auto));
+    benchmark::RegisterBenchmark(("batch_inline/" + s).c_str(), BM_batch<Scene, true>)
+        ->Arg(int(BatchIsa::Auto));
+    for (size_t k = 0; k + 1 < sets.size(); ++k)
+        benchmark::RegisterBenchmark(
+            ("batch_inline_" + std::string(isa_name(sets[k])) + "/" + s).c_str(),
+            BM_batch<Scene, true>)
+            ->Arg(int(sets[k]));
     benchmark::RegisterBenchmark(("tinysolver/" + s).c_str(), BM_tiny<Scene>);
     benchmark::RegisterBenchmark(("cache_fill_table/" + s).c_str(), BM_cache_fill<Scene, false>)
         ->Arg(64);
@@ -445,7 +478,9 @@ int main(int argc, char** argv) {
     register_scene<Cylinders>();
     Recorder rec;
     benchmark::RunSpecifiedBenchmarks(&rec);
-    std::printf("\ncurve points per second, one core (Mpts/s), and the ratio to TinySolver:\n");
+    std::printf("\ncurve points per second, one core (Mpts/s), and the ratio to TinySolver; "
+                "batch on %s:\n",
+                isa_name(batch_isa(BatchIsa::Auto)));
     for (const char* s : {"spheres", "cylinders"}) {
         const auto get = [&](const std::string& what) { return rec.get(what + "/" + s); };
         const double tiny = get("tinysolver");
@@ -455,6 +490,16 @@ int main(int argc, char** argv) {
             std::printf("  %s %6.2f (%5.1fx)", what, v / 1e6, tiny > 0 ? v / tiny : 0.0);
         }
         std::printf("  tinysolver %6.2f\n", tiny / 1e6);
+        const std::vector<BatchIsa> sets = isas();
+        if (sets.size() > 1) {
+            std::printf("%-9s", "");
+            for (size_t k = 0; k + 1 < sets.size(); ++k) {
+                const double v = get(std::string("batch_inline_") + isa_name(sets[k]));
+                std::printf("  batch_inline on %s %6.2f (%5.1fx)", isa_name(sets[k]), v / 1e6,
+                            tiny > 0 ? v / tiny : 0.0);
+            }
+            std::printf("\n");
+        }
     }
     benchmark::Shutdown();
     return 0;

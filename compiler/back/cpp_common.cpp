@@ -61,9 +61,9 @@ void add3(std::vector<KernelOutput>& outs, const std::string& name, const ir::Ve
 // One kernel function. With `params`, the template's varying constants are
 // read from `k`.
 int kernel(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl,
-           const std::string& signature, const std::vector<KernelOutput>& outs,
-           const std::map<ir::NodeId, std::string>& params) {
-    os << "static inline void " << signature << " {\n" << fl.prefix;
+           const std::string& attr, const std::string& signature,
+           const std::vector<KernelOutput>& outs, const std::map<ir::NodeId, std::string>& params) {
+    os << attr << "static inline void " << signature << " {\n" << fl.prefix;
     KernelEmitter em(cx.scene.graph, *fl.dialect);
     em.set_params(params);
     int lines = em.emit(os, {"u", "v"}, outs, 4);
@@ -122,15 +122,17 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
        << double_literal(patch.v.lo) << ", " << double_literal(patch.v.hi) << "]"
        << (patch.v.periodic ? " periodic" : "") << "\n";
     const std::vector<KernelSig> sigs = signatures(pp, T, with_normal, fl.fused_d1);
+    auto newton = [](const KernelSig& sig) { return sig.name != "_normal" && sig.name != "_d2"; };
+    auto attr = [&](const KernelSig& sig) { return newton(sig) ? fl.newton_attr : std::string(); };
     auto count = [&](const KernelSig& sig, int n) {
         lines += n;
-        if (newton_lines && sig.name != "_normal" && sig.name != "_d2") *newton_lines += n;
+        if (newton_lines && newton(sig)) *newton_lines += n;
     };
     if (pp.tmpl < 0) {
         for (const KernelSig& sig : sigs)
-            count(sig,
-                  kernel(os, cx, fl, patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
-                         outputs_of(pp, sig.name), {}));
+            count(sig, kernel(os, cx, fl, attr(sig),
+                              patch.name + sig.name + "(" + uv + ", " + sig.params + ")",
+                              outputs_of(pp, sig.name), {}));
         return lines;
     }
     const ir::KernelTemplate& t = cx.plan.templates[pp.tmpl];
@@ -142,7 +144,7 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
         for (size_t j = 0; j < t.params.size(); ++j)
             params[t.params[j]] = fl.param_ref(static_cast<int>(j));
         for (const KernelSig& sig : sigs)
-            count(sig, kernel(os, cx, fl,
+            count(sig, kernel(os, cx, fl, attr(sig),
                               shape + sig.name + "(" + uv + ", " + sig.params +
                                   ", [[maybe_unused]] const double* k)",
                               outputs_of(pp, sig.name), params));
@@ -152,9 +154,9 @@ int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::Patc
         os << (j ? ", " : "") << double_literal(t.values[pp.slot][j]);
     os << "};\n";
     for (const KernelSig& sig : sigs)
-        os << "static inline void " << patch.name << sig.name << "(" << uv << ", " << sig.params
-           << ") { " << shape << sig.name << "(u, v, " << sig.args << ", " << patch.name
-           << "_k); }\n";
+        os << attr(sig) << "static inline void " << patch.name << sig.name << "(" << uv << ", "
+           << sig.params << ") { " << shape << sig.name << "(u, v, " << sig.args << ", "
+           << patch.name << "_k); }\n";
     return lines;
 }
 

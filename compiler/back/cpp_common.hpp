@@ -24,6 +24,12 @@ struct CppFlavour {
     // interval code's centred forms above all), and the pair Jacobian always
     // wants both.
     bool fused_d1 = false;
+    // Written before the position and first-derivative kernels (and their
+    // template wrappers), the ones the run-time Newton iteration calls: the
+    // point code asks for [[gnu::always_inline]] there, so that they inline
+    // into the batch's lane loop, which vectorises only then
+    // (shapes/newton.hpp).
+    std::string newton_attr = {};
 };
 
 // Kernels of one patch: <name>_eval, <name>_d1, <name>_normal (point code

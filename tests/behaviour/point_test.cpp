@@ -157,3 +157,67 @@ TEST(Point, NormalsAreUnitAndAlongTheTangentCross) {
         }
     }
 }
+
+// The point code's own sin and cos (shapesc's C++ backend, kSinCos) against
+// MPFR's correctly rounded ones: within 2.5 ulp (2.15 measured) for
+// |x| <= 2^30, signed zeros kept, NaN for NaN, infinities and |x| > 2^30.
+namespace {
+
+// |got - f(x)| in units in the last place of f(x), f computed to 200 bits.
+double ulp_error(double got, double x, int (*f)(mpfr_ptr, mpfr_srcptr, mpfr_rnd_t)) {
+    mpfr_t exact, diff;
+    mpfr_inits2(200, exact, diff, static_cast<mpfr_ptr>(nullptr));
+    mpfr_set_d(exact, x, MPFR_RNDN);
+    f(exact, exact, MPFR_RNDN);
+    const double ref = mpfr_get_d(exact, MPFR_RNDN);
+    mpfr_sub_d(diff, exact, got, MPFR_RNDN);
+    const double err = std::fabs(mpfr_get_d(diff, MPFR_RNDN));
+    mpfr_clears(exact, diff, static_cast<mpfr_ptr>(nullptr));
+    const double a = std::fabs(ref);
+    const double ulp =
+        a == 0 ? std::numeric_limits<double>::denorm_min() : std::nextafter(a, INFINITY) - a;
+    return err / ulp;
+}
+
+} // namespace
+
+TEST(Point, SinCosWithinTwoAndAHalfUlpOfCorrectlyRounded) {
+    std::mt19937_64 rng(5);
+    for (double range : {1e-300, 1e-8, 0.78, 0.8, 4.0, 7.0, 100.0, 1e4, 1e6, 0x1p30}) {
+        std::uniform_real_distribution<double> x_of(-range, range);
+        double worst_sin = 0, worst_cos = 0;
+        for (int i = 0; i < 20000; ++i) {
+            const double x = x_of(rng);
+            worst_sin = std::max(worst_sin, ulp_error(gen::detail::sin(x), x, mpfr_sin));
+            worst_cos = std::max(worst_cos, ulp_error(gen::detail::cos(x), x, mpfr_cos));
+        }
+        EXPECT_LE(worst_sin, 2.5) << "|x| <= " << range;
+        EXPECT_LE(worst_cos, 2.5) << "|x| <= " << range;
+    }
+    // The doubles nearest multiples of pi/2, where the reduced argument is
+    // smallest (some 1e-16 k), and the largest multiples allowed.
+    std::vector<double> near;
+    for (int k = -3000; k <= 3000; ++k) near.push_back(k * 1.5707963267948966);
+    for (int k = 0; k < 1000; ++k)
+        near.push_back((double(1 << 29) - k * 7919) * 1.5707963267948966);
+    for (double x : near) {
+        EXPECT_LE(ulp_error(gen::detail::sin(x), x, mpfr_sin), 2.5) << x;
+        EXPECT_LE(ulp_error(gen::detail::cos(x), x, mpfr_cos), 2.5) << x;
+    }
+}
+
+TEST(Point, SinCosSpecialValues) {
+    EXPECT_TRUE(std::signbit(gen::detail::sin(-0.0)));
+    EXPECT_FALSE(std::signbit(gen::detail::sin(0.0)));
+    EXPECT_EQ(gen::detail::cos(-0.0), 1.0);
+    EXPECT_EQ(gen::detail::sin(5e-324), 5e-324);
+    EXPECT_TRUE(std::isfinite(gen::detail::sin(0x1p30)));
+    EXPECT_TRUE(std::isfinite(gen::detail::cos(-0x1p30)));
+    for (double x :
+         {std::nextafter(0x1p30, INFINITY), -1e9 * 2, 1e300,
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::quiet_NaN()}) {
+        EXPECT_TRUE(std::isnan(gen::detail::sin(x))) << x;
+        EXPECT_TRUE(std::isnan(gen::detail::cos(x))) << x;
+    }
+}

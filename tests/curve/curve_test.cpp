@@ -228,44 +228,58 @@ TEST(CurveEval, FarStartIsReported) {
     EXPECT_EQ(evaluate(sc.cs, 0, 0, c, CylindersKernel{}).status, Status::Converged);
 }
 
+// The batch's instruction sets this processor has (BatchIsa): each is
+// compiled into every test binary, and checked where it can run.
+std::vector<BatchIsa> runnable_isas() {
+    std::vector<BatchIsa> v;
+    for (BatchIsa i : {BatchIsa::Baseline, BatchIsa::Avx2, BatchIsa::Avx512})
+        if (batch_isa(i) == i) v.push_back(i);
+    return v;
+}
+
 // Batch results against scalar ones, bit for bit, including out-of-range
-// values, non-converging lanes and a short last block.
+// values, non-converging lanes and a short last block; on every instruction
+// set the batch can run on here.
 template <class Kernel>
-void check_batch_equals_scalar(const HandScene& sc, const Kernel& kernel, const NewtonOptions& opt,
+void check_batch_equals_scalar(const HandScene& sc, const Kernel& kernel, NewtonOptions opt,
                                uint32_t only_curve = no_region) {
     const CurveSet& cs = sc.cs;
-    for (uint32_t r = 0; r < cs.regions.size(); ++r) {
-        const uint32_t cv = curve_of(cs, r);
-        if (only_curve != no_region && cv != only_curve) continue;
-        std::vector<double> c = samples(cs, r, 1003 + 2 * int(r), 99 + r);
-        c.insert(c.begin() + 5, cs.regions[r].hi + 1.0);
-        c.push_back(std::nan(""));
-        const size_t n = c.size();
-        ASSERT_NE(n % batch_lanes, 0u);
-        std::vector<double> u[4], p[3], res(n);
-        std::vector<uint8_t> it(n);
-        std::vector<Status> status(n);
-        CurvePointArrays out;
-        for (int j = 0; j < 4; ++j) out.u[j] = (u[j].resize(n), u[j].data());
-        for (int j = 0; j < 3; ++j) out.p[j] = (p[j].resize(n), p[j].data());
-        out.residual = res.data();
-        out.iterations = it.data();
-        out.status = status.data();
-        const BatchSummary sum = evaluate_batch(cs, cv, r, c, out, kernel, opt);
-        EXPECT_EQ(sum.converged + sum.not_converged + sum.out_of_range, n);
-        EXPECT_EQ(sum.out_of_range, 2u);
-        for (size_t i = 0; i < n; ++i) {
-            const CurvePoint s = evaluate(cs, cv, r, c[i], kernel, opt);
-            ASSERT_EQ(status[i], s.status) << "region " << r << " point " << i;
-            for (int j = 0; j < 4; ++j)
-                ASSERT_EQ(std::bit_cast<uint64_t>(u[j][i]), std::bit_cast<uint64_t>(s.u[j]))
-                    << "region " << r << " point " << i << " u" << j;
-            for (int j = 0; j < 3; ++j)
-                ASSERT_EQ(std::bit_cast<uint64_t>(p[j][i]), std::bit_cast<uint64_t>(s.p[j]));
-            ASSERT_EQ(std::bit_cast<uint64_t>(res[i]), std::bit_cast<uint64_t>(s.residual));
-            ASSERT_EQ(it[i], s.iterations);
+    for (BatchIsa isa : runnable_isas())
+        for (uint32_t r = 0; r < cs.regions.size(); ++r) {
+            SCOPED_TRACE("instruction set " + std::to_string(int(isa)));
+            opt.isa = isa;
+            const uint32_t cv = curve_of(cs, r);
+            if (only_curve != no_region && cv != only_curve) continue;
+            std::vector<double> c = samples(cs, r, 1003 + 2 * int(r), 99 + r);
+            c.insert(c.begin() + 5, cs.regions[r].hi + 1.0);
+            c.push_back(std::nan(""));
+            const size_t n = c.size();
+            ASSERT_NE(n % batch_lanes, 0u);
+            std::vector<double> u[4], p[3], res(n);
+            std::vector<uint8_t> it(n);
+            std::vector<Status> status(n);
+            CurvePointArrays out;
+            for (int j = 0; j < 4; ++j) out.u[j] = (u[j].resize(n), u[j].data());
+            for (int j = 0; j < 3; ++j) out.p[j] = (p[j].resize(n), p[j].data());
+            out.residual = res.data();
+            out.iterations = it.data();
+            out.status = status.data();
+            const BatchSummary sum = evaluate_batch(cs, cv, r, c, out, kernel, opt);
+            EXPECT_EQ(sum.isa, isa);
+            EXPECT_EQ(sum.converged + sum.not_converged + sum.out_of_range, n);
+            EXPECT_EQ(sum.out_of_range, 2u);
+            for (size_t i = 0; i < n; ++i) {
+                const CurvePoint s = evaluate(cs, cv, r, c[i], kernel, opt);
+                ASSERT_EQ(status[i], s.status) << "region " << r << " point " << i;
+                for (int j = 0; j < 4; ++j)
+                    ASSERT_EQ(std::bit_cast<uint64_t>(u[j][i]), std::bit_cast<uint64_t>(s.u[j]))
+                        << "region " << r << " point " << i << " u" << j;
+                for (int j = 0; j < 3; ++j)
+                    ASSERT_EQ(std::bit_cast<uint64_t>(p[j][i]), std::bit_cast<uint64_t>(s.p[j]));
+                ASSERT_EQ(std::bit_cast<uint64_t>(res[i]), std::bit_cast<uint64_t>(s.residual));
+                ASSERT_EQ(it[i], s.iterations);
+            }
         }
-    }
 }
 
 TEST(CurveBatch, EqualsScalarBitForBit) {
@@ -293,6 +307,23 @@ TEST(CurveBatch, EqualsScalarWhenLanesFail) {
     three.max_iterations = 3;
     check_batch_equals_scalar(shapes::test::spheres::scene(0.2), SpheresKernel{}, three);
     check_batch_equals_scalar(shapes::test::cylinders::scene(0.3), CylindersKernel{}, three);
+}
+
+// Auto runs on the best instruction set there is; a request never runs on
+// one the processor lacks.
+TEST(CurveBatch, InstructionSetDispatch) {
+    const std::vector<BatchIsa> sets = runnable_isas();
+    ASSERT_FALSE(sets.empty());
+    EXPECT_EQ(sets.front(), BatchIsa::Baseline);
+    EXPECT_EQ(batch_isa(BatchIsa::Auto), sets.back());
+    EXPECT_EQ(batch_isa_available(), sets.back());
+    for (BatchIsa i : {BatchIsa::Baseline, BatchIsa::Avx2, BatchIsa::Avx512})
+        EXPECT_LE(int(batch_isa(i)), int(i));
+    const HandScene sc = shapes::test::spheres::scene();
+    std::vector<double> c = samples(sc.cs, 0, 40, 5), u1(c.size());
+    CurvePointArrays out;
+    out.u[1] = u1.data();
+    EXPECT_EQ(evaluate_batch(sc.cs, 0, 0, c, out, SpheresKernel{}).isa, sets.back());
 }
 
 TEST(CurveBatch, OnlyRequestedOutputs) {

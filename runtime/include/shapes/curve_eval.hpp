@@ -103,19 +103,62 @@ struct BatchSummary {
     size_t converged = 0, not_converged = 0, out_of_range = 0;
     uint64_t iterations = 0;
     double max_residual = 0;
+    BatchIsa isa = BatchIsa::Baseline; // the instruction set it ran on
 };
 
-// Lanes of the batch (newton_stream): 16 doubles are two AVX-512, four AVX2
-// or eight SSE2 vectors per array. More lanes amortise the per-round refill
-// check over more work but leave more lanes idle at the end of a batch.
-inline constexpr int batch_lanes = 16;
+// Runtime dispatch of the batch. The lanes' kernel loop vectorises only as
+// wide as the instructions it is compiled for, and a plain x86-64 build has
+// SSE2 alone (GCC 12 leaves the step loop scalar there), so evaluate_batch
+// is compiled three times: with the build's flags, and in functions of their
+// own with AVX2 and with AVX-512 added (gnu::target; nothing else changes,
+// FMA in particular stays off, so every version gives the scalar path's bits).
+// The processor's support is read once. The kernels must inline into those
+// functions: the C++ point code marks its Newton kernels always_inline.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SHAPES_BATCH_DISPATCH 1
+#else
+#define SHAPES_BATCH_DISPATCH 0
+#endif
+
+// The best instruction set this processor runs the batch on.
+inline BatchIsa batch_isa_available() {
+#if SHAPES_BATCH_DISPATCH
+    static const BatchIsa best = [] {
+        __builtin_cpu_init();
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+            __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
+            return BatchIsa::Avx512;
+        if (__builtin_cpu_supports("avx2")) return BatchIsa::Avx2;
+        return BatchIsa::Baseline;
+    }();
+    return best;
+#else
+    return BatchIsa::Baseline;
+#endif
+}
+
+// What a request runs on: Auto the best available, anything else at most that.
+inline BatchIsa batch_isa(BatchIsa requested) {
+    const BatchIsa best = batch_isa_available();
+    if (requested == BatchIsa::Auto) return best;
+    return uint8_t(requested) < uint8_t(best) ? requested : best;
+}
+
+// Lanes of the batch (newton_stream): 32 doubles are four AVX-512, eight AVX2
+// or sixteen SSE2 vectors per array. More lanes amortise the per-round refill
+// check over more work and give the sin/cos polynomials more independent
+// chains, but leave more lanes idle at the end of a batch. Measured on the
+// AVX-512 path (bench/curve): 8 lanes 15.8 M points/s on the spheres, 16
+// 19.9, 32 20.7, 64 21.0 with a slower cache fill (26.5 us against 21.6).
+inline constexpr int batch_lanes = 32;
 
 namespace detail {
 
 template <int Var, PairKernel K>
-BatchSummary evaluate_batch_var(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
-                                std::span<const double> c, const CurvePointArrays& out,
-                                const K& kernel, double tol, uint32_t max_iterations) {
+[[gnu::always_inline]] inline BatchSummary
+evaluate_batch_var(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                   std::span<const double> c, const CurvePointArrays& out, const K& kernel,
+                   double tol, uint32_t max_iterations) {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
     BatchSummary sum;
@@ -162,6 +205,48 @@ BatchSummary evaluate_batch_var(const CurveSet& cs, const Curve& cv, const Param
     return sum;
 }
 
+#if SHAPES_BATCH_DISPATCH
+template <int Var, PairKernel K>
+[[gnu::target("avx2"), gnu::optimize("fp-contract=off")]] BatchSummary
+evaluate_batch_avx2(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                    std::span<const double> c, const CurvePointArrays& out, const K& kernel,
+                    double tol, uint32_t max_iterations) {
+    return evaluate_batch_var<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
+}
+
+template <int Var, PairKernel K>
+[[gnu::target("avx2,avx512f,avx512dq,avx512vl,avx512bw"),
+  gnu::optimize("fp-contract=off")]] BatchSummary
+evaluate_batch_avx512(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                      std::span<const double> c, const CurvePointArrays& out, const K& kernel,
+                      double tol, uint32_t max_iterations) {
+    return evaluate_batch_var<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
+}
+#endif
+
+template <int Var, PairKernel K>
+BatchSummary evaluate_batch_isa(BatchIsa isa, const CurveSet& cs, const Curve& cv,
+                                const ParamRegion& pr, std::span<const double> c,
+                                const CurvePointArrays& out, const K& kernel, double tol,
+                                uint32_t max_iterations) {
+    BatchSummary sum;
+    switch (isa) {
+#if SHAPES_BATCH_DISPATCH
+    case BatchIsa::Avx512:
+        sum = evaluate_batch_avx512<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
+        break;
+    case BatchIsa::Avx2:
+        sum = evaluate_batch_avx2<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
+        break;
+#endif
+    default:
+        isa = BatchIsa::Baseline;
+        sum = evaluate_batch_var<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
+    }
+    sum.isa = isa;
+    return sum;
+}
+
 } // namespace detail
 
 // The points of parameter values c[0..n) of one parameterization region, any
@@ -176,15 +261,16 @@ BatchSummary evaluate_batch(const CurveSet& cs, uint32_t curve, uint32_t region,
     const ParamRegion& pr = cs.regions[region];
     const double tol = absolute_tolerance(cs, opt);
     const uint32_t max_it = std::min<uint32_t>(opt.max_iterations, 255);
+    const BatchIsa isa = batch_isa(opt.isa);
     switch (pr.var) {
     case 0:
-        return detail::evaluate_batch_var<0>(cs, cv, pr, c, out, kernel, tol, max_it);
+        return detail::evaluate_batch_isa<0>(isa, cs, cv, pr, c, out, kernel, tol, max_it);
     case 1:
-        return detail::evaluate_batch_var<1>(cs, cv, pr, c, out, kernel, tol, max_it);
+        return detail::evaluate_batch_isa<1>(isa, cs, cv, pr, c, out, kernel, tol, max_it);
     case 2:
-        return detail::evaluate_batch_var<2>(cs, cv, pr, c, out, kernel, tol, max_it);
+        return detail::evaluate_batch_isa<2>(isa, cs, cv, pr, c, out, kernel, tol, max_it);
     default:
-        return detail::evaluate_batch_var<3>(cs, cv, pr, c, out, kernel, tol, max_it);
+        return detail::evaluate_batch_isa<3>(isa, cs, cv, pr, c, out, kernel, tol, max_it);
     }
 }
 

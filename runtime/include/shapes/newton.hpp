@@ -73,6 +73,18 @@ enum class Status : uint8_t {
     OutOfRange,   // c is not in the parameterization region (or NaN): nothing was run
 };
 
+// The instruction sets the batch (shapes/curve_eval.hpp) is compiled for,
+// each at least the build's own. Auto takes the best the processor has.
+// Avx2 and Avx512 exist on x86-64 with GCC or Clang; elsewhere, and where
+// the processor lacks them, a request falls back to the best there is below
+// it.
+enum class BatchIsa : uint8_t {
+    Auto,
+    Baseline, // the build's own flags
+    Avx2,     // + AVX2 (no FMA: contraction would change the results' bits)
+    Avx512,   // + AVX-512 F, DQ, VL, BW
+};
+
 struct NewtonOptions {
     // Stop when |F|_2 <= tol * CurveSet::scale: relative to the model's size
     // (but never below what F's rounding allows: absolute_tolerance in
@@ -84,6 +96,9 @@ struct NewtonOptions {
     // Newton steps at most. Certified regions converge quadratically in 3-5;
     // reaching this bound on one is a bake bug and is reported as NotConverged.
     uint32_t max_iterations = 12;
+    // evaluate_batch only: the vector instructions its lanes run on
+    // (curve_eval.hpp); the scalar iteration ignores it.
+    BatchIsa isa = BatchIsa::Auto;
 };
 
 // One evaluated curve point.
@@ -230,9 +245,13 @@ namespace detail {
 
 } // namespace detail
 
+// always_inline: evaluate_batch compiles it once per instruction set, into
+// functions with their own target (curve_eval.hpp), and a call to one
+// shared out-of-line copy would run the build's baseline code.
 template <int Var, int B, PairKernel K, class Load, class Store>
-void newton_stream(const K& kernel, uint32_t pair, size_t n, double tol, uint32_t max_iterations,
-                   Load&& load, Store&& store) {
+[[gnu::always_inline]] inline void newton_stream(const K& kernel, uint32_t pair, size_t n,
+                                                 double tol, uint32_t max_iterations, Load&& load,
+                                                 Store&& store) {
     constexpr int d0 = dep0<Var>, d1 = dep1<Var>, d2 = dep2<Var>;
     static_assert(B >= 1 && B <= 64, "lanes are tracked in a 64-bit mask");
     const double tol2 = tol * tol;

@@ -8,12 +8,12 @@
 namespace shapes_gen::box {
 
 // patch brick_0: y in [-0.5, 0.5], z in [0.0, 0.5]
-static inline void brick_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 1.0;
     P[1] = u;
     P[2] = v;
 }
-static inline void brick_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -28,12 +28,12 @@ static inline void brick_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch brick_1: z in [0.0, 0.5], y in [-0.5, 0.5]
-static inline void brick_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = -1.0;
     P[1] = v;
     P[2] = u;
 }
-static inline void brick_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -48,12 +48,12 @@ static inline void brick_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch brick_2: z in [0.0, 0.5], x in [-1.0, 1.0]
-static inline void brick_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.5;
     P[2] = u;
 }
-static inline void brick_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -68,12 +68,12 @@ static inline void brick_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch brick_3: x in [-1.0, 1.0], z in [0.0, 0.5]
-static inline void brick_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.5;
     P[2] = v;
 }
-static inline void brick_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -88,12 +88,12 @@ static inline void brick_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch brick_4: x in [-1.0, 1.0], y in [-0.5, 0.5]
-static inline void brick_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.5;
 }
-static inline void brick_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -108,12 +108,12 @@ static inline void brick_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch brick_5: y in [-0.5, 0.5], x in [-1.0, 1.0]
-static inline void brick_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void brick_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void brick_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void brick_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;

@@ -4,34 +4,100 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::csg_loop {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch flange_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.2]
-static inline void flange_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = std::cos(u);
-    P[1] = std::sin(u);
+[[gnu::always_inline]] static inline void flange_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = detail::cos(u);
+    P[1] = detail::sin(u);
     P[2] = v;
 }
-static inline void flange_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -std::sin(u);
-    Pu[1] = std::cos(u);
+[[gnu::always_inline]] static inline void flange_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -detail::sin(u);
+    Pu[1] = detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = -0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void flange_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void flange_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    Puu[0] = -std::cos(u);
-    Puu[1] = -std::sin(u);
+    Puu[0] = -detail::cos(u);
+    Puu[1] = -detail::sin(u);
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = -0.0;
@@ -42,12 +108,12 @@ static inline void flange_0_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_4: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void flange_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -73,17 +139,17 @@ static inline void flange_4_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.5 * t1 + u * std::cos(v);
-    P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
+    P[0] = 0.5 * t1 + u * detail::cos(v);
+    P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * detail::sin(v);
     P[2] = 0.0;
 }
-static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = std::cos(v);
-    const double t2 = std::sin(v);
+    const double t1 = detail::cos(v);
+    const double t2 = detail::sin(v);
     Pu[0] = t1 + -0.5;
     Pu[1] = t2 - (-0.5 * (1.0 - t0) + 0.5 * t0);
     Pu[2] = 0.0;
@@ -93,16 +159,16 @@ static inline void flange_5_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void flange_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = std::cos(v);
-    const double t2 = std::sin(v);
+    const double t1 = detail::cos(v);
+    const double t2 = detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 + -0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -115,16 +181,16 @@ static inline void flange_5_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
-    P[1] = 0.5 * t0 + u * std::sin(v);
+    P[0] = u * detail::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
+    P[1] = 0.5 * t0 + u * detail::sin(v);
     P[2] = 0.0;
 }
-static inline void flange_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.5 * (1.0 - t2) + -0.5 * t2);
     Pu[1] = t1 + -0.5;
@@ -134,8 +200,8 @@ static inline void flange_6_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void flange_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 + -0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -143,8 +209,8 @@ static inline void flange_6_normal([[maybe_unused]] double u, [[maybe_unused]] d
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -157,16 +223,16 @@ static inline void flange_6_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + -0.5 * t0;
-    P[1] = u * std::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
+    P[0] = u * detail::cos(v) + -0.5 * t0;
+    P[1] = u * detail::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[2] = 0.0;
 }
-static inline void flange_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.5;
     Pu[1] = t1 - (0.5 * (1.0 - t2) + -0.5 * t2);
@@ -176,8 +242,8 @@ static inline void flange_7_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void flange_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.5 * (1.0 - t2) + -0.5 * t2)) + (t0 + 0.5) * (u * t0 + -0.6366197723675814 * (1.0 - u));
     N[0] = -0.0;
@@ -185,8 +251,8 @@ static inline void flange_7_normal([[maybe_unused]] double u, [[maybe_unused]] d
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -199,16 +265,16 @@ static inline void flange_7_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
-    P[1] = u * std::sin(v) + -0.5 * t0;
+    P[0] = u * detail::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
+    P[1] = u * detail::sin(v) + -0.5 * t0;
     P[2] = 0.0;
 }
-static inline void flange_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.5 * (1.0 - t2) + 0.5 * t2);
     Pu[1] = t1 + 0.5;
@@ -218,8 +284,8 @@ static inline void flange_8_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void flange_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.5 * (1.0 - t2) + 0.5 * t2)) - (t1 + 0.5) * (0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -227,8 +293,8 @@ static inline void flange_8_normal([[maybe_unused]] double u, [[maybe_unused]] d
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -241,12 +307,12 @@ static inline void flange_8_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_9: x in [-0.5, 0.5], y in [-0.5, 0.5]
-static inline void flange_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.2;
 }
-static inline void flange_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -272,17 +338,17 @@ static inline void flange_9_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.5 * t1 + u * std::cos(v);
-    P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * std::sin(v);
+    P[0] = 0.5 * t1 + u * detail::cos(v);
+    P[1] = (-0.5 * (1.0 - t0) + 0.5 * t0) * t1 + u * detail::sin(v);
     P[2] = 0.2;
 }
-static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = std::cos(v);
-    const double t2 = std::sin(v);
+    const double t1 = detail::cos(v);
+    const double t2 = detail::sin(v);
     Pu[0] = t1 + -0.5;
     Pu[1] = t2 - (-0.5 * (1.0 - t0) + 0.5 * t0);
     Pu[2] = 0.0;
@@ -292,16 +358,16 @@ static inline void flange_10_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = std::cos(v);
-    const double t2 = std::sin(v);
+    const double t1 = detail::cos(v);
+    const double t2 = detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.5 * (1.0 - t0) + 0.5 * t0)) + (t1 + -0.5) * (u * t1 + 0.6366197723675814 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -314,16 +380,16 @@ static inline void flange_10_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
-    P[1] = 0.5 * t0 + u * std::sin(v);
+    P[0] = u * detail::cos(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
+    P[1] = 0.5 * t0 + u * detail::sin(v);
     P[2] = 0.2;
 }
-static inline void flange_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.5 * (1.0 - t2) + -0.5 * t2);
     Pu[1] = t1 + -0.5;
@@ -333,8 +399,8 @@ static inline void flange_11_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.5 * (1.0 - t2) + -0.5 * t2)) - (t1 + -0.5) * (-0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -342,8 +408,8 @@ static inline void flange_11_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -356,16 +422,16 @@ static inline void flange_11_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + -0.5 * t0;
-    P[1] = u * std::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
+    P[0] = u * detail::cos(v) + -0.5 * t0;
+    P[1] = u * detail::sin(v) + t0 * (0.5 * (1.0 - t1) + -0.5 * t1);
     P[2] = 0.2;
 }
-static inline void flange_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.5;
     Pu[1] = t1 - (0.5 * (1.0 - t2) + -0.5 * t2);
@@ -375,8 +441,8 @@ static inline void flange_12_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.5 * (1.0 - t2) + -0.5 * t2)) + (t0 + 0.5) * (u * t0 + -0.6366197723675814 * (1.0 - u));
     N[0] = 0.0;
@@ -384,8 +450,8 @@ static inline void flange_12_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -398,16 +464,16 @@ static inline void flange_12_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * std::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
-    P[1] = u * std::sin(v) + -0.5 * t0;
+    P[0] = u * detail::cos(v) + t0 * (-0.5 * (1.0 - t1) + 0.5 * t1);
+    P[1] = u * detail::sin(v) + -0.5 * t0;
     P[2] = 0.2;
 }
-static inline void flange_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+[[gnu::always_inline]] static inline void flange_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.5 * (1.0 - t2) + 0.5 * t2);
     Pu[1] = t1 + 0.5;
@@ -417,8 +483,8 @@ static inline void flange_13_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.0;
 }
 static inline void flange_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.5 * (1.0 - t2) + 0.5 * t2)) - (t1 + 0.5) * (0.6366197723675814 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -426,8 +492,8 @@ static inline void flange_13_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
     Puu[0] = -0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -440,30 +506,30 @@ static inline void flange_13_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_14: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = 0.12 * std::cos(u) + 0.6;
-    P[1] = 0.12 * std::sin(u);
+[[gnu::always_inline]] static inline void flange_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = 0.12 * detail::cos(u) + 0.6;
+    P[1] = 0.12 * detail::sin(u);
     P[2] = v + -0.2;
 }
-static inline void flange_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -(0.12 * std::sin(u));
-    Pu[1] = 0.12 * std::cos(u);
+[[gnu::always_inline]] static inline void flange_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -(0.12 * detail::sin(u));
+    Pu[1] = 0.12 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void flange_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.12 * std::cos(u);
-    const double t1 = 0.12 * std::sin(u);
+    const double t0 = 0.12 * detail::cos(u);
+    const double t1 = 0.12 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void flange_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    Puu[0] = -(0.12 * std::cos(u));
-    Puu[1] = -(0.12 * std::sin(u));
+    Puu[0] = -(0.12 * detail::cos(u));
+    Puu[1] = -(0.12 * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -474,12 +540,12 @@ static inline void flange_14_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_18: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.6;
     P[1] = v;
     P[2] = -0.2;
 }
-static inline void flange_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -505,17 +571,17 @@ static inline void flange_18_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
-    P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
+    P[0] = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
+    P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
     P[2] = -0.2;
 }
-static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 + -0.06;
     Pu[1] = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[2] = 0.0;
@@ -525,16 +591,16 @@ static inline void flange_19_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 + -0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -547,17 +613,17 @@ static inline void flange_19_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
-    P[1] = 0.06 * t0 + u * (0.12 * std::sin(v));
+    P[0] = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    P[1] = 0.06 * t0 + u * (0.12 * detail::sin(v));
     P[2] = -0.2;
 }
-static inline void flange_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     Pu[1] = t2 + -0.06;
     Pu[2] = 0.0;
@@ -567,16 +633,16 @@ static inline void flange_20_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 + -0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -589,17 +655,17 @@ static inline void flange_20_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
-    P[1] = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    P[0] = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
+    P[1] = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
     P[2] = -0.2;
 }
-static inline void flange_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 + 0.06;
     Pu[1] = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
     Pu[2] = 0.0;
@@ -609,16 +675,16 @@ static inline void flange_21_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (0.06 * (1.0 - t0) + -0.06 * t0)) + (t1 + 0.06) * (u * t1 + -0.07639437268410976 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -631,17 +697,17 @@ static inline void flange_21_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
-    P[1] = u * (0.12 * std::sin(v)) + -0.06 * t0;
+    P[0] = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    P[1] = u * (0.12 * detail::sin(v)) + -0.06 * t0;
     P[2] = -0.2;
 }
-static inline void flange_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[1] = t2 + 0.06;
     Pu[2] = 0.0;
@@ -651,16 +717,16 @@ static inline void flange_22_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (-0.06 * (1.0 - t0) + 0.06 * t0)) - (t2 + 0.06) * (0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void flange_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -673,12 +739,12 @@ static inline void flange_22_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_23: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 0.6;
     P[1] = v;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -704,17 +770,17 @@ static inline void flange_23_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
-    P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
+    P[0] = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
+    P[1] = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
     P[2] = 0.39999999999999997;
 }
-static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 + -0.06;
     Pu[1] = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[2] = 0.0;
@@ -724,16 +790,16 @@ static inline void flange_24_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.06 * (1.0 - t0) + 0.06 * t0)) + (t1 + -0.06) * (u * t1 + 0.07639437268410976 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_24_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -746,17 +812,17 @@ static inline void flange_24_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
-    P[1] = 0.06 * t0 + u * (0.12 * std::sin(v));
+    P[0] = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    P[1] = 0.06 * t0 + u * (0.12 * detail::sin(v));
     P[2] = 0.39999999999999997;
 }
-static inline void flange_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     Pu[1] = t2 + -0.06;
     Pu[2] = 0.0;
@@ -766,16 +832,16 @@ static inline void flange_25_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (0.06 * (1.0 - t0) + -0.06 * t0)) - (t2 + -0.06) * (-0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -788,17 +854,17 @@ static inline void flange_25_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
-    P[1] = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    P[0] = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
+    P[1] = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
     P[2] = 0.39999999999999997;
 }
-static inline void flange_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 + 0.06;
     Pu[1] = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
     Pu[2] = 0.0;
@@ -808,16 +874,16 @@ static inline void flange_26_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (0.06 * (1.0 - t0) + -0.06 * t0)) + (t1 + 0.06) * (u * t1 + -0.07639437268410976 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -830,17 +896,17 @@ static inline void flange_26_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
-    P[1] = u * (0.12 * std::sin(v)) + -0.06 * t0;
+    P[0] = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    P[1] = u * (0.12 * detail::sin(v)) + -0.06 * t0;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     Pu[0] = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     Pu[1] = t2 + 0.06;
     Pu[2] = 0.0;
@@ -850,16 +916,16 @@ static inline void flange_27_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (-0.06 * (1.0 - t0) + 0.06 * t0)) - (t2 + 0.06) * (0.07639437268410976 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void flange_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.12 * std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = 0.12 * detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -873,16 +939,16 @@ static inline void flange_27_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_28: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 // shape0: the kernels of 4 patches that differ only in the constants k[0..4)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::sin(u);
-    const double t1 = 0.12 * std::cos(u) + 0.6;
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+    const double t0 = detail::sin(u);
+    const double t1 = 0.12 * detail::cos(u) + 0.6;
     P[0] = k[0] * t1 - k[1] * t0;
     P[1] = k[2] * t0 + k[3] * t1;
     P[2] = v + -0.2;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     Pu[0] = -(k[2] * t1) - k[1] * t0;
     Pu[1] = k[2] * t0 - k[1] * t1;
     Pu[2] = 0.0;
@@ -891,8 +957,8 @@ static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 1.0;
 }
 static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = k[2] * t0 - k[1] * t1;
     const double t3 = k[2] * t1 + k[1] * t0;
     const double t4 = std::sqrt(t3 * t3 + t2 * t2);
@@ -901,8 +967,8 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     Puu[0] = k[1] * t1 - k[2] * t0;
     Puu[1] = -(k[2] * t1) - k[1] * t0;
     Puu[2] = 0.0;
@@ -914,20 +980,20 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_28_k[] = {0.5000000000000001, 0.10392304845413262, 0.06000000000000001, 0.8660254037844386};
-static inline void flange_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_28_k); }
-static inline void flange_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
+[[gnu::always_inline]] static inline void flange_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_28_k); }
+[[gnu::always_inline]] static inline void flange_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_28_k); }
 static inline void flange_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_28_k); }
 static inline void flange_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_28_k); }
 
 // patch flange_32: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = 0.5000000000000001 * t0 - k[0] * v;
     P[1] = 0.5000000000000001 * v + k[0] * t0;
     P[2] = k[1];
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.5000000000000001;
     Pu[1] = k[0];
     Pu[2] = 0.0;
@@ -952,26 +1018,26 @@ static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_32_k[] = {0.8660254037844386, -0.2, -0.8660254037844386, -1.0};
-static inline void flange_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_32_k); }
-static inline void flange_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
+[[gnu::always_inline]] static inline void flange_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_32_k); }
+[[gnu::always_inline]] static inline void flange_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_32_k); }
 static inline void flange_32_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, flange_32_k); }
 static inline void flange_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_32_k); }
 
 // patch flange_33: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 4 patches that differ only in the constants k[0..4)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
-    const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
+    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
+    const double t3 = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -985,8 +1051,8 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -997,8 +1063,8 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = u * t1;
     const double t3 = u * (0.12 * t0);
     const double t4 = t1 - 0.07639437268410976;
@@ -1013,26 +1079,26 @@ static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_33_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
-static inline void flange_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_33_k); }
-static inline void flange_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
+[[gnu::always_inline]] static inline void flange_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_33_k); }
+[[gnu::always_inline]] static inline void flange_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_33_k); }
 static inline void flange_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_33_k); }
 static inline void flange_33_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_33_k); }
 
 // patch flange_34: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 4 patches that differ only in the constants k[0..4)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    const double t2 = 0.06 * t0 + u * (0.12 * detail::sin(v));
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     const double t5 = t2 + -0.06;
@@ -1046,8 +1112,8 @@ static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     const double t5 = t2 + -0.06;
@@ -1058,8 +1124,8 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - -0.07639437268410976;
@@ -1074,26 +1140,26 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_34_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
-static inline void flange_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_34_k); }
-static inline void flange_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
+[[gnu::always_inline]] static inline void flange_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_34_k); }
+[[gnu::always_inline]] static inline void flange_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_34_k); }
 static inline void flange_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_34_k); }
 static inline void flange_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_34_k); }
 
 // patch flange_35: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 4 patches that differ only in the constants k[0..4)
-static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
-    const double t3 = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    const double t3 = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1107,8 +1173,8 @@ static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1119,8 +1185,8 @@ static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = u * t1;
     const double t3 = u * (0.12 * t0);
     const double t4 = t1 - -0.07639437268410976;
@@ -1135,26 +1201,26 @@ static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_35_k[] = {0.5000000000000001, 0.8660254037844386, 0.06000000000000001, 0.10392304845413262};
-static inline void flange_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_35_k); }
-static inline void flange_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
+[[gnu::always_inline]] static inline void flange_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_35_k); }
+[[gnu::always_inline]] static inline void flange_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_35_k); }
 static inline void flange_35_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_35_k); }
 static inline void flange_35_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_35_k); }
 
 // patch flange_36: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 4 patches that differ only in the constants k[0..4)
-static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + -0.06 * t0;
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = -0.2;
 }
-static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t5 = t2 + 0.06;
@@ -1168,8 +1234,8 @@ static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t5 = t2 + 0.06;
@@ -1180,8 +1246,8 @@ static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - 0.07639437268410976;
@@ -1196,20 +1262,20 @@ static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_36_k[] = {0.5000000000000001, 0.8660254037844386, 0.10392304845413262, 0.06000000000000001};
-static inline void flange_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_36_k); }
-static inline void flange_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
+[[gnu::always_inline]] static inline void flange_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_36_k); }
+[[gnu::always_inline]] static inline void flange_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_36_k); }
 static inline void flange_36_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_36_k); }
 static inline void flange_36_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_36_k); }
 
 // patch flange_37: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = 0.5000000000000001 * t0 - k[0] * v;
     P[1] = 0.5000000000000001 * v + k[0] * t0;
     P[2] = k[1];
 }
-static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.5000000000000001;
     Pu[1] = k[0];
     Pu[2] = 0.0;
@@ -1234,26 +1300,26 @@ static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_37_k[] = {0.8660254037844386, 0.39999999999999997, -0.8660254037844386, 1.0};
-static inline void flange_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_37_k); }
-static inline void flange_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
+[[gnu::always_inline]] static inline void flange_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_37_k); }
+[[gnu::always_inline]] static inline void flange_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_37_k); }
 static inline void flange_37_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, flange_37_k); }
 static inline void flange_37_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_37_k); }
 
 // patch flange_38: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 4 patches that differ only in the constants k[0..5)
-static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
-    const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
+    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
+    const double t3 = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1267,8 +1333,8 @@ static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1279,8 +1345,8 @@ static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = u * t1;
     const double t3 = u * (0.12 * t0);
     const double t4 = t1 - 0.07639437268410976;
@@ -1295,26 +1361,26 @@ static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_38_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
-static inline void flange_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_38_k); }
-static inline void flange_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
+[[gnu::always_inline]] static inline void flange_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_38_k); }
+[[gnu::always_inline]] static inline void flange_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_38_k); }
 static inline void flange_38_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_38_k); }
 static inline void flange_38_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_38_k); }
 
 // patch flange_39: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 4 patches that differ only in the constants k[0..5)
-static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    const double t2 = 0.06 * t0 + u * (0.12 * detail::sin(v));
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     const double t5 = t2 + -0.06;
@@ -1328,8 +1394,8 @@ static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (0.06 * (1.0 - t0) + -0.06 * t0);
     const double t5 = t2 + -0.06;
@@ -1340,8 +1406,8 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - -0.07639437268410976;
@@ -1356,26 +1422,26 @@ static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_39_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
-static inline void flange_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_39_k); }
-static inline void flange_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
+[[gnu::always_inline]] static inline void flange_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_39_k); }
+[[gnu::always_inline]] static inline void flange_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_39_k); }
 static inline void flange_39_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_39_k); }
 static inline void flange_39_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_39_k); }
 
 // patch flange_40: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 4 patches that differ only in the constants k[0..5)
-static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
-    const double t3 = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    const double t3 = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1389,8 +1455,8 @@ static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1401,8 +1467,8 @@ static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = u * t1;
     const double t3 = u * (0.12 * t0);
     const double t4 = t1 - -0.07639437268410976;
@@ -1417,26 +1483,26 @@ static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double flange_40_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.06000000000000001, 0.10392304845413262};
-static inline void flange_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_40_k); }
-static inline void flange_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
+[[gnu::always_inline]] static inline void flange_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_40_k); }
+[[gnu::always_inline]] static inline void flange_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_40_k); }
 static inline void flange_40_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_40_k); }
 static inline void flange_40_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_40_k); }
 
 // patch flange_41: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 4 patches that differ only in the constants k[0..5)
-static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + -0.06 * t0;
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[0] = k[0] * t3 - k[1] * t2;
     P[1] = k[0] * t2 + k[1] * t3;
     P[2] = k[2];
 }
-static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t5 = t2 + 0.06;
@@ -1450,8 +1516,8 @@ static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = t1 - (-0.06 * (1.0 - t0) + 0.06 * t0);
     const double t5 = t2 + 0.06;
@@ -1462,8 +1528,8 @@ static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = 0.12 * std::sin(v);
+    const double t0 = detail::cos(v);
+    const double t1 = 0.12 * detail::sin(v);
     const double t2 = u * (0.12 * t0);
     const double t3 = u * t1;
     const double t4 = -t1 - 0.07639437268410976;
@@ -1478,27 +1544,27 @@ static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Pvv[2] = 0.0;
 }
 static constexpr double flange_41_k[] = {0.5000000000000001, 0.8660254037844386, 0.39999999999999997, 0.10392304845413262, 0.06000000000000001};
-static inline void flange_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_41_k); }
-static inline void flange_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
+[[gnu::always_inline]] static inline void flange_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_41_k); }
+[[gnu::always_inline]] static inline void flange_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_41_k); }
 static inline void flange_41_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_41_k); }
 static inline void flange_41_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_41_k); }
 
 // patch flange_42: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_42_k[] = {-0.4999999999999998, 0.10392304845413264, -0.05999999999999997, 0.8660254037844387};
-static inline void flange_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_42_k); }
-static inline void flange_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
+[[gnu::always_inline]] static inline void flange_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_42_k); }
+[[gnu::always_inline]] static inline void flange_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_42_k); }
 static inline void flange_42_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_42_k); }
 static inline void flange_42_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_42_k); }
 
 // patch flange_46: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape11: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = k[0] * t0 - k[1] * v;
     P[1] = k[0] * v + k[1] * t0;
     P[2] = -0.2;
 }
-static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = k[0];
     Pu[1] = k[1];
     Pu[2] = 0.0;
@@ -1523,48 +1589,48 @@ static inline void shape11_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Pvv[2] = 0.0;
 }
 static constexpr double flange_46_k[] = {-0.4999999999999998, 0.8660254037844387, -0.8660254037844387};
-static inline void flange_46_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_46_k); }
-static inline void flange_46_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
+[[gnu::always_inline]] static inline void flange_46_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_46_k); }
+[[gnu::always_inline]] static inline void flange_46_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_46_k); }
 static inline void flange_46_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, flange_46_k); }
 static inline void flange_46_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_46_k); }
 
 // patch flange_47: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_47_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
-static inline void flange_47_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_47_k); }
-static inline void flange_47_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
+[[gnu::always_inline]] static inline void flange_47_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_47_k); }
+[[gnu::always_inline]] static inline void flange_47_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_47_k); }
 static inline void flange_47_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_47_k); }
 static inline void flange_47_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_47_k); }
 
 // patch flange_48: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_48_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
-static inline void flange_48_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_48_k); }
-static inline void flange_48_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
+[[gnu::always_inline]] static inline void flange_48_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_48_k); }
+[[gnu::always_inline]] static inline void flange_48_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_48_k); }
 static inline void flange_48_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_48_k); }
 static inline void flange_48_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_48_k); }
 
 // patch flange_49: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_49_k[] = {-0.4999999999999998, 0.8660254037844387, -0.05999999999999997, 0.10392304845413264};
-static inline void flange_49_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_49_k); }
-static inline void flange_49_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
+[[gnu::always_inline]] static inline void flange_49_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_49_k); }
+[[gnu::always_inline]] static inline void flange_49_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_49_k); }
 static inline void flange_49_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_49_k); }
 static inline void flange_49_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_49_k); }
 
 // patch flange_50: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_50_k[] = {-0.4999999999999998, 0.8660254037844387, 0.10392304845413264, -0.05999999999999997};
-static inline void flange_50_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_50_k); }
-static inline void flange_50_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
+[[gnu::always_inline]] static inline void flange_50_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_50_k); }
+[[gnu::always_inline]] static inline void flange_50_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_50_k); }
 static inline void flange_50_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_50_k); }
 static inline void flange_50_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_50_k); }
 
 // patch flange_51: x in [-0.06, 0.06], y in [-0.06, 0.06]
 // shape12: the kernels of 2 patches that differ only in the constants k[0..4)
-static inline void shape12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = u + 0.6;
     P[0] = k[0] * t0 - k[1] * v;
     P[1] = k[0] * v + k[1] * t0;
     P[2] = k[2];
 }
-static inline void shape12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = k[0];
     Pu[1] = k[1];
     Pu[2] = 0.0;
@@ -1589,50 +1655,50 @@ static inline void shape12_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Pvv[2] = 0.0;
 }
 static constexpr double flange_51_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.8660254037844387};
-static inline void flange_51_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_51_k); }
-static inline void flange_51_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
+[[gnu::always_inline]] static inline void flange_51_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_51_k); }
+[[gnu::always_inline]] static inline void flange_51_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_51_k); }
 static inline void flange_51_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape12_normal(u, v, N, flange_51_k); }
 static inline void flange_51_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_51_k); }
 
 // patch flange_52: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_52_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
-static inline void flange_52_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_52_k); }
-static inline void flange_52_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
+[[gnu::always_inline]] static inline void flange_52_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_52_k); }
+[[gnu::always_inline]] static inline void flange_52_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_52_k); }
 static inline void flange_52_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_52_k); }
 static inline void flange_52_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_52_k); }
 
 // patch flange_53: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_53_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
-static inline void flange_53_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_53_k); }
-static inline void flange_53_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
+[[gnu::always_inline]] static inline void flange_53_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_53_k); }
+[[gnu::always_inline]] static inline void flange_53_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_53_k); }
 static inline void flange_53_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_53_k); }
 static inline void flange_53_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_53_k); }
 
 // patch flange_54: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_54_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, -0.05999999999999997, 0.10392304845413264};
-static inline void flange_54_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_54_k); }
-static inline void flange_54_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
+[[gnu::always_inline]] static inline void flange_54_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_54_k); }
+[[gnu::always_inline]] static inline void flange_54_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_54_k); }
 static inline void flange_54_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_54_k); }
 static inline void flange_54_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_54_k); }
 
 // patch flange_55: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_55_k[] = {-0.4999999999999998, 0.8660254037844387, 0.39999999999999997, 0.10392304845413264, -0.05999999999999997};
-static inline void flange_55_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_55_k); }
-static inline void flange_55_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
+[[gnu::always_inline]] static inline void flange_55_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_55_k); }
+[[gnu::always_inline]] static inline void flange_55_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_55_k); }
 static inline void flange_55_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_55_k); }
 static inline void flange_55_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_55_k); }
 
 // patch flange_56: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
-static inline void flange_56_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = std::sin(u);
-    const double t1 = 0.12 * std::cos(u) + 0.6;
+[[gnu::always_inline]] static inline void flange_56_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = detail::sin(u);
+    const double t1 = 0.12 * detail::cos(u) + 0.6;
     P[0] = -t1 - 1.4695761589768237e-17 * t0;
     P[1] = 1.2246467991473532e-16 * t1 - 0.12 * t0;
     P[2] = v + -0.2;
 }
-static inline void flange_56_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void flange_56_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     Pu[0] = 0.12 * t1 - 1.4695761589768237e-17 * t0;
     Pu[1] = -(1.4695761589768237e-17 * t1) - 0.12 * t0;
     Pu[2] = 0.0;
@@ -1641,8 +1707,8 @@ static inline void flange_56_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 1.0;
 }
 static inline void flange_56_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = -(1.4695761589768237e-17 * t1) - 0.12 * t0;
     const double t3 = 1.4695761589768237e-17 * t0 - 0.12 * t1;
     const double t4 = std::sqrt(t3 * t3 + t2 * t2);
@@ -1651,8 +1717,8 @@ static inline void flange_56_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = 0.0;
 }
 static inline void flange_56_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     Puu[0] = 0.12 * t0 + 1.4695761589768237e-17 * t1;
     Puu[1] = 0.12 * t1 - 1.4695761589768237e-17 * t0;
     Puu[2] = 0.0;
@@ -1665,13 +1731,13 @@ static inline void flange_56_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_60: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_60_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_60_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = u + 0.6;
     P[0] = -t0 - 1.2246467991473532e-16 * v;
     P[1] = 1.2246467991473532e-16 * t0 - v;
     P[2] = -0.2;
 }
-static inline void flange_60_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_60_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -1.0;
     Pu[1] = 1.2246467991473532e-16;
     Pu[2] = 0.0;
@@ -1697,19 +1763,19 @@ static inline void flange_60_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_61_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_61_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
-    const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
+    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
+    const double t3 = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_61_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_61_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1723,8 +1789,8 @@ static inline void flange_61_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_61_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1735,8 +1801,8 @@ static inline void flange_61_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void flange_61_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = 0.12 * t0;
     const double t3 = u * t1;
     const double t4 = u * t2;
@@ -1753,19 +1819,19 @@ static inline void flange_61_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_62: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_62_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_62_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    const double t2 = 0.06 * t0 + u * (0.12 * detail::sin(v));
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_62_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_62_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
@@ -1780,8 +1846,8 @@ static inline void flange_62_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_62_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
@@ -1793,9 +1859,9 @@ static inline void flange_62_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
 static inline void flange_62_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
+    const double t0 = detail::cos(v);
     const double t1 = 0.12 * t0;
-    const double t2 = 0.12 * std::sin(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     Puu[0] = 0.0;
@@ -1810,19 +1876,19 @@ static inline void flange_62_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_63: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_63_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_63_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
-    const double t3 = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    const double t3 = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_63_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_63_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1836,8 +1902,8 @@ static inline void flange_63_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_63_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -1848,8 +1914,8 @@ static inline void flange_63_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t7 / std::sqrt(t7 * t7));
 }
 static inline void flange_63_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = 0.12 * t0;
     const double t3 = u * t1;
     const double t4 = u * t2;
@@ -1866,19 +1932,19 @@ static inline void flange_63_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_64: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_64_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_64_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + -0.06 * t0;
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = -0.2;
 }
-static inline void flange_64_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_64_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = -0.06 * (1.0 - t0) + 0.06 * t0;
@@ -1893,8 +1959,8 @@ static inline void flange_64_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_64_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = -0.06 * (1.0 - t0) + 0.06 * t0;
@@ -1906,9 +1972,9 @@ static inline void flange_64_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = -(t8 / std::sqrt(t8 * t8));
 }
 static inline void flange_64_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
+    const double t0 = detail::cos(v);
     const double t1 = 0.12 * t0;
-    const double t2 = 0.12 * std::sin(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     Puu[0] = 0.0;
@@ -1923,13 +1989,13 @@ static inline void flange_64_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_65: x in [-0.06, 0.06], y in [-0.06, 0.06]
-static inline void flange_65_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_65_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = u + 0.6;
     P[0] = -t0 - 1.2246467991473532e-16 * v;
     P[1] = 1.2246467991473532e-16 * t0 - v;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_65_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_65_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -1.0;
     Pu[1] = 1.2246467991473532e-16;
     Pu[2] = 0.0;
@@ -1955,19 +2021,19 @@ static inline void flange_65_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void flange_66_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_66_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * std::sin(v));
-    const double t3 = 0.06 * t1 + u * (0.12 * std::cos(v)) + 0.6;
+    const double t2 = t1 * (-0.06 * (1.0 - t0) + 0.06 * t0) + u * (0.12 * detail::sin(v));
+    const double t3 = 0.06 * t1 + u * (0.12 * detail::cos(v)) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_66_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_66_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1981,8 +2047,8 @@ static inline void flange_66_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_66_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.06;
     const double t5 = t2 - (-0.06 * (1.0 - t0) + 0.06 * t0);
@@ -1993,8 +2059,8 @@ static inline void flange_66_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void flange_66_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = 0.12 * t0;
     const double t3 = u * t1;
     const double t4 = u * t2;
@@ -2011,19 +2077,19 @@ static inline void flange_66_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_67: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void flange_67_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_67_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = 0.06 * t0 + u * (0.12 * std::sin(v));
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
+    const double t2 = 0.06 * t0 + u * (0.12 * detail::sin(v));
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_67_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_67_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
@@ -2038,8 +2104,8 @@ static inline void flange_67_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_67_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = 0.06 * (1.0 - t0) + -0.06 * t0;
@@ -2051,9 +2117,9 @@ static inline void flange_67_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t8 / std::sqrt(t8 * t8);
 }
 static inline void flange_67_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
+    const double t0 = detail::cos(v);
     const double t1 = 0.12 * t0;
-    const double t2 = 0.12 * std::sin(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     Puu[0] = 0.0;
@@ -2068,19 +2134,19 @@ static inline void flange_67_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_68: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void flange_68_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_68_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
-    const double t3 = u * (0.12 * std::cos(v)) + -0.06 * t0 + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + t0 * (0.06 * (1.0 - t1) + -0.06 * t1);
+    const double t3 = u * (0.12 * detail::cos(v)) + -0.06 * t0 + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_68_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_68_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -2094,8 +2160,8 @@ static inline void flange_68_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_68_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + 0.06;
     const double t5 = t2 - (0.06 * (1.0 - t0) + -0.06 * t0);
@@ -2106,8 +2172,8 @@ static inline void flange_68_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t7 / std::sqrt(t7 * t7);
 }
 static inline void flange_68_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::sin(v);
-    const double t1 = 0.12 * std::cos(v);
+    const double t0 = detail::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
     const double t2 = 0.12 * t0;
     const double t3 = u * t1;
     const double t4 = u * t2;
@@ -2124,19 +2190,19 @@ static inline void flange_68_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch flange_69: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void flange_69_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void flange_69_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.12 * std::sin(v)) + -0.06 * t0;
-    const double t3 = u * (0.12 * std::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
+    const double t2 = u * (0.12 * detail::sin(v)) + -0.06 * t0;
+    const double t3 = u * (0.12 * detail::cos(v)) + t0 * (-0.06 * (1.0 - t1) + 0.06 * t1) + 0.6;
     P[0] = -t3 - 1.2246467991473532e-16 * t2;
     P[1] = 1.2246467991473532e-16 * t3 - t2;
     P[2] = 0.39999999999999997;
 }
-static inline void flange_69_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void flange_69_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = -0.06 * (1.0 - t0) + 0.06 * t0;
@@ -2151,8 +2217,8 @@ static inline void flange_69_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void flange_69_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.12 * std::cos(v);
-    const double t2 = 0.12 * std::sin(v);
+    const double t1 = 0.12 * detail::cos(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     const double t5 = -0.06 * (1.0 - t0) + 0.06 * t0;
@@ -2164,9 +2230,9 @@ static inline void flange_69_normal([[maybe_unused]] double u, [[maybe_unused]] 
     N[2] = t8 / std::sqrt(t8 * t8);
 }
 static inline void flange_69_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
+    const double t0 = detail::cos(v);
     const double t1 = 0.12 * t0;
-    const double t2 = 0.12 * std::sin(v);
+    const double t2 = 0.12 * detail::sin(v);
     const double t3 = u * t1;
     const double t4 = u * t2;
     Puu[0] = 0.0;
@@ -2182,155 +2248,155 @@ static inline void flange_69_d2([[maybe_unused]] double u, [[maybe_unused]] doub
 
 // patch flange_70: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_70_k[] = {-0.5000000000000004, -0.1039230484541326, -0.06000000000000005, -0.8660254037844384};
-static inline void flange_70_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_70_k); }
-static inline void flange_70_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
+[[gnu::always_inline]] static inline void flange_70_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_70_k); }
+[[gnu::always_inline]] static inline void flange_70_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_70_k); }
 static inline void flange_70_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_70_k); }
 static inline void flange_70_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_70_k); }
 
 // patch flange_74: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_74_k[] = {-0.5000000000000004, -0.8660254037844384, 0.8660254037844384};
-static inline void flange_74_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_74_k); }
-static inline void flange_74_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
+[[gnu::always_inline]] static inline void flange_74_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, flange_74_k); }
+[[gnu::always_inline]] static inline void flange_74_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, flange_74_k); }
 static inline void flange_74_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, flange_74_k); }
 static inline void flange_74_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, flange_74_k); }
 
 // patch flange_75: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_75_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
-static inline void flange_75_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_75_k); }
-static inline void flange_75_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
+[[gnu::always_inline]] static inline void flange_75_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_75_k); }
+[[gnu::always_inline]] static inline void flange_75_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_75_k); }
 static inline void flange_75_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_75_k); }
 static inline void flange_75_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_75_k); }
 
 // patch flange_76: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_76_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
-static inline void flange_76_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_76_k); }
-static inline void flange_76_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
+[[gnu::always_inline]] static inline void flange_76_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_76_k); }
+[[gnu::always_inline]] static inline void flange_76_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_76_k); }
 static inline void flange_76_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_76_k); }
 static inline void flange_76_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_76_k); }
 
 // patch flange_77: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_77_k[] = {-0.5000000000000004, -0.8660254037844384, -0.06000000000000005, -0.1039230484541326};
-static inline void flange_77_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_77_k); }
-static inline void flange_77_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
+[[gnu::always_inline]] static inline void flange_77_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_77_k); }
+[[gnu::always_inline]] static inline void flange_77_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_77_k); }
 static inline void flange_77_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_77_k); }
 static inline void flange_77_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_77_k); }
 
 // patch flange_78: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_78_k[] = {-0.5000000000000004, -0.8660254037844384, -0.1039230484541326, -0.06000000000000005};
-static inline void flange_78_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_78_k); }
-static inline void flange_78_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
+[[gnu::always_inline]] static inline void flange_78_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_78_k); }
+[[gnu::always_inline]] static inline void flange_78_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_78_k); }
 static inline void flange_78_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_78_k); }
 static inline void flange_78_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_78_k); }
 
 // patch flange_79: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_79_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, 0.8660254037844384};
-static inline void flange_79_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_79_k); }
-static inline void flange_79_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
+[[gnu::always_inline]] static inline void flange_79_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape12_eval(u, v, P, flange_79_k); }
+[[gnu::always_inline]] static inline void flange_79_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape12_d1(u, v, Pu, Pv, flange_79_k); }
 static inline void flange_79_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape12_normal(u, v, N, flange_79_k); }
 static inline void flange_79_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape12_d2(u, v, Puu, Puv, Pvv, flange_79_k); }
 
 // patch flange_80: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_80_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
-static inline void flange_80_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_80_k); }
-static inline void flange_80_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
+[[gnu::always_inline]] static inline void flange_80_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_80_k); }
+[[gnu::always_inline]] static inline void flange_80_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_80_k); }
 static inline void flange_80_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_80_k); }
 static inline void flange_80_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_80_k); }
 
 // patch flange_81: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_81_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
-static inline void flange_81_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_81_k); }
-static inline void flange_81_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
+[[gnu::always_inline]] static inline void flange_81_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_81_k); }
+[[gnu::always_inline]] static inline void flange_81_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_81_k); }
 static inline void flange_81_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_81_k); }
 static inline void flange_81_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_81_k); }
 
 // patch flange_82: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_82_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.06000000000000005, -0.1039230484541326};
-static inline void flange_82_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_82_k); }
-static inline void flange_82_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
+[[gnu::always_inline]] static inline void flange_82_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_82_k); }
+[[gnu::always_inline]] static inline void flange_82_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_82_k); }
 static inline void flange_82_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_82_k); }
 static inline void flange_82_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_82_k); }
 
 // patch flange_83: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_83_k[] = {-0.5000000000000004, -0.8660254037844384, 0.3999999999999999, -0.1039230484541326, -0.06000000000000005};
-static inline void flange_83_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_83_k); }
-static inline void flange_83_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
+[[gnu::always_inline]] static inline void flange_83_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_83_k); }
+[[gnu::always_inline]] static inline void flange_83_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_83_k); }
 static inline void flange_83_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_83_k); }
 static inline void flange_83_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_83_k); }
 
 // patch flange_84: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.6]
 static constexpr double flange_84_k[] = {0.5000000000000001, -0.10392304845413262, 0.06000000000000001, -0.8660254037844386};
-static inline void flange_84_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_84_k); }
-static inline void flange_84_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
+[[gnu::always_inline]] static inline void flange_84_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, flange_84_k); }
+[[gnu::always_inline]] static inline void flange_84_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, flange_84_k); }
 static inline void flange_84_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, flange_84_k); }
 static inline void flange_84_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, flange_84_k); }
 
 // patch flange_88: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_88_k[] = {-0.8660254037844386, -0.2, 0.8660254037844386, -1.0};
-static inline void flange_88_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_88_k); }
-static inline void flange_88_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
+[[gnu::always_inline]] static inline void flange_88_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, flange_88_k); }
+[[gnu::always_inline]] static inline void flange_88_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, flange_88_k); }
 static inline void flange_88_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, flange_88_k); }
 static inline void flange_88_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, flange_88_k); }
 
 // patch flange_89: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_89_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
-static inline void flange_89_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_89_k); }
-static inline void flange_89_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
+[[gnu::always_inline]] static inline void flange_89_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, flange_89_k); }
+[[gnu::always_inline]] static inline void flange_89_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, flange_89_k); }
 static inline void flange_89_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, flange_89_k); }
 static inline void flange_89_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, flange_89_k); }
 
 // patch flange_90: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_90_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
-static inline void flange_90_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_90_k); }
-static inline void flange_90_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
+[[gnu::always_inline]] static inline void flange_90_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, flange_90_k); }
+[[gnu::always_inline]] static inline void flange_90_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, flange_90_k); }
 static inline void flange_90_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, flange_90_k); }
 static inline void flange_90_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, flange_90_k); }
 
 // patch flange_91: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_91_k[] = {0.5000000000000001, -0.8660254037844386, 0.06000000000000001, -0.10392304845413262};
-static inline void flange_91_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_91_k); }
-static inline void flange_91_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
+[[gnu::always_inline]] static inline void flange_91_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, flange_91_k); }
+[[gnu::always_inline]] static inline void flange_91_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, flange_91_k); }
 static inline void flange_91_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, flange_91_k); }
 static inline void flange_91_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, flange_91_k); }
 
 // patch flange_92: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_92_k[] = {0.5000000000000001, -0.8660254037844386, -0.10392304845413262, 0.06000000000000001};
-static inline void flange_92_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_92_k); }
-static inline void flange_92_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
+[[gnu::always_inline]] static inline void flange_92_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, flange_92_k); }
+[[gnu::always_inline]] static inline void flange_92_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, flange_92_k); }
 static inline void flange_92_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, flange_92_k); }
 static inline void flange_92_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, flange_92_k); }
 
 // patch flange_93: x in [-0.06, 0.06], y in [-0.06, 0.06]
 static constexpr double flange_93_k[] = {-0.8660254037844386, 0.39999999999999997, 0.8660254037844386, 1.0};
-static inline void flange_93_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_93_k); }
-static inline void flange_93_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
+[[gnu::always_inline]] static inline void flange_93_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, flange_93_k); }
+[[gnu::always_inline]] static inline void flange_93_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, flange_93_k); }
 static inline void flange_93_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, flange_93_k); }
 static inline void flange_93_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, flange_93_k); }
 
 // patch flange_94: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double flange_94_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
-static inline void flange_94_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_94_k); }
-static inline void flange_94_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
+[[gnu::always_inline]] static inline void flange_94_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, flange_94_k); }
+[[gnu::always_inline]] static inline void flange_94_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, flange_94_k); }
 static inline void flange_94_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, flange_94_k); }
 static inline void flange_94_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, flange_94_k); }
 
 // patch flange_95: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double flange_95_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
-static inline void flange_95_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_95_k); }
-static inline void flange_95_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
+[[gnu::always_inline]] static inline void flange_95_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, flange_95_k); }
+[[gnu::always_inline]] static inline void flange_95_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, flange_95_k); }
 static inline void flange_95_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, flange_95_k); }
 static inline void flange_95_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, flange_95_k); }
 
 // patch flange_96: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double flange_96_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, 0.06000000000000001, -0.10392304845413262};
-static inline void flange_96_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_96_k); }
-static inline void flange_96_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
+[[gnu::always_inline]] static inline void flange_96_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, flange_96_k); }
+[[gnu::always_inline]] static inline void flange_96_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, flange_96_k); }
 static inline void flange_96_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, flange_96_k); }
 static inline void flange_96_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, flange_96_k); }
 
 // patch flange_97: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double flange_97_k[] = {0.5000000000000001, -0.8660254037844386, 0.39999999999999997, -0.10392304845413262, 0.06000000000000001};
-static inline void flange_97_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_97_k); }
-static inline void flange_97_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
+[[gnu::always_inline]] static inline void flange_97_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, flange_97_k); }
+[[gnu::always_inline]] static inline void flange_97_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, flange_97_k); }
 static inline void flange_97_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, flange_97_k); }
 static inline void flange_97_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, flange_97_k); }
 

@@ -8,13 +8,13 @@
 namespace shapes_gen::cubesphere {
 
 // patch orb_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     P[0] = 0.75 * (1.0 / t0);
     P[1] = 0.75 * (u / t0);
     P[2] = 0.75 * (v / t0);
 }
-static inline void orb_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = 1.0 / t0;
     const double t2 = u / t0;
@@ -53,13 +53,13 @@ static inline void orb_0_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch orb_1: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     P[0] = 0.75 * (-1.0 / t0);
     P[1] = 0.75 * (v / t0);
     P[2] = 0.75 * (u / t0);
 }
-static inline void orb_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = -1.0 / t0;
     const double t2 = v / t0;
@@ -98,13 +98,13 @@ static inline void orb_1_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch orb_2: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     P[0] = 0.75 * (v / t0);
     P[1] = 0.75 * (1.0 / t0);
     P[2] = 0.75 * (u / t0);
 }
-static inline void orb_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + (v * v + 1.0));
     const double t1 = v / t0;
     const double t2 = u / t0;
@@ -143,13 +143,13 @@ static inline void orb_2_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch orb_3: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     P[0] = 0.75 * (u / t0);
     P[1] = 0.75 * (-1.0 / t0);
     P[2] = 0.75 * (v / t0);
 }
-static inline void orb_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + 1.0 + v * v);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -188,13 +188,13 @@ static inline void orb_3_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch orb_4: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     P[0] = 0.75 * (u / t0);
     P[1] = 0.75 * (v / t0);
     P[2] = 0.75 * (1.0 / t0);
 }
-static inline void orb_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;
@@ -233,13 +233,13 @@ static inline void orb_4_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch orb_5: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void orb_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void orb_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     P[0] = 0.75 * (v / t0);
     P[1] = 0.75 * (u / t0);
     P[2] = 0.75 * (-1.0 / t0);
 }
-static inline void orb_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void orb_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = std::sqrt(u * u + v * v + 1.0);
     const double t1 = u / t0;
     const double t2 = v / t0;

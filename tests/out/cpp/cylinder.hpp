@@ -4,26 +4,92 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::cylinder {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch can_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.25]
-static inline void can_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = 0.5 * std::cos(u);
-    P[1] = 0.5 * std::sin(u);
+[[gnu::always_inline]] static inline void can_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = 0.5 * detail::cos(u);
+    P[1] = 0.5 * detail::sin(u);
     P[2] = v;
 }
-static inline void can_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -(0.5 * std::sin(u));
-    Pu[1] = 0.5 * std::cos(u);
+[[gnu::always_inline]] static inline void can_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -(0.5 * detail::sin(u));
+    Pu[1] = 0.5 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void can_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(u);
-    const double t1 = 0.5 * std::sin(u);
+    const double t0 = 0.5 * detail::cos(u);
+    const double t1 = 0.5 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
@@ -31,12 +97,12 @@ static inline void can_0_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void can_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void can_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void can_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -51,17 +117,17 @@ static inline void can_4_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void can_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
-    P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
+    P[0] = 0.25 * t1 + u * (0.5 * detail::cos(v));
+    P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void can_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void can_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
@@ -71,8 +137,8 @@ static inline void can_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v
 }
 static inline void can_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
@@ -80,16 +146,16 @@ static inline void can_5_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void can_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    P[1] = 0.25 * t0 + u * (0.5 * std::sin(v));
+    P[0] = u * (0.5 * detail::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    P[1] = 0.25 * t0 + u * (0.5 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void can_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.25 * (1.0 - t2) + -0.25 * t2);
     Pu[1] = t1 + -0.25;
@@ -99,8 +165,8 @@ static inline void can_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v
     Pv[2] = 0.0;
 }
 static inline void can_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -109,16 +175,16 @@ static inline void can_6_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void can_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + -0.25 * t0;
-    P[1] = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    P[0] = u * (0.5 * detail::cos(v)) + -0.25 * t0;
+    P[1] = u * (0.5 * detail::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[2] = 0.0;
 }
-static inline void can_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.25;
     Pu[1] = t1 - (0.25 * (1.0 - t2) + -0.25 * t2);
@@ -128,8 +194,8 @@ static inline void can_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v
     Pv[2] = 0.0;
 }
 static inline void can_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.25 * (1.0 - t2) + -0.25 * t2)) + (t0 + 0.25) * (u * t0 + -0.3183098861837907 * (1.0 - u));
     N[0] = -0.0;
@@ -138,16 +204,16 @@ static inline void can_7_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void can_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
-    P[1] = u * (0.5 * std::sin(v)) + -0.25 * t0;
+    P[0] = u * (0.5 * detail::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
+    P[1] = u * (0.5 * detail::sin(v)) + -0.25 * t0;
     P[2] = 0.0;
 }
-static inline void can_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.25 * (1.0 - t2) + 0.25 * t2);
     Pu[1] = t1 + 0.25;
@@ -157,8 +223,8 @@ static inline void can_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v
     Pv[2] = 0.0;
 }
 static inline void can_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.25 * (1.0 - t2) + 0.25 * t2)) - (t1 + 0.25) * (0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -167,12 +233,12 @@ static inline void can_8_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_9: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void can_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.25;
 }
-static inline void can_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void can_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -187,17 +253,17 @@ static inline void can_9_normal([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 
 // patch can_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void can_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.25 * t1 + u * (0.5 * std::cos(v));
-    P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
+    P[0] = 0.25 * t1 + u * (0.5 * detail::cos(v));
+    P[1] = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * detail::sin(v));
     P[2] = 1.25;
 }
-static inline void can_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void can_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     Pu[0] = t1 + -0.25;
     Pu[1] = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
     Pu[2] = 0.0;
@@ -207,8 +273,8 @@ static inline void can_10_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void can_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.25 * (1.0 - t0) + 0.25 * t0)) + (t1 + -0.25) * (u * t1 + 0.3183098861837907 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
@@ -216,16 +282,16 @@ static inline void can_10_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch can_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void can_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    P[1] = 0.25 * t0 + u * (0.5 * std::sin(v));
+    P[0] = u * (0.5 * detail::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    P[1] = 0.25 * t0 + u * (0.5 * detail::sin(v));
     P[2] = 1.25;
 }
-static inline void can_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.25 * (1.0 - t2) + -0.25 * t2);
     Pu[1] = t1 + -0.25;
@@ -235,8 +301,8 @@ static inline void can_11_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void can_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.25 * (1.0 - t2) + -0.25 * t2)) - (t1 + -0.25) * (-0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -245,16 +311,16 @@ static inline void can_11_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch can_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void can_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + -0.25 * t0;
-    P[1] = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    P[0] = u * (0.5 * detail::cos(v)) + -0.25 * t0;
+    P[1] = u * (0.5 * detail::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[2] = 1.25;
 }
-static inline void can_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.25;
     Pu[1] = t1 - (0.25 * (1.0 - t2) + -0.25 * t2);
@@ -264,8 +330,8 @@ static inline void can_12_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void can_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.25 * (1.0 - t2) + -0.25 * t2)) + (t0 + 0.25) * (u * t0 + -0.3183098861837907 * (1.0 - u));
     N[0] = 0.0;
@@ -274,16 +340,16 @@ static inline void can_12_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch can_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void can_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void can_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
-    P[1] = u * (0.5 * std::sin(v)) + -0.25 * t0;
+    P[0] = u * (0.5 * detail::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
+    P[1] = u * (0.5 * detail::sin(v)) + -0.25 * t0;
     P[2] = 1.25;
 }
-static inline void can_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void can_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.25 * (1.0 - t2) + 0.25 * t2);
     Pu[1] = t1 + 0.25;
@@ -293,8 +359,8 @@ static inline void can_13_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void can_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.25 * (1.0 - t2) + 0.25 * t2)) - (t1 + 0.25) * (0.3183098861837907 * (1.0 - u) - u * t1);
     N[0] = 0.0;

@@ -8,7 +8,7 @@
 namespace shapes_gen::extrude {
 
 // patch prism_0: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void prism_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -18,7 +18,7 @@ static inline void prism_0_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.4869624864911641 * t1 + 1.7462044143620385 * t2 + 1.729053071846657 * t3 + 0.6368962346159992 * t4;
     P[2] = v;
 }
-static inline void prism_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void prism_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -47,7 +47,7 @@ static inline void prism_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch prism_1: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void prism_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -57,7 +57,7 @@ static inline void prism_1_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6368962346159992 * t1 + 2.0923243358493377 * t2 + 2.472746942367399 * t3 + 0.787921854388865 * t4;
     P[2] = v;
 }
-static inline void prism_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void prism_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -86,7 +86,7 @@ static inline void prism_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch prism_2: t in [0.0, 1.0], z in [0.0, 0.5]
-static inline void prism_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void prism_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -96,7 +96,7 @@ static inline void prism_2_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.787921854388865 * t1 + 2.2547841839657914 * t2 + 1.6563988190461214 * t3 + 0.39362352029951486 * t4;
     P[2] = v;
 }
-static inline void prism_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void prism_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -126,7 +126,7 @@ static inline void prism_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 
 // patch prism_3: t in [0.0, 1.0], z in [0.0, 0.5]
 // shape0: the kernels of 5 patches that differ only in the constants k[0..13)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -136,7 +136,7 @@ static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4;
     P[2] = v;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -164,13 +164,13 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double prism_3_k[] = {-0.5417762968124701, -1.9708203932499369, -2.485410196624968, -0.8284700655416563, 0.39362352029951486, 0.705342302750968, 0.35267115137548416, 1.0177044392397268e-16, -1.6253288904374101, -2.4854101966249686, 1.1808705608985446, 3.0531133177191805e-16, 3.0};
-static inline void prism_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_3_k); }
-static inline void prism_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_3_k); }
+[[gnu::always_inline]] static inline void prism_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_3_k); }
+[[gnu::always_inline]] static inline void prism_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_3_k); }
 static inline void prism_3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_3_k); }
 
 // patch prism_4: t in [0.0, 1.0], z in [0.0, 0.5]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..12)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -180,7 +180,7 @@ static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4;
     P[2] = v;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -208,43 +208,43 @@ static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double prism_4_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148, -1.625328890437411, 3.0531133177191805e-16, -1.1808705608985444, 4.0};
-static inline void prism_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_4_k); }
-static inline void prism_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_4_k); }
+[[gnu::always_inline]] static inline void prism_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_4_k); }
+[[gnu::always_inline]] static inline void prism_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_4_k); }
 static inline void prism_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_4_k); }
 
 // patch prism_5: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_5_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865, -1.625328890437411, -0.7680339887498953, -1.1808705608985444, -2.363765563166595, 5.0};
-static inline void prism_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_5_k); }
-static inline void prism_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_5_k); }
+[[gnu::always_inline]] static inline void prism_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_5_k); }
+[[gnu::always_inline]] static inline void prism_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_5_k); }
 static inline void prism_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_5_k); }
 
 // patch prism_6: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_6_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993, -0.7680339887498953, 0.6208203932499365, -2.363765563166595, -1.910688703847998, 6.0};
-static inline void prism_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_6_k); }
-static inline void prism_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_6_k); }
+[[gnu::always_inline]] static inline void prism_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_6_k); }
+[[gnu::always_inline]] static inline void prism_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_6_k); }
 static inline void prism_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_6_k); }
 
 // patch prism_7: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_7_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643, 0.6208203932499365, 2.0107390870623787, -1.910688703847998, -1.4608874594734929, 7.0};
-static inline void prism_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_7_k); }
-static inline void prism_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_7_k); }
+[[gnu::always_inline]] static inline void prism_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_7_k); }
+[[gnu::always_inline]] static inline void prism_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_7_k); }
 static inline void prism_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_7_k); }
 
 // patch prism_8: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_8_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17, 2.0107390870623787, 2.0090169943749476, -1.4608874594734929, -1.1102230246251565e-16, 8.0};
-static inline void prism_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_8_k); }
-static inline void prism_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_8_k); }
+[[gnu::always_inline]] static inline void prism_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, prism_8_k); }
+[[gnu::always_inline]] static inline void prism_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, prism_8_k); }
 static inline void prism_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, prism_8_k); }
 
 // patch prism_9: t in [0.0, 1.0], z in [0.0, 0.5]
 static constexpr double prism_9_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641, 2.010739087062379, -1.1102230246251565e-16, 1.4608874594734922, 9.0};
-static inline void prism_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_9_k); }
-static inline void prism_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_9_k); }
+[[gnu::always_inline]] static inline void prism_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, prism_9_k); }
+[[gnu::always_inline]] static inline void prism_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, prism_9_k); }
 static inline void prism_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, prism_9_k); }
 
 // patch prism_10: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape2: the kernels of 8 patches that differ only in the constants k[0..12)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -254,7 +254,7 @@ static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.0;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -287,31 +287,31 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t9 / std::sqrt(t9 * t9);
 }
 static constexpr double prism_10_k[] = {0.6702463623541264, 1.8034441853748633, 1.1798373876248844, 0.20694013108331233, 0.4869624864911641, 1.7462044143620385, 1.729053071846657, 0.6368962346159992, 2.010739087062379, 0.620820393249937, 1.4608874594734922, 1.9106887038479976};
-static inline void prism_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_10_k); }
-static inline void prism_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_10_k); }
+[[gnu::always_inline]] static inline void prism_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_10_k); }
+[[gnu::always_inline]] static inline void prism_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_10_k); }
 static inline void prism_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_10_k); }
 
 // patch prism_11: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_11_k[] = {0.20694013108331233, 0.06180339887498959, -0.4326237921249262, -0.25601132958329825, 0.6368962346159992, 2.0923243358493377, 2.472746942367399, 0.787921854388865, 0.620820393249937, -0.7680339887498948, 1.9106887038479976, 2.363765563166595};
-static inline void prism_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_11_k); }
-static inline void prism_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_11_k); }
+[[gnu::always_inline]] static inline void prism_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_11_k); }
+[[gnu::always_inline]] static inline void prism_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_11_k); }
 static inline void prism_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_11_k); }
 
 // patch prism_12: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_12_k[] = {-0.25601132958329825, -1.103444185374863, -1.279837387624884, -0.5417762968124701, 0.787921854388865, 2.2547841839657914, 1.6563988190461214, 0.39362352029951486, -0.7680339887498948, -1.6253288904374101, 2.363765563166595, 1.1808705608985446};
-static inline void prism_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_12_k); }
-static inline void prism_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_12_k); }
+[[gnu::always_inline]] static inline void prism_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_12_k); }
+[[gnu::always_inline]] static inline void prism_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_12_k); }
 static inline void prism_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_12_k); }
 
 // patch prism_13: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_13_k[] = {-0.5417762968124701, -1.9708203932499369, -2.485410196624968, -0.8284700655416563, 0.39362352029951486, 0.705342302750968, 0.35267115137548416, 1.0177044392397268e-16, -1.6253288904374101, -2.4854101966249686, 1.1808705608985446, 3.0531133177191805e-16};
-static inline void prism_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_13_k); }
-static inline void prism_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_13_k); }
+[[gnu::always_inline]] static inline void prism_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_13_k); }
+[[gnu::always_inline]] static inline void prism_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_13_k); }
 static inline void prism_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_13_k); }
 
 // patch prism_14: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..11)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -321,7 +321,7 @@ static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.0;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -354,43 +354,43 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t9 / std::sqrt(t9 * t9);
 }
 static constexpr double prism_14_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148, -1.625328890437411, 3.0531133177191805e-16, -1.1808705608985444};
-static inline void prism_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, prism_14_k); }
-static inline void prism_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, prism_14_k); }
+[[gnu::always_inline]] static inline void prism_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, prism_14_k); }
+[[gnu::always_inline]] static inline void prism_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, prism_14_k); }
 static inline void prism_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, prism_14_k); }
 
 // patch prism_15: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_15_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865, -1.625328890437411, -0.7680339887498953, -1.1808705608985444, -2.363765563166595};
-static inline void prism_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_15_k); }
-static inline void prism_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_15_k); }
+[[gnu::always_inline]] static inline void prism_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_15_k); }
+[[gnu::always_inline]] static inline void prism_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_15_k); }
 static inline void prism_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_15_k); }
 
 // patch prism_16: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_16_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993, -0.7680339887498953, 0.6208203932499365, -2.363765563166595, -1.910688703847998};
-static inline void prism_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_16_k); }
-static inline void prism_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_16_k); }
+[[gnu::always_inline]] static inline void prism_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_16_k); }
+[[gnu::always_inline]] static inline void prism_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_16_k); }
 static inline void prism_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_16_k); }
 
 // patch prism_17: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_17_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643, 0.6208203932499365, 2.0107390870623787, -1.910688703847998, -1.4608874594734929};
-static inline void prism_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_17_k); }
-static inline void prism_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_17_k); }
+[[gnu::always_inline]] static inline void prism_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_17_k); }
+[[gnu::always_inline]] static inline void prism_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_17_k); }
 static inline void prism_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_17_k); }
 
 // patch prism_18: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_18_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17, 2.0107390870623787, 2.0090169943749476, -1.4608874594734929, -1.1102230246251565e-16};
-static inline void prism_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_18_k); }
-static inline void prism_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_18_k); }
+[[gnu::always_inline]] static inline void prism_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, prism_18_k); }
+[[gnu::always_inline]] static inline void prism_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, prism_18_k); }
 static inline void prism_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, prism_18_k); }
 
 // patch prism_19: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_19_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641, 2.010739087062379, -1.1102230246251565e-16, 1.4608874594734922};
-static inline void prism_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, prism_19_k); }
-static inline void prism_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, prism_19_k); }
+[[gnu::always_inline]] static inline void prism_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, prism_19_k); }
+[[gnu::always_inline]] static inline void prism_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, prism_19_k); }
 static inline void prism_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, prism_19_k); }
 
 // patch prism_20: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape4: the kernels of 8 patches that differ only in the constants k[0..12)
-static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -400,7 +400,7 @@ static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.5;
 }
-static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -433,31 +433,31 @@ static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t9 / std::sqrt(t9 * t9));
 }
 static constexpr double prism_20_k[] = {0.6702463623541264, 1.8034441853748633, 1.1798373876248844, 0.20694013108331233, 0.4869624864911641, 1.7462044143620385, 1.729053071846657, 0.6368962346159992, 2.010739087062379, 0.620820393249937, 1.4608874594734922, 1.9106887038479976};
-static inline void prism_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_20_k); }
-static inline void prism_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_20_k); }
+[[gnu::always_inline]] static inline void prism_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_20_k); }
+[[gnu::always_inline]] static inline void prism_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_20_k); }
 static inline void prism_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_20_k); }
 
 // patch prism_21: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_21_k[] = {0.20694013108331233, 0.06180339887498959, -0.4326237921249262, -0.25601132958329825, 0.6368962346159992, 2.0923243358493377, 2.472746942367399, 0.787921854388865, 0.620820393249937, -0.7680339887498948, 1.9106887038479976, 2.363765563166595};
-static inline void prism_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_21_k); }
-static inline void prism_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_21_k); }
+[[gnu::always_inline]] static inline void prism_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_21_k); }
+[[gnu::always_inline]] static inline void prism_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_21_k); }
 static inline void prism_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_21_k); }
 
 // patch prism_22: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_22_k[] = {-0.25601132958329825, -1.103444185374863, -1.279837387624884, -0.5417762968124701, 0.787921854388865, 2.2547841839657914, 1.6563988190461214, 0.39362352029951486, -0.7680339887498948, -1.6253288904374101, 2.363765563166595, 1.1808705608985446};
-static inline void prism_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_22_k); }
-static inline void prism_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_22_k); }
+[[gnu::always_inline]] static inline void prism_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_22_k); }
+[[gnu::always_inline]] static inline void prism_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_22_k); }
 static inline void prism_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_22_k); }
 
 // patch prism_23: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_23_k[] = {-0.5417762968124701, -1.9708203932499369, -2.485410196624968, -0.8284700655416563, 0.39362352029951486, 0.705342302750968, 0.35267115137548416, 1.0177044392397268e-16, -1.6253288904374101, -2.4854101966249686, 1.1808705608985446, 3.0531133177191805e-16};
-static inline void prism_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_23_k); }
-static inline void prism_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_23_k); }
+[[gnu::always_inline]] static inline void prism_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_23_k); }
+[[gnu::always_inline]] static inline void prism_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_23_k); }
 static inline void prism_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_23_k); }
 
 // patch prism_24: t in [0.0, 1.0], s in [0.0, 1.0]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..11)
-static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -467,7 +467,7 @@ static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * (k[4] * t1 + k[5] * t2 + k[6] * t3 + k[7] * t4);
     P[2] = 0.5;
 }
-static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -500,42 +500,42 @@ static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t9 / std::sqrt(t9 * t9));
 }
 static constexpr double prism_24_k[] = {-0.8284700655416563, -2.4854101966249686, -1.9708203932499373, -0.5417762968124703, 1.0177044392397268e-16, -0.3526711513754836, -0.7053423027509675, -0.3936235202995148, -1.625328890437411, 3.0531133177191805e-16, -1.1808705608985444};
-static inline void prism_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, prism_24_k); }
-static inline void prism_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, prism_24_k); }
+[[gnu::always_inline]] static inline void prism_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, prism_24_k); }
+[[gnu::always_inline]] static inline void prism_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, prism_24_k); }
 static inline void prism_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, prism_24_k); }
 
 // patch prism_25: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_25_k[] = {-0.5417762968124703, -1.2798373876248847, -1.1034441853748636, -0.2560113295832984, -0.3936235202995148, -1.656398819046121, -2.254784183965791, -0.787921854388865, -1.625328890437411, -0.7680339887498953, -1.1808705608985444, -2.363765563166595};
-static inline void prism_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_25_k); }
-static inline void prism_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_25_k); }
+[[gnu::always_inline]] static inline void prism_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_25_k); }
+[[gnu::always_inline]] static inline void prism_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_25_k); }
 static inline void prism_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_25_k); }
 
 // patch prism_26: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_26_k[] = {-0.2560113295832984, -0.43262379212492674, 0.06180339887498909, 0.2069401310833122, -0.787921854388865, -2.472746942367399, -2.0923243358493377, -0.6368962346159993, -0.7680339887498953, 0.6208203932499365, -2.363765563166595, -1.910688703847998};
-static inline void prism_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_26_k); }
-static inline void prism_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_26_k); }
+[[gnu::always_inline]] static inline void prism_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_26_k); }
+[[gnu::always_inline]] static inline void prism_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_26_k); }
 static inline void prism_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_26_k); }
 
 // patch prism_27: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_27_k[] = {0.2069401310833122, 1.179837387624884, 1.8034441853748633, 0.6702463623541263, -0.6368962346159993, -1.729053071846658, -1.746204414362039, -0.4869624864911643, 0.6208203932499365, 2.0107390870623787, -1.910688703847998, -1.4608874594734929};
-static inline void prism_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_27_k); }
-static inline void prism_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_27_k); }
+[[gnu::always_inline]] static inline void prism_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_27_k); }
+[[gnu::always_inline]] static inline void prism_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_27_k); }
 static inline void prism_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_27_k); }
 
 // patch prism_28: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_28_k[] = {0.6702463623541263, 2.2180339887498945, 2.009016994374947, 0.6696723314583158, -0.4869624864911643, -1.1755705045849467, -0.5877852522924734, -3.700743415417188e-17, 2.0107390870623787, 2.0090169943749476, -1.4608874594734929, -1.1102230246251565e-16};
-static inline void prism_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_28_k); }
-static inline void prism_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_28_k); }
+[[gnu::always_inline]] static inline void prism_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, prism_28_k); }
+[[gnu::always_inline]] static inline void prism_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, prism_28_k); }
 static inline void prism_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, prism_28_k); }
 
 // patch prism_29: t in [0.0, 1.0], s in [0.0, 1.0]
 static constexpr double prism_29_k[] = {0.6696723314583158, 2.0090169943749476, 2.218033988749895, 0.6702463623541264, -3.700743415417188e-17, 0.5877852522924731, 1.1755705045849463, 0.4869624864911641, 2.010739087062379, -1.1102230246251565e-16, 1.4608874594734922};
-static inline void prism_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, prism_29_k); }
-static inline void prism_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, prism_29_k); }
+[[gnu::always_inline]] static inline void prism_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, prism_29_k); }
+[[gnu::always_inline]] static inline void prism_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, prism_29_k); }
 static inline void prism_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, prism_29_k); }
 
 // patch wedge_0: t in [0.0, 1.0], z in [0.0, 0.3]
-static inline void wedge_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -543,7 +543,7 @@ static inline void wedge_0_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = u * u * u + (1.6500000000000001 * t1 + 3.0 * t2);
     P[2] = v;
 }
-static inline void wedge_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -572,12 +572,12 @@ static inline void wedge_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch wedge_1: t in [0.0, 1.0], z in [0.0, 0.3]
-static inline void wedge_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 3.0;
     P[1] = 1.0 - u;
     P[2] = v;
 }
-static inline void wedge_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = -1.0;
     Pu[2] = 0.0;
@@ -592,7 +592,7 @@ static inline void wedge_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch wedge_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -601,7 +601,7 @@ static inline void wedge_2_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t3 + v * (u * u * u + (1.6500000000000001 * t1 + 3.0 * t2));
     P[2] = 0.0;
 }
-static inline void wedge_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -631,13 +631,13 @@ static inline void wedge_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch wedge_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * (1.0 - v);
     P[0] = t0 + u * v + 3.0;
     P[1] = t0 + v * (1.0 - u);
     P[2] = 0.0;
 }
-static inline void wedge_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = v;
     Pu[1] = -v;
     Pu[2] = 0.0;
@@ -653,7 +653,7 @@ static inline void wedge_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch wedge_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -662,7 +662,7 @@ static inline void wedge_4_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t3 + v * (u * u * u + (1.6500000000000001 * t1 + 3.0 * t2));
     P[2] = 0.3;
 }
-static inline void wedge_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -692,13 +692,13 @@ static inline void wedge_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch wedge_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void wedge_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void wedge_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.6 * (1.0 - v);
     P[0] = t0 + u * v + 3.0;
     P[1] = t0 + v * (1.0 - u);
     P[2] = 0.3;
 }
-static inline void wedge_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void wedge_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = v;
     Pu[1] = -v;
     Pu[2] = 0.0;

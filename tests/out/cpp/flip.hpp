@@ -4,27 +4,93 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::flip {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch whole_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void whole_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
     const double t3 = u * u * u;
     const double t4 = 0.5 * t1 + t2 + 0.4166666666666667 * t3;
-    P[0] = t4 * std::cos(v);
-    P[1] = t4 * std::sin(v);
+    P[0] = t4 * detail::cos(v);
+    P[1] = t4 * detail::sin(v);
     P[2] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.5 * t2 + -0.3333333333333333 * t3;
 }
-static inline void whole_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void whole_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
     const double t3 = 0.5 * (u * t1) + t0 * t2 + 0.4166666666666667 * (u * u * u);
-    const double t4 = std::cos(v);
-    const double t5 = std::sin(v);
+    const double t4 = detail::cos(v);
+    const double t5 = detail::sin(v);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
     const double t8 = 0.5 * t6 + t7 + 1.25 * t2;
@@ -40,9 +106,9 @@ static inline void whole_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t1 = t0 * t0;
     const double t2 = u * u;
     const double t3 = 0.5 * (u * t1) + t0 * t2 + 0.4166666666666667 * (u * u * u);
-    const double t4 = std::cos(v);
+    const double t4 = detail::cos(v);
     const double t5 = t3 * t4;
-    const double t6 = std::sin(v);
+    const double t6 = detail::sin(v);
     const double t7 = t3 * t6;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
@@ -60,23 +126,23 @@ static inline void whole_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch whole_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void whole_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = u * u * u;
     const double t5 = 0.4166666666666667 * t4 + (0.4166666666666667 * t1 + 1.5 * t2 + 1.5 * t3);
-    P[0] = std::cos(v) * t5;
-    P[1] = std::sin(v) * t5;
+    P[0] = detail::cos(v) * t5;
+    P[1] = detail::sin(v) * t5;
     P[2] = -0.3333333333333333 * t1 + -0.5 * t2 + 0.5 * t3 + 0.3333333333333333 * t4;
 }
-static inline void whole_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void whole_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
@@ -92,8 +158,8 @@ static inline void whole_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t3 * t5;
     const double t7 = t4 * t5;
@@ -113,22 +179,22 @@ static inline void whole_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch whole_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void whole_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void whole_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = 0.5 * t3 + (t2 + 0.4166666666666667 * t1);
-    P[0] = std::cos(v) * t4;
-    P[1] = std::sin(v) * t4;
+    P[0] = detail::cos(v) * t4;
+    P[1] = detail::sin(v) * t4;
     P[2] = 1.5 * t3 + (1.5 * t2 + 0.3333333333333333 * t1) + 0.5 * (u * u * u);
 }
-static inline void whole_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void whole_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
@@ -144,8 +210,8 @@ static inline void whole_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t3 * t5;
     const double t7 = t4 * t5;
@@ -165,23 +231,23 @@ static inline void whole_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch per_patch_0: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void per_patch_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
     const double t3 = u * u * u;
     const double t4 = 0.5 * t1 + t2 + 0.4166666666666667 * t3;
-    P[0] = t4 * std::cos(v) + 2.0;
-    P[1] = t4 * std::sin(v);
+    P[0] = t4 * detail::cos(v) + 2.0;
+    P[1] = t4 * detail::sin(v);
     P[2] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.5 * t2 + -0.3333333333333333 * t3;
 }
-static inline void per_patch_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void per_patch_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
     const double t3 = 0.5 * (u * t1) + t0 * t2 + 0.4166666666666667 * (u * u * u);
-    const double t4 = std::cos(v);
-    const double t5 = std::sin(v);
+    const double t4 = detail::cos(v);
+    const double t5 = detail::sin(v);
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
     const double t8 = 0.5 * t6 + t7 + 1.25 * t2;
@@ -197,9 +263,9 @@ static inline void per_patch_0_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t1 = t0 * t0;
     const double t2 = u * u;
     const double t3 = 0.5 * (u * t1) + t0 * t2 + 0.4166666666666667 * (u * u * u);
-    const double t4 = std::cos(v);
+    const double t4 = detail::cos(v);
     const double t5 = t3 * t4;
-    const double t6 = std::sin(v);
+    const double t6 = detail::sin(v);
     const double t7 = t3 * t6;
     const double t8 = t1 - u * (2.0 * t0);
     const double t9 = t0 * (2.0 * u) - t2;
@@ -217,23 +283,23 @@ static inline void per_patch_0_normal([[maybe_unused]] double u, [[maybe_unused]
 }
 
 // patch per_patch_1: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void per_patch_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = u * u * u;
     const double t5 = 0.4166666666666667 * t4 + (0.4166666666666667 * t1 + 1.5 * t2 + 1.5 * t3);
-    P[0] = std::cos(v) * t5 + 2.0;
-    P[1] = std::sin(v) * t5;
+    P[0] = detail::cos(v) * t5 + 2.0;
+    P[1] = detail::sin(v) * t5;
     P[2] = -0.3333333333333333 * t1 + -0.5 * t2 + 0.5 * t3 + 0.3333333333333333 * t4;
 }
-static inline void per_patch_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void per_patch_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
@@ -249,8 +315,8 @@ static inline void per_patch_1_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.4166666666666667 * (u * u * u) + (0.4166666666666667 * (t0 * t0 * t0) + 1.5 * (u * t1) + 1.5 * (t0 * t2));
     const double t6 = t3 * t5;
     const double t7 = t4 * t5;
@@ -270,22 +336,22 @@ static inline void per_patch_1_normal([[maybe_unused]] double u, [[maybe_unused]
 }
 
 // patch per_patch_2: t in [0.0, 1.0], a in [0.0, 6.283185307179586] periodic
-static inline void per_patch_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void per_patch_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
     const double t3 = t0 * (u * u);
     const double t4 = 0.5 * t3 + (t2 + 0.4166666666666667 * t1);
-    P[0] = std::cos(v) * t4 + 2.0;
-    P[1] = std::sin(v) * t4;
+    P[0] = detail::cos(v) * t4 + 2.0;
+    P[1] = detail::sin(v) * t4;
     P[2] = 1.5 * t3 + (1.5 * t2 + 0.3333333333333333 * t1) + 0.5 * (u * u * u);
 }
-static inline void per_patch_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void per_patch_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t1 - u * (2.0 * t0);
     const double t7 = t0 * (2.0 * u) - t2;
@@ -301,8 +367,8 @@ static inline void per_patch_2_normal([[maybe_unused]] double u, [[maybe_unused]
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
-    const double t3 = std::cos(v);
-    const double t4 = std::sin(v);
+    const double t3 = detail::cos(v);
+    const double t4 = detail::sin(v);
     const double t5 = 0.5 * (t0 * t2) + (u * t1 + 0.4166666666666667 * (t0 * t0 * t0));
     const double t6 = t3 * t5;
     const double t7 = t4 * t5;

@@ -4,34 +4,100 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::import_user {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch pegs_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void pegs_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = 0.2 * std::cos(u);
-    P[1] = 0.2 * std::sin(u);
+[[gnu::always_inline]] static inline void pegs_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = 0.2 * detail::cos(u);
+    P[1] = 0.2 * detail::sin(u);
     P[2] = v;
 }
-static inline void pegs_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -(0.2 * std::sin(u));
-    Pu[1] = 0.2 * std::cos(u);
+[[gnu::always_inline]] static inline void pegs_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -(0.2 * detail::sin(u));
+    Pu[1] = 0.2 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void pegs_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(u);
-    const double t1 = 0.2 * std::sin(u);
+    const double t0 = 0.2 * detail::cos(u);
+    const double t1 = 0.2 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void pegs_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    Puu[0] = -(0.2 * std::cos(u));
-    Puu[1] = -(0.2 * std::sin(u));
+    Puu[0] = -(0.2 * detail::cos(u));
+    Puu[1] = -(0.2 * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -42,12 +108,12 @@ static inline void pegs_0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_4: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void pegs_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void pegs_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -73,17 +139,17 @@ static inline void pegs_4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
-    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
+    P[0] = 0.1 * t1 + u * (0.2 * detail::cos(v));
+    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
@@ -93,16 +159,16 @@ static inline void pegs_5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void pegs_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void pegs_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -115,16 +181,16 @@ static inline void pegs_5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
-    P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[1] = 0.1 * t0 + u * (0.2 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void pegs_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
     Pu[1] = t1 + -0.1;
@@ -134,8 +200,8 @@ static inline void pegs_6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void pegs_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -143,8 +209,8 @@ static inline void pegs_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void pegs_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -157,16 +223,16 @@ static inline void pegs_6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0;
-    P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[0] = u * (0.2 * detail::cos(v)) + -0.1 * t0;
+    P[1] = u * (0.2 * detail::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 0.0;
 }
-static inline void pegs_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.1;
     Pu[1] = t1 - (0.1 * (1.0 - t2) + -0.1 * t2);
@@ -176,8 +242,8 @@ static inline void pegs_7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void pegs_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.1 * (1.0 - t2) + -0.1 * t2)) + (t0 + 0.1) * (u * t0 + -0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
@@ -185,8 +251,8 @@ static inline void pegs_7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void pegs_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -199,16 +265,16 @@ static inline void pegs_7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
-    P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
+    P[1] = u * (0.2 * detail::sin(v)) + -0.1 * t0;
     P[2] = 0.0;
 }
-static inline void pegs_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.1 * (1.0 - t2) + 0.1 * t2);
     Pu[1] = t1 + 0.1;
@@ -218,8 +284,8 @@ static inline void pegs_8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void pegs_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.1 * (1.0 - t2) + 0.1 * t2)) - (t1 + 0.1) * (0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -227,8 +293,8 @@ static inline void pegs_8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void pegs_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -241,12 +307,12 @@ static inline void pegs_8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_9: x in [-0.1, 0.1], y in [-0.1, 0.1]
-static inline void pegs_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void pegs_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void pegs_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -272,17 +338,17 @@ static inline void pegs_9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void pegs_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.1 * t1 + u * (0.2 * std::cos(v));
-    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
+    P[0] = 0.1 * t1 + u * (0.2 * detail::cos(v));
+    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
@@ -292,16 +358,16 @@ static inline void pegs_10_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void pegs_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void pegs_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -314,16 +380,16 @@ static inline void pegs_10_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch pegs_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void pegs_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
-    P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[1] = 0.1 * t0 + u * (0.2 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void pegs_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
     Pu[1] = t1 + -0.1;
@@ -333,8 +399,8 @@ static inline void pegs_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void pegs_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -342,8 +408,8 @@ static inline void pegs_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void pegs_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -356,16 +422,16 @@ static inline void pegs_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch pegs_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void pegs_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0;
-    P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[0] = u * (0.2 * detail::cos(v)) + -0.1 * t0;
+    P[1] = u * (0.2 * detail::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 1.0;
 }
-static inline void pegs_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.1;
     Pu[1] = t1 - (0.1 * (1.0 - t2) + -0.1 * t2);
@@ -375,8 +441,8 @@ static inline void pegs_12_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void pegs_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.1 * (1.0 - t2) + -0.1 * t2)) + (t0 + 0.1) * (u * t0 + -0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
@@ -384,8 +450,8 @@ static inline void pegs_12_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void pegs_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -398,16 +464,16 @@ static inline void pegs_12_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch pegs_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void pegs_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void pegs_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
-    P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1);
+    P[1] = u * (0.2 * detail::sin(v)) + -0.1 * t0;
     P[2] = 1.0;
 }
-static inline void pegs_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void pegs_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.1 * (1.0 - t2) + 0.1 * t2);
     Pu[1] = t1 + 0.1;
@@ -417,8 +483,8 @@ static inline void pegs_13_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void pegs_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.1 * (1.0 - t2) + 0.1 * t2)) - (t1 + 0.1) * (0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -426,8 +492,8 @@ static inline void pegs_13_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void pegs_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -440,17 +506,17 @@ static inline void pegs_13_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch pegs_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void pegs_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.24 * std::sin(u);
-    P[0] = std::cos(v) * t0;
-    P[1] = std::sin(v) * t0;
-    P[2] = 0.24 * std::cos(u) + 1.0;
+[[gnu::always_inline]] static inline void pegs_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 0.24 * detail::sin(u);
+    P[0] = detail::cos(v) * t0;
+    P[1] = detail::sin(v) * t0;
+    P[2] = 0.24 * detail::cos(u) + 1.0;
 }
-static inline void pegs_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
-    const double t3 = 0.24 * std::cos(u);
+[[gnu::always_inline]] static inline void pegs_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
+    const double t3 = 0.24 * detail::cos(u);
     Pu[0] = t0 * t3;
     Pu[1] = t1 * t3;
     Pu[2] = -t2;
@@ -459,12 +525,12 @@ static inline void pegs_14_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void pegs_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
     const double t3 = t0 * t2;
     const double t4 = t1 * t2;
-    const double t5 = 0.24 * std::cos(u);
+    const double t5 = 0.24 * detail::cos(u);
     const double t6 = t2 * t3;
     const double t7 = t2 * t4;
     const double t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
@@ -474,10 +540,10 @@ static inline void pegs_14_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t8 / t9;
 }
 static inline void pegs_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
-    const double t3 = 0.24 * std::cos(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
+    const double t3 = 0.24 * detail::cos(u);
     const double t4 = -(t1 * t2);
     const double t5 = -(t0 * t2);
     Puu[0] = t5;
@@ -493,30 +559,30 @@ static inline void pegs_14_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch pegs_15: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    P[0] = 0.2 * std::cos(u) + k[0];
-    P[1] = 0.2 * std::sin(u);
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+    P[0] = 0.2 * detail::cos(u) + k[0];
+    P[1] = 0.2 * detail::sin(u);
     P[2] = v;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    Pu[0] = -(0.2 * std::sin(u));
-    Pu[1] = 0.2 * std::cos(u);
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    Pu[0] = -(0.2 * detail::sin(u));
+    Pu[1] = 0.2 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(u);
-    const double t1 = 0.2 * std::sin(u);
+    const double t0 = 0.2 * detail::cos(u);
+    const double t1 = 0.2 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    Puu[0] = -(0.2 * std::cos(u));
-    Puu[1] = -(0.2 * std::sin(u));
+    Puu[0] = -(0.2 * detail::cos(u));
+    Puu[1] = -(0.2 * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -526,19 +592,19 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_15_k[] = {0.65};
-static inline void pegs_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_15_k); }
-static inline void pegs_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
+[[gnu::always_inline]] static inline void pegs_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_15_k); }
+[[gnu::always_inline]] static inline void pegs_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_15_k); }
 static inline void pegs_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pegs_15_k); }
 static inline void pegs_15_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_15_k); }
 
 // patch pegs_19: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -563,24 +629,24 @@ static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_19_k[] = {0.65};
-static inline void pegs_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_19_k); }
-static inline void pegs_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
+[[gnu::always_inline]] static inline void pegs_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_19_k); }
+[[gnu::always_inline]] static inline void pegs_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_19_k); }
 static inline void pegs_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, pegs_19_k); }
 static inline void pegs_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_19_k); }
 
 // patch pegs_20: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
-    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
+    P[0] = 0.1 * t1 + u * (0.2 * detail::cos(v)) + k[0];
+    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
@@ -590,16 +656,16 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -611,23 +677,23 @@ static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_20_k[] = {0.65};
-static inline void pegs_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_20_k); }
-static inline void pegs_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
+[[gnu::always_inline]] static inline void pegs_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_20_k); }
+[[gnu::always_inline]] static inline void pegs_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_20_k); }
 static inline void pegs_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, pegs_20_k); }
 static inline void pegs_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_20_k); }
 
 // patch pegs_21: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
-    P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
+    P[1] = 0.1 * t0 + u * (0.2 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
     Pu[1] = t1 + -0.1;
@@ -637,8 +703,8 @@ static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -646,8 +712,8 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -659,23 +725,23 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_21_k[] = {0.65};
-static inline void pegs_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_21_k); }
-static inline void pegs_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
+[[gnu::always_inline]] static inline void pegs_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_21_k); }
+[[gnu::always_inline]] static inline void pegs_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_21_k); }
 static inline void pegs_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, pegs_21_k); }
 static inline void pegs_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_21_k); }
 
 // patch pegs_22: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0 + k[0];
-    P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[0] = u * (0.2 * detail::cos(v)) + -0.1 * t0 + k[0];
+    P[1] = u * (0.2 * detail::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 0.0;
 }
-static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.1;
     Pu[1] = t1 - (0.1 * (1.0 - t2) + -0.1 * t2);
@@ -685,8 +751,8 @@ static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.1 * (1.0 - t2) + -0.1 * t2)) + (t0 + 0.1) * (u * t0 + -0.12732395447351627 * (1.0 - u));
     N[0] = -0.0;
@@ -694,8 +760,8 @@ static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -707,23 +773,23 @@ static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_22_k[] = {0.65};
-static inline void pegs_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_22_k); }
-static inline void pegs_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
+[[gnu::always_inline]] static inline void pegs_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_22_k); }
+[[gnu::always_inline]] static inline void pegs_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_22_k); }
 static inline void pegs_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, pegs_22_k); }
 static inline void pegs_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_22_k); }
 
 // patch pegs_23: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
-    P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
+    P[1] = u * (0.2 * detail::sin(v)) + -0.1 * t0;
     P[2] = 0.0;
 }
-static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.1 * (1.0 - t2) + 0.1 * t2);
     Pu[1] = t1 + 0.1;
@@ -733,8 +799,8 @@ static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.1 * (1.0 - t2) + 0.1 * t2)) - (t1 + 0.1) * (0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -742,8 +808,8 @@ static inline void shape5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -755,19 +821,19 @@ static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_23_k[] = {0.65};
-static inline void pegs_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_23_k); }
-static inline void pegs_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
+[[gnu::always_inline]] static inline void pegs_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_23_k); }
+[[gnu::always_inline]] static inline void pegs_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_23_k); }
 static inline void pegs_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, pegs_23_k); }
 static inline void pegs_23_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_23_k); }
 
 // patch pegs_24: x in [-0.1, 0.1], y in [-0.1, 0.1]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -792,24 +858,24 @@ static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_24_k[] = {0.65};
-static inline void pegs_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_24_k); }
-static inline void pegs_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
+[[gnu::always_inline]] static inline void pegs_24_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_24_k); }
+[[gnu::always_inline]] static inline void pegs_24_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_24_k); }
 static inline void pegs_24_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, pegs_24_k); }
 static inline void pegs_24_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_24_k); }
 
 // patch pegs_25: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.1 * t1 + u * (0.2 * std::cos(v)) + k[0];
-    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * std::sin(v));
+    P[0] = 0.1 * t1 + u * (0.2 * detail::cos(v)) + k[0];
+    P[1] = (-0.1 * (1.0 - t0) + 0.1 * t0) * t1 + u * (0.2 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     Pu[0] = t1 + -0.1;
     Pu[1] = t2 - (-0.1 * (1.0 - t0) + 0.1 * t0);
     Pu[2] = 0.0;
@@ -819,16 +885,16 @@ static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.2 * std::cos(v);
-    const double t2 = 0.2 * std::sin(v);
+    const double t1 = 0.2 * detail::cos(v);
+    const double t2 = 0.2 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.1 * (1.0 - t0) + 0.1 * t0)) + (t1 + -0.1) * (u * t1 + 0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -840,23 +906,23 @@ static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_25_k[] = {0.65};
-static inline void pegs_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_25_k); }
-static inline void pegs_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
+[[gnu::always_inline]] static inline void pegs_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_25_k); }
+[[gnu::always_inline]] static inline void pegs_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_25_k); }
 static inline void pegs_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, pegs_25_k); }
 static inline void pegs_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_25_k); }
 
 // patch pegs_26: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
-    P[1] = 0.1 * t0 + u * (0.2 * std::sin(v));
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1) + k[0];
+    P[1] = 0.1 * t0 + u * (0.2 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.1 * (1.0 - t2) + -0.1 * t2);
     Pu[1] = t1 + -0.1;
@@ -866,8 +932,8 @@ static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.1 * (1.0 - t2) + -0.1 * t2)) - (t1 + -0.1) * (-0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -875,8 +941,8 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -888,23 +954,23 @@ static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_26_k[] = {0.65};
-static inline void pegs_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_26_k); }
-static inline void pegs_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
+[[gnu::always_inline]] static inline void pegs_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_26_k); }
+[[gnu::always_inline]] static inline void pegs_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_26_k); }
 static inline void pegs_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, pegs_26_k); }
 static inline void pegs_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_26_k); }
 
 // patch pegs_27: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape9: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + -0.1 * t0 + k[0];
-    P[1] = u * (0.2 * std::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
+    P[0] = u * (0.2 * detail::cos(v)) + -0.1 * t0 + k[0];
+    P[1] = u * (0.2 * detail::sin(v)) + t0 * (0.1 * (1.0 - t1) + -0.1 * t1);
     P[2] = 1.0;
 }
-static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.1;
     Pu[1] = t1 - (0.1 * (1.0 - t2) + -0.1 * t2);
@@ -914,8 +980,8 @@ static inline void shape9_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.1 * (1.0 - t2) + -0.1 * t2)) + (t0 + 0.1) * (u * t0 + -0.12732395447351627 * (1.0 - u));
     N[0] = 0.0;
@@ -923,8 +989,8 @@ static inline void shape9_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -936,23 +1002,23 @@ static inline void shape9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_27_k[] = {0.65};
-static inline void pegs_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_27_k); }
-static inline void pegs_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
+[[gnu::always_inline]] static inline void pegs_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_27_k); }
+[[gnu::always_inline]] static inline void pegs_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_27_k); }
 static inline void pegs_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, pegs_27_k); }
 static inline void pegs_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_27_k); }
 
 // patch pegs_28: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape10: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.2 * std::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
-    P[1] = u * (0.2 * std::sin(v)) + -0.1 * t0;
+    P[0] = u * (0.2 * detail::cos(v)) + t0 * (-0.1 * (1.0 - t1) + 0.1 * t1) + k[0];
+    P[1] = u * (0.2 * detail::sin(v)) + -0.1 * t0;
     P[2] = 1.0;
 }
-static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+[[gnu::always_inline]] static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.1 * (1.0 - t2) + 0.1 * t2);
     Pu[1] = t1 + 0.1;
@@ -962,8 +1028,8 @@ static inline void shape10_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.1 * (1.0 - t2) + 0.1 * t2)) - (t1 + 0.1) * (0.12732395447351627 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -971,8 +1037,8 @@ static inline void shape10_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::cos(v);
-    const double t1 = 0.2 * std::sin(v);
+    const double t0 = 0.2 * detail::cos(v);
+    const double t1 = 0.2 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -984,24 +1050,24 @@ static inline void shape10_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_28_k[] = {0.65};
-static inline void pegs_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_28_k); }
-static inline void pegs_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
+[[gnu::always_inline]] static inline void pegs_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_28_k); }
+[[gnu::always_inline]] static inline void pegs_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_28_k); }
 static inline void pegs_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, pegs_28_k); }
 static inline void pegs_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_28_k); }
 
 // patch pegs_29: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape11: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.24 * std::sin(u);
-    P[0] = std::cos(v) * t0 + k[0];
-    P[1] = std::sin(v) * t0;
-    P[2] = 0.24 * std::cos(u) + 1.0;
+[[gnu::always_inline]] static inline void shape11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.24 * detail::sin(u);
+    P[0] = detail::cos(v) * t0 + k[0];
+    P[1] = detail::sin(v) * t0;
+    P[2] = 0.24 * detail::cos(u) + 1.0;
 }
-static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
-    const double t3 = 0.24 * std::cos(u);
+[[gnu::always_inline]] static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
+    const double t3 = 0.24 * detail::cos(u);
     Pu[0] = t0 * t3;
     Pu[1] = t1 * t3;
     Pu[2] = -t2;
@@ -1010,12 +1076,12 @@ static inline void shape11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void shape11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
     const double t3 = t0 * t2;
     const double t4 = t1 * t2;
-    const double t5 = 0.24 * std::cos(u);
+    const double t5 = 0.24 * detail::cos(u);
     const double t6 = t2 * t3;
     const double t7 = t2 * t4;
     const double t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
@@ -1025,10 +1091,10 @@ static inline void shape11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t8 / t9;
 }
 static inline void shape11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.24 * std::sin(u);
-    const double t3 = 0.24 * std::cos(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.24 * detail::sin(u);
+    const double t3 = 0.24 * detail::cos(u);
     const double t4 = -(t1 * t2);
     const double t5 = -(t0 * t2);
     Puu[0] = t5;
@@ -1042,92 +1108,92 @@ static inline void shape11_d2([[maybe_unused]] double u, [[maybe_unused]] double
     Pvv[2] = 0.0;
 }
 static constexpr double pegs_29_k[] = {0.65};
-static inline void pegs_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_29_k); }
-static inline void pegs_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
+[[gnu::always_inline]] static inline void pegs_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_29_k); }
+[[gnu::always_inline]] static inline void pegs_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_29_k); }
 static inline void pegs_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, pegs_29_k); }
 static inline void pegs_29_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_29_k); }
 
 // patch pegs_30: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
 static constexpr double pegs_30_k[] = {1.3};
-static inline void pegs_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_30_k); }
-static inline void pegs_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
+[[gnu::always_inline]] static inline void pegs_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pegs_30_k); }
+[[gnu::always_inline]] static inline void pegs_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pegs_30_k); }
 static inline void pegs_30_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pegs_30_k); }
 static inline void pegs_30_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pegs_30_k); }
 
 // patch pegs_34: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_34_k[] = {1.3};
-static inline void pegs_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_34_k); }
-static inline void pegs_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
+[[gnu::always_inline]] static inline void pegs_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, pegs_34_k); }
+[[gnu::always_inline]] static inline void pegs_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, pegs_34_k); }
 static inline void pegs_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, pegs_34_k); }
 static inline void pegs_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, pegs_34_k); }
 
 // patch pegs_35: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_35_k[] = {1.3};
-static inline void pegs_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_35_k); }
-static inline void pegs_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
+[[gnu::always_inline]] static inline void pegs_35_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, pegs_35_k); }
+[[gnu::always_inline]] static inline void pegs_35_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, pegs_35_k); }
 static inline void pegs_35_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, pegs_35_k); }
 static inline void pegs_35_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, pegs_35_k); }
 
 // patch pegs_36: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_36_k[] = {1.3};
-static inline void pegs_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_36_k); }
-static inline void pegs_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
+[[gnu::always_inline]] static inline void pegs_36_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, pegs_36_k); }
+[[gnu::always_inline]] static inline void pegs_36_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, pegs_36_k); }
 static inline void pegs_36_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, pegs_36_k); }
 static inline void pegs_36_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, pegs_36_k); }
 
 // patch pegs_37: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_37_k[] = {1.3};
-static inline void pegs_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_37_k); }
-static inline void pegs_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
+[[gnu::always_inline]] static inline void pegs_37_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, pegs_37_k); }
+[[gnu::always_inline]] static inline void pegs_37_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, pegs_37_k); }
 static inline void pegs_37_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, pegs_37_k); }
 static inline void pegs_37_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, pegs_37_k); }
 
 // patch pegs_38: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_38_k[] = {1.3};
-static inline void pegs_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_38_k); }
-static inline void pegs_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
+[[gnu::always_inline]] static inline void pegs_38_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, pegs_38_k); }
+[[gnu::always_inline]] static inline void pegs_38_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, pegs_38_k); }
 static inline void pegs_38_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, pegs_38_k); }
 static inline void pegs_38_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, pegs_38_k); }
 
 // patch pegs_39: x in [-0.1, 0.1], y in [-0.1, 0.1]
 static constexpr double pegs_39_k[] = {1.3};
-static inline void pegs_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_39_k); }
-static inline void pegs_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
+[[gnu::always_inline]] static inline void pegs_39_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, pegs_39_k); }
+[[gnu::always_inline]] static inline void pegs_39_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, pegs_39_k); }
 static inline void pegs_39_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, pegs_39_k); }
 static inline void pegs_39_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, pegs_39_k); }
 
 // patch pegs_40: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static constexpr double pegs_40_k[] = {1.3};
-static inline void pegs_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_40_k); }
-static inline void pegs_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
+[[gnu::always_inline]] static inline void pegs_40_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, pegs_40_k); }
+[[gnu::always_inline]] static inline void pegs_40_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, pegs_40_k); }
 static inline void pegs_40_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, pegs_40_k); }
 static inline void pegs_40_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, pegs_40_k); }
 
 // patch pegs_41: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double pegs_41_k[] = {1.3};
-static inline void pegs_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_41_k); }
-static inline void pegs_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
+[[gnu::always_inline]] static inline void pegs_41_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, pegs_41_k); }
+[[gnu::always_inline]] static inline void pegs_41_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, pegs_41_k); }
 static inline void pegs_41_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, pegs_41_k); }
 static inline void pegs_41_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, pegs_41_k); }
 
 // patch pegs_42: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double pegs_42_k[] = {1.3};
-static inline void pegs_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_42_k); }
-static inline void pegs_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
+[[gnu::always_inline]] static inline void pegs_42_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape9_eval(u, v, P, pegs_42_k); }
+[[gnu::always_inline]] static inline void pegs_42_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape9_d1(u, v, Pu, Pv, pegs_42_k); }
 static inline void pegs_42_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape9_normal(u, v, N, pegs_42_k); }
 static inline void pegs_42_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape9_d2(u, v, Puu, Puv, Pvv, pegs_42_k); }
 
 // patch pegs_43: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double pegs_43_k[] = {1.3};
-static inline void pegs_43_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_43_k); }
-static inline void pegs_43_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
+[[gnu::always_inline]] static inline void pegs_43_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape10_eval(u, v, P, pegs_43_k); }
+[[gnu::always_inline]] static inline void pegs_43_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape10_d1(u, v, Pu, Pv, pegs_43_k); }
 static inline void pegs_43_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape10_normal(u, v, N, pegs_43_k); }
 static inline void pegs_43_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape10_d2(u, v, Puu, Puv, Pvv, pegs_43_k); }
 
 // patch pegs_44: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pegs_44_k[] = {1.3};
-static inline void pegs_44_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_44_k); }
-static inline void pegs_44_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
+[[gnu::always_inline]] static inline void pegs_44_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape11_eval(u, v, P, pegs_44_k); }
+[[gnu::always_inline]] static inline void pegs_44_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape11_d1(u, v, Pu, Pv, pegs_44_k); }
 static inline void pegs_44_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape11_normal(u, v, N, pegs_44_k); }
 static inline void pegs_44_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape11_d2(u, v, Puu, Puv, Pvv, pegs_44_k); }
 

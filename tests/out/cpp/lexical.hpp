@@ -4,22 +4,88 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::lexical {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch tilted_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.25]
-static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = 0.492403876506104 * t1;
     const double t3 = 0.17364817766693033 * v;
     P[0] = 0.3535533905932738 * t0 + 0.7071067811865475 * (t3 - t2);
     P[1] = 0.7071067811865476 * (t2 - t3) + 0.35355339059327373 * t0;
     P[2] = 0.984807753012208 * v + 0.08682408883346517 * t1;
 }
-static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     Pu[0] = -(0.3535533905932738 * t1) - 0.34818212016000943 * t0;
     Pu[1] = 0.3481821201600095 * t0 - 0.35355339059327373 * t1;
     Pu[2] = 0.08682408883346517 * t0;
@@ -28,8 +94,8 @@ static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.984807753012208;
 }
 static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = -(0.3535533905932738 * t1) - 0.34818212016000943 * t0;
     const double t3 = 0.3481821201600095 * t0 - 0.35355339059327373 * t1;
     const double t4 = 0.984807753012208 * t3 - -0.010660939199468205 * t0;
@@ -42,12 +108,12 @@ static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_4: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void tilted_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.7071067811865476 * u - 0.6963642403200189 * v;
     P[1] = 0.696364240320019 * v + 0.7071067811865475 * u;
     P[2] = 0.17364817766693033 * v;
 }
-static inline void tilted_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void tilted_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.7071067811865476;
     Pu[1] = 0.7071067811865475;
     Pu[2] = 0.0;
@@ -62,19 +128,19 @@ static inline void tilted_4_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void tilted_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
-    const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
+    const double t2 = 0.25 * t1 + u * (0.5 * detail::cos(v));
+    const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * detail::sin(v));
     P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
     P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void tilted_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
@@ -88,8 +154,8 @@ static inline void tilted_5_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void tilted_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
@@ -110,18 +176,18 @@ static inline void tilted_5_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void tilted_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    const double t3 = 0.25 * t0 + u * (0.5 * std::sin(v));
+    const double t2 = u * (0.5 * detail::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    const double t3 = 0.25 * t0 + u * (0.5 * detail::sin(v));
     P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
     P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
@@ -135,8 +201,8 @@ static inline void tilted_6_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
@@ -158,18 +224,18 @@ static inline void tilted_6_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void tilted_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
-    const double t3 = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    const double t2 = u * (0.5 * detail::cos(v)) + -0.25 * t0;
+    const double t3 = u * (0.5 * detail::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
     P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
@@ -183,8 +249,8 @@ static inline void tilted_7_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
@@ -206,18 +272,18 @@ static inline void tilted_7_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void tilted_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
-    const double t3 = u * (0.5 * std::sin(v)) + -0.25 * t0;
+    const double t2 = u * (0.5 * detail::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
+    const double t3 = u * (0.5 * detail::sin(v)) + -0.25 * t0;
     P[0] = 0.7071067811865476 * t2 - 0.6963642403200189 * t3;
     P[1] = 0.696364240320019 * t3 + 0.7071067811865475 * t2;
     P[2] = 0.17364817766693033 * t3;
 }
-static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
@@ -231,8 +297,8 @@ static inline void tilted_8_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 0.17364817766693033 * t2;
@@ -254,13 +320,13 @@ static inline void tilted_8_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_9: x in [-0.25, 0.25], y in [-0.25, 0.25]
-static inline void tilted_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.984807753012208 * v + -0.2170602220836629;
     P[0] = 0.7071067811865476 * u - 0.7071067811865475 * t0;
     P[1] = 0.7071067811865475 * u + 0.7071067811865476 * t0;
     P[2] = 0.17364817766693033 * v + 1.23100969126526;
 }
-static inline void tilted_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void tilted_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.7071067811865476;
     Pu[1] = 0.7071067811865475;
     Pu[2] = 0.0;
@@ -275,20 +341,20 @@ static inline void tilted_9_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch tilted_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void tilted_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = 0.25 * t1 + u * (0.5 * std::cos(v));
-    const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * std::sin(v));
+    const double t2 = 0.25 * t1 + u * (0.5 * detail::cos(v));
+    const double t3 = (-0.25 * (1.0 - t0) + 0.25 * t0) * t1 + u * (0.5 * detail::sin(v));
     const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
     P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void tilted_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
@@ -302,8 +368,8 @@ static inline void tilted_10_d1([[maybe_unused]] double u, [[maybe_unused]] doub
 }
 static inline void tilted_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.5 * std::cos(v);
-    const double t2 = 0.5 * std::sin(v);
+    const double t1 = 0.5 * detail::cos(v);
+    const double t2 = 0.5 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.25;
     const double t5 = t2 - (-0.25 * (1.0 - t0) + 0.25 * t0);
@@ -324,19 +390,19 @@ static inline void tilted_10_normal([[maybe_unused]] double u, [[maybe_unused]] 
 }
 
 // patch tilted_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void tilted_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
-    const double t3 = 0.25 * t0 + u * (0.5 * std::sin(v));
+    const double t2 = u * (0.5 * detail::cos(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    const double t3 = 0.25 * t0 + u * (0.5 * detail::sin(v));
     const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
     P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
@@ -350,8 +416,8 @@ static inline void tilted_11_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.25 * (1.0 - t3) + -0.25 * t3);
@@ -373,19 +439,19 @@ static inline void tilted_11_normal([[maybe_unused]] double u, [[maybe_unused]] 
 }
 
 // patch tilted_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void tilted_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + -0.25 * t0;
-    const double t3 = u * (0.5 * std::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
+    const double t2 = u * (0.5 * detail::cos(v)) + -0.25 * t0;
+    const double t3 = u * (0.5 * detail::sin(v)) + t0 * (0.25 * (1.0 - t1) + -0.25 * t1);
     const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
     P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
@@ -399,8 +465,8 @@ static inline void tilted_12_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.17364817766693033 * t6;
 }
 static inline void tilted_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = t0 + 0.25;
@@ -422,19 +488,19 @@ static inline void tilted_12_normal([[maybe_unused]] double u, [[maybe_unused]] 
 }
 
 // patch tilted_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void tilted_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void tilted_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.5 * std::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
-    const double t3 = u * (0.5 * std::sin(v)) + -0.25 * t0;
+    const double t2 = u * (0.5 * detail::cos(v)) + t0 * (-0.25 * (1.0 - t1) + 0.25 * t1);
+    const double t3 = u * (0.5 * detail::sin(v)) + -0.25 * t0;
     const double t4 = 0.984807753012208 * t3 + -0.2170602220836629;
     P[0] = 0.7071067811865476 * t2 - 0.7071067811865475 * t4;
     P[1] = 0.7071067811865475 * t2 + 0.7071067811865476 * t4;
     P[2] = 0.17364817766693033 * t3 + 1.23100969126526;
 }
-static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = t0 - (-0.25 * (1.0 - t3) + 0.25 * t3);
@@ -448,8 +514,8 @@ static inline void tilted_13_d1([[maybe_unused]] double u, [[maybe_unused]] doub
     Pv[2] = 0.17364817766693033 * t2;
 }
 static inline void tilted_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.5 * std::cos(v);
-    const double t1 = 0.5 * std::sin(v);
+    const double t0 = 0.5 * detail::cos(v);
+    const double t1 = 0.5 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 0.17364817766693033 * t2;
@@ -472,17 +538,17 @@ static inline void tilted_13_normal([[maybe_unused]] double u, [[maybe_unused]] 
 
 // patch pair_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 // shape0: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    const double t0 = 0.2 * std::sin(u);
-    P[0] = std::cos(v) * t0 + k[0];
-    P[1] = std::sin(v) * t0;
-    P[2] = 0.2 * std::cos(u);
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+    const double t0 = 0.2 * detail::sin(u);
+    P[0] = detail::cos(v) * t0 + k[0];
+    P[1] = detail::sin(v) * t0;
+    P[2] = 0.2 * detail::cos(u);
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.2 * std::sin(u);
-    const double t3 = 0.2 * std::cos(u);
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.2 * detail::sin(u);
+    const double t3 = 0.2 * detail::cos(u);
     Pu[0] = t0 * t3;
     Pu[1] = t1 * t3;
     Pu[2] = -t2;
@@ -491,12 +557,12 @@ static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.2 * std::sin(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.2 * detail::sin(u);
     const double t3 = t0 * t2;
     const double t4 = t1 * t2;
-    const double t5 = 0.2 * std::cos(u);
+    const double t5 = 0.2 * detail::cos(u);
     const double t6 = t2 * t3;
     const double t7 = t2 * t4;
     const double t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
@@ -506,10 +572,10 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t8 / t9;
 }
 static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.2 * std::sin(u);
-    const double t3 = 0.2 * std::cos(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.2 * detail::sin(u);
+    const double t3 = 0.2 * detail::cos(u);
     const double t4 = -(t1 * t2);
     const double t5 = -(t0 * t2);
     Puu[0] = t5;
@@ -523,15 +589,15 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double pair_0_k[] = {2.0};
-static inline void pair_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_0_k); }
-static inline void pair_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_0_k); }
+[[gnu::always_inline]] static inline void pair_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_0_k); }
+[[gnu::always_inline]] static inline void pair_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_0_k); }
 static inline void pair_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pair_0_k); }
 static inline void pair_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_0_k); }
 
 // patch pair_1: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
 static constexpr double pair_1_k[] = {3.0};
-static inline void pair_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_1_k); }
-static inline void pair_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_1_k); }
+[[gnu::always_inline]] static inline void pair_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, pair_1_k); }
+[[gnu::always_inline]] static inline void pair_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, pair_1_k); }
 static inline void pair_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, pair_1_k); }
 static inline void pair_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, pair_1_k); }
 

@@ -8,12 +8,12 @@
 namespace shapes_gen::lists {
 
 // patch cube_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5;
     P[1] = 0.5 * u;
     P[2] = 0.5 * v;
 }
-static inline void cube_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.5;
     Pu[2] = 0.0;
@@ -29,12 +29,12 @@ static inline void cube_0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch cube_1: s in [-1.0, 1.0], t in [-1.0, 1.0]
 // shape0: the kernels of 3 patches that differ only in the constants k[0..1)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = k[0];
     P[1] = 0.5 * v;
     P[2] = 0.5 * u;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 0.5;
@@ -48,17 +48,17 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double cube_1_k[] = {-0.5};
-static inline void cube_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, cube_1_k); }
-static inline void cube_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, cube_1_k); }
+[[gnu::always_inline]] static inline void cube_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, cube_1_k); }
+[[gnu::always_inline]] static inline void cube_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, cube_1_k); }
 static inline void cube_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, cube_1_k); }
 
 // patch cube_2: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v;
     P[1] = 0.5;
     P[2] = 0.5 * u;
 }
-static inline void cube_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 0.5;
@@ -73,12 +73,12 @@ static inline void cube_2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch cube_3: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u;
     P[1] = -0.5;
     P[2] = 0.5 * v;
 }
-static inline void cube_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -93,12 +93,12 @@ static inline void cube_3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch cube_4: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u;
     P[1] = 0.5 * v;
     P[2] = 0.5;
 }
-static inline void cube_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -113,12 +113,12 @@ static inline void cube_4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch cube_5: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v;
     P[1] = 0.5 * u;
     P[2] = -0.5;
 }
-static inline void cube_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.5;
     Pu[2] = 0.0;
@@ -134,12 +134,12 @@ static inline void cube_5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch cube_too_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = k[0];
     P[1] = 0.5 * u;
     P[2] = 0.5 * v;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 0.5;
     Pu[2] = 0.0;
@@ -153,23 +153,23 @@ static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double cube_too_0_k[] = {2.5};
-static inline void cube_too_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, cube_too_0_k); }
-static inline void cube_too_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, cube_too_0_k); }
+[[gnu::always_inline]] static inline void cube_too_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, cube_too_0_k); }
+[[gnu::always_inline]] static inline void cube_too_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, cube_too_0_k); }
 static inline void cube_too_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, cube_too_0_k); }
 
 // patch cube_too_1: s in [-1.0, 1.0], t in [-1.0, 1.0]
 static constexpr double cube_too_1_k[] = {1.5};
-static inline void cube_too_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, cube_too_1_k); }
-static inline void cube_too_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, cube_too_1_k); }
+[[gnu::always_inline]] static inline void cube_too_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, cube_too_1_k); }
+[[gnu::always_inline]] static inline void cube_too_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, cube_too_1_k); }
 static inline void cube_too_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, cube_too_1_k); }
 
 // patch cube_too_2: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_too_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_too_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v + 2.0;
     P[1] = 0.5;
     P[2] = 0.5 * u;
 }
-static inline void cube_too_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_too_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 0.5;
@@ -184,12 +184,12 @@ static inline void cube_too_2_normal([[maybe_unused]] double u, [[maybe_unused]]
 }
 
 // patch cube_too_3: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_too_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_too_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u + 2.0;
     P[1] = -0.5;
     P[2] = 0.5 * v;
 }
-static inline void cube_too_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_too_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -204,12 +204,12 @@ static inline void cube_too_3_normal([[maybe_unused]] double u, [[maybe_unused]]
 }
 
 // patch cube_too_4: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_too_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_too_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u + 2.0;
     P[1] = 0.5 * v;
     P[2] = 0.5;
 }
-static inline void cube_too_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_too_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -224,12 +224,12 @@ static inline void cube_too_4_normal([[maybe_unused]] double u, [[maybe_unused]]
 }
 
 // patch cube_too_5: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void cube_too_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void cube_too_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v + 2.0;
     P[1] = 0.5 * u;
     P[2] = -0.5;
 }
-static inline void cube_too_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void cube_too_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.5;
     Pu[2] = 0.0;
@@ -245,23 +245,23 @@ static inline void cube_too_5_normal([[maybe_unused]] double u, [[maybe_unused]]
 
 // patch nested_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
 static constexpr double nested_0_k[] = {4.5};
-static inline void nested_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, nested_0_k); }
-static inline void nested_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, nested_0_k); }
+[[gnu::always_inline]] static inline void nested_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, nested_0_k); }
+[[gnu::always_inline]] static inline void nested_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, nested_0_k); }
 static inline void nested_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, nested_0_k); }
 
 // patch nested_1: s in [-1.0, 1.0], t in [-1.0, 1.0]
 static constexpr double nested_1_k[] = {3.5};
-static inline void nested_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, nested_1_k); }
-static inline void nested_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, nested_1_k); }
+[[gnu::always_inline]] static inline void nested_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, nested_1_k); }
+[[gnu::always_inline]] static inline void nested_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, nested_1_k); }
 static inline void nested_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, nested_1_k); }
 
 // patch nested_2: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void nested_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void nested_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v + 4.0;
     P[1] = 0.5;
     P[2] = 0.5 * u;
 }
-static inline void nested_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void nested_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 0.5;
@@ -276,12 +276,12 @@ static inline void nested_2_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch nested_3: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void nested_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void nested_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u + 4.0;
     P[1] = -0.5;
     P[2] = 0.5 * v;
 }
-static inline void nested_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void nested_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -296,12 +296,12 @@ static inline void nested_3_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch nested_4: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void nested_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void nested_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * u + 4.0;
     P[1] = 0.5 * v;
     P[2] = 0.5;
 }
-static inline void nested_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void nested_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.5;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -316,12 +316,12 @@ static inline void nested_4_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch nested_5: s in [-1.0, 1.0], t in [-1.0, 1.0]
-static inline void nested_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void nested_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.5 * v + 4.0;
     P[1] = 0.5 * u;
     P[2] = -0.5;
 }
-static inline void nested_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void nested_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.5;
     Pu[2] = 0.0;

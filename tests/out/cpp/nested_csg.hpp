@@ -4,16 +4,82 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::nested_csg {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch part_0: y in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = 0.6;
     P[1] = u;
     P[2] = v;
 }
-static inline void part_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -39,12 +105,12 @@ static inline void part_0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch part_1: z in [0.0, 0.4], y in [-0.6, 0.6]
-static inline void part_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = -0.6;
     P[1] = v;
     P[2] = u;
 }
-static inline void part_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -70,12 +136,12 @@ static inline void part_1_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch part_2: z in [0.0, 0.4], x in [-0.6, 0.6]
-static inline void part_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.6;
     P[2] = u;
 }
-static inline void part_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -101,12 +167,12 @@ static inline void part_2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch part_3: x in [-0.6, 0.6], z in [0.0, 0.4]
-static inline void part_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.6;
     P[2] = v;
 }
-static inline void part_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -132,12 +198,12 @@ static inline void part_3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch part_4: x in [-0.6, 0.6], y in [-0.6, 0.6]
-static inline void part_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.4;
 }
-static inline void part_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -163,12 +229,12 @@ static inline void part_4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch part_5: y in [-0.6, 0.6], x in [-0.6, 0.6]
-static inline void part_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void part_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -195,30 +261,30 @@ static inline void part_5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 
 // patch part_6: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.8]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
-    P[0] = k[0] * std::cos(u);
-    P[1] = k[0] * std::sin(u);
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+    P[0] = k[0] * detail::cos(u);
+    P[1] = k[0] * detail::sin(u);
     P[2] = v + 0.1;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    Pu[0] = -(k[0] * std::sin(u));
-    Pu[1] = k[0] * std::cos(u);
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    Pu[0] = -(k[0] * detail::sin(u));
+    Pu[1] = k[0] * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(u);
-    const double t1 = k[0] * std::sin(u);
+    const double t0 = k[0] * detail::cos(u);
+    const double t1 = k[0] * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    Puu[0] = -(k[0] * std::cos(u));
-    Puu[1] = -(k[0] * std::sin(u));
+    Puu[0] = -(k[0] * detail::cos(u));
+    Puu[1] = -(k[0] * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -228,19 +294,19 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_6_k[] = {0.4, 0.8};
-static inline void part_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_6_k); }
-static inline void part_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
+[[gnu::always_inline]] static inline void part_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_6_k); }
+[[gnu::always_inline]] static inline void part_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_6_k); }
 static inline void part_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, part_6_k); }
 static inline void part_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_6_k); }
 
 // patch part_10: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..1)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.1;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -265,23 +331,23 @@ static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_10_k[] = {0.8};
-static inline void part_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_10_k); }
-static inline void part_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
+[[gnu::always_inline]] static inline void part_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_10_k); }
+[[gnu::always_inline]] static inline void part_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_10_k); }
 static inline void part_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, part_10_k); }
 static inline void part_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_10_k); }
 
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
-    P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
+    P[0] = 0.2 * t1 + u * (0.4 * detail::cos(v));
+    P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * detail::sin(v));
     P[2] = 0.1;
 }
-static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.4 * std::cos(v);
-    const double t2 = 0.4 * std::sin(v);
+    const double t1 = 0.4 * detail::cos(v);
+    const double t2 = 0.4 * detail::sin(v);
     Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
@@ -291,16 +357,16 @@ static inline void part_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void part_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.4 * std::cos(v);
-    const double t2 = 0.4 * std::sin(v);
+    const double t1 = 0.4 * detail::cos(v);
+    const double t2 = 0.4 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void part_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.4 * std::cos(v);
-    const double t1 = 0.4 * std::sin(v);
+    const double t0 = 0.4 * detail::cos(v);
+    const double t1 = 0.4 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -314,16 +380,16 @@ static inline void part_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_12: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..5)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
-    P[1] = k[1] * t0 + u * (k[0] * std::sin(v));
+    P[0] = u * (k[0] * detail::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
+    P[1] = k[1] * t0 + u * (k[0] * detail::sin(v));
     P[2] = 0.1;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
     Pu[1] = t1 + k[2];
@@ -333,8 +399,8 @@ static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[3] * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -342,8 +408,8 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -355,23 +421,23 @@ static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_12_k[] = {0.4, 0.2, -0.2, -0.25464790894703254, 0.8};
-static inline void part_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_12_k); }
-static inline void part_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
+[[gnu::always_inline]] static inline void part_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_12_k); }
+[[gnu::always_inline]] static inline void part_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_12_k); }
 static inline void part_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_12_k); }
 static inline void part_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_12_k); }
 
 // patch part_13: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..5)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + k[1] * t0;
-    P[1] = u * (k[0] * std::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
+    P[0] = u * (k[0] * detail::cos(v)) + k[1] * t0;
+    P[1] = u * (k[0] * detail::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
     P[2] = 0.1;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + k[2];
     Pu[1] = t1 - (k[2] * (1.0 - t2) + k[1] * t2);
@@ -381,8 +447,8 @@ static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (k[2] * (1.0 - t2) + k[1] * t2)) + (t0 + k[2]) * (u * t0 + k[3] * (1.0 - u));
     N[0] = -0.0;
@@ -390,8 +456,8 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -403,23 +469,23 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_13_k[] = {0.4, -0.2, 0.2, -0.25464790894703254, 0.8};
-static inline void part_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_13_k); }
-static inline void part_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
+[[gnu::always_inline]] static inline void part_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_13_k); }
+[[gnu::always_inline]] static inline void part_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_13_k); }
 static inline void part_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_13_k); }
 static inline void part_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_13_k); }
 
 // patch part_14: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape4: the kernels of 2 patches that differ only in the constants k[0..5)
-static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
-    P[1] = u * (k[0] * std::sin(v)) + k[1] * t0;
+    P[0] = u * (k[0] * detail::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
+    P[1] = u * (k[0] * detail::sin(v)) + k[1] * t0;
     P[2] = 0.1;
 }
-static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
     Pu[1] = t1 + k[2];
@@ -429,8 +495,8 @@ static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[3] * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -438,8 +504,8 @@ static inline void shape4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -451,19 +517,19 @@ static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_14_k[] = {0.4, -0.2, 0.2, 0.25464790894703254, 0.8};
-static inline void part_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_14_k); }
-static inline void part_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
+[[gnu::always_inline]] static inline void part_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_14_k); }
+[[gnu::always_inline]] static inline void part_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_14_k); }
 static inline void part_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, part_14_k); }
 static inline void part_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_14_k); }
 
 // patch part_15: x in [-0.2, 0.2], y in [-0.2, 0.2]
 // shape5: the kernels of 2 patches that differ only in the constants k[0..2)
-static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u;
     P[1] = v;
     P[2] = k[0];
 }
-static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -488,23 +554,23 @@ static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_15_k[] = {0.9, 0.8};
-static inline void part_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_15_k); }
-static inline void part_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
+[[gnu::always_inline]] static inline void part_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_15_k); }
+[[gnu::always_inline]] static inline void part_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_15_k); }
 static inline void part_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, part_15_k); }
 static inline void part_15_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_15_k); }
 
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.2 * t1 + u * (0.4 * std::cos(v));
-    P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * std::sin(v));
+    P[0] = 0.2 * t1 + u * (0.4 * detail::cos(v));
+    P[1] = (-0.2 * (1.0 - t0) + 0.2 * t0) * t1 + u * (0.4 * detail::sin(v));
     P[2] = 0.9;
 }
-static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.4 * std::cos(v);
-    const double t2 = 0.4 * std::sin(v);
+    const double t1 = 0.4 * detail::cos(v);
+    const double t2 = 0.4 * detail::sin(v);
     Pu[0] = t1 + -0.2;
     Pu[1] = t2 - (-0.2 * (1.0 - t0) + 0.2 * t0);
     Pu[2] = 0.0;
@@ -514,16 +580,16 @@ static inline void part_16_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void part_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.4 * std::cos(v);
-    const double t2 = 0.4 * std::sin(v);
+    const double t1 = 0.4 * detail::cos(v);
+    const double t2 = 0.4 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.2 * (1.0 - t0) + 0.2 * t0)) + (t1 + -0.2) * (u * t1 + 0.25464790894703254 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void part_16_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.4 * std::cos(v);
-    const double t1 = 0.4 * std::sin(v);
+    const double t0 = 0.4 * detail::cos(v);
+    const double t1 = 0.4 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -537,16 +603,16 @@ static inline void part_16_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_17: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 // shape6: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
-    P[1] = k[1] * t0 + u * (k[0] * std::sin(v));
+    P[0] = u * (k[0] * detail::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
+    P[1] = k[1] * t0 + u * (k[0] * detail::sin(v));
     P[2] = k[3];
 }
-static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
     Pu[1] = t1 + k[2];
@@ -556,8 +622,8 @@ static inline void shape6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[4] * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -565,8 +631,8 @@ static inline void shape6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -578,23 +644,23 @@ static inline void shape6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_17_k[] = {0.4, 0.2, -0.2, 0.9, -0.25464790894703254, 0.8};
-static inline void part_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_17_k); }
-static inline void part_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
+[[gnu::always_inline]] static inline void part_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_17_k); }
+[[gnu::always_inline]] static inline void part_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_17_k); }
 static inline void part_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_17_k); }
 static inline void part_17_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_17_k); }
 
 // patch part_18: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 // shape7: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + k[1] * t0;
-    P[1] = u * (k[0] * std::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
+    P[0] = u * (k[0] * detail::cos(v)) + k[1] * t0;
+    P[1] = u * (k[0] * detail::sin(v)) + t0 * (k[2] * (1.0 - t1) + k[1] * t1);
     P[2] = k[3];
 }
-static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + k[2];
     Pu[1] = t1 - (k[2] * (1.0 - t2) + k[1] * t2);
@@ -604,8 +670,8 @@ static inline void shape7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (k[2] * (1.0 - t2) + k[1] * t2)) + (t0 + k[2]) * (u * t0 + k[4] * (1.0 - u));
     N[0] = 0.0;
@@ -613,8 +679,8 @@ static inline void shape7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -626,23 +692,23 @@ static inline void shape7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_18_k[] = {0.4, -0.2, 0.2, 0.9, -0.25464790894703254, 0.8};
-static inline void part_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_18_k); }
-static inline void part_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
+[[gnu::always_inline]] static inline void part_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_18_k); }
+[[gnu::always_inline]] static inline void part_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_18_k); }
 static inline void part_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_18_k); }
 static inline void part_18_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_18_k); }
 
 // patch part_19: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 // shape8: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (k[0] * std::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
-    P[1] = u * (k[0] * std::sin(v)) + k[1] * t0;
+    P[0] = u * (k[0] * detail::cos(v)) + t0 * (k[1] * (1.0 - t1) + k[2] * t1);
+    P[1] = u * (k[0] * detail::sin(v)) + k[1] * t0;
     P[2] = k[3];
 }
-static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+[[gnu::always_inline]] static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (k[1] * (1.0 - t2) + k[2] * t2);
     Pu[1] = t1 + k[2];
@@ -652,8 +718,8 @@ static inline void shape8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (k[1] * (1.0 - t2) + k[2] * t2)) - (t1 + k[2]) * (k[4] * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -661,8 +727,8 @@ static inline void shape8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3], [[maybe_unused]] const double* k) {
-    const double t0 = k[0] * std::cos(v);
-    const double t1 = k[0] * std::sin(v);
+    const double t0 = k[0] * detail::cos(v);
+    const double t1 = k[0] * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -674,23 +740,23 @@ static inline void shape8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double part_19_k[] = {0.4, -0.2, 0.2, 0.9, 0.25464790894703254, 0.8};
-static inline void part_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_19_k); }
-static inline void part_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
+[[gnu::always_inline]] static inline void part_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_19_k); }
+[[gnu::always_inline]] static inline void part_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_19_k); }
 static inline void part_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, part_19_k); }
 static inline void part_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_19_k); }
 
 // patch part_20: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void part_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.5 * std::sin(u);
-    P[0] = std::cos(v) * t0;
-    P[1] = std::sin(v) * t0;
-    P[2] = 0.5 * std::cos(u) + 0.9;
+[[gnu::always_inline]] static inline void part_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 0.5 * detail::sin(u);
+    P[0] = detail::cos(v) * t0;
+    P[1] = detail::sin(v) * t0;
+    P[2] = 0.5 * detail::cos(u) + 0.9;
 }
-static inline void part_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.5 * std::sin(u);
-    const double t3 = 0.5 * std::cos(u);
+[[gnu::always_inline]] static inline void part_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.5 * detail::sin(u);
+    const double t3 = 0.5 * detail::cos(u);
     Pu[0] = t0 * t3;
     Pu[1] = t1 * t3;
     Pu[2] = -t2;
@@ -699,12 +765,12 @@ static inline void part_20_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void part_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.5 * std::sin(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.5 * detail::sin(u);
     const double t3 = t0 * t2;
     const double t4 = t1 * t2;
-    const double t5 = 0.5 * std::cos(u);
+    const double t5 = 0.5 * detail::cos(u);
     const double t6 = t2 * t3;
     const double t7 = t2 * t4;
     const double t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
@@ -714,10 +780,10 @@ static inline void part_20_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t8 / t9;
 }
 static inline void part_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.5 * std::sin(u);
-    const double t3 = 0.5 * std::cos(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.5 * detail::sin(u);
+    const double t3 = 0.5 * detail::cos(u);
     const double t4 = -(t1 * t2);
     const double t5 = -(t0 * t2);
     Puu[0] = t5;
@@ -733,30 +799,30 @@ static inline void part_20_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_21: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 2.0]
 static constexpr double part_21_k[] = {0.3, 2.0};
-static inline void part_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_21_k); }
-static inline void part_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
+[[gnu::always_inline]] static inline void part_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, part_21_k); }
+[[gnu::always_inline]] static inline void part_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, part_21_k); }
 static inline void part_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, part_21_k); }
 static inline void part_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, part_21_k); }
 
 // patch part_25: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_25_k[] = {0.6};
-static inline void part_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_25_k); }
-static inline void part_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
+[[gnu::always_inline]] static inline void part_25_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, part_25_k); }
+[[gnu::always_inline]] static inline void part_25_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, part_25_k); }
 static inline void part_25_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, part_25_k); }
 static inline void part_25_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, part_25_k); }
 
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_26_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
-    P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
+    P[0] = 0.15 * t1 + u * (0.3 * detail::cos(v));
+    P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * detail::sin(v));
     P[2] = 0.1;
 }
-static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
@@ -766,16 +832,16 @@ static inline void part_26_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void part_26_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void part_26_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -789,44 +855,44 @@ static inline void part_26_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_27: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_27_k[] = {0.3, 0.15, -0.15, -0.19098593171027442, 0.6};
-static inline void part_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_27_k); }
-static inline void part_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
+[[gnu::always_inline]] static inline void part_27_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, part_27_k); }
+[[gnu::always_inline]] static inline void part_27_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, part_27_k); }
 static inline void part_27_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, part_27_k); }
 static inline void part_27_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, part_27_k); }
 
 // patch part_28: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_28_k[] = {0.3, -0.15, 0.15, -0.19098593171027442, 0.6};
-static inline void part_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_28_k); }
-static inline void part_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
+[[gnu::always_inline]] static inline void part_28_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, part_28_k); }
+[[gnu::always_inline]] static inline void part_28_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, part_28_k); }
 static inline void part_28_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, part_28_k); }
 static inline void part_28_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, part_28_k); }
 
 // patch part_29: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_29_k[] = {0.3, -0.15, 0.15, 0.19098593171027442, 0.6};
-static inline void part_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_29_k); }
-static inline void part_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
+[[gnu::always_inline]] static inline void part_29_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, part_29_k); }
+[[gnu::always_inline]] static inline void part_29_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, part_29_k); }
 static inline void part_29_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, part_29_k); }
 static inline void part_29_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, part_29_k); }
 
 // patch part_30: x in [-0.15, 0.15], y in [-0.15, 0.15]
 static constexpr double part_30_k[] = {2.1, 0.6};
-static inline void part_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_30_k); }
-static inline void part_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
+[[gnu::always_inline]] static inline void part_30_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, part_30_k); }
+[[gnu::always_inline]] static inline void part_30_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, part_30_k); }
 static inline void part_30_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, part_30_k); }
 static inline void part_30_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, part_30_k); }
 
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void part_31_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void part_31_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
-    P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * std::sin(v));
+    P[0] = 0.15 * t1 + u * (0.3 * detail::cos(v));
+    P[1] = t1 * (-0.15 * (1.0 - t0) + 0.15 * t0) + u * (0.3 * detail::sin(v));
     P[2] = 2.1;
 }
-static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
@@ -836,16 +902,16 @@ static inline void part_31_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void part_31_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void part_31_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -859,22 +925,22 @@ static inline void part_31_d2([[maybe_unused]] double u, [[maybe_unused]] double
 
 // patch part_32: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static constexpr double part_32_k[] = {0.3, 0.15, -0.15, 2.1, -0.19098593171027442, 0.6};
-static inline void part_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_32_k); }
-static inline void part_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
+[[gnu::always_inline]] static inline void part_32_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape6_eval(u, v, P, part_32_k); }
+[[gnu::always_inline]] static inline void part_32_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape6_d1(u, v, Pu, Pv, part_32_k); }
 static inline void part_32_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape6_normal(u, v, N, part_32_k); }
 static inline void part_32_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape6_d2(u, v, Puu, Puv, Pvv, part_32_k); }
 
 // patch part_33: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static constexpr double part_33_k[] = {0.3, -0.15, 0.15, 2.1, -0.19098593171027442, 0.6};
-static inline void part_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_33_k); }
-static inline void part_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
+[[gnu::always_inline]] static inline void part_33_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape7_eval(u, v, P, part_33_k); }
+[[gnu::always_inline]] static inline void part_33_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape7_d1(u, v, Pu, Pv, part_33_k); }
 static inline void part_33_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape7_normal(u, v, N, part_33_k); }
 static inline void part_33_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape7_d2(u, v, Puu, Puv, Pvv, part_33_k); }
 
 // patch part_34: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static constexpr double part_34_k[] = {0.3, -0.15, 0.15, 2.1, 0.19098593171027442, 0.6};
-static inline void part_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_34_k); }
-static inline void part_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
+[[gnu::always_inline]] static inline void part_34_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape8_eval(u, v, P, part_34_k); }
+[[gnu::always_inline]] static inline void part_34_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape8_d1(u, v, Pu, Pv, part_34_k); }
 static inline void part_34_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape8_normal(u, v, N, part_34_k); }
 static inline void part_34_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape8_d2(u, v, Puu, Puv, Pvv, part_34_k); }
 

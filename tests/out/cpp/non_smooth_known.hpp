@@ -9,12 +9,12 @@ namespace shapes_gen::non_smooth_known {
 
 // patch blocks_0: y in [-0.15, 0.15], z in [0.0, 0.35]
 // shape0: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = k[0];
     P[1] = u;
     P[2] = v;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -39,19 +39,19 @@ static inline void shape0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_0_k[] = {0.225, 0.35};
-static inline void blocks_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_0_k); }
-static inline void blocks_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_0_k); }
+[[gnu::always_inline]] static inline void blocks_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_0_k); }
+[[gnu::always_inline]] static inline void blocks_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_0_k); }
 static inline void blocks_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, blocks_0_k); }
 static inline void blocks_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_0_k); }
 
 // patch blocks_1: z in [0.0, 0.35], y in [-0.15, 0.15]
 // shape1: the kernels of 4 patches that differ only in the constants k[0..2)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = k[0];
     P[1] = v;
     P[2] = u;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -76,18 +76,18 @@ static inline void shape1_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_1_k[] = {-0.225, 0.35};
-static inline void blocks_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_1_k); }
-static inline void blocks_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_1_k); }
+[[gnu::always_inline]] static inline void blocks_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_1_k); }
+[[gnu::always_inline]] static inline void blocks_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_1_k); }
 static inline void blocks_1_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, blocks_1_k); }
 static inline void blocks_1_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_1_k); }
 
 // patch blocks_2: z in [0.0, 0.35], x in [-0.225, 0.225]
-static inline void blocks_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void blocks_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = 0.15;
     P[2] = u;
 }
-static inline void blocks_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void blocks_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -113,12 +113,12 @@ static inline void blocks_2_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch blocks_3: x in [-0.225, 0.225], z in [0.0, 0.35]
-static inline void blocks_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void blocks_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = -0.15;
     P[2] = v;
 }
-static inline void blocks_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void blocks_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -144,12 +144,12 @@ static inline void blocks_3_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch blocks_4: x in [-0.225, 0.225], y in [-0.15, 0.15]
-static inline void blocks_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void blocks_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.35;
 }
-static inline void blocks_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void blocks_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -175,12 +175,12 @@ static inline void blocks_4_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch blocks_5: y in [-0.15, 0.15], x in [-0.225, 0.225]
-static inline void blocks_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void blocks_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = v;
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void blocks_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void blocks_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -207,26 +207,26 @@ static inline void blocks_5_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 
 // patch blocks_6: y in [-0.15, 0.15], z in [0.0, 0.44999999999999996]
 static constexpr double blocks_6_k[] = {0.825, 0.44999999999999996};
-static inline void blocks_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_6_k); }
-static inline void blocks_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_6_k); }
+[[gnu::always_inline]] static inline void blocks_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_6_k); }
+[[gnu::always_inline]] static inline void blocks_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_6_k); }
 static inline void blocks_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, blocks_6_k); }
 static inline void blocks_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_6_k); }
 
 // patch blocks_7: z in [0.0, 0.44999999999999996], y in [-0.15, 0.15]
 static constexpr double blocks_7_k[] = {0.375, 0.44999999999999996};
-static inline void blocks_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_7_k); }
-static inline void blocks_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_7_k); }
+[[gnu::always_inline]] static inline void blocks_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_7_k); }
+[[gnu::always_inline]] static inline void blocks_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_7_k); }
 static inline void blocks_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, blocks_7_k); }
 static inline void blocks_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_7_k); }
 
 // patch blocks_8: z in [0.0, 0.44999999999999996], x in [-0.225, 0.225]
 // shape2: the kernels of 3 patches that differ only in the constants k[0..2)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = v + k[0];
     P[1] = 0.15;
     P[2] = u;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 0.0;
     Pu[2] = 1.0;
@@ -251,19 +251,19 @@ static inline void shape2_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_8_k[] = {0.6, 0.44999999999999996};
-static inline void blocks_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_8_k); }
-static inline void blocks_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_8_k); }
+[[gnu::always_inline]] static inline void blocks_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_8_k); }
+[[gnu::always_inline]] static inline void blocks_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_8_k); }
 static inline void blocks_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, blocks_8_k); }
 static inline void blocks_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_8_k); }
 
 // patch blocks_9: x in [-0.225, 0.225], z in [0.0, 0.44999999999999996]
 // shape3: the kernels of 3 patches that differ only in the constants k[0..2)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = -0.15;
     P[2] = v;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -288,19 +288,19 @@ static inline void shape3_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_9_k[] = {0.6, 0.44999999999999996};
-static inline void blocks_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_9_k); }
-static inline void blocks_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_9_k); }
+[[gnu::always_inline]] static inline void blocks_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_9_k); }
+[[gnu::always_inline]] static inline void blocks_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_9_k); }
 static inline void blocks_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, blocks_9_k); }
 static inline void blocks_9_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_9_k); }
 
 // patch blocks_10: x in [-0.225, 0.225], y in [-0.15, 0.15]
 // shape4: the kernels of 3 patches that differ only in the constants k[0..2)
-static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = u + k[0];
     P[1] = v;
     P[2] = k[1];
 }
-static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -325,19 +325,19 @@ static inline void shape4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_10_k[] = {0.6, 0.44999999999999996};
-static inline void blocks_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_10_k); }
-static inline void blocks_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_10_k); }
+[[gnu::always_inline]] static inline void blocks_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_10_k); }
+[[gnu::always_inline]] static inline void blocks_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_10_k); }
 static inline void blocks_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, blocks_10_k); }
 static inline void blocks_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_10_k); }
 
 // patch blocks_11: y in [-0.15, 0.15], x in [-0.225, 0.225]
 // shape5: the kernels of 3 patches that differ only in the constants k[0..1)
-static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     P[0] = v + k[0];
     P[1] = u;
     P[2] = 0.0;
 }
-static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     Pu[0] = 0.0;
     Pu[1] = 1.0;
     Pu[2] = 0.0;
@@ -362,92 +362,92 @@ static inline void shape5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
     Pvv[2] = 0.0;
 }
 static constexpr double blocks_11_k[] = {0.6};
-static inline void blocks_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_11_k); }
-static inline void blocks_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_11_k); }
+[[gnu::always_inline]] static inline void blocks_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_11_k); }
+[[gnu::always_inline]] static inline void blocks_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_11_k); }
 static inline void blocks_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, blocks_11_k); }
 static inline void blocks_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_11_k); }
 
 // patch blocks_12: y in [-0.15, 0.15], z in [0.0, 0.55]
 static constexpr double blocks_12_k[] = {1.425, 0.55};
-static inline void blocks_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_12_k); }
-static inline void blocks_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_12_k); }
+[[gnu::always_inline]] static inline void blocks_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_12_k); }
+[[gnu::always_inline]] static inline void blocks_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_12_k); }
 static inline void blocks_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, blocks_12_k); }
 static inline void blocks_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_12_k); }
 
 // patch blocks_13: z in [0.0, 0.55], y in [-0.15, 0.15]
 static constexpr double blocks_13_k[] = {0.975, 0.55};
-static inline void blocks_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_13_k); }
-static inline void blocks_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_13_k); }
+[[gnu::always_inline]] static inline void blocks_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_13_k); }
+[[gnu::always_inline]] static inline void blocks_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_13_k); }
 static inline void blocks_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, blocks_13_k); }
 static inline void blocks_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_13_k); }
 
 // patch blocks_14: z in [0.0, 0.55], x in [-0.225, 0.225]
 static constexpr double blocks_14_k[] = {1.2, 0.55};
-static inline void blocks_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_14_k); }
-static inline void blocks_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_14_k); }
+[[gnu::always_inline]] static inline void blocks_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_14_k); }
+[[gnu::always_inline]] static inline void blocks_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_14_k); }
 static inline void blocks_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, blocks_14_k); }
 static inline void blocks_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_14_k); }
 
 // patch blocks_15: x in [-0.225, 0.225], z in [0.0, 0.55]
 static constexpr double blocks_15_k[] = {1.2, 0.55};
-static inline void blocks_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_15_k); }
-static inline void blocks_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_15_k); }
+[[gnu::always_inline]] static inline void blocks_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_15_k); }
+[[gnu::always_inline]] static inline void blocks_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_15_k); }
 static inline void blocks_15_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, blocks_15_k); }
 static inline void blocks_15_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_15_k); }
 
 // patch blocks_16: x in [-0.225, 0.225], y in [-0.15, 0.15]
 static constexpr double blocks_16_k[] = {1.2, 0.55};
-static inline void blocks_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_16_k); }
-static inline void blocks_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_16_k); }
+[[gnu::always_inline]] static inline void blocks_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_16_k); }
+[[gnu::always_inline]] static inline void blocks_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_16_k); }
 static inline void blocks_16_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, blocks_16_k); }
 static inline void blocks_16_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_16_k); }
 
 // patch blocks_17: y in [-0.15, 0.15], x in [-0.225, 0.225]
 static constexpr double blocks_17_k[] = {1.2};
-static inline void blocks_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_17_k); }
-static inline void blocks_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_17_k); }
+[[gnu::always_inline]] static inline void blocks_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_17_k); }
+[[gnu::always_inline]] static inline void blocks_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_17_k); }
 static inline void blocks_17_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, blocks_17_k); }
 static inline void blocks_17_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_17_k); }
 
 // patch blocks_18: y in [-0.15, 0.15], z in [0.0, 0.65]
 static constexpr double blocks_18_k[] = {2.025, 0.65};
-static inline void blocks_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_18_k); }
-static inline void blocks_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_18_k); }
+[[gnu::always_inline]] static inline void blocks_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, blocks_18_k); }
+[[gnu::always_inline]] static inline void blocks_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, blocks_18_k); }
 static inline void blocks_18_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, blocks_18_k); }
 static inline void blocks_18_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape0_d2(u, v, Puu, Puv, Pvv, blocks_18_k); }
 
 // patch blocks_19: z in [0.0, 0.65], y in [-0.15, 0.15]
 static constexpr double blocks_19_k[] = {1.5749999999999997, 0.65};
-static inline void blocks_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_19_k); }
-static inline void blocks_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_19_k); }
+[[gnu::always_inline]] static inline void blocks_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, blocks_19_k); }
+[[gnu::always_inline]] static inline void blocks_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, blocks_19_k); }
 static inline void blocks_19_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, blocks_19_k); }
 static inline void blocks_19_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape1_d2(u, v, Puu, Puv, Pvv, blocks_19_k); }
 
 // patch blocks_20: z in [0.0, 0.65], x in [-0.225, 0.225]
 static constexpr double blocks_20_k[] = {1.7999999999999998, 0.65};
-static inline void blocks_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_20_k); }
-static inline void blocks_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_20_k); }
+[[gnu::always_inline]] static inline void blocks_20_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, blocks_20_k); }
+[[gnu::always_inline]] static inline void blocks_20_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, blocks_20_k); }
 static inline void blocks_20_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, blocks_20_k); }
 static inline void blocks_20_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape2_d2(u, v, Puu, Puv, Pvv, blocks_20_k); }
 
 // patch blocks_21: x in [-0.225, 0.225], z in [0.0, 0.65]
 static constexpr double blocks_21_k[] = {1.7999999999999998, 0.65};
-static inline void blocks_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_21_k); }
-static inline void blocks_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_21_k); }
+[[gnu::always_inline]] static inline void blocks_21_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, blocks_21_k); }
+[[gnu::always_inline]] static inline void blocks_21_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, blocks_21_k); }
 static inline void blocks_21_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, blocks_21_k); }
 static inline void blocks_21_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape3_d2(u, v, Puu, Puv, Pvv, blocks_21_k); }
 
 // patch blocks_22: x in [-0.225, 0.225], y in [-0.15, 0.15]
 static constexpr double blocks_22_k[] = {1.7999999999999998, 0.65};
-static inline void blocks_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_22_k); }
-static inline void blocks_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_22_k); }
+[[gnu::always_inline]] static inline void blocks_22_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape4_eval(u, v, P, blocks_22_k); }
+[[gnu::always_inline]] static inline void blocks_22_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape4_d1(u, v, Pu, Pv, blocks_22_k); }
 static inline void blocks_22_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape4_normal(u, v, N, blocks_22_k); }
 static inline void blocks_22_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape4_d2(u, v, Puu, Puv, Pvv, blocks_22_k); }
 
 // patch blocks_23: y in [-0.15, 0.15], x in [-0.225, 0.225]
 static constexpr double blocks_23_k[] = {1.7999999999999998};
-static inline void blocks_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_23_k); }
-static inline void blocks_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_23_k); }
+[[gnu::always_inline]] static inline void blocks_23_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape5_eval(u, v, P, blocks_23_k); }
+[[gnu::always_inline]] static inline void blocks_23_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape5_d1(u, v, Pu, Pv, blocks_23_k); }
 static inline void blocks_23_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape5_normal(u, v, N, blocks_23_k); }
 static inline void blocks_23_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) { shape5_d2(u, v, Puu, Puv, Pvv, blocks_23_k); }
 

@@ -8,7 +8,7 @@
 namespace shapes_gen::profile_ops {
 
 // patch plate_0: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void plate_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -16,7 +16,7 @@ static inline void plate_0_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = -1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u) + 0.043749999999999956;
     P[2] = v;
 }
-static inline void plate_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -45,7 +45,7 @@ static inline void plate_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_1: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void plate_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -53,7 +53,7 @@ static inline void plate_1_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2 + 0.043749999999999956;
     P[2] = v;
 }
-static inline void plate_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -82,7 +82,7 @@ static inline void plate_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_2: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void plate_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -90,7 +90,7 @@ static inline void plate_2_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u) + 0.043749999999999956;
     P[2] = v;
 }
-static inline void plate_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -119,7 +119,7 @@ static inline void plate_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_3: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void plate_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -127,7 +127,7 @@ static inline void plate_3_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2 + 0.043749999999999956;
     P[2] = v;
 }
-static inline void plate_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -155,7 +155,7 @@ static inline void plate_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -163,7 +163,7 @@ static inline void plate_4_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (-1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u)) + 0.043749999999999956;
     P[2] = 0.0;
 }
-static inline void plate_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -193,7 +193,7 @@ static inline void plate_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -201,7 +201,7 @@ static inline void plate_5_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (-0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2) + 0.043749999999999956;
     P[2] = 0.0;
 }
-static inline void plate_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -231,7 +231,7 @@ static inline void plate_5_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -239,7 +239,7 @@ static inline void plate_6_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u)) + 0.043749999999999956;
     P[2] = 0.0;
 }
-static inline void plate_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -269,7 +269,7 @@ static inline void plate_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -277,7 +277,7 @@ static inline void plate_7_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2) + 0.043749999999999956;
     P[2] = 0.0;
 }
-static inline void plate_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -307,7 +307,7 @@ static inline void plate_7_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -315,7 +315,7 @@ static inline void plate_8_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (-1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u)) + 0.043749999999999956;
     P[2] = 0.2;
 }
-static inline void plate_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -345,7 +345,7 @@ static inline void plate_8_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_9: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -353,7 +353,7 @@ static inline void plate_9_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = v * (-0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2) + 0.043749999999999956;
     P[2] = 0.2;
 }
-static inline void plate_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -383,7 +383,7 @@ static inline void plate_9_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch plate_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -391,7 +391,7 @@ static inline void plate_10_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = v * (1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u)) + 0.043749999999999956;
     P[2] = 0.2;
 }
-static inline void plate_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -421,7 +421,7 @@ static inline void plate_10_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch plate_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void plate_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void plate_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -429,7 +429,7 @@ static inline void plate_11_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = v * (0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2) + 0.043749999999999956;
     P[2] = 0.2;
 }
-static inline void plate_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void plate_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -459,7 +459,7 @@ static inline void plate_11_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch mirror_plate_0: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void mirror_plate_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -467,7 +467,7 @@ static inline void mirror_plate_0_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = 1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u) + 2.0;
     P[2] = v;
 }
-static inline void mirror_plate_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -496,7 +496,7 @@ static inline void mirror_plate_0_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_1: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void mirror_plate_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -504,7 +504,7 @@ static inline void mirror_plate_1_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = 0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2 + 2.0;
     P[2] = v;
 }
-static inline void mirror_plate_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -533,7 +533,7 @@ static inline void mirror_plate_1_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_2: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void mirror_plate_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -541,7 +541,7 @@ static inline void mirror_plate_2_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = -1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u) + 2.0;
     P[2] = v;
 }
-static inline void mirror_plate_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -570,7 +570,7 @@ static inline void mirror_plate_2_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_3: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void mirror_plate_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -578,7 +578,7 @@ static inline void mirror_plate_3_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = -0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2 + 2.0;
     P[2] = v;
 }
-static inline void mirror_plate_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -606,7 +606,7 @@ static inline void mirror_plate_3_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -614,7 +614,7 @@ static inline void mirror_plate_4_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u)) + 2.0;
     P[2] = 0.0;
 }
-static inline void mirror_plate_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -644,7 +644,7 @@ static inline void mirror_plate_4_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -652,7 +652,7 @@ static inline void mirror_plate_5_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2) + 2.0;
     P[2] = 0.0;
 }
-static inline void mirror_plate_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -682,7 +682,7 @@ static inline void mirror_plate_5_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -690,7 +690,7 @@ static inline void mirror_plate_6_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (-1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u)) + 2.0;
     P[2] = 0.0;
 }
-static inline void mirror_plate_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -720,7 +720,7 @@ static inline void mirror_plate_6_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -728,7 +728,7 @@ static inline void mirror_plate_7_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (-0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2) + 2.0;
     P[2] = 0.0;
 }
-static inline void mirror_plate_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -758,7 +758,7 @@ static inline void mirror_plate_7_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -766,7 +766,7 @@ static inline void mirror_plate_8_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (1.6500000000000001 * t1 + 1.5 * t2 + 0.5 * (u * u * u)) + 2.0;
     P[2] = 0.2;
 }
-static inline void mirror_plate_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -796,7 +796,7 @@ static inline void mirror_plate_8_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_9: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -804,7 +804,7 @@ static inline void mirror_plate_9_eval([[maybe_unused]] double u, [[maybe_unused
     P[1] = v * (0.5 * (t0 * t0 * t0) + 1.5 * t1 + 1.6500000000000001 * t2) + 2.0;
     P[2] = 0.2;
 }
-static inline void mirror_plate_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -834,7 +834,7 @@ static inline void mirror_plate_9_normal([[maybe_unused]] double u, [[maybe_unus
 }
 
 // patch mirror_plate_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -842,7 +842,7 @@ static inline void mirror_plate_10_eval([[maybe_unused]] double u, [[maybe_unuse
     P[1] = v * (-1.6500000000000001 * t1 + -1.5 * t2 + -0.5 * (u * u * u)) + 2.0;
     P[2] = 0.2;
 }
-static inline void mirror_plate_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -872,7 +872,7 @@ static inline void mirror_plate_10_normal([[maybe_unused]] double u, [[maybe_unu
 }
 
 // patch mirror_plate_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void mirror_plate_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -880,7 +880,7 @@ static inline void mirror_plate_11_eval([[maybe_unused]] double u, [[maybe_unuse
     P[1] = v * (-0.5 * (t0 * t0 * t0) + -1.5 * t1 + -1.6500000000000001 * t2) + 2.0;
     P[2] = 0.2;
 }
-static inline void mirror_plate_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void mirror_plate_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;

@@ -4,34 +4,100 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::selective_import {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch post_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void post_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = 0.3 * std::cos(u);
-    P[1] = 0.3 * std::sin(u);
+[[gnu::always_inline]] static inline void post_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = 0.3 * detail::cos(u);
+    P[1] = 0.3 * detail::sin(u);
     P[2] = v;
 }
-static inline void post_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -(0.3 * std::sin(u));
-    Pu[1] = 0.3 * std::cos(u);
+[[gnu::always_inline]] static inline void post_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -(0.3 * detail::sin(u));
+    Pu[1] = 0.3 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void post_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(u);
-    const double t1 = 0.3 * std::sin(u);
+    const double t0 = 0.3 * detail::cos(u);
+    const double t1 = 0.3 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void post_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    Puu[0] = -(0.3 * std::cos(u));
-    Puu[1] = -(0.3 * std::sin(u));
+    Puu[0] = -(0.3 * detail::cos(u));
+    Puu[1] = -(0.3 * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -42,12 +108,12 @@ static inline void post_0_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_4: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void post_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void post_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -73,17 +139,17 @@ static inline void post_4_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
-    P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
+    P[0] = 0.15 * t1 + u * (0.3 * detail::cos(v));
+    P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
@@ -93,16 +159,16 @@ static inline void post_5_d1([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 static inline void post_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void post_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -115,16 +181,16 @@ static inline void post_5_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
-    P[1] = 0.15 * t0 + u * (0.3 * std::sin(v));
+    P[0] = u * (0.3 * detail::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
+    P[1] = 0.15 * t0 + u * (0.3 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void post_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.15 * (1.0 - t2) + -0.15 * t2);
     Pu[1] = t1 + -0.15;
@@ -134,8 +200,8 @@ static inline void post_6_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void post_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 + -0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -143,8 +209,8 @@ static inline void post_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void post_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -157,16 +223,16 @@ static inline void post_6_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + -0.15 * t0;
-    P[1] = u * (0.3 * std::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
+    P[0] = u * (0.3 * detail::cos(v)) + -0.15 * t0;
+    P[1] = u * (0.3 * detail::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[2] = 0.0;
 }
-static inline void post_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.15;
     Pu[1] = t1 - (0.15 * (1.0 - t2) + -0.15 * t2);
@@ -176,8 +242,8 @@ static inline void post_7_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void post_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.15 * (1.0 - t2) + -0.15 * t2)) + (t0 + 0.15) * (u * t0 + -0.19098593171027442 * (1.0 - u));
     N[0] = -0.0;
@@ -185,8 +251,8 @@ static inline void post_7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void post_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -199,16 +265,16 @@ static inline void post_7_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
-    P[1] = u * (0.3 * std::sin(v)) + -0.15 * t0;
+    P[0] = u * (0.3 * detail::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
+    P[1] = u * (0.3 * detail::sin(v)) + -0.15 * t0;
     P[2] = 0.0;
 }
-static inline void post_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.15 * (1.0 - t2) + 0.15 * t2);
     Pu[1] = t1 + 0.15;
@@ -218,8 +284,8 @@ static inline void post_8_d1([[maybe_unused]] double u, [[maybe_unused]] double 
     Pv[2] = 0.0;
 }
 static inline void post_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.15 * (1.0 - t2) + 0.15 * t2)) - (t1 + 0.15) * (0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = -0.0;
@@ -227,8 +293,8 @@ static inline void post_8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void post_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -241,12 +307,12 @@ static inline void post_8_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_9: x in [-0.15, 0.15], y in [-0.15, 0.15]
-static inline void post_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u;
     P[1] = v;
     P[2] = 1.0;
 }
-static inline void post_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void post_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -272,17 +338,17 @@ static inline void post_9_d2([[maybe_unused]] double u, [[maybe_unused]] double 
 }
 
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void post_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.15 * t1 + u * (0.3 * std::cos(v));
-    P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * std::sin(v));
+    P[0] = 0.15 * t1 + u * (0.3 * detail::cos(v));
+    P[1] = (-0.15 * (1.0 - t0) + 0.15 * t0) * t1 + u * (0.3 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     Pu[0] = t1 + -0.15;
     Pu[1] = t2 - (-0.15 * (1.0 - t0) + 0.15 * t0);
     Pu[2] = 0.0;
@@ -292,16 +358,16 @@ static inline void post_10_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void post_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.3 * std::cos(v);
-    const double t2 = 0.3 * std::sin(v);
+    const double t1 = 0.3 * detail::cos(v);
+    const double t2 = 0.3 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.15 * (1.0 - t0) + 0.15 * t0)) + (t1 + -0.15) * (u * t1 + 0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void post_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -314,16 +380,16 @@ static inline void post_10_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch post_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void post_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
-    P[1] = 0.15 * t0 + u * (0.3 * std::sin(v));
+    P[0] = u * (0.3 * detail::cos(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
+    P[1] = 0.15 * t0 + u * (0.3 * detail::sin(v));
     P[2] = 1.0;
 }
-static inline void post_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     Pu[0] = t0 - (0.15 * (1.0 - t2) + -0.15 * t2);
     Pu[1] = t1 + -0.15;
@@ -333,8 +399,8 @@ static inline void post_11_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void post_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (0.15 * (1.0 - t2) + -0.15 * t2)) - (t1 + -0.15) * (-0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -342,8 +408,8 @@ static inline void post_11_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void post_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -356,16 +422,16 @@ static inline void post_11_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch post_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void post_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + -0.15 * t0;
-    P[1] = u * (0.3 * std::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
+    P[0] = u * (0.3 * detail::cos(v)) + -0.15 * t0;
+    P[1] = u * (0.3 * detail::sin(v)) + t0 * (0.15 * (1.0 - t1) + -0.15 * t1);
     P[2] = 1.0;
 }
-static inline void post_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     Pu[0] = t0 + 0.15;
     Pu[1] = t1 - (0.15 * (1.0 - t2) + -0.15 * t2);
@@ -375,8 +441,8 @@ static inline void post_12_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void post_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t3 = u * t1 * (t1 - (0.15 * (1.0 - t2) + -0.15 * t2)) + (t0 + 0.15) * (u * t0 + -0.19098593171027442 * (1.0 - u));
     N[0] = 0.0;
@@ -384,8 +450,8 @@ static inline void post_12_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void post_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -398,16 +464,16 @@ static inline void post_12_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch post_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void post_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void post_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.3 * std::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
-    P[1] = u * (0.3 * std::sin(v)) + -0.15 * t0;
+    P[0] = u * (0.3 * detail::cos(v)) + t0 * (-0.15 * (1.0 - t1) + 0.15 * t1);
+    P[1] = u * (0.3 * detail::sin(v)) + -0.15 * t0;
     P[2] = 1.0;
 }
-static inline void post_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+[[gnu::always_inline]] static inline void post_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     Pu[0] = t0 - (-0.15 * (1.0 - t2) + 0.15 * t2);
     Pu[1] = t1 + 0.15;
@@ -417,8 +483,8 @@ static inline void post_13_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = 0.0;
 }
 static inline void post_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     const double t2 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t3 = u * t0 * (t0 - (-0.15 * (1.0 - t2) + 0.15 * t2)) - (t1 + 0.15) * (0.19098593171027442 * (1.0 - u) - u * t1);
     N[0] = 0.0;
@@ -426,8 +492,8 @@ static inline void post_13_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void post_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.3 * std::cos(v);
-    const double t1 = 0.3 * std::sin(v);
+    const double t0 = 0.3 * detail::cos(v);
+    const double t1 = 0.3 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -440,18 +506,18 @@ static inline void post_13_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch post_14: a in [0.0, 6.283185307179586] periodic, b in [0.0, 6.283185307179586] periodic
-static inline void post_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.1 * std::cos(v) + 0.35;
-    P[0] = std::cos(u) * t0;
-    P[1] = std::sin(u) * t0;
-    P[2] = 0.1 * std::sin(v) + 0.5;
+[[gnu::always_inline]] static inline void post_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 0.1 * detail::cos(v) + 0.35;
+    P[0] = detail::cos(u) * t0;
+    P[1] = detail::sin(u) * t0;
+    P[2] = 0.1 * detail::sin(v) + 0.5;
 }
-static inline void post_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
-    const double t2 = 0.1 * std::cos(v);
+[[gnu::always_inline]] static inline void post_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
+    const double t2 = 0.1 * detail::cos(v);
     const double t3 = t2 + 0.35;
-    const double t4 = 0.1 * std::sin(v);
+    const double t4 = 0.1 * detail::sin(v);
     Pu[0] = -(t1 * t3);
     Pu[1] = t0 * t3;
     Pu[2] = 0.0;
@@ -460,13 +526,13 @@ static inline void post_14_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = t2;
 }
 static inline void post_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
-    const double t2 = 0.1 * std::cos(v);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
+    const double t2 = 0.1 * detail::cos(v);
     const double t3 = t2 + 0.35;
     const double t4 = t0 * t3;
     const double t5 = t1 * t3;
-    const double t6 = 0.1 * std::sin(v);
+    const double t6 = 0.1 * detail::sin(v);
     const double t7 = t2 * t4;
     const double t8 = t2 * t5;
     const double t9 = t4 * (t0 * t6) + t5 * (t1 * t6);
@@ -476,11 +542,11 @@ static inline void post_14_normal([[maybe_unused]] double u, [[maybe_unused]] do
     N[2] = t9 / t10;
 }
 static inline void post_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
-    const double t2 = 0.1 * std::cos(v);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
+    const double t2 = 0.1 * detail::cos(v);
     const double t3 = t2 + 0.35;
-    const double t4 = 0.1 * std::sin(v);
+    const double t4 = 0.1 * detail::sin(v);
     Puu[0] = -(t0 * t3);
     Puu[1] = -(t1 * t3);
     Puu[2] = 0.0;
@@ -493,30 +559,30 @@ static inline void post_14_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 0.5]
-static inline void stake_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    P[0] = 0.1 * std::cos(u) + 2.0;
-    P[1] = 0.1 * std::sin(u);
+[[gnu::always_inline]] static inline void stake_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    P[0] = 0.1 * detail::cos(u) + 2.0;
+    P[1] = 0.1 * detail::sin(u);
     P[2] = v;
 }
-static inline void stake_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    Pu[0] = -(0.1 * std::sin(u));
-    Pu[1] = 0.1 * std::cos(u);
+[[gnu::always_inline]] static inline void stake_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    Pu[0] = -(0.1 * detail::sin(u));
+    Pu[1] = 0.1 * detail::cos(u);
     Pu[2] = 0.0;
     Pv[0] = 0.0;
     Pv[1] = 0.0;
     Pv[2] = 1.0;
 }
 static inline void stake_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.1 * std::cos(u);
-    const double t1 = 0.1 * std::sin(u);
+    const double t0 = 0.1 * detail::cos(u);
+    const double t1 = 0.1 * detail::sin(u);
     const double t2 = std::sqrt(t1 * t1 + t0 * t0);
     N[0] = t0 / t2;
     N[1] = t1 / t2;
     N[2] = 0.0;
 }
 static inline void stake_0_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    Puu[0] = -(0.1 * std::cos(u));
-    Puu[1] = -(0.1 * std::sin(u));
+    Puu[0] = -(0.1 * detail::cos(u));
+    Puu[1] = -(0.1 * detail::sin(u));
     Puu[2] = 0.0;
     Puv[0] = -0.0;
     Puv[1] = 0.0;
@@ -527,12 +593,12 @@ static inline void stake_0_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_4: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 2.0;
     P[1] = v;
     P[2] = 0.0;
 }
-static inline void stake_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -558,17 +624,17 @@ static inline void stake_4_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
-    P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
+    P[0] = 0.05 * t1 + u * (0.1 * detail::cos(v)) + 2.0;
+    P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 + -0.05;
     Pu[1] = t2 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[2] = 0.0;
@@ -578,16 +644,16 @@ static inline void stake_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void stake_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 + -0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void stake_5_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -600,17 +666,17 @@ static inline void stake_5_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
-    P[1] = 0.05 * t0 + u * (0.1 * std::sin(v));
+    P[0] = u * (0.1 * detail::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
+    P[1] = 0.05 * t0 + u * (0.1 * detail::sin(v));
     P[2] = 0.0;
 }
-static inline void stake_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 - (0.05 * (1.0 - t0) + -0.05 * t0);
     Pu[1] = t2 + -0.05;
     Pu[2] = 0.0;
@@ -620,16 +686,16 @@ static inline void stake_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void stake_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 + -0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void stake_6_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -642,17 +708,17 @@ static inline void stake_6_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + -0.05 * t0 + 2.0;
-    P[1] = u * (0.1 * std::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
+    P[0] = u * (0.1 * detail::cos(v)) + -0.05 * t0 + 2.0;
+    P[1] = u * (0.1 * detail::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
     P[2] = 0.0;
 }
-static inline void stake_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 + 0.05;
     Pu[1] = t2 - (0.05 * (1.0 - t0) + -0.05 * t0);
     Pu[2] = 0.0;
@@ -662,16 +728,16 @@ static inline void stake_7_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void stake_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (0.05 * (1.0 - t0) + -0.05 * t0)) + (t1 + 0.05) * (u * t1 + -0.06366197723675814 * (1.0 - u));
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void stake_7_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -684,17 +750,17 @@ static inline void stake_7_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
-    P[1] = u * (0.1 * std::sin(v)) + -0.05 * t0;
+    P[0] = u * (0.1 * detail::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
+    P[1] = u * (0.1 * detail::sin(v)) + -0.05 * t0;
     P[2] = 0.0;
 }
-static inline void stake_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[1] = t2 + 0.05;
     Pu[2] = 0.0;
@@ -704,16 +770,16 @@ static inline void stake_8_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void stake_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (-0.05 * (1.0 - t0) + 0.05 * t0)) - (t2 + 0.05) * (0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = -0.0;
     N[1] = -0.0;
     N[2] = -(t3 / std::sqrt(t3 * t3));
 }
 static inline void stake_8_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -726,12 +792,12 @@ static inline void stake_8_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_9: x in [-0.05, 0.05], y in [-0.05, 0.05]
-static inline void stake_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     P[0] = u + 2.0;
     P[1] = v;
     P[2] = 0.5;
 }
-static inline void stake_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = 1.0;
     Pu[1] = 0.0;
     Pu[2] = 0.0;
@@ -757,17 +823,17 @@ static inline void stake_9_d2([[maybe_unused]] double u, [[maybe_unused]] double
 }
 
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void stake_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    P[0] = 0.05 * t1 + u * (0.1 * std::cos(v)) + 2.0;
-    P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * std::sin(v));
+    P[0] = 0.05 * t1 + u * (0.1 * detail::cos(v)) + 2.0;
+    P[1] = t1 * (-0.05 * (1.0 - t0) + 0.05 * t0) + u * (0.1 * detail::sin(v));
     P[2] = 0.5;
 }
-static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 + -0.05;
     Pu[1] = t2 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[2] = 0.0;
@@ -777,16 +843,16 @@ static inline void stake_10_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void stake_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (-0.05 * (1.0 - t0) + 0.05 * t0)) + (t1 + -0.05) * (u * t1 + 0.06366197723675814 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void stake_10_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -799,17 +865,17 @@ static inline void stake_10_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch stake_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void stake_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
-    P[1] = 0.05 * t0 + u * (0.1 * std::sin(v));
+    P[0] = u * (0.1 * detail::cos(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1) + 2.0;
+    P[1] = 0.05 * t0 + u * (0.1 * detail::sin(v));
     P[2] = 0.5;
 }
-static inline void stake_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 - (0.05 * (1.0 - t0) + -0.05 * t0);
     Pu[1] = t2 + -0.05;
     Pu[2] = 0.0;
@@ -819,16 +885,16 @@ static inline void stake_11_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void stake_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (0.05 * (1.0 - t0) + -0.05 * t0)) - (t2 + -0.05) * (-0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void stake_11_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -841,17 +907,17 @@ static inline void stake_11_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch stake_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void stake_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + -0.05 * t0 + 2.0;
-    P[1] = u * (0.1 * std::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
+    P[0] = u * (0.1 * detail::cos(v)) + -0.05 * t0 + 2.0;
+    P[1] = u * (0.1 * detail::sin(v)) + t0 * (0.05 * (1.0 - t1) + -0.05 * t1);
     P[2] = 0.5;
 }
-static inline void stake_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 + 0.05;
     Pu[1] = t2 - (0.05 * (1.0 - t0) + -0.05 * t0);
     Pu[2] = 0.0;
@@ -861,16 +927,16 @@ static inline void stake_12_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void stake_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t2 * (t2 - (0.05 * (1.0 - t0) + -0.05 * t0)) + (t1 + 0.05) * (u * t1 + -0.06366197723675814 * (1.0 - u));
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void stake_12_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -883,17 +949,17 @@ static inline void stake_12_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch stake_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void stake_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void stake_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    P[0] = u * (0.1 * std::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
-    P[1] = u * (0.1 * std::sin(v)) + -0.05 * t0;
+    P[0] = u * (0.1 * detail::cos(v)) + t0 * (-0.05 * (1.0 - t1) + 0.05 * t1) + 2.0;
+    P[1] = u * (0.1 * detail::sin(v)) + -0.05 * t0;
     P[2] = 0.5;
 }
-static inline void stake_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void stake_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     Pu[0] = t1 - (-0.05 * (1.0 - t0) + 0.05 * t0);
     Pu[1] = t2 + 0.05;
     Pu[2] = 0.0;
@@ -903,16 +969,16 @@ static inline void stake_13_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void stake_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t1 = 0.1 * std::cos(v);
-    const double t2 = 0.1 * std::sin(v);
+    const double t1 = 0.1 * detail::cos(v);
+    const double t2 = 0.1 * detail::sin(v);
     const double t3 = u * t1 * (t1 - (-0.05 * (1.0 - t0) + 0.05 * t0)) - (t2 + 0.05) * (0.06366197723675814 * (1.0 - u) - u * t2);
     N[0] = 0.0;
     N[1] = 0.0;
     N[2] = t3 / std::sqrt(t3 * t3);
 }
 static inline void stake_13_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = 0.1 * std::cos(v);
-    const double t1 = 0.1 * std::sin(v);
+    const double t0 = 0.1 * detail::cos(v);
+    const double t1 = 0.1 * detail::sin(v);
     Puu[0] = 0.0;
     Puu[1] = 0.0;
     Puu[2] = 0.0;
@@ -925,17 +991,17 @@ static inline void stake_13_d2([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 
 // patch stake_14: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void stake_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = 0.12 * std::sin(u);
-    P[0] = std::cos(v) * t0 + 2.0;
-    P[1] = std::sin(v) * t0;
-    P[2] = 0.12 * std::cos(u) + 0.5;
+[[gnu::always_inline]] static inline void stake_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = 0.12 * detail::sin(u);
+    P[0] = detail::cos(v) * t0 + 2.0;
+    P[1] = detail::sin(v) * t0;
+    P[2] = 0.12 * detail::cos(u) + 0.5;
 }
-static inline void stake_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.12 * std::sin(u);
-    const double t3 = 0.12 * std::cos(u);
+[[gnu::always_inline]] static inline void stake_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.12 * detail::sin(u);
+    const double t3 = 0.12 * detail::cos(u);
     Pu[0] = t0 * t3;
     Pu[1] = t1 * t3;
     Pu[2] = -t2;
@@ -944,12 +1010,12 @@ static inline void stake_14_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.0;
 }
 static inline void stake_14_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.12 * std::sin(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.12 * detail::sin(u);
     const double t3 = t0 * t2;
     const double t4 = t1 * t2;
-    const double t5 = 0.12 * std::cos(u);
+    const double t5 = 0.12 * detail::cos(u);
     const double t6 = t2 * t3;
     const double t7 = t2 * t4;
     const double t8 = t4 * (t1 * t5) + t3 * (t0 * t5);
@@ -959,10 +1025,10 @@ static inline void stake_14_normal([[maybe_unused]] double u, [[maybe_unused]] d
     N[2] = t8 / t9;
 }
 static inline void stake_14_d2([[maybe_unused]] double u, [[maybe_unused]] double v, double Puu[3], double Puv[3], double Pvv[3]) {
-    const double t0 = std::cos(v);
-    const double t1 = std::sin(v);
-    const double t2 = 0.12 * std::sin(u);
-    const double t3 = 0.12 * std::cos(u);
+    const double t0 = detail::cos(v);
+    const double t1 = detail::sin(v);
+    const double t2 = 0.12 * detail::sin(u);
+    const double t3 = 0.12 * detail::cos(u);
     const double t4 = -(t1 * t2);
     const double t5 = -(t0 * t2);
     Puu[0] = t5;

@@ -8,7 +8,7 @@
 namespace shapes_gen::sweep {
 
 // patch frame_0: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -27,7 +27,7 @@ static inline void frame_0_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.8333333333333334 * t5 + 3.0 * t7 + 3.0 * t9 + 0.6666666666666666 * t10 + t3 * (t11 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -94,7 +94,7 @@ static inline void frame_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_1: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -113,7 +113,7 @@ static inline void frame_1_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.8333333333333334 * t4 + 3.0 * t6 + 3.0 * t8 + 0.6666666666666666 * t9 + t10 / t12 * t13;
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -180,7 +180,7 @@ static inline void frame_1_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -199,7 +199,7 @@ static inline void frame_2_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.8333333333333334 * t4 + 3.0 * t6 + 3.0 * t8 + 0.6666666666666666 * t9 + t10 / t12 * t13;
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -266,7 +266,7 @@ static inline void frame_2_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -285,7 +285,7 @@ static inline void frame_3_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.8333333333333334 * t5 + 3.0 * t7 + 3.0 * t9 + 0.6666666666666666 * t10 + t3 * (t11 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -352,7 +352,7 @@ static inline void frame_3_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -371,7 +371,7 @@ static inline void frame_4_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6666666666666666 * t5 + t7 - t9 + t10 + t3 * (t12 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -440,7 +440,7 @@ static inline void frame_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -459,7 +459,7 @@ static inline void frame_5_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6666666666666666 * t4 + t6 - t8 + t9 + t11 * (t12 / t13);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -528,7 +528,7 @@ static inline void frame_5_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -547,7 +547,7 @@ static inline void frame_6_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6666666666666666 * t4 + t6 - t8 + t9 + t11 * (t12 / t13);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -616,7 +616,7 @@ static inline void frame_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -635,7 +635,7 @@ static inline void frame_7_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6666666666666666 * t5 + t7 - t9 + t10 + t3 * (t12 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -704,7 +704,7 @@ static inline void frame_7_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -723,7 +723,7 @@ static inline void frame_8_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t10 + -3.0 * t6 + -3.0 * t8 + -0.8333333333333334 * t9 + t3 * (t11 / t13);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -792,7 +792,7 @@ static inline void frame_8_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_9: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -811,7 +811,7 @@ static inline void frame_9_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t10 + -3.0 * t5 + -3.0 * t7 + -0.8333333333333334 * t8 + t9 * (t11 / t13);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -880,7 +880,7 @@ static inline void frame_9_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch frame_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -899,7 +899,7 @@ static inline void frame_10_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t10 + -3.0 * t5 + -3.0 * t7 + -0.8333333333333334 * t8 + t9 * (t11 / t13);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -968,7 +968,7 @@ static inline void frame_10_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -987,7 +987,7 @@ static inline void frame_11_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t10 + -3.0 * t6 + -3.0 * t8 + -0.8333333333333334 * t9 + t3 * (t11 / t13);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1056,7 +1056,7 @@ static inline void frame_11_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_12: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1073,7 +1073,7 @@ static inline void frame_12_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = -0.8333333333333334 * t5 + -2.0 * t7 - t9 + t3 * (t6 / t11);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1136,7 +1136,7 @@ static inline void frame_12_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_13: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1153,7 +1153,7 @@ static inline void frame_13_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = -0.8333333333333334 * t4 + -2.0 * t6 - t8 + t9 * (t5 / t11);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1216,7 +1216,7 @@ static inline void frame_13_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_14: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_14_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1233,7 +1233,7 @@ static inline void frame_14_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = -0.8333333333333334 * t4 + -2.0 * t6 - t8 + t9 * (t5 / t11);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_14_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1296,7 +1296,7 @@ static inline void frame_14_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_15: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_15_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1313,7 +1313,7 @@ static inline void frame_15_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = -0.8333333333333334 * t5 + -2.0 * t7 - t9 + t3 * (t6 / t11);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_15_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1376,7 +1376,7 @@ static inline void frame_15_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_16: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_16_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1394,7 +1394,7 @@ static inline void frame_16_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t6 + 2.0 * t8 + 0.8333333333333334 * t9 - t3 * (t7 / t12);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2;
 }
-static inline void frame_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_16_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1461,7 +1461,7 @@ static inline void frame_16_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_17: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_17_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1479,7 +1479,7 @@ static inline void frame_17_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t5 + 2.0 * t7 + 0.8333333333333334 * t8 - t10 * (t6 / t12);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u);
 }
-static inline void frame_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_17_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1546,7 +1546,7 @@ static inline void frame_17_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_18: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_18_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1564,7 +1564,7 @@ static inline void frame_18_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t5 + 2.0 * t7 + 0.8333333333333334 * t8 - t10 * (t6 / t12);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2;
 }
-static inline void frame_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_18_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1631,7 +1631,7 @@ static inline void frame_18_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch frame_19: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void frame_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void frame_19_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1649,7 +1649,7 @@ static inline void frame_19_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = t6 + 2.0 * t8 + 0.8333333333333334 * t9 - t3 * (t7 / t12);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u);
 }
-static inline void frame_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void frame_19_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1716,7 +1716,7 @@ static inline void frame_19_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch bend_0: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void bend_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1734,7 +1734,7 @@ static inline void bend_0_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * v * v + (3.0 * t8 + 1.6500000000000001 * t6) + t3 * (t10 / t12);
     P[2] = 0.06666666666666667 * (t0 * t0 * t0) + 0.2 * t1 + 0.1 * t2 + 1.0;
 }
-static inline void bend_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void bend_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1801,7 +1801,7 @@ static inline void bend_0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch bend_1: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void bend_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1819,7 +1819,7 @@ static inline void bend_1_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * v * v + (3.0 * t7 + 1.6500000000000001 * t5) + t9 * (t10 / t12);
     P[2] = -0.1 * t1 + -0.2 * t2 + -0.06666666666666667 * (u * u * u) + 1.0;
 }
-static inline void bend_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void bend_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1886,7 +1886,7 @@ static inline void bend_1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch bend_2: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void bend_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1904,7 +1904,7 @@ static inline void bend_2_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * v * v + (3.0 * t7 + 1.6500000000000001 * t5) + t9 * (t10 / t12);
     P[2] = -0.06666666666666667 * (t0 * t0 * t0) + -0.2 * t1 + -0.1 * t2 + 1.0;
 }
-static inline void bend_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void bend_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -1971,7 +1971,7 @@ static inline void bend_2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch bend_3: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void bend_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void bend_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -1989,7 +1989,7 @@ static inline void bend_3_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = v * v * v + (3.0 * t8 + 1.6500000000000001 * t6) + t3 * (t10 / t12);
     P[2] = 0.1 * t1 + 0.2 * t2 + 0.06666666666666667 * (u * u * u) + 1.0;
 }
-static inline void bend_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void bend_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -2057,7 +2057,7 @@ static inline void bend_3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 
 // patch bend_4: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape0: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2065,7 +2065,7 @@ static inline void shape0_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.0;
     P[2] = v * (k[3] * (t0 * t0 * t0) + k[4] * t1 + k[5] * t2) + 1.0;
 }
-static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2094,13 +2094,13 @@ static inline void shape0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double bend_4_k[] = {-0.1, -0.2, -0.06666666666666667, 0.06666666666666667, 0.2, 0.1};
-static inline void bend_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_4_k); }
-static inline void bend_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_4_k); }
+[[gnu::always_inline]] static inline void bend_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_4_k); }
+[[gnu::always_inline]] static inline void bend_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_4_k); }
 static inline void bend_4_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, bend_4_k); }
 
 // patch bend_5: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape1: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2108,7 +2108,7 @@ static inline void shape1_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.0;
     P[2] = v * (k[2] * t1 + k[1] * t2 + k[0] * (u * u * u)) + 1.0;
 }
-static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2137,25 +2137,25 @@ static inline void shape1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = 0.0;
 }
 static constexpr double bend_5_k[] = {-0.06666666666666667, -0.2, -0.1};
-static inline void bend_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_5_k); }
-static inline void bend_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_5_k); }
+[[gnu::always_inline]] static inline void bend_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_5_k); }
+[[gnu::always_inline]] static inline void bend_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_5_k); }
 static inline void bend_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, bend_5_k); }
 
 // patch bend_6: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_6_k[] = {0.1, 0.2, 0.06666666666666667, -0.06666666666666667, -0.2, -0.1};
-static inline void bend_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_6_k); }
-static inline void bend_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_6_k); }
+[[gnu::always_inline]] static inline void bend_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape0_eval(u, v, P, bend_6_k); }
+[[gnu::always_inline]] static inline void bend_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape0_d1(u, v, Pu, Pv, bend_6_k); }
 static inline void bend_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape0_normal(u, v, N, bend_6_k); }
 
 // patch bend_7: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_7_k[] = {0.06666666666666667, 0.2, 0.1};
-static inline void bend_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_7_k); }
-static inline void bend_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_7_k); }
+[[gnu::always_inline]] static inline void bend_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape1_eval(u, v, P, bend_7_k); }
+[[gnu::always_inline]] static inline void bend_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape1_d1(u, v, Pu, Pv, bend_7_k); }
 static inline void bend_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape1_normal(u, v, N, bend_7_k); }
 
 // patch bend_8: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape2: the kernels of 2 patches that differ only in the constants k[0..6)
-static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2163,7 +2163,7 @@ static inline void shape2_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 1.0 - v * (k[0] * t1 + k[1] * t2 + k[2] * (u * u * u));
     P[2] = v * (k[3] * (t0 * t0 * t0) + k[4] * t1 + k[5] * t2) + 1.0;
 }
-static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2192,13 +2192,13 @@ static inline void shape2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -0.0;
 }
 static constexpr double bend_8_k[] = {-0.1, -0.2, -0.06666666666666667, 0.06666666666666667, 0.2, 0.1};
-static inline void bend_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_8_k); }
-static inline void bend_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_8_k); }
+[[gnu::always_inline]] static inline void bend_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_8_k); }
+[[gnu::always_inline]] static inline void bend_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_8_k); }
 static inline void bend_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, bend_8_k); }
 
 // patch bend_9: t in [0.0, 1.0], w in [0.0, 1.0]
 // shape3: the kernels of 2 patches that differ only in the constants k[0..3)
-static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = u * (t0 * t0);
     const double t2 = t0 * (u * u);
@@ -2206,7 +2206,7 @@ static inline void shape3_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 1.0 - v * (k[0] * (t0 * t0 * t0) + k[1] * t1 + k[2] * t2);
     P[2] = v * (k[2] * t1 + k[1] * t2 + k[0] * (u * u * u)) + 1.0;
 }
-static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
+[[gnu::always_inline]] static inline void shape3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3], [[maybe_unused]] const double* k) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * t1;
@@ -2235,20 +2235,20 @@ static inline void shape3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
     N[2] = -0.0;
 }
 static constexpr double bend_9_k[] = {-0.06666666666666667, -0.2, -0.1};
-static inline void bend_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_9_k); }
-static inline void bend_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_9_k); }
+[[gnu::always_inline]] static inline void bend_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_9_k); }
+[[gnu::always_inline]] static inline void bend_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_9_k); }
 static inline void bend_9_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, bend_9_k); }
 
 // patch bend_10: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_10_k[] = {0.1, 0.2, 0.06666666666666667, -0.06666666666666667, -0.2, -0.1};
-static inline void bend_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_10_k); }
-static inline void bend_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_10_k); }
+[[gnu::always_inline]] static inline void bend_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape2_eval(u, v, P, bend_10_k); }
+[[gnu::always_inline]] static inline void bend_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape2_d1(u, v, Pu, Pv, bend_10_k); }
 static inline void bend_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape2_normal(u, v, N, bend_10_k); }
 
 // patch bend_11: t in [0.0, 1.0], w in [0.0, 1.0]
 static constexpr double bend_11_k[] = {0.06666666666666667, 0.2, 0.1};
-static inline void bend_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_11_k); }
-static inline void bend_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_11_k); }
+[[gnu::always_inline]] static inline void bend_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) { shape3_eval(u, v, P, bend_11_k); }
+[[gnu::always_inline]] static inline void bend_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) { shape3_d1(u, v, Pu, Pv, bend_11_k); }
 static inline void bend_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) { shape3_normal(u, v, N, bend_11_k); }
 
 struct PatchInfo {

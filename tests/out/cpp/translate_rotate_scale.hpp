@@ -4,13 +4,79 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::translate_rotate_scale {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch moved_0: a in [-0.7853981633974483, 0.7853981633974483], z in [0.0, 1.0]
-static inline void moved_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void moved_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = 0.75 * v + 2.296212748401287e-17 * t0;
     const double t3 = 4.592425496802574e-17 * v - 0.375 * t0;
     const double t4 = 0.5773502691896258 * t3;
@@ -21,9 +87,9 @@ static inline void moved_0_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 0.6495190528383289 * t1 + 0.49999999999999994 * (t6 - t4) + t7 + -1.0;
     P[2] = 0.8660254037844387 * t3 + 0.49999999999999994 * (t5 - t6) + t7 + 2.0;
 }
-static inline void moved_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+[[gnu::always_inline]] static inline void moved_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = 0.2165063509461097 * t1;
     const double t3 = 0.4330127018922193 * t0;
     const double t4 = 1.3257190484061336e-17 * t1;
@@ -36,8 +102,8 @@ static inline void moved_0_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = -0.1830127018922193;
 }
 static inline void moved_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::cos(u);
-    const double t1 = std::sin(u);
+    const double t0 = detail::cos(u);
+    const double t1 = detail::sin(u);
     const double t2 = 0.2165063509461097 * t1;
     const double t3 = 0.4330127018922193 * t0;
     const double t4 = 1.3257190484061336e-17 * t1;
@@ -55,7 +121,7 @@ static inline void moved_0_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_4: x in [-0.125, 0.125], y in [-0.125, 0.125]
-static inline void moved_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 0.8660254037844388 * u;
     const double t1 = 1.7320508075688772 * v;
     const double t2 = 5.3028761936245346e-17 * u;
@@ -64,7 +130,7 @@ static inline void moved_4_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * v + 0.43301270189221935 * u + t3 + -1.0;
     P[2] = 0.49999999999999994 * (t1 - t2) - 1.299038105676658 * u + t3 + 2.0;
 }
-static inline void moved_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void moved_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -0.5;
     Pu[1] = 0.3660254037844387;
     Pu[2] = -1.3660254037844386;
@@ -79,11 +145,11 @@ static inline void moved_4_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void moved_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = 0.125 * t1 + u * (0.25 * std::cos(v));
-    const double t3 = (-0.125 * (1.0 - t0) + 0.125 * t0) * t1 + u * (0.25 * std::sin(v));
+    const double t2 = 0.125 * t1 + u * (0.25 * detail::cos(v));
+    const double t3 = (-0.125 * (1.0 - t0) + 0.125 * t0) * t1 + u * (0.25 * detail::sin(v));
     const double t4 = 0.8660254037844388 * t2;
     const double t5 = 1.7320508075688772 * t3;
     const double t6 = 5.3028761936245346e-17 * t2;
@@ -92,10 +158,10 @@ static inline void moved_5_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * t3 + 0.43301270189221935 * t2 + t7 + -1.0;
     P[2] = 0.49999999999999994 * (t5 - t6) - 1.299038105676658 * t2 + t7 + 2.0;
 }
-static inline void moved_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void moved_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.25 * std::cos(v);
-    const double t2 = 0.25 * std::sin(v);
+    const double t1 = 0.25 * detail::cos(v);
+    const double t2 = 0.25 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.125;
     const double t5 = t2 - (-0.125 * (1.0 - t0) + 0.125 * t0);
@@ -117,8 +183,8 @@ static inline void moved_5_d1([[maybe_unused]] double u, [[maybe_unused]] double
 }
 static inline void moved_5_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.25 * std::cos(v);
-    const double t2 = 0.25 * std::sin(v);
+    const double t1 = 0.25 * detail::cos(v);
+    const double t2 = 0.25 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.125;
     const double t5 = t2 - (-0.125 * (1.0 - t0) + 0.125 * t0);
@@ -147,11 +213,11 @@ static inline void moved_5_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void moved_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
-    const double t3 = 0.125 * t0 + u * (0.25 * std::sin(v));
+    const double t2 = u * (0.25 * detail::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
+    const double t3 = 0.125 * t0 + u * (0.25 * detail::sin(v));
     const double t4 = 0.8660254037844388 * t2;
     const double t5 = 1.7320508075688772 * t3;
     const double t6 = 5.3028761936245346e-17 * t2;
@@ -160,9 +226,9 @@ static inline void moved_6_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * t3 + 0.43301270189221935 * t2 + t7 + -1.0;
     P[2] = 0.49999999999999994 * (t5 - t6) - 1.299038105676658 * t2 + t7 + 2.0;
 }
-static inline void moved_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.125 * (1.0 - t3) + -0.125 * t3);
@@ -184,8 +250,8 @@ static inline void moved_6_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = t14 + (0.49999999999999994 * (t12 - t13) - 1.299038105676658 * t10);
 }
 static inline void moved_6_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.125 * (1.0 - t3) + -0.125 * t3);
@@ -215,11 +281,11 @@ static inline void moved_6_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void moved_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + -0.125 * t0;
-    const double t3 = u * (0.25 * std::sin(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
+    const double t2 = u * (0.25 * detail::cos(v)) + -0.125 * t0;
+    const double t3 = u * (0.25 * detail::sin(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
     const double t4 = 0.8660254037844388 * t2;
     const double t5 = 1.7320508075688772 * t3;
     const double t6 = 5.3028761936245346e-17 * t2;
@@ -228,9 +294,9 @@ static inline void moved_7_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * t3 + 0.43301270189221935 * t2 + t7 + -1.0;
     P[2] = 0.49999999999999994 * (t5 - t6) - 1.299038105676658 * t2 + t7 + 2.0;
 }
-static inline void moved_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = 0.8660254037844388 * t2;
@@ -252,8 +318,8 @@ static inline void moved_7_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = t14 + (1.299038105676658 * t2 + 0.49999999999999994 * (t5 + t13));
 }
 static inline void moved_7_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = 0.8660254037844388 * t2;
@@ -283,11 +349,11 @@ static inline void moved_7_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void moved_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1);
-    const double t3 = u * (0.25 * std::sin(v)) + -0.125 * t0;
+    const double t2 = u * (0.25 * detail::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1);
+    const double t3 = u * (0.25 * detail::sin(v)) + -0.125 * t0;
     const double t4 = 0.8660254037844388 * t2;
     const double t5 = 1.7320508075688772 * t3;
     const double t6 = 5.3028761936245346e-17 * t2;
@@ -296,9 +362,9 @@ static inline void moved_8_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * t3 + 0.43301270189221935 * t2 + t7 + -1.0;
     P[2] = 0.49999999999999994 * (t5 - t6) - 1.299038105676658 * t2 + t7 + 2.0;
 }
-static inline void moved_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 1.7320508075688772 * t2;
@@ -320,8 +386,8 @@ static inline void moved_8_d1([[maybe_unused]] double u, [[maybe_unused]] double
     Pv[2] = t14 + (0.49999999999999994 * (t4 - t13) - 1.299038105676658 * t11);
 }
 static inline void moved_8_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 1.7320508075688772 * t2;
@@ -351,7 +417,7 @@ static inline void moved_8_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_9: x in [-0.125, 0.125], y in [-0.125, 0.125]
-static inline void moved_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 9.184850993605148e-17 * u + 0.75;
     const double t1 = 4.592425496802574e-17 - 1.5 * u;
     const double t2 = 1.7320508075688772 * v;
@@ -362,7 +428,7 @@ static inline void moved_9_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = 2.5980762113533156 * v + 0.49999999999999994 * (t4 - t3) + t5 + -1.0;
     P[2] = 0.8660254037844387 * t1 + 0.49999999999999994 * (t2 - t4) + t5 + 2.0;
 }
-static inline void moved_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void moved_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     Pu[0] = -0.5;
     Pu[1] = 0.3660254037844387;
     Pu[2] = -1.3660254037844386;
@@ -377,11 +443,11 @@ static inline void moved_9_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch moved_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
-static inline void moved_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
     const double t1 = 1.0 - u;
-    const double t2 = 0.125 * t1 + u * (0.25 * std::cos(v));
-    const double t3 = (-0.125 * (1.0 - t0) + 0.125 * t0) * t1 + u * (0.25 * std::sin(v));
+    const double t2 = 0.125 * t1 + u * (0.25 * detail::cos(v));
+    const double t3 = (-0.125 * (1.0 - t0) + 0.125 * t0) * t1 + u * (0.25 * detail::sin(v));
     const double t4 = 9.184850993605148e-17 * t2 + 0.75;
     const double t5 = 4.592425496802574e-17 - 1.5 * t2;
     const double t6 = 1.7320508075688772 * t3;
@@ -392,10 +458,10 @@ static inline void moved_10_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = 2.5980762113533156 * t3 + 0.49999999999999994 * (t8 - t7) + t9 + -1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void moved_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.25 * std::cos(v);
-    const double t2 = 0.25 * std::sin(v);
+    const double t1 = 0.25 * detail::cos(v);
+    const double t2 = 0.25 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.125;
     const double t5 = t2 - (-0.125 * (1.0 - t0) + 0.125 * t0);
@@ -417,8 +483,8 @@ static inline void moved_10_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
 }
 static inline void moved_10_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
     const double t0 = (v - -0.7853981633974483) / 1.5707963267948966;
-    const double t1 = 0.25 * std::cos(v);
-    const double t2 = 0.25 * std::sin(v);
+    const double t1 = 0.25 * detail::cos(v);
+    const double t2 = 0.25 * detail::sin(v);
     const double t3 = u * t2;
     const double t4 = t1 + -0.125;
     const double t5 = t2 - (-0.125 * (1.0 - t0) + 0.125 * t0);
@@ -447,11 +513,11 @@ static inline void moved_10_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch moved_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
-static inline void moved_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 0.7853981633974483) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
-    const double t3 = 0.125 * t0 + u * (0.25 * std::sin(v));
+    const double t2 = u * (0.25 * detail::cos(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
+    const double t3 = 0.125 * t0 + u * (0.25 * detail::sin(v));
     const double t4 = 9.184850993605148e-17 * t2 + 0.75;
     const double t5 = 4.592425496802574e-17 - 1.5 * t2;
     const double t6 = 1.7320508075688772 * t3;
@@ -462,9 +528,9 @@ static inline void moved_11_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = 2.5980762113533156 * t3 + 0.49999999999999994 * (t8 - t7) + t9 + -1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.125 * (1.0 - t3) + -0.125 * t3);
@@ -486,8 +552,8 @@ static inline void moved_11_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = t14 + (0.49999999999999994 * (t12 - t13) - 1.299038105676658 * t10);
 }
 static inline void moved_11_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 0.7853981633974483) / 1.5707963267948966;
     const double t4 = t0 - (0.125 * (1.0 - t3) + -0.125 * t3);
@@ -517,11 +583,11 @@ static inline void moved_11_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch moved_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
-static inline void moved_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_12_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 2.356194490192345) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + -0.125 * t0;
-    const double t3 = u * (0.25 * std::sin(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
+    const double t2 = u * (0.25 * detail::cos(v)) + -0.125 * t0;
+    const double t3 = u * (0.25 * detail::sin(v)) + t0 * (0.125 * (1.0 - t1) + -0.125 * t1);
     const double t4 = 9.184850993605148e-17 * t2 + 0.75;
     const double t5 = 4.592425496802574e-17 - 1.5 * t2;
     const double t6 = 1.7320508075688772 * t3;
@@ -532,9 +598,9 @@ static inline void moved_12_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = 2.5980762113533156 * t3 + 0.49999999999999994 * (t8 - t7) + t9 + -1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_12_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = 0.8660254037844388 * t2;
@@ -556,8 +622,8 @@ static inline void moved_12_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = t14 + (1.299038105676658 * t2 + 0.49999999999999994 * (t5 + t13));
 }
 static inline void moved_12_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t1;
     const double t3 = (v - 2.356194490192345) / 1.5707963267948966;
     const double t4 = 0.8660254037844388 * t2;
@@ -587,11 +653,11 @@ static inline void moved_12_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch moved_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
-static inline void moved_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void moved_13_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = (v - 3.9269908169872414) / 1.5707963267948966;
-    const double t2 = u * (0.25 * std::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1);
-    const double t3 = u * (0.25 * std::sin(v)) + -0.125 * t0;
+    const double t2 = u * (0.25 * detail::cos(v)) + t0 * (-0.125 * (1.0 - t1) + 0.125 * t1);
+    const double t3 = u * (0.25 * detail::sin(v)) + -0.125 * t0;
     const double t4 = 9.184850993605148e-17 * t2 + 0.75;
     const double t5 = 4.592425496802574e-17 - 1.5 * t2;
     const double t6 = 1.7320508075688772 * t3;
@@ -602,9 +668,9 @@ static inline void moved_13_eval([[maybe_unused]] double u, [[maybe_unused]] dou
     P[1] = 2.5980762113533156 * t3 + 0.49999999999999994 * (t8 - t7) + t9 + -1.0;
     P[2] = 0.8660254037844387 * t5 + 0.49999999999999994 * (t6 - t8) + t9 + 2.0;
 }
-static inline void moved_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+[[gnu::always_inline]] static inline void moved_13_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 1.7320508075688772 * t2;
@@ -626,8 +692,8 @@ static inline void moved_13_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = t14 + (0.49999999999999994 * (t4 - t13) - 1.299038105676658 * t11);
 }
 static inline void moved_13_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = 0.25 * std::cos(v);
-    const double t1 = 0.25 * std::sin(v);
+    const double t0 = 0.25 * detail::cos(v);
+    const double t1 = 0.25 * detail::sin(v);
     const double t2 = u * t0;
     const double t3 = (v - 3.9269908169872414) / 1.5707963267948966;
     const double t4 = 1.7320508075688772 * t2;

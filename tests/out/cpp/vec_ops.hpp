@@ -4,28 +4,94 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 namespace shapes_gen::vec_ops {
 
+// sin and cos, branch-free and inline so that loops over points vectorise;
+// within 2.5 ulp of the exact value for |x| <= 2^30, NaN beyond.
+namespace detail {
+[[gnu::always_inline]] static inline std::uint64_t bits(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+}
+[[gnu::always_inline]] static inline double from_bits(std::uint64_t b) {
+    double x;
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+// a where m is all ones, b where it is zero.
+[[gnu::always_inline]] static inline double select(std::uint64_t m, double a, double b) {
+    return from_bits((bits(a) & m) | (bits(b) & ~m));
+}
+[[gnu::always_inline]] static inline void sincos(double x, double& sin_x, double& cos_x) {
+    // k = x 2/pi rounded to an integer; its low bits are those of t's significand.
+    const double t = x * 0x1.45f306dc9c883p-1 + 0x1.8p52;
+    const double k = t - 0x1.8p52;
+    const std::uint64_t q = bits(t);
+    // r = x - k pi/2 with pi/2 = 0x1.921fb4p+0 + 0x1.4442d0p-24 + 0x1.846988p-48 +
+    // 0x1.8cc51701b839ap-72: the first three parts have 23 bits, so k times each is
+    // exact for |k| < 2^30, and the subtractions are exact where r is small next
+    // to the part taken off (near multiples of pi/2, where accuracy is hardest).
+    // Elsewhere each rounds by up to half an ulp of r; keeping those errors
+    // (TwoSum) would give 0.87 ulp instead of 2.15 but cost 9-13% of the batch's
+    // speed (bench/curve/README.md).
+    const double r = (((x - k * 0x1.921fb4p+0) - k * 0x1.4442d0p-24) - k * 0x1.846988p-48) -
+                     k * 0x1.8cc51701b839ap-72;
+    const double z = r * r;
+    // sin r = r + r z ps(z) and cos r = 1 - z/2 + z^2 pc(z): near-minimax
+    // polynomials (Chebyshev fits on z <= 1.02 (pi/4)^2, errors 2e-17 and 1e-18).
+    const double ps = -0x1.5555555555555p-3 + z * (0x1.1111111110b23p-7 + z * (-0x1.a01a019e623afp-13 +
+        z * (0x1.71de376b9c575p-19 + z * (-0x1.ae5fdeb852566p-26 + z * 0x1.5dfb4dfaf15abp-33))));
+    const double pc = 0x1.5555555555555p-5 + z * (-0x1.6c16c16c1691fp-10 + z * (0x1.a01a019f3df42p-16 +
+        z * (-0x1.27e4fa025e03dp-22 + z * (0x1.1eeb52bea9072p-29 + z * -0x1.906dd38cb66a1p-37))));
+    // sin r keeps the sign of r (and of r = -0); cos r = 1 - z/2 + z^2 pc, with
+    // the rounding error of 1 - z/2 added back.
+    const double sr = std::copysign(r + r * z * ps, r);
+    const double hz = 0.5 * z, w = 1.0 - hz;
+    const double cr = w + (((1.0 - w) - hz) + z * z * pc);
+    // Quadrant q: sin x = sin r, cos r, -sin r, -cos r and cos x = cos r, -sin r, -cos r, sin r.
+    const std::uint64_t odd = 0 - (q & 1);
+    const double sx = from_bits(bits(select(odd, cr, sr)) ^ ((q & 2) << 62));
+    const double cx = from_bits(bits(select(odd, sr, cr)) ^ (((q + 1) & 2) << 62));
+    const std::uint64_t exact = 0 - std::uint64_t(std::fabs(x) <= 0x1p30); // NaN, infinities: 0
+    sin_x = select(exact, sx, std::numeric_limits<double>::quiet_NaN());
+    cos_x = select(exact, cx, std::numeric_limits<double>::quiet_NaN());
+}
+[[gnu::always_inline]] static inline double sin(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return s;
+}
+[[gnu::always_inline]] static inline double cos(double x) {
+    double s, c;
+    sincos(x, s, c);
+    return c;
+}
+} // namespace detail
+
 // patch tilted_0: theta in [0.0, 3.141592653589793], a in [0.0, 6.283185307179586] periodic
-static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
-    const double t0 = std::sin(u);
-    const double t1 = t0 * std::cos(v);
-    const double t2 = t0 * std::sin(v);
+[[gnu::always_inline]] static inline void tilted_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+    const double t0 = detail::sin(u);
+    const double t1 = t0 * detail::cos(v);
+    const double t2 = t0 * detail::sin(v);
     const double t3 = 0.2357022603955158 * t2;
-    const double t4 = std::cos(u);
+    const double t4 = detail::cos(u);
     const double t5 = 0.6666666666666666 * t4;
     P[0] = 0.6 * (-0.9428090415820632 * t2 + 0.3333333333333333 * t4) + 0.75;
     P[1] = 0.6 * (0.7071067811865475 * t1 + t3 + t5) + 0.25;
     P[2] = 0.6 * (-0.7071067811865475 * t1 + t3 + t5) + 0.5;
 }
-static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
-    const double t0 = std::sin(u);
-    const double t1 = std::cos(v);
+[[gnu::always_inline]] static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+    const double t0 = detail::sin(u);
+    const double t1 = detail::cos(v);
     const double t2 = t0 * t1;
-    const double t3 = std::sin(v);
+    const double t3 = detail::sin(v);
     const double t4 = t0 * t3;
-    const double t5 = std::cos(u);
+    const double t5 = detail::cos(u);
     const double t6 = t3 * t5;
     const double t7 = t1 * t5;
     const double t8 = 0.2357022603955158 * t6;
@@ -39,12 +105,12 @@ static inline void tilted_0_d1([[maybe_unused]] double u, [[maybe_unused]] doubl
     Pv[2] = 0.6 * (t10 - -0.7071067811865475 * t4);
 }
 static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] double v, double N[3]) {
-    const double t0 = std::sin(u);
-    const double t1 = std::cos(v);
+    const double t0 = detail::sin(u);
+    const double t1 = detail::cos(v);
     const double t2 = t0 * t1;
-    const double t3 = std::sin(v);
+    const double t3 = detail::sin(v);
     const double t4 = t0 * t3;
-    const double t5 = std::cos(u);
+    const double t5 = detail::cos(u);
     const double t6 = t3 * t5;
     const double t7 = 0.6 * (-0.9428090415820632 * t6 - 0.3333333333333333 * t0);
     const double t8 = t1 * t5;
@@ -66,7 +132,7 @@ static inline void tilted_0_normal([[maybe_unused]] double u, [[maybe_unused]] d
 }
 
 // patch slab_0: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_0_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -76,7 +142,7 @@ static inline void slab_0_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4;
     P[2] = v;
 }
-static inline void slab_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_0_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -105,7 +171,7 @@ static inline void slab_0_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_1: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_1_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -115,7 +181,7 @@ static inline void slab_1_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4;
     P[2] = v;
 }
-static inline void slab_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_1_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -144,7 +210,7 @@ static inline void slab_1_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_2: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_2_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -154,7 +220,7 @@ static inline void slab_2_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4;
     P[2] = v;
 }
-static inline void slab_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_2_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -183,7 +249,7 @@ static inline void slab_2_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_3: t in [0.0, 1.0], z in [0.0, 0.2]
-static inline void slab_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_3_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -193,7 +259,7 @@ static inline void slab_3_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = 0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4;
     P[2] = v;
 }
-static inline void slab_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_3_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0;
     const double t2 = u * u;
@@ -222,7 +288,7 @@ static inline void slab_3_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_4: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_4_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -233,7 +299,7 @@ static inline void slab_4_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4);
     P[2] = 0.0;
 }
-static inline void slab_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_4_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -267,7 +333,7 @@ static inline void slab_4_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_5: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -278,7 +344,7 @@ static inline void slab_5_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4);
     P[2] = 0.0;
 }
-static inline void slab_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_5_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -312,7 +378,7 @@ static inline void slab_5_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_6: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -323,7 +389,7 @@ static inline void slab_6_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4);
     P[2] = 0.0;
 }
-static inline void slab_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_6_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -357,7 +423,7 @@ static inline void slab_6_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_7: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_7_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -368,7 +434,7 @@ static inline void slab_7_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4);
     P[2] = 0.0;
 }
-static inline void slab_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_7_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -402,7 +468,7 @@ static inline void slab_7_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_8: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_8_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -413,7 +479,7 @@ static inline void slab_8_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.16666666666666666 * t1 + 1.1 * t2 + 2.2 * t3 + 0.9 * t4);
     P[2] = 0.2;
 }
-static inline void slab_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_8_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -447,7 +513,7 @@ static inline void slab_8_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_9: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -458,7 +524,7 @@ static inline void slab_9_eval([[maybe_unused]] double u, [[maybe_unused]] doubl
     P[1] = t5 + v * (0.9 * t1 + 3.2 * t2 + 3.1000000000000005 * t3 + 0.8333333333333334 * t4);
     P[2] = 0.2;
 }
-static inline void slab_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_9_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -492,7 +558,7 @@ static inline void slab_9_normal([[maybe_unused]] double u, [[maybe_unused]] dou
 }
 
 // patch slab_10: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -503,7 +569,7 @@ static inline void slab_10_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t5 + v * (0.8333333333333334 * t1 + 1.9 * t2 + 0.8 * t3 + 0.09999999999999999 * t4);
     P[2] = 0.2;
 }
-static inline void slab_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_10_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
@@ -537,7 +603,7 @@ static inline void slab_10_normal([[maybe_unused]] double u, [[maybe_unused]] do
 }
 
 // patch slab_11: t in [0.0, 1.0], s in [0.0, 1.0]
-static inline void slab_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
+[[gnu::always_inline]] static inline void slab_11_eval([[maybe_unused]] double u, [[maybe_unused]] double v, double P[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = u * (t0 * t0);
@@ -548,7 +614,7 @@ static inline void slab_11_eval([[maybe_unused]] double u, [[maybe_unused]] doub
     P[1] = t5 + v * (0.09999999999999999 * t1 + -0.2 * t2 + -0.1 * t3 + 0.16666666666666666 * t4);
     P[2] = 0.2;
 }
-static inline void slab_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
+[[gnu::always_inline]] static inline void slab_11_d1([[maybe_unused]] double u, [[maybe_unused]] double v, double Pu[3], double Pv[3]) {
     const double t0 = 1.0 - u;
     const double t1 = t0 * t0 * t0;
     const double t2 = t0 * t0;
