@@ -147,9 +147,8 @@ inline BatchIsa batch_isa(BatchIsa requested) {
 // Lanes of the batch (newton_stream): 32 doubles are four AVX-512, eight AVX2
 // or sixteen SSE2 vectors per array. More lanes amortise the per-round refill
 // check over more work and give the sin/cos polynomials more independent
-// chains, but leave more lanes idle at the end of a batch. Measured on the
-// AVX-512 path (bench/curve): 8 lanes 15.8 M points/s on the spheres, 16
-// 19.9, 32 20.7, 64 21.0 with a slower cache fill (26.5 us against 21.6).
+// chains, but leave more lanes idle at the end of a batch. 32 was the
+// fastest short of 64, which slowed the cache fill (bench/curve/README.md).
 inline constexpr int batch_lanes = 32;
 
 namespace detail {
