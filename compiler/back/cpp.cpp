@@ -204,10 +204,16 @@ Emitted emit_cpp(const EmitContext& cx) {
           "#pragma once\n\n";
     os << "#include <cmath>\n";
     if (trig) os << "#include <cstdint>\n#include <cstring>\n#include <limits>\n";
-    os << "\nnamespace shapes_gen::" << cx.module << " {\n";
+    // Under Clang no FP contraction in the kernels, whatever the build says:
+    // the run time's batch versions must round as its scalar path does
+    // (shapes/curve_eval.hpp). GCC has no such pragma.
+    os << "\n#if defined(__clang__)\n#pragma float_control(push)\n"
+          "#pragma clang fp contract(off)\n#endif\n";
+    os << "namespace shapes_gen::" << cx.module << " {\n";
     if (trig) os << kSinCos;
     os << body.str();
     os << "\n} // namespace shapes_gen::" << cx.module << "\n";
+    os << "#if defined(__clang__)\n#pragma float_control(pop)\n#endif\n";
     e.text = os.str();
     return e;
 }

@@ -31,6 +31,13 @@
 #include "shapes/curve.hpp"
 #include "shapes/newton.hpp"
 
+// No FP contraction in this code under Clang, whatever the build says
+// (newton.hpp: the scalar and batch paths must round alike); GCC has no
+// such pragma: see the batch versions' gnu::optimize in curve_eval.hpp.
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes::curve {
 
 inline constexpr uint32_t no_region = std::numeric_limits<uint32_t>::max();
@@ -116,6 +123,11 @@ struct BatchSummary {
 // functions: the C++ point code marks its Newton kernels always_inline.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SHAPES_BATCH_DISPATCH 1
+#if defined(__clang__) // contraction is off by pragma (above)
+#define SHAPES_BATCH_TARGET(isa) [[gnu::target(isa)]]
+#else
+#define SHAPES_BATCH_TARGET(isa) [[gnu::target(isa), gnu::optimize("fp-contract=off")]]
+#endif
 #else
 #define SHAPES_BATCH_DISPATCH 0
 #endif
@@ -206,19 +218,18 @@ evaluate_batch_var(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
 
 #if SHAPES_BATCH_DISPATCH
 template <int Var, PairKernel K>
-[[gnu::target("avx2"), gnu::optimize("fp-contract=off")]] BatchSummary
-evaluate_batch_avx2(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
-                    std::span<const double> c, const CurvePointArrays& out, const K& kernel,
-                    double tol, uint32_t max_iterations) {
+SHAPES_BATCH_TARGET("avx2")
+BatchSummary evaluate_batch_avx2(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                                 std::span<const double> c, const CurvePointArrays& out,
+                                 const K& kernel, double tol, uint32_t max_iterations) {
     return evaluate_batch_var<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
 }
 
 template <int Var, PairKernel K>
-[[gnu::target("avx2,avx512f,avx512dq,avx512vl,avx512bw"),
-  gnu::optimize("fp-contract=off")]] BatchSummary
-evaluate_batch_avx512(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
-                      std::span<const double> c, const CurvePointArrays& out, const K& kernel,
-                      double tol, uint32_t max_iterations) {
+SHAPES_BATCH_TARGET("avx2,avx512f,avx512dq,avx512vl,avx512bw")
+BatchSummary evaluate_batch_avx512(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
+                                   std::span<const double> c, const CurvePointArrays& out,
+                                   const K& kernel, double tol, uint32_t max_iterations) {
     return evaluate_batch_var<Var>(cs, cv, pr, c, out, kernel, tol, max_iterations);
 }
 #endif
@@ -335,3 +346,6 @@ template <auto& Pairs, auto& Patches, auto PairFJ, int Pair> struct GeneratedPai
 };
 
 } // namespace shapes::curve
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -43,6 +43,13 @@
 #include <cstdint>
 #include <limits>
 
+// No FP contraction in this code under Clang, whatever the build says
+// (newton.hpp: the scalar and batch paths must round alike); GCC has no
+// such pragma: see the batch versions' gnu::optimize in curve_eval.hpp.
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes::curve {
 
 // The generated pair code for CSG pair `pair` (the `pairs[]` table index):
@@ -336,3 +343,6 @@ template <int Var, int B, PairKernel K, class Load, class Store>
 }
 
 } // namespace shapes::curve
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::bezier_profile {
 
 // sin and cos, branch-free and inline so that loops over points vectorise;
@@ -326,3 +330,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 2;
 
 } // namespace shapes_gen::bezier_profile
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::box {
 
 // patch brick_0: y in [-0.5, 0.5], z in [0.0, 0.5]
@@ -170,3 +174,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 1;
 
 } // namespace shapes_gen::box
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::extrude {
 
 // patch prism_0: t in [0.0, 1.0], z in [0.0, 0.5]
@@ -788,3 +792,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 2;
 
 } // namespace shapes_gen::extrude
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

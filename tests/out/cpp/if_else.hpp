@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::if_else {
 
 // sin and cos, branch-free and inline so that loops over points vectorise;
@@ -635,3 +639,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 3;
 
 } // namespace shapes_gen::if_else
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::import_user {
 
 // sin and cos, branch-free and inline so that loops over points vectorise;
@@ -2056,3 +2060,6 @@ static inline void pair_D2(int k, const double u[4], double H[3][4][4]) {
 }
 
 } // namespace shapes_gen::import_user
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::intrinsics_exp {
 
 // sin and cos, branch-free and inline so that loops over points vectorise;
@@ -187,3 +191,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 1;
 
 } // namespace shapes_gen::intrinsics_exp
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::lists {
 
 // patch cube_0: s in [-1.0, 1.0], t in [-1.0, 1.0]
@@ -394,3 +398,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 3;
 
 } // namespace shapes_gen::lists
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

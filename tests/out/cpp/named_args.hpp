@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::named_args {
 
 // sin and cos, branch-free and inline so that loops over points vectorise;
@@ -537,3 +541,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 4;
 
 } // namespace shapes_gen::named_args
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::non_smooth_known {
 
 // patch blocks_0: y in [-0.15, 0.15], z in [0.0, 0.35]
@@ -784,3 +788,6 @@ static inline void pair_D2(int k, const double u[4], double H[3][4][4]) {
 }
 
 } // namespace shapes_gen::non_smooth_known
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif

@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__clang__)
+#pragma float_control(push)
+#pragma clang fp contract(off)
+#endif
 namespace shapes_gen::sweep {
 
 // patch frame_0: t in [0.0, 1.0], s in [0.0, 1.0]
@@ -2322,3 +2326,6 @@ static constexpr ObjectInfo objects[] = {
 static constexpr int object_count = 2;
 
 } // namespace shapes_gen::sweep
+#if defined(__clang__)
+#pragma float_control(pop)
+#endif
