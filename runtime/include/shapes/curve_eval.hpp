@@ -292,12 +292,14 @@ BatchSummary evaluate_batch(const CurveSet& cs, uint32_t curve, uint32_t region,
 // pointers: an indirect call per kernel, nothing inlined.
 // GeneratedPairKernel fixes the pair at compile time and reads the four
 // kernels out of the constexpr tables as constants, so they are direct calls
-// the compiler inlines into the Newton loop, where it also shares the sin
-// and cos of eval and d1 (GCC 12 makes one sincos call per angle, measured). It computes F and J
-// exactly as pair_FJ does (F = f_a - f_b, J = [da/du0 da/du1 -db/du2 -db/du3]), and hands f_a over
-// as the point (fj_point); the tests check that it agrees with GeneratedKernel bit for bit. Until
-// the generated code dispatches pairs without function pointers (a switch over the pair in pair_FJ
-// would do), that is how to get the inline kernels.
+// that inline into the Newton loop (the point code marks them
+// always_inline), where eval and d1 share one argument reduction and sin/cos
+// polynomial per angle and the batch's lane loop vectorises. It computes F
+// and J exactly as pair_FJ does (F = f_a - f_b, J = [da/du0 da/du1 -db/du2
+// -db/du3]), and hands f_a over as the point (fj_point); the tests check
+// that it agrees with GeneratedKernel bit for bit. Until the generated code
+// dispatches pairs without function pointers (a switch over the pair in
+// pair_FJ would do), that is how to get the inline kernels.
 template <auto& Pairs, auto& Patches, auto PairFJ> struct GeneratedKernel {
     static void fj(uint32_t pair, const double u[4], double F[3], double J[3][4]) {
         PairFJ(int(pair), u, F, J);

@@ -26,14 +26,16 @@
 //    final check) and reported NotConverged unless it passes.
 //  - The scalar iteration (newton) and the lanes of newton_stream run the
 //    same operations in the same order, so a batch returns the scalar
-//    results bit for bit. That holds as long as both are compiled with the
-//    same floating-point flags and math library: no -ffast-math, no vector
-//    libm for one of them (bench/curve/README.md), and FP contraction must
-//    not differ between them, so -ffp-contract=off where the target has FMA.
-//    The difference is not an ulp: a different rounding of F can move the
-//    stop by a step, so the two results differ by up to the tolerance
-//    (measured, x86-64-v3 with contraction: 3% of the sphere points, up to
-//    109 ulp apart, |F| <= tol for both).
+//    results bit for bit, in each of its instruction-set versions
+//    (curve_eval.hpp). That holds as long as both are compiled with the same
+//    floating-point flags and math: no -ffast-math, and FP contraction the
+//    same on both, so -ffp-contract=off where the build's own target has
+//    FMA (the batch versions switch it off themselves; the generated point
+//    code's sin and cos are its own, the same everywhere). The difference is
+//    not an ulp: a different rounding of F can move the stop by a step, so
+//    the two results differ by up to the tolerance (measured, x86-64-v4 with
+//    contraction: 3% of the sphere points, up to 111 ulp apart, |F| <= tol
+//    for both).
 #pragma once
 
 #include <array>
