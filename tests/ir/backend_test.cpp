@@ -70,8 +70,12 @@ TEST(Backends, ShadersCompileWithGlslang) {
             std::string hlsl = back::emit_hlsl(cx, st).text;
             spirv::Module h = spirv::compile(hlsl, spirv::Language::Hlsl, stage);
             EXPECT_TRUE(h.ok) << h.log << hlsl;
-            if (m.ok) EXPECT_EQ(spirv::validate(m.words), "");
-            if (h.ok) EXPECT_EQ(spirv::validate(h.words), "");
+            if (m.ok) {
+                EXPECT_EQ(spirv::validate(m.words), "");
+            }
+            if (h.ok) {
+                EXPECT_EQ(spirv::validate(h.words), "");
+            }
         }
     }
 }

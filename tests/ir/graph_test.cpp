@@ -24,8 +24,12 @@ TEST(Graph, OperandsPrecedeUsers) {
     for (int i = 0; i < 50; ++i) x = g.add(g.mul(x, x), g.unary(Op::Cos, x));
     for (size_t i = 0; i < g.size(); ++i) {
         const Node& n = g.node(static_cast<NodeId>(i));
-        if (n.a != kNoNode) EXPECT_LT(n.a, static_cast<NodeId>(i));
-        if (n.b != kNoNode) EXPECT_LT(n.b, static_cast<NodeId>(i));
+        if (n.a != kNoNode) {
+            EXPECT_LT(n.a, static_cast<NodeId>(i));
+        }
+        if (n.b != kNoNode) {
+            EXPECT_LT(n.b, static_cast<NodeId>(i));
+        }
     }
 }
 

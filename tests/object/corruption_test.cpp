@@ -606,8 +606,9 @@ TEST(ShobjValidation, LinkedObjectTruncationsAndFlips) {
             if (r && !(i >= 16 && i < 18)) {
                 Result<std::vector<uint8_t>> again = write(r->object);
                 ASSERT_TRUE(again);
-                if (r->sections.size() == 12 && r->sections[name_entry].known)
+                if (r->sections.size() == 12 && r->sections[name_entry].known) {
                     EXPECT_EQ(*again, c) << "byte " << i << " bit " << bit;
+                }
             }
         }
 }

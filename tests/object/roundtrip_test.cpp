@@ -206,7 +206,9 @@ TEST(ShobjCompatibility, Format2SeedsAreTheWritersOutput) {
                                                     {"/empty_2_0.shobj", empty}};
     for (const auto& [name, object] : seeds) {
         const std::string path = std::string(SHAPES_SHOBJ_CORPUS_DIR) + name;
-        if (std::getenv("SHAPES_UPDATE_SEEDS")) ASSERT_FALSE(write_file(path, object));
+        if (std::getenv("SHAPES_UPDATE_SEEDS")) {
+            ASSERT_FALSE(write_file(path, object));
+        }
         Result<Loaded> r = read_file(path);
         ASSERT_TRUE(r) << r.error().to_string();
         EXPECT_TRUE(same(r->object, object)) << name;
