@@ -124,12 +124,14 @@ int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* alon
         if (s > best_s) best_s = s, best = j;
         if (e[j] > widest_e) widest_e = e[j], widest = j;
     }
-    // But not into slabs: a side 4 times longer (in 3D) than the chosen one
+    // But not into slabs: a side twice as long (in 3D) as the chosen one
     // dominates F's enclosure and keeps conditions 5 and 6 from holding.
-    // (8 before the interval code's centred forms; with them 4 visits 34 471
-    // boxes instead of 57 621 on wheel2's groove pair, with the same regions
-    // on every sample.)
-    if (widest_e > 4 * e[best]) return widest;
+    // Measured (visited boxes, convergence regions), with the point code's
+    // own sin and cos: factor 4: wheel2 59 022 and 316, speaker 5 477 and 45;
+    // 2: wheel2 47 412 and 316 (its bake 0.557 -> 0.443 s, side by side),
+    // speaker 4 715 and 47; 1.5: wheel2 33 559, speaker 48; the other samples
+    // keep their regions. (8 before the interval code's centred forms.)
+    if (widest_e > 2 * e[best]) return widest;
     return best;
 }
 
