@@ -24,3 +24,20 @@ add_dependencies(curve_test curve_test_generated)
 target_include_directories(curve_test PRIVATE ${CURVE_GEN} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(curve_test PRIVATE shapes_runtime GTest::gtest_main)
 gtest_discover_tests(curve_test DISCOVERY_TIMEOUT 60)
+
+# The batch's bit-identity under Clang's floating-point rules (it contracts
+# a * b + c into FMA by default, where the AVX-512 version has FMA; the
+# generated code and the Newton headers switch that off by pragma): the same
+# tests built with clang++ where there is one, over the headers generated
+# above. A tool test: it compiles as it runs (about 30 s).
+find_program(SHAPES_CLANGXX clang++)
+if(SHAPES_CLANGXX)
+  find_library(SHAPES_GTEST_LIB gtest)
+  find_library(SHAPES_GTEST_MAIN_LIB gtest_main)
+  if(SHAPES_GTEST_LIB AND SHAPES_GTEST_MAIN_LIB)
+    set(clang_exe ${CMAKE_CURRENT_BINARY_DIR}/curve_test_clang)
+    add_test(NAME curve_test.clang
+      COMMAND sh -c "'${SHAPES_CLANGXX}' -std=c++20 -O2 -DNDEBUG -Wall -Wextra -Werror -I'${CURVE_GEN}' -I'${CMAKE_CURRENT_SOURCE_DIR}' -I'${PROJECT_SOURCE_DIR}/runtime/include' '${CMAKE_CURRENT_SOURCE_DIR}/curve_test.cpp' '${CMAKE_CURRENT_SOURCE_DIR}/cache_test.cpp' '${SHAPES_GTEST_MAIN_LIB}' '${SHAPES_GTEST_LIB}' -pthread -o '${clang_exe}' && '${clang_exe}'")
+    set_tests_properties(curve_test.clang PROPERTIES LABELS tool)
+  endif()
+endif()
