@@ -382,7 +382,13 @@ Result bake(const Module& module, const Options& options) {
                 const std::vector<Box> start = attempt == 0   ? std::vector<Box>{seed_hull}
                                                : attempt == 1 ? seeds
                                                               : whole;
+                const auto t_att = Clock::now();
+                const uint64_t v_att = st.boxes_visited;
                 ok = pb->curves(start, w) && link_pair(*pb, w);
+                if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '6')
+                    std::fprintf(stderr, "bake: pair %d attempt %d ok %d %.3f s %llu boxes\n", k,
+                                 attempt, int(ok), seconds_since(t_att),
+                                 (unsigned long long)(st.boxes_visited - v_att));
                 if (ok || (attempt > 0 && !pb->retryable())) break;
             }
             if (!ok) pb->flush();

@@ -282,8 +282,9 @@ class PairBaker {
     // bound is then rounded down (FE_UPWARD is in force).
     Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }
     uint8_t regular_mask(const Interval J[3][4]) const;
-    // Point F and J at a box's centre and the curve's tangent there, taken
-    // once per box for the split heuristics.
+    // Point F and J at a box's centre, or on the curve where least-norm
+    // Newton from the centre converges, and the curve's tangent there,
+    // taken once per box for the split heuristics.
     struct Probe {
         double u[4], F[3], J[3][4];
         std::array<double, 4> t;
@@ -292,6 +293,7 @@ class PairBaker {
         bool near = false;
     };
     [[gnu::noinline]] Probe probe(const Box& b) const;
+    bool onto_curve(const Box& x, double* v, double* F, double (&J)[3][4]) const;
     int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                    std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
@@ -339,6 +341,8 @@ class PairBaker {
     uint64_t parallel_ = 0; // boxes seen with parallel normals at their centre
     double split_at(const Box& b, int d, uint64_t salt) const;
     [[gnu::noinline]] double split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const;
+    double split_plane(const Box& b, int d, uint64_t salt, const Probe& pr) const;
+    double off_curve(const Box& b, int d, double s, const Probe& pr) const;
     std::vector<Diagnostic> pending_;
 };
 

@@ -6,6 +6,43 @@
 
 namespace shapes::bake::detail {
 
+namespace {
+
+// The least-norm Newton step -J^T (J J^T)^-1 F; false where J J^T is
+// singular.
+bool least_norm_step(const double (&J)[3][4], const double* F, double* step) {
+    double JJ[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+            JJ[i][k] = 0;
+            for (int j = 0; j < 4; ++j) JJ[i][k] += J[i][j] * J[k][j];
+        }
+    double y[3];
+    curve::cramer3(JJ[0][0], JJ[0][1], JJ[0][2], JJ[1][0], JJ[1][1], JJ[1][2], JJ[2][0], JJ[2][1],
+                   JJ[2][2], F[0], F[1], F[2], y[0], y[1], y[2]);
+    if (!std::isfinite(y[0] + y[1] + y[2])) return false;
+    for (int j = 0; j < 4; ++j) step[j] = J[0][j] * y[0] + J[1][j] * y[1] + J[2][j] * y[2];
+    return true;
+}
+
+// The null vector of the 3x4 Jacobian, t_k = (-1)^k det D_{-u_k}F.
+std::array<double, 4> null_vector(const double (&J)[3][4]) {
+    std::array<double, 4> t;
+    for (int k = 0; k < 4; ++k) {
+        double m[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0, c = 0; j < 4; ++j)
+                if (j != k) m[i][c++] = J[i][j];
+        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        t[k] = (k % 2 ? -1.0 : 1.0) * det;
+    }
+    return t;
+}
+
+} // namespace
+
 // A split across a variable the curve hardly moves in (an arc of constant
 // radius on a revolved face: the profile parameter is nearly constant along
 // it, and a B-spline arc wiggles about that value) puts a face nearly
@@ -18,6 +55,46 @@ namespace shapes::bake::detail {
 // of the box's width. Elsewhere (the curve moves in u_d, Newton finds no
 // curve point near the box, or there is no room), split_at.
 double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const {
+    return off_curve(b, d, split_plane(b, d, salt, pr), pr);
+}
+
+// The last guard on a split plane u_d = s: least-norm Newton from the
+// probe's point moved onto the plane finds the curve point nearest it; where
+// that point is within 0.05 of the box's width of the plane and the curve
+// runs nearly along it there (u_d's share of the tangent, in 3D terms,
+// below 0.1), the plane moves 0.2 of the width away from the point, to the
+// roomier side, at most three times. split_plane's own test looks at the
+// tangent at one point only, and the jittered midpoint it falls back to can
+// land next to a curve of constant u_d elsewhere in the box (wheel2's groove:
+// a face 1e-5 from a circle of constant tube angle failed every face search
+// of the pair's first attempt, 0.13 s of its bake).
+double PairBaker::off_curve(const Box& b, int d, double s, const Probe& pr) const {
+    const double w = width(b[d]);
+    for (int tries = 0; tries < 3; ++tries) {
+        double v[4], F[3], J[3][4];
+        for (int j = 0; j < 4; ++j) v[j] = pr.u[j];
+        v[d] = s;
+        if (!onto_curve(b, v, F, J)) return s;
+        if (!(std::fabs(v[d] - s) <= 0.05 * w)) return s;
+        const std::array<double, 4> t = null_vector(J);
+        double most = 0;
+        for (int j = 0; j < 4; ++j)
+            most = std::fmax(most, std::fabs(t[j]) * (std::fabs(J[0][j]) + std::fabs(J[1][j]) +
+                                                      std::fabs(J[2][j])));
+        const double share =
+            std::fabs(t[d]) * (std::fabs(J[0][d]) + std::fabs(J[1][d]) + std::fabs(J[2][d]));
+        if (!(most > 0) || !(share < 0.1 * most)) return s;
+        const double moved = v[d] - b[d].lo > b[d].hi - v[d] ? v[d] - 0.2 * w : v[d] + 0.2 * w;
+        if (!(moved > b[d].lo + 0.05 * w && moved < b[d].hi - 0.05 * w)) return s;
+        if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '8')
+            std::fprintf(stderr, "off_curve d %d %.17g -> %.17g (curve at %.17g)\n", d, s, moved,
+                         v[d]);
+        s = moved;
+    }
+    return s;
+}
+
+double PairBaker::split_plane(const Box& b, int d, uint64_t salt, const Probe& pr) const {
     const double fallback = split_at(b, d, salt);
     double u[4];
     for (int i = 0; i < 4; ++i) u[i] = pr.u[i];
@@ -623,37 +700,59 @@ std::array<double, 4> PairBaker::tangent(const Box& x) const {
     return probe(x).t;
 }
 
+// Least-norm Newton from v onto the curve: true when the steps converge
+// (below 1e-9 of the box's sides) without leaving the box widened by its
+// width on every side; F and J are then those at the point reached.
+bool PairBaker::onto_curve(const Box& x, double* v, double* F, double (&J)[3][4]) const {
+    NearestScope nearest;
+    for (int it = 0; it < 8; ++it) {
+        FJ_point(v, F, J);
+        double step[4];
+        if (!least_norm_step(J, F, step)) return false;
+        bool converged = true;
+        for (int j = 0; j < 4; ++j) {
+            v[j] -= step[j];
+            converged &= std::fabs(step[j]) <= 1e-9 * width(x[j]);
+            if (!(v[j] >= x[j].lo - width(x[j]) && v[j] <= x[j].hi + width(x[j]))) return false;
+        }
+        if (converged) {
+            FJ_point(v, F, J);
+            return std::isfinite(F[0] + F[1] + F[2]);
+        }
+    }
+    return false;
+}
+
 PairBaker::Probe PairBaker::probe(const Box& x) const {
     Probe pr;
     double* u = pr.u;
     for (int i = 0; i < 4; ++i) u[i] = mid(x[i]);
     FJ_point(u, pr.F, pr.J);
-    const auto& J = pr.J;
-    NearestScope nearest;
-    for (int k = 0; k < 4; ++k) {
-        double m[3][3];
-        for (int i = 0; i < 3; ++i)
-            for (int j = 0, c = 0; j < 4; ++j)
-                if (j != k) m[i][c++] = J[i][j];
-        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        pr.t[k] = (k % 2 ? -1.0 : 1.0) * det;
+    double step[4];
+    {
+        NearestScope nearest;
+        pr.near = least_norm_step(pr.J, pr.F, step);
     }
-    double JJ[3][3];
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) {
-            JJ[i][k] = 0;
-            for (int j = 0; j < 4; ++j) JJ[i][k] += J[i][j] * J[k][j];
+    for (int j = 0; j < 4 && pr.near; ++j) pr.near = std::fabs(step[j]) <= 0.5 * width(x[j]);
+    // Near the curve, the tangent (and the Jacobian the callers weigh sides
+    // by) is taken on the curve, where the least-norm steps converge to.
+    // Off the curve the null vector of J tilts by about |F| over the
+    // smallest singular value: on a thin surface of revolution coaxial with
+    // the other one (a groove's torus on a hub), a curve of constant tube
+    // angle then looked as if it moved in that angle.
+    if (pr.near) {
+        double v[4], F[3], J[3][4];
+        for (int j = 0; j < 4; ++j) v[j] = u[j] - step[j];
+        if (onto_curve(x, v, F, J)) {
+            for (int j = 0; j < 4; ++j) u[j] = v[j];
+            for (int i = 0; i < 3; ++i) {
+                pr.F[i] = F[i];
+                for (int j = 0; j < 4; ++j) pr.J[i][j] = J[i][j];
+            }
         }
-    double y[3];
-    curve::cramer3(JJ[0][0], JJ[0][1], JJ[0][2], JJ[1][0], JJ[1][1], JJ[1][2], JJ[2][0], JJ[2][1],
-                   JJ[2][2], pr.F[0], pr.F[1], pr.F[2], y[0], y[1], y[2]);
-    pr.near = std::isfinite(y[0] + y[1] + y[2]);
-    for (int j = 0; j < 4 && pr.near; ++j) {
-        const double step = J[0][j] * y[0] + J[1][j] * y[1] + J[2][j] * y[2];
-        pr.near = std::fabs(step) <= 0.5 * (x[j].hi - x[j].lo);
     }
+    NearestScope nearest;
+    pr.t = null_vector(pr.J);
     return pr;
 }
 
