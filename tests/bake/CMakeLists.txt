@@ -8,7 +8,7 @@ set(BAKE_SCENES
   spheres spheres_small spheres_large spheres_seam sphere_pole sphere_pole_near
   cylinders cylinders_small cylinders_large cylinders_tangent sphere_cylinder torus_box
   cone_cylinder cone_cylinder_aligned cylinder_cap cylinder_cap_seam cylinder_cap_small
-  cylinder_cap_large)
+  cylinder_cap_large groove)
 
 set(BAKE_HEADERS)
 set(BAKE_POINT_INCLUDES "")

@@ -159,6 +159,21 @@ Analytic make(const std::string& name) {
         a.samples = 13000;
         return a;
     }
+    // The thin torus and the coaxial cylinder of radius 0.349: circles of
+    // that radius at z = +-sqrt(0.018^2 - 0.009^2).
+    if (name == "groove") {
+        Analytic a;
+        a.name = name;
+        a.components = 2;
+        const long double z = std::sqrt(0.018L * 0.018L - 0.009L * 0.009L);
+        a.off = [=](const P3& p) {
+            return std::max(std::fabs(hypot2(p[0], p[1]) - 0.349L), std::fabs(std::fabs(p[2]) - z));
+        };
+        a.component = [](const P3& p) { return p[2] > 0 ? 0 : 1; };
+        a.param = [](const P3& p) { return wrap2pi(std::atan2(p[1], p[0])); };
+        a.samples = 13000;
+        return a;
+    }
     // Cone (radius 1 - z/2) and the cylinder of radius 0.8: circles at
     // z = 0.4 (component 0) and z = 0 (component 1).
     if (name.rfind("cone_cylinder", 0) == 0) {
@@ -205,12 +220,25 @@ Analytic make(const std::string& name) {
     std::abort();
 }
 
-const char* const kScenes[] = {"spheres",           "spheres_small",         "spheres_large",
-                               "spheres_seam",      "sphere_pole",           "sphere_pole_near",
-                               "cylinders",         "cylinders_small",       "cylinders_large",
-                               "cylinders_tangent", "sphere_cylinder",       "torus_box",
-                               "cone_cylinder",     "cone_cylinder_aligned", "cylinder_cap",
-                               "cylinder_cap_seam", "cylinder_cap_small",    "cylinder_cap_large"};
+const char* const kScenes[] = {"spheres",
+                               "spheres_small",
+                               "spheres_large",
+                               "spheres_seam",
+                               "sphere_pole",
+                               "sphere_pole_near",
+                               "cylinders",
+                               "cylinders_small",
+                               "cylinders_large",
+                               "cylinders_tangent",
+                               "sphere_cylinder",
+                               "torus_box",
+                               "cone_cylinder",
+                               "cone_cylinder_aligned",
+                               "cylinder_cap",
+                               "cylinder_cap_seam",
+                               "cylinder_cap_small",
+                               "cylinder_cap_large",
+                               "groove"};
 
 } // namespace
 

@@ -75,6 +75,10 @@ TEST(BakeScene, ConeCylinderCoaxialCircles) {
     bake_and_check("cone_cylinder");
 }
 
+TEST(BakeScene, ThinTorusCoaxialWithCylinderTwoCircles) {
+    bake_and_check("groove");
+}
+
 TEST(BakeScene, ConeCylinderCoaxialAlignedEdges) {
     bake_and_check("cone_cylinder_aligned");
 }
