@@ -69,7 +69,7 @@ double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr
 // a face 1e-5 from a circle of constant tube angle failed every face search
 // of the pair's first attempt, 0.13 s of its bake).
 double PairBaker::off_curve(const Box& b, int d, double s, const Probe& pr) const {
-    const double w = width(b[d]);
+    const double w = b[d].hi - b[d].lo; // a heuristic: any rounding
     for (int tries = 0; tries < 3; ++tries) {
         double v[4], F[3], J[3][4];
         for (int j = 0; j < 4; ++j) v[j] = pr.u[j];
@@ -712,8 +712,9 @@ bool PairBaker::onto_curve(const Box& x, double* v, double* F, double (&J)[3][4]
         bool converged = true;
         for (int j = 0; j < 4; ++j) {
             v[j] -= step[j];
-            converged &= std::fabs(step[j]) <= 1e-9 * width(x[j]);
-            if (!(v[j] >= x[j].lo - width(x[j]) && v[j] <= x[j].hi + width(x[j]))) return false;
+            converged &= std::fabs(step[j]) <= 1e-9 * (x[j].hi - x[j].lo);
+            if (!(v[j] >= x[j].lo - (x[j].hi - x[j].lo) && v[j] <= x[j].hi + (x[j].hi - x[j].lo)))
+                return false;
         }
         if (converged) {
             FJ_point(v, F, J);
@@ -733,7 +734,8 @@ PairBaker::Probe PairBaker::probe(const Box& x) const {
         NearestScope nearest;
         pr.near = least_norm_step(pr.J, pr.F, step);
     }
-    for (int j = 0; j < 4 && pr.near; ++j) pr.near = std::fabs(step[j]) <= 0.5 * width(x[j]);
+    for (int j = 0; j < 4 && pr.near; ++j)
+        pr.near = std::fabs(step[j]) <= 0.5 * (x[j].hi - x[j].lo);
     // Near the curve, the tangent (and the Jacobian the callers weigh sides
     // by) is taken on the curve, where the least-norm steps converge to.
     // Off the curve the null vector of J tilts by about |F| over the
