@@ -43,17 +43,7 @@ std::array<double, 4> null_vector(const double (&J)[3][4]) {
 
 } // namespace
 
-// A split across a variable the curve hardly moves in (an arc of constant
-// radius on a revolved face: the profile parameter is nearly constant along
-// it, and a B-spline arc wiggles about that value) puts a face nearly
-// parallel to the curve wherever the plane falls within the curve's range of
-// that variable, and the curve then crosses it back and forth at shallow
-// angles, where the face search fails. The split then goes outside that
-// range: point Newton on the variable the curve moves in most, at five of
-// its values across the box, gives the curve's range [a, b] in u_d; the
-// plane goes in the middle of the roomier side beyond [a, b] widened by 0.15
-// of the box's width. Elsewhere (the curve moves in u_d, Newton finds no
-// curve point near the box, or there is no room), split_at.
+// The split plane of side d: split_plane's choice, then off_curve's guard.
 double PairBaker::split_away(const Box& b, int d, uint64_t salt, const Probe& pr) const {
     return off_curve(b, d, split_plane(b, d, salt, pr), pr);
 }
@@ -94,6 +84,17 @@ double PairBaker::off_curve(const Box& b, int d, double s, const Probe& pr) cons
     return s;
 }
 
+// A split across a variable the curve hardly moves in (an arc of constant
+// radius on a revolved face: the profile parameter is nearly constant along
+// it, and a B-spline arc wiggles about that value) puts a face nearly
+// parallel to the curve wherever the plane falls within the curve's range of
+// that variable, and the curve then crosses it back and forth at shallow
+// angles, where the face search fails. The split then goes outside that
+// range: point Newton on the variable the curve moves in most, at five of
+// its values across the box, gives the curve's range [a, b] in u_d; the
+// plane goes in the middle of the roomier side beyond [a, b] widened by 0.15
+// of the box's width. Elsewhere (the curve moves in u_d, Newton finds no
+// curve point near the box, or there is no room), split_at.
 double PairBaker::split_plane(const Box& b, int d, uint64_t salt, const Probe& pr) const {
     const double fallback = split_at(b, d, salt);
     double u[4];
