@@ -684,7 +684,7 @@ VerifyReport verify(const Module& module, const curve::CurveSet& cs, uint64_t sa
                 for (int j = 0; j < 4; ++j)
                     J[i][j] = Interval(-((-J[i][j].lo) * fscale), J[i][j].hi * fscale);
             }
-            const Regularity R = regularity(drop_column(J, var));
+            const Regularity R = regularity_scaled(drop_column(J, var));
             if (R.regular) {
                 const Vec3 CF = mul(R.C, Vec3{Fm[0], Fm[1], Fm[2]});
                 const Vec3 Ed = mul(R.E, d);

@@ -282,6 +282,10 @@ class PairBaker {
     // bound is then rounded down (FE_UPWARD is in force).
     Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }
     uint8_t regular_mask(const Interval J[3][4]) const;
+    // Condition 5 on a . F for the directions a orthogonal to two of the
+    // midpoint Jacobian's columns (mean value form about m).
+    bool excludes_rotated(const Box& b, const Box& m, const Interval Fm[3],
+                          const Interval J[3][4]) const;
     // Point F and J at a box's centre, or on the curve where least-norm
     // Newton from the centre converges, and the curve's tangent there,
     // taken once per box for the split heuristics.

@@ -9,6 +9,7 @@
 // proofs does.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -130,6 +131,49 @@ inline Regularity regularity(const Mat3& A) {
     const double one_minus_e = -(r.e - 1.0);  // rounded down
     r.inv_norm = norm_inf(r.C) / one_minus_e; // rounded up
     r.regular = std::isfinite(r.inv_norm);
+    return r;
+}
+
+// The column scales that equilibrate A: s_j = 2^-k with 2^k <= max_i
+// |mid A_ij| < 2^(k+1), so that A S has columns of magnitude about 1; 1 for
+// a column that is zero or not finite at its midpoint.
+inline std::array<double, 3> column_scales(const Mat3& A) {
+    std::array<double, 3> s{1, 1, 1};
+    for (int j = 0; j < 3; ++j) {
+        double m = 0;
+        for (int i = 0; i < 3; ++i) m = std::fmax(m, std::fabs(mid(A[i][j])));
+        // Within 2^+-512, so that 1 / s and products of two scales are exact.
+        if (m > 0 && std::isfinite(m))
+            s[j] = std::ldexp(1.0, -std::clamp(std::ilogb(m), -512, 512));
+    }
+    return s;
+}
+
+// Regularity in the column-scaled norm as well: the same C and E (so
+// Krawczyk's operator built from them is unchanged), regular when ||E||_inf
+// or ||S^-1 E S||_inf = max_i sum_j |E_ij| s_j / s_i is below 1, the latter
+// the infinity norm of the system in the variables y = S^-1 x, with S the
+// equilibrating column_scales. Either is sound: rho(|E|) is below both, and
+// |I - C A'| <= |E| entrywise for every A' in A. The plain norm lets one
+// long column dominate: where two coaxial surfaces of revolution meet
+// (wheel2's groove), the hub's angle column is 19 times the thin tube's,
+// and E's entry from that column's rotation over the box, in the tube's
+// row, is multiplied by 19 too. e is the smaller norm; inv_norm is not set
+// (nothing here needs it: use regularity() for the proof's constants).
+inline Regularity regularity_scaled(const Mat3& A) {
+    Regularity r;
+    if (!mid_inverse(A, r.C)) return r;
+    const std::array<double, 3> s = column_scales(A);
+    r.E = residual_matrix(r.C, A);
+    double e = 0;
+    for (int i = 0; i < 3; ++i) {
+        double row = 0;
+        for (int j = 0; j < 3; ++j) row += mag(r.E[i][j]) * s[j] / s[i];
+        if (!(row <= e)) e = row; // NaN propagates as "not bounded"
+    }
+    const double plain = norm_inf(r.E);
+    r.e = std::fmin(e, plain);
+    r.regular = r.e < 1.0 && !std::isnan(e) && !std::isnan(plain);
     return r;
 }
 

@@ -168,9 +168,48 @@ uint8_t PairBaker::regular_mask(const Interval J[3][4]) const {
     uint8_t mask = 0;
     for (int i = 0; i < 4; ++i) {
         if (i == 2 && !(mask & 3)) break;
-        if (regularity(drop_column(J, i)).regular) mask |= uint8_t(1u << i);
+        if (regularity_scaled(drop_column(J, i)).regular) mask |= uint8_t(1u << i);
     }
     return mask;
+}
+
+// Condition 5 in rotated components. The mean value form bounds each
+// Cartesian component of F separately, and a component mixes the directions
+// in which F is tight with those in which it is wide: where two coaxial
+// surfaces of revolution meet (wheel2's groove), both angles move F along
+// the same tangential direction by the hub's radius times the angle boxes,
+// and the x and y components inherit that spread, while F's radial part is
+// second order in the angles. For any point vector a, a . F(x) lies in
+// a . F(m) + sum_j (a . J_j(box)) (x_j - m_j) (mean value theorem on the
+// scalar function a . F), so 0 outside it excludes the box. The direction
+// minimising sum_j |a . J_j| r_j subject to a . F(m) = 1 (a linear program in
+// three unknowns) is at a vertex, where a is orthogonal to two columns of
+// the Jacobian: for the midpoint Jacobian these are the six cross products
+// J_j x J_k, all tried.
+bool PairBaker::excludes_rotated(const Box& b, const Box& m, const Interval Fm[3],
+                                 const Interval J[3][4]) const {
+    double Jm[3][4];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j) Jm[i][j] = mid(J[i][j]);
+    Interval d[4];
+    for (int j = 0; j < 4; ++j) d[j] = b[j] - m[j];
+    for (int j = 0; j < 4; ++j)
+        for (int k = j + 1; k < 4; ++k) {
+            double a[3];
+            for (int i = 0; i < 3; ++i) {
+                const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+                a[i] = Jm[i1][j] * Jm[i2][k] - Jm[i2][j] * Jm[i1][k];
+            }
+            if (!(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]))) continue;
+            if (a[0] == 0 && a[1] == 0 && a[2] == 0) continue;
+            Interval s = Interval(a[0]) * Fm[0] + Interval(a[1]) * Fm[1] + Interval(a[2]) * Fm[2];
+            for (int l = 0; l < 4; ++l)
+                s += (Interval(a[0]) * J[0][l] + Interval(a[1]) * J[1][l] +
+                      Interval(a[2]) * J[2][l]) *
+                     d[l];
+            if (!is_nan(s) && excludes_zero(s)) return true;
+        }
+    return false;
 }
 
 int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const {
@@ -266,6 +305,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
                 out = excludes_zero(intersect(c, Fv[i])) || is_nan(intersect(c, Fv[i]));
                 if (is_nan(c)) out = false; // no information
             }
+            if (!out) out = excludes_rotated(b, m, Fm, J);
             if (out) continue;
         }
         uint8_t mask = regular_mask(J);
@@ -289,7 +329,7 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             // operator over the box (u_p over its range) keeps every root,
             // so an empty intersection discards it before any face search.
             const int p = std::countr_zero(unsigned(mask));
-            const Regularity R = regularity(drop_column(J, p));
+            const Regularity R = regularity_scaled(drop_column(J, p));
             Box m = b;
             Vec3 d;
             for (int j = 0, n = 0; j < 4; ++j)
@@ -399,8 +439,9 @@ PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx, int
             empty = true;
             break;
         }
-        Regularity R = regularity(drop_column(J, p));
-        if (!R.regular && tighten_J(with_dependent(p, Ib, X), J)) R = regularity(drop_column(J, p));
+        Regularity R = regularity_scaled(drop_column(J, p));
+        if (!R.regular && tighten_J(with_dependent(p, Ib, X), J))
+            R = regularity_scaled(drop_column(J, p));
         if (!R.regular) break; // cannot be in an accepted box; keep X as is
         Vec3 m, d;
         for (int j = 0; j < 3; ++j) {
@@ -438,8 +479,8 @@ bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& 
         empty = true;
         return true;
     }
-    Regularity R = regularity(drop_column(J, j));
-    if (!R.regular && tighten_J(x, J)) R = regularity(drop_column(J, j));
+    Regularity R = regularity_scaled(drop_column(J, j));
+    if (!R.regular && tighten_J(x, J)) R = regularity_scaled(drop_column(J, j));
     if (!R.regular) {
         // Condition 5 in the mean value form F(m) + J (x - m), much tighter
         // than the natural enclosure on small boxes.

@@ -64,6 +64,29 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
         }
         for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
     }
+    // The proof runs in the equilibrated variables y = x / s (s_n powers of
+    // two from column_scales, so every conversion is exact): A S, the second
+    // derivatives times s_j s_l, D / s; the norms below are those of y. The
+    // run time's iterates in x are s times those of Newton on the y system
+    // bit for bit (Cramer's rule commutes with scaling a column by a power
+    // of two), so its slack terms carry over. Without it, one long column
+    // (a hub's angle beside a thin tube's) inflates ||E|| and K in the
+    // infinity norm of x, and boxes that stage 2 accepts in the scaled
+    // norm (regularity_scaled) could not be proven.
+    const std::array<double, 3> s = column_scales(drop_column(J, var));
+    out.scale = s;
+    int dep[3];
+    for (int j = 0, n = 0; j < 4; ++j)
+        if (j != var) dep[n++] = j;
+    for (int i = 0; i < 3; ++i)
+        for (int n = 0; n < 3; ++n) J[i][dep[n]] = J[i][dep[n]] * Interval(s[n]);
+    std::array<Interval, 3> Dy;
+    for (int n = 0; n < 3; ++n) Dy[n] = D[n] * Interval(1.0 / s[n]);
+    auto to_x = [&](const Vec3& y) {
+        Vec3 x;
+        for (int n = 0; n < 3; ++n) x[n] = y[n] * Interval(s[n]);
+        return x;
+    };
     const Mat3 A = drop_column(J, var);
     const Regularity R = regularity(A);
     if (!R.regular) return out;
@@ -77,7 +100,7 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     const double gamma = kSlackSolve * normA * out.beta * normC; // kSlackSolve cond(A)
     const double rho0 = out.beta * (out.Fn + epsC);
     double dmag = 0;
-    for (const Interval& d : D) dmag = std::fmax(dmag, mag(d));
+    for (const Interval& d : Dy) dmag = std::fmax(dmag, mag(d));
     const double tau = 0x1p-52 * (dmag + rho0 + rho0);
     const double rho = rho0 + gamma * rho0;
     auto unbounded = [&] {
@@ -94,12 +117,16 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     const Vec3 Er = mul(R.E, Vec3{r0, r0, r0});
     out.image_slack = -((-epsC) - gamma * rho0 - tau); // rounded down
     for (int j = 0; j < 3; ++j) {
-        out.image[j] = D[j] - (Gv[j] + eps + Er[j] + slack) + t;
+        out.image[j] = Dy[j] - (Gv[j] + eps + Er[j] + slack) + t;
         out.P0[j] = out.image[j] + r;
     }
     if (!finite(out.P0[0]) || !finite(out.P0[1]) || !finite(out.P0[2])) return unbounded();
     Interval H[3][4][4];
-    kernels.pair_D2_iv(pair, box(out.P0).data(), H);
+    kernels.pair_D2_iv(pair, box(to_x(out.P0)).data(), H);
+    for (int i = 0; i < 3; ++i)
+        for (int n = 0; n < 3; ++n)
+            for (int q = 0; q < 3; ++q)
+                H[i][dep[n]][dep[q]] = H[i][dep[n]][dep[q]] * Interval(s[n] * s[q]);
     double M = 0;
     std::array<double, 3> MF{};
     for (int i = 0; i < 3; ++i) {
@@ -128,19 +155,20 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     // curve's own motion over I. Both hold every image; P0 follows the
     // intersection (M and MF, over the larger P0, still bound it).
     bool thick = false;
-    for (const Interval& d : D) thick |= d.lo < d.hi;
+    for (const Interval& d : Dy) thick |= d.lo < d.hi;
     if (thick && std::isfinite(M)) {
         Vec3 m;
         double rad = 0;
         for (int j = 0; j < 3; ++j) {
-            m[j] = Interval(mid(D[j]));
-            rad = std::fmax(rad, mag(D[j] - m[j]));
+            m[j] = Interval(mid(Dy[j]));
+            rad = std::fmax(rad, mag(Dy[j] - m[j]));
         }
         Interval Fm[3], Jm[3][4];
-        kernels.pair_FJ_iv(pair, box(m).data(), Fm, Jm);
+        kernels.pair_FJ_iv(pair, box(to_x(m)).data(), Fm, Jm);
         for (int i = 0; i < 3; ++i) {
             Fm[i] = scaled(Fm[i]);
             for (int j = 0; j < 4; ++j) Jm[i][j] = scaled(Jm[i][j]);
+            for (int n = 0; n < 3; ++n) Jm[i][dep[n]] = Jm[i][dep[n]] * Interval(s[n]);
         }
         const Regularity Rm = regularity(drop_column(Jm, var));
         const double L = out.beta * M * (out.beta * norm_inf(mul(R.C, Vec3{Fu[0], Fu[1], Fu[2]})));
@@ -170,6 +198,8 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
         out.F_next[i] = 0.5 * MF[i] * step * step + kSlackF + arow * (gamma * rho0 + tau);
         if (!std::isfinite(out.F_next[i])) out.F_next[i] = INFINITY;
     }
+    out.image = to_x(out.image);
+    out.P0 = to_x(out.P0);
     return out;
 }
 
@@ -343,7 +373,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
                 const double far =
                     std::fmin(P0[j].hi - P0[j].lo,
                               std::fmax(P0[j].hi - D_prev[j].lo, D_prev[j].hi - P0[j].lo));
-                R0 = std::fmax(R0, far);
+                R0 = std::fmax(R0, far / step.scale[j]); // the step's norm (y = x / s)
             }
             if (inside && beta * M * R0 < 1.0) return true; // rounded up (FE_UPWARD)
         }
@@ -351,7 +381,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
         for (int j = 0; j < 3; ++j) S[j] = hull(P0[j], G[j]);
         Interval Fs[3], Js[3][4];
         pb_.FJ(box_of(p, I, S), Fs, Js);
-        if (regularity(drop_column(Js, p)).regular) return true;
+        if (regularity_scaled(drop_column(Js, p)).regular) return true;
         // P0 holds the Newton limit for every c in I, but as a box over
         // all of I it can be far wider than the curve there (a flat,
         // slightly curved pair: small M, so K < 1/2 with a large step).
@@ -362,7 +392,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
         if (X.empty) return false; // no root in P0: nothing is proven
         for (int j = 0; j < 3; ++j) S[j] = hull(X.X[j], G[j]);
         pb_.FJ(box_of(p, I, S), Fs, Js);
-        if (regularity(drop_column(Js, p)).regular) return true;
+        if (regularity_scaled(drop_column(Js, p)).regular) return true;
         return false;
     };
     for (int k = 0; k <= o_.max_images; ++k) {

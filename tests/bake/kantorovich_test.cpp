@@ -16,15 +16,19 @@
 //
 // For every regular step, at random points (each coordinate an end point of
 // its interval now and then, where extremes of nearly linear functions lie),
-// with F scaled by fscale and A = D_{-u_var}F (scaled):
+// with F scaled by fscale and A = D_{-u_var}F (scaled), in the step's
+// equilibrated variables y = x / scale (S = diag(scale): the norms are
+// those of y, A S and the second derivatives times s_j s_l; x stays x):
 //   Fn:    |C F(c, x0)|_inf <= Fn                     (c in I, x0 in D);
 //   image: x0 - A(c, x0)^-1 F(c, x0) lies in `image`  (c in I, x0 in D);
-//   ball:  the ball of radius |A^-1 F|_inf about that image lies in P0 (what
-//          Kantorovich needs of P0: the Lipschitz bound must hold there);
-//   beta:  |(C A(c, x))^-1|_inf <= beta               (c in I, x in D);
-//   M:     |C (A(c, x) - A(c, y))|_inf <= M |x - y|_inf (c in I, x, y in P0),
-//          and its limit y -> x, max over |v|_inf = 1 of |C D_x A(c, x)[v]|_inf
-//          <= M, exact from the symbolic second derivatives;
+//   ball:  the ball of radius |S^-1 A^-1 F|_inf (in y) about that image lies
+//          in P0 (what Kantorovich needs of P0: the Lipschitz bound must
+//          hold there);
+//   beta:  |(C A(c, x) S)^-1|_inf <= beta             (c in I, x in D);
+//   M:     |C (A(c, x) - A(c, y)) S|_inf <= M |S^-1 (x - y)|_inf (c in I,
+//          x, y in P0), and its limit y -> x, max over |v|_inf = 1 of
+//          |C D_y (A S)(c, x)[v]|_inf <= M, exact from the symbolic second
+//          derivatives;
 //   K:     Fn beta^2 M <= K.
 // The chained form (kantorovich_step from the previous step, whose Fn is
 // the Taylor bounds F_next of the step before) claims Fn only at the chain's
@@ -179,8 +183,11 @@ class Exact {
         for (int j = 0, n = 0; j < 4; ++j)
             if (j != var) dep_[n++] = j;
     }
-    // F and A = D_{-u_var}F at (c, x); with H, the second derivatives
-    // H[i][j][l] = d2F_i / dx_j dx_l over the dependent variables.
+    // The column scales of the step being judged (exact: powers of two).
+    void set_scale(const std::array<double, 3>& s) { scale_ = s; }
+    // F and A = D_{-u_var}F S at (c, x); with H, the second derivatives
+    // H[i][j][l] = d2F_i / dx_j dx_l s_j s_l over the dependent variables:
+    // those of the step's variables y = x / scale.
     void at(double c, const DVec& x, RVec& F, RMat& A, std::array<RMat, 3>* H = nullptr) {
         std::array<Real, 4> u;
         u[var_] = Real(c);
@@ -191,10 +198,12 @@ class Exact {
         model_.pair(a_, b_, u, f, J, H ? &h : nullptr);
         for (int i = 0; i < 3; ++i) {
             F[i] = fscale_ * f[i];
-            for (int n = 0; n < 3; ++n) A[i][n] = fscale_ * J[i][dep_[n]];
+            for (int n = 0; n < 3; ++n) A[i][n] = fscale_ * J[i][dep_[n]] * Real(scale_[n]);
             if (H)
                 for (int n = 0; n < 3; ++n)
-                    for (int m = 0; m < 3; ++m) (*H)[i][n][m] = fscale_ * h[i][dep_[n]][dep_[m]];
+                    for (int m = 0; m < 3; ++m)
+                        (*H)[i][n][m] =
+                            fscale_ * h[i][dep_[n]][dep_[m]] * Real(scale_[n] * scale_[m]);
         }
     }
 
@@ -203,6 +212,7 @@ class Exact {
     int a_, b_, var_;
     std::array<int, 3> dep_{};
     Real fscale_;
+    std::array<double, 3> scale_{1, 1, 1};
 };
 
 // ---------------------------------------------------------------- inputs
@@ -275,6 +285,7 @@ constexpr int kPointsD = 12, kPairs = 8, kPointsP0 = 4;
 Values sample(Exact& ex, const Input& in, const bake::KantorovichStep& st, uint64_t seed) {
     Rng rng(seed);
     Values v;
+    ex.set_scale(st.scale);
     for (int s = 0; s < kPointsD; ++s) {
         Values::AtD p;
         p.c = rng.in(in.I);
@@ -284,11 +295,11 @@ Values sample(Exact& ex, const Input& in, const bake::KantorovichStep& st, uint6
         ex.at(p.c, p.x0, F, A);
         p.g = norm_inf(mul(st.C, F));
         bool ok = false;
-        const RVec h = solve(A, F, ok);
+        const RVec h = solve(A, F, ok); // the step in y
         RMat CA = mul(st.C, A), CAinv;
         ok = ok && inverse(CA, CAinv);
         if (ok) {
-            for (int j = 0; j < 3; ++j) p.x1[j] = Real(p.x0[j]) - h[j];
+            for (int j = 0; j < 3; ++j) p.x1[j] = Real(p.x0[j]) - h[j] * Real(st.scale[j]);
             p.h = norm_inf(h);
             p.inv = norm_inf(CAinv);
         }
@@ -321,7 +332,7 @@ Values sample(Exact& ex, const Input& in, const bake::KantorovichStep& st, uint6
             for (int j = 0; j < 3; ++j) Dif[i][j] = Ax[i][j] - Ay[i][j];
         p.diff = norm_inf(mul(st.C, Dif));
         RVec d;
-        for (int j = 0; j < 3; ++j) d[j] = Real(p.x[j]) - Real(p.y[j]);
+        for (int j = 0; j < 3; ++j) d[j] = (Real(p.x[j]) - Real(p.y[j])) / Real(st.scale[j]);
         p.dist = norm_inf(d);
         p.ok = p.diff.finite() && p.dist.cmp(0.0) > 0;
         v.pairs.push_back(p);
@@ -417,8 +428,9 @@ Verdict judge(const bake::KantorovichStep& st, const Values& v) {
                 fail(kImage, "Newton image x1[" + std::to_string(j) + "] = " + fmt(p.x1[j]) +
                                  " outside image " + fmt(X) + at);
             ++r.checked[kBall];
-            if (!at_most(kBall, Real(P.lo), p.x1[j] - p.h, margin(P.lo, mag)) ||
-                !at_most(kBall, p.x1[j] + p.h, Real(P.hi), margin(P.hi, mag)))
+            const Real hx = p.h * Real(st.scale[j]); // the ball's radius in x_j
+            if (!at_most(kBall, Real(P.lo), p.x1[j] - hx, margin(P.lo, mag)) ||
+                !at_most(kBall, p.x1[j] + hx, Real(P.hi), margin(P.hi, mag)))
                 fail(kBall, "x1[" + std::to_string(j) + "] = " + fmt(p.x1[j]) +
                                 " +- |h| = " + fmt(p.h) + " leaves P0 " + fmt(P) + at);
         }
@@ -502,10 +514,12 @@ bake::KantorovichStep mutate(bake::KantorovichStep st, Mutation m) {
     case kImageUlps:
         // The ends move in by the allowance for the run time's double step
         // (image_slack, a lower bound of what the step added beyond the
-        // exact image) and then 4 ulps.
-        for (Interval& x : st.image) {
-            const double lo = ulps_towards(x.lo + st.image_slack, INFINITY, 4),
-                         hi = ulps_towards(x.hi - st.image_slack, -INFINITY, 4);
+        // exact image, in y: times scale[j] in x_j) and then 4 ulps.
+        for (int j = 0; j < 3; ++j) {
+            Interval& x = st.image[j];
+            const double slack = st.image_slack * st.scale[j];
+            const double lo = ulps_towards(x.lo + slack, INFINITY, 4),
+                         hi = ulps_towards(x.hi - slack, -INFINITY, 4);
             if (lo <= hi) x = Interval(lo, hi);
         }
         break;
@@ -539,6 +553,7 @@ bool caught_by(const Verdict& v, Mutation m) {
 
 struct SceneCounts {
     long inputs = 0, steps = 0, regular = 0, chained = 0, point_D = 0, centred = 0;
+    long anisotropic = 0; // regular steps whose column scales differ by 8 or more
     double bake_s = 0;
     std::array<long, kClaims> checked{}, violated{}, in_margin{};
     std::array<long, kMutations> caught{};
@@ -579,9 +594,10 @@ void check_chain(const SceneRun& run, Exact& ex, const Input& in, Rng& rng, Scen
                 " at chain step " + std::to_string(k) + ", c = " + fmt(c) + ", x = " + fmt(x);
             RVec F;
             RMat A;
+            ex.set_scale(st.scale);
             ex.at(c, x, F, A);
             bool ok = false;
-            const RVec h = solve(A, F, ok);
+            const RVec h = solve(A, F, ok); // the step in y
             if (!ok || !finite(h)) break;
             const Real g = norm_inf(mul(st.C, F));
             ++out.chain_samples;
@@ -594,7 +610,7 @@ void check_chain(const SceneRun& run, Exact& ex, const Input& in, Rng& rng, Scen
             }
             DVec next;
             for (int j = 0; j < 3; ++j) {
-                const Real x1 = Real(x[j]) - h[j];
+                const Real x1 = Real(x[j]) - h[j] * Real(st.scale[j]);
                 if (!le(Real(st.image[j].lo), x1) || !le(x1, Real(st.image[j].hi)))
                     fail("Newton image outside image" + at);
                 next[j] = x1.to_double();
@@ -712,6 +728,8 @@ SceneCounts check_scene(const std::string& name, uint64_t seed) {
             out.chained += k > 0;
             if (!st.regular) break;
             ++out.regular;
+            out.anisotropic += *std::max_element(st.scale.begin(), st.scale.end()) >=
+                               8 * *std::min_element(st.scale.begin(), st.scale.end());
             const Values v = sample(ex, in, st, rng.g());
             const Verdict verdict = judge(st, v);
             for (int c = 0; c < kClaims; ++c) {
@@ -748,7 +766,9 @@ SceneCounts check_scene(const std::string& name, uint64_t seed) {
 }
 
 TEST(BakeKantorovich, StepBoundsHoldAgainstMpfr) {
-    const char* scenes[] = {"spheres", "cylinders", "torus_box", "sphere_cylinder"};
+    // groove: a thin torus against a coaxial cylinder, where the proof's
+    // column scales differ most (the tube's columns against the angles').
+    const char* scenes[] = {"spheres", "cylinders", "torus_box", "sphere_cylinder", "groove"};
     uint64_t seed = 20240607;
     std::array<long, kMutations> ulp_caught{};
     for (const char* name : scenes) {
@@ -759,9 +779,9 @@ TEST(BakeKantorovich, StepBoundsHoldAgainstMpfr) {
         ASSERT_GT(c.regular, 0) << name << ": no regular step to check";
         std::printf("[ kantorovich ] %s: %ld inputs (%ld with D a point, %ld with I about the "
                     "start's parameter), %ld steps (%ld of them on Newton images), %ld regular; "
-                    "%.2f s with the bake (%.2f s)\n",
+                    "%.2f s with the bake (%.2f s); %ld with column scales 8 or more apart\n",
                     name, c.inputs, c.point_D, c.centred, c.steps, c.chained, c.regular, secs,
-                    c.bake_s);
+                    c.bake_s, c.anisotropic);
         std::string line;
         for (int k = 0; k < kClaims; ++k)
             line += std::string(k ? ", " : "") + kClaimName[k] + " " +

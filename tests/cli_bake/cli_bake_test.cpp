@@ -76,18 +76,25 @@ class CliBake : public ::testing::Test {
     // with these extra options, expecting 20000 of 20000 verify samples
     // certified; the object read back (empty when it cannot be).
     std::optional<shapes::shobj::Loaded> bake_bitten(const std::vector<std::string>& extra) {
-        std::vector<std::string> args{"bake",     (models / "two_objects.shape").string(),
-                                      "-o",       path("bitten.shobj"),
-                                      "--json",   path("bitten.json"),
-                                      "--object", "bitten",
-                                      "--verify", "20000",
-                                      "--quiet"};
+        return bake_certified("two_objects.shape", "bitten", extra);
+    }
+    // The same for any test model's object (empty: the file's only one),
+    // to NAME.shobj and NAME.json.
+    std::optional<shapes::shobj::Loaded> bake_certified(const std::string& model,
+                                                        const std::string& object,
+                                                        const std::vector<std::string>& extra) {
+        const std::string name = object.empty() ? "baked" : object;
+        std::vector<std::string> args{
+            "bake",   (models / model).string(), "-o",       path(name + ".shobj"),
+            "--json", path(name + ".json"),      "--verify", "20000",
+            "--quiet"};
+        if (!object.empty()) args.insert(args.end(), {"--object", object});
         args.insert(args.end(), extra.begin(), extra.end());
         Outcome r = shapes(args);
         EXPECT_EQ(r.status, 0) << r.out << r.err;
         EXPECT_NE(r.out.find("20000 converged, 20000 certified"), std::string::npos) << r.out;
         shapes::shobj::Result<shapes::shobj::Loaded> loaded =
-            shapes::shobj::read_file(path("bitten.shobj"));
+            shapes::shobj::read_file(path(name + ".shobj"));
         EXPECT_TRUE(loaded) << loaded.error().to_string();
         if (!loaded) return std::nullopt;
         return *loaded;
@@ -224,15 +231,17 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     EXPECT_TRUE(tangency);
 }
 
-// --conv-refine reaches the bake: on two_objects' "bitten" (a sphere minus
-// a smaller one, whose curve's provable convergence lengths vary along its
-// regions) no refinement stores more convergence regions than the default
-// (17 against 12 when this was written), and both are certified on every
-// sampled parameter value. Out of range is refused.
+// --conv-refine reaches the bake: on groove.shape (wheel2's groove in small,
+// whose two circles' provable convergence lengths vary along them) no
+// refinement stores more convergence regions than the default (16 against
+// 14 when this was written; two_objects' "bitten", which showed 17 against
+// 12 before the proof's column scaling, now needs 6 either way), and both
+// are certified on every sampled parameter value. Out of range is refused.
 TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
     const std::string model = (models / "two_objects.shape").string();
     auto conv_regions = [&](const std::vector<std::string>& extra) -> size_t {
-        const std::optional<shapes::shobj::Loaded> loaded = bake_bitten(extra);
+        const std::optional<shapes::shobj::Loaded> loaded =
+            bake_certified("groove.shape", "", extra);
         return loaded ? loaded->object.curves.conv.size() : 0;
     };
     const size_t none = conv_regions({"--conv-refine", "0"});

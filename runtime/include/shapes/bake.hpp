@@ -184,11 +184,14 @@ Result bake(const Module& module, const Options& options = {});
 // One step of the convergence proof (paper appendix B), exposed for tests:
 // over the parameter interval I of variable `var` and the box D of the three
 // dependent variables (ascending), for F of pair `pair` multiplied by
-// `fscale` (a power of two) and preconditioned by C, the midpoint inverse of
-// D_{-u_var}F over [I] x D. Claims, for every c in I and x0 in D:
-//   |C F(c, x0)|_inf <= Fn; |(C D_{-u_var}F(c, x))^-1|_inf <= beta for x in D;
-//   the Newton image x0 - D_{-u_var}F(c, x0)^-1 F(c, x0) lies in `image`;
-//   |C (D_{-u_var}F(c, x) - D_{-u_var}F(c, y))|_inf <= M |x - y|_inf for x, y in P0;
+// `fscale` (a power of two), in the equilibrated dependent variables
+// y = x / scale (scale: powers of two that bring the columns of
+// A = D_{-u_var}F to magnitude about 1; S = diag(scale)), and preconditioned
+// by C, the midpoint inverse of A S over [I] x D. Claims, for every c in I
+// and x0 in D:
+//   |C F(c, x0)|_inf <= Fn; |(C A(c, x) S)^-1|_inf <= beta for x in D;
+//   the Newton image x0 - A(c, x0)^-1 F(c, x0) lies in `image` (in x);
+//   |C (A(c, x) - A(c, x')) S|_inf <= M |S^-1 (x - x')|_inf for x, x' in P0;
 //   K = Fn beta^2 M < 1/2 proves convergence (Kantorovich);
 //   |F_i(c, x1)| <= F_next[i] at that image x1 (Taylor: 1/2 |d2F_i| |x1 - x0|^2);
 //   image and F_next hold for the run time's double Newton step too (kSlackF,
@@ -196,10 +199,12 @@ Result bake(const Module& module, const Options& options = {});
 struct KantorovichStep {
     bool regular = false; // D_{-u_var}F regular over [I] x D (else nothing else is set)
     std::array<std::array<double, 3>, 3> C{};
+    std::array<double, 3> scale{1, 1, 1};
     double Fn = 0, beta = 0, M = 0, K = 0;
     std::array<double, 3> F_next{};
     // What each end of `image` allows beyond the exact Newton image, for the
-    // run time's double step (a lower bound of it; tests move the ends in).
+    // run time's double step (a lower bound of it, in y: image_slack *
+    // scale[j] in x_j; tests move the ends in).
     double image_slack = 0;
     std::array<Interval, 3> image{}, P0{};
 };
