@@ -524,9 +524,11 @@ Result bake(const Module& module, const Options& options) {
                 if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '6')
                     std::fprintf(stderr,
                                  "bake: pair %d run u%d [%.6g, %.6g] (%zu boxes): %zu "
-                                 "convergence regions in %.3f s\n",
+                                 "convergence regions in %.3f s (%llu proofs, %llu steps so "
+                                 "far in the pair)\n",
                                  pc.pair, run.var, run.lo, run.hi, run.boxes.size(), conv.size(),
-                                 seconds_since(t_run));
+                                 seconds_since(t_run), (unsigned long long)rb.proofs(),
+                                 (unsigned long long)rb.steps());
                 std::sort(conv.begin(), conv.end(),
                           [](const auto& x, const auto& y) { return x.lo < y.lo; });
                 pr.first_conv = uint32_t(built[i].conv.size());

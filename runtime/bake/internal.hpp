@@ -210,10 +210,12 @@ class PairBaker {
     // cubic's Bernstein terms each carry their control value's magnitude, so
     // a nearly flat face's slope is enclosed as if it were steep). Both
     // enclose J over b, so their intersection does. True when it changed J.
-    bool tighten_J(const Box& b, Interval J[3][4]) const {
+    // H, if given, receives the second derivatives over b.
+    bool tighten_J(const Box& b, Interval J[3][4], Interval (*H_out)[4][4] = nullptr) const {
         Box m = b;
         for (int j = 0; j < 4; ++j) m[j] = Interval(mid(b[j]));
-        Interval Fm[3], Jm[3][4], H[3][4][4];
+        Interval Fm[3], Jm[3][4], H_own[3][4][4];
+        Interval(*H)[4][4] = H_out ? H_out : H_own;
         FJ(m, Fm, Jm);
         D2(b, H);
         bool tighter = false;
@@ -299,6 +301,10 @@ class PairBaker {
     [[gnu::noinline]] Probe probe(const Box& b) const;
     bool onto_curve(const Box& x, double* v, double* F, double (&J)[3][4]) const;
     int split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const;
+    // The side whose halving cuts ||E|| of condition 6 most, from the second
+    // derivatives over b; -1 when that cannot be told.
+    int split_for_regularity(const Box& b, const Interval J[3][4], const Interval H[3][4][4],
+                             uint8_t mask) const;
     bool subdivide(std::vector<std::pair<Box, int>> stack, std::vector<AcceptedBox>& out,
                    std::vector<Box>& unresolved, uint64_t& visited, int& max_depth);
     bool face_search(const Box& b, const Box& region, int j, int side, std::vector<Crossing>& out);
@@ -378,6 +384,9 @@ class RegionBaker {
     // with failed_at() the value of u_p from which no region was proven.
     bool convergence_regions(const Run& run, std::vector<curve::ConvergenceRegion>& out);
     double failed_at() const { return failed_at_; }
+    // Work so far (SHAPES_BAKE_DEBUG=6): proofs tried, Kantorovich steps taken.
+    uint64_t proofs() const { return proofs_; }
+    uint64_t steps() const { return steps_; }
 
   private:
     void narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const;
@@ -404,6 +413,7 @@ class RegionBaker {
     std::vector<Contracted> contracted_; // per box, over its whole u_p range
     uint64_t regions_ = 0;
     double failed_at_ = 0;
+    uint64_t proofs_ = 0, steps_ = 0;
 };
 
 // Stage 4: a piece's arcs cut into runs of one common regular variable.

@@ -212,6 +212,53 @@ bool PairBaker::excludes_rotated(const Box& b, const Box& m, const Interval Fm[3
     return false;
 }
 
+// How much each side's half-width contributes to ||E|| = ||I - C A|| in the
+// equilibrated norm (regularity_scaled), to first order: A's entries vary by
+// sum_j |dA/du_j| r_j over the box, so side j adds about
+// ||S^-1 |C| |H_j| S|| r_j, H_j the second derivatives along u_j. The minor
+// tried is the one nearest to regular in the domain that has none yet.
+// Halving the side that adds most is what helps condition 6; the 3D extent
+// that split_dim weighs is what helps condition 5, and on a box the probe
+// puts near the curve condition 6 is what is missing (a thin tube's angle
+// over a wide range turns its normal, while the curve runs along the
+// revolution angles: split_dim would keep halving those).
+int PairBaker::split_for_regularity(const Box& b, const Interval J[3][4], const Interval H[3][4][4],
+                                    uint8_t mask) const {
+    const bool need_a = !(mask & 3);
+    int best_p = -1;
+    double best_e = INFINITY;
+    Regularity best;
+    for (int p = need_a ? 0 : 2; p < (need_a ? 2 : 4); ++p) {
+        const Regularity R = regularity_scaled(drop_column(J, p));
+        if (R.C[0][0] == 0 && R.C[1][1] == 0 && R.C[2][2] == 0 && R.C[0][1] == 0) continue;
+        if (R.e < best_e) best_e = R.e, best_p = p, best = R;
+    }
+    if (best_p < 0 || !std::isfinite(best_e)) return -1;
+    const std::array<double, 3> s = column_scales(drop_column(J, best_p));
+    int cols[3];
+    for (int j = 0, n = 0; j < 4; ++j)
+        if (j != best_p) cols[n++] = j;
+    int d = -1;
+    double most = 0;
+    for (int j = 0; j < 4; ++j) {
+        const double r = 0.5 * (b[j].hi - b[j].lo);
+        if (!(r > 0)) continue;
+        double norm = 0;
+        for (int i = 0; i < 3; ++i) {
+            double row = 0;
+            for (int n = 0; n < 3; ++n) {
+                double ch = 0;
+                for (int k = 0; k < 3; ++k) ch += std::fabs(best.C[i][k]) * mag(H[k][cols[n]][j]);
+                row += ch * s[n];
+            }
+            norm = std::fmax(norm, row / s[i]);
+        }
+        const double c = norm * r;
+        if (std::isfinite(c) && c > most) most = c, d = j;
+    }
+    return d;
+}
+
 int PairBaker::split_dim(const Box& b, const Interval J[3][4], const Probe* along_curve) const {
     double g[4], t[4] = {1, 1, 1, 1};
     for (int j = 0; j < 4; ++j) {
@@ -314,9 +361,14 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
         // it costs the second derivatives over the box, and a box far from
         // the curve is excluded by condition 5 further down anyway.
         std::optional<Probe> pr_first;
+        Interval H[3][4][4];
+        bool have_H = false;
         if (!((mask & 3) && (mask & 12))) {
             pr_first = probe(b);
-            if (pr_first->near && tighten_J(b, J)) mask = regular_mask(J);
+            if (pr_first->near) {
+                have_H = true;
+                if (tighten_J(b, J, H)) mask = regular_mask(J);
+            }
         }
         if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '5' && visited % 5000 == 0) {
             char e[160];
@@ -406,7 +458,9 @@ bool PairBaker::subdivide(std::vector<std::pair<Box, int>> stack, std::vector<Ac
             unresolved.push_back(b);
             continue;
         }
-        const int d = split_dim(b, J, &pr);
+        int d = -1;
+        if (have_H) d = split_for_regularity(b, J, H, mask);
+        if (d < 0) d = split_dim(b, J, &pr);
         const double s = split_away(b, d, salt_ * 7919 + uint64_t(depth), pr);
         if (debugging() && depth > 90 && std::getenv("SHAPES_BAKE_DEBUG")[0] == '4') {
             char e[64];

@@ -322,6 +322,7 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G, int max_ste
 // narrow intervals, and a region would need thousands of proofs.
 // Uniqueness against the curve: D_{-u_p}F regular over hull(P0, G).
 bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<double, 3>& s) {
+    ++proofs_;
     const int p = run.var;
     const Interval I(lo, hi);
     const Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
@@ -398,6 +399,7 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     for (int k = 0; k <= o_.max_images; ++k) {
         const Vec3 D_prev = k == 0 ? D0 : step.image; // the iterates x_k(c)
         step = k == 0 ? pb_.kantorovich(p, I, D0) : pb_.kantorovich(p, I, step);
+        ++steps_;
         if (!step.regular) {
             if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
                 std::fprintf(stderr, "bake: prove [%.17g, %.17g] image %d: not regular\n", lo, hi,
