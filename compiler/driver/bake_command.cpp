@@ -440,6 +440,7 @@ int bake(const BakeRequest& rq) {
     if (rq.conv_refine >= 0)
         run.insert(run.end(), {"--conv-refine", std::to_string(rq.conv_refine)});
     if (rq.wide_starts) run.push_back("--wide-starts");
+    if (rq.fixed_starts) run.push_back("--fixed-starts");
     if (rq.time_limit > 0) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "%.17g", rq.time_limit);

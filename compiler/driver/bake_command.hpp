@@ -30,9 +30,10 @@ struct BakeRequest {
     uint64_t verify = 0;    // --verify N: sampled certification check (0: none)
     // The bake's limits, passed on to the bake program when set (0: its default).
     uint64_t max_depth = 0, max_boxes = 0, max_conv_depth = 0, max_proof_depth = 0;
-    int conv_refine = -1;     // bisection steps lengthening a convergence region (-1: default)
-    bool wide_starts = false; // start points kept in double precision (bake::Options)
-    double time_limit = 0;    // seconds per pair stage
+    int conv_refine = -1;      // bisection steps lengthening a convergence region (-1: default)
+    bool wide_starts = false;  // start points kept in double precision (bake::Options)
+    bool fixed_starts = false; // no start slopes (bake::Options::start_slopes off)
+    double time_limit = 0;     // seconds per pair stage
 };
 
 // Exit status: 0 certified, 3 written with unresolved pairs, 1 error.

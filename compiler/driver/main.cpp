@@ -128,6 +128,10 @@ int main(int argc, char** argv) {
     bake->add_flag("--wide-starts", bake_rq.wide_starts,
                    "keep start points in double precision: 28 more bytes per convergence "
                    "region, about 0.2 fewer Newton iterations per curve point");
+    bake->add_flag("--fixed-starts", bake_rq.fixed_starts,
+                   "no start slopes: every convergence region starts Newton at one point; "
+                   "no 16-byte slope entries, more bake time and more regions where the curve "
+                   "moves far across one");
     bake->add_option("--time-limit", bake_rq.time_limit,
                      "seconds each stage of one pair may take (default 20)")
         ->check(CLI::PositiveNumber);

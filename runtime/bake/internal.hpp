@@ -235,6 +235,12 @@ class PairBaker {
     KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D) const {
         return step_impl(m_.kernels, k_, var, I, D, fscale_, nullptr);
     }
+    // The first step from a start that moves with c (a sloped start): every
+    // start x0(c) in D, |F_i(c, x0(c))| <= F_bound[i].
+    KantorovichStep kantorovich(int var, Interval I, const std::array<Interval, 3>& D,
+                                const std::array<double, 3>& F_bound) const {
+        return step_impl(m_.kernels, k_, var, I, D, fscale_, &F_bound);
+    }
     KantorovichStep kantorovich(int var, Interval I, const KantorovichStep& prev) const {
         return step_impl(m_.kernels, k_, var, I, prev.image, fscale_, &prev.F_next);
     }
@@ -390,9 +396,19 @@ class RegionBaker {
 
   private:
     void narrow_start(const Run& run, double a, double b, std::array<double, 3>& s) const;
-    bool convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
-                     int depth, bool tried = false);
-    bool prove(const Run& run, double lo, double hi, const std::array<double, 3>& s);
+    // A region's start as the run time computes it (curve::start_at): s +
+    // g (c - m), m the middle of [lo, hi] (the region's, which a proof's
+    // interval lies in); g zero for a fixed start.
+    struct Start {
+        std::array<double, 3> s{}, g{};
+        double lo = 0, hi = 0;
+        bool sloped() const { return g[0] != 0 || g[1] != 0 || g[2] != 0; }
+    };
+    bool convergence(const Run& run, double lo, double hi, const Start& st, int depth,
+                     bool tried = false);
+    bool prove(const Run& run, double lo, double hi, const Start& st);
+    [[gnu::noinline]] std::array<double, 3> tangent_slope(const Run& run, double c,
+                                                          const std::array<double, 3>& s) const;
     bool enclose_curve(const Run& run, Interval I, Vec3& G, int max_steps);
     using Contracted = PairBaker::Contracted;
     Contracted contract(int p, Interval Ib, const Box& bx, int max_steps = 40) {
@@ -414,6 +430,10 @@ class RegionBaker {
     uint64_t regions_ = 0;
     double failed_at_ = 0;
     uint64_t proofs_ = 0, steps_ = 0;
+    // convergence() gives up once proofs_ reaches this (the fixed start's
+    // retry after a sloped proof; otherwise unlimited).
+    uint64_t proof_budget_ = UINT64_MAX;
+    static constexpr uint64_t kFixedRetryProofs = 512;
 };
 
 // Stage 4: a piece's arcs cut into runs of one common regular variable.

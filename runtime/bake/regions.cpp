@@ -272,6 +272,52 @@ std::array<double, 3> RegionBaker::start_point(const Run& run, double c) {
     return s;
 }
 
+// The curve's tangent at (c, s) as the start's slope: g = -A^-1 F_p, A =
+// D_{-u_p}F, in round to nearest, rounded to binary32 (what the .shobj
+// stores; the proof uses the stored value). Zero where it is not finite.
+std::array<double, 3> RegionBaker::tangent_slope(const Run& run, double c,
+                                                 const std::array<double, 3>& s) const {
+    const int p = run.var;
+    int dep[3];
+    double u[4];
+    u[p] = c;
+    for (int i = 0, n = 0; i < 4; ++i)
+        if (i != p) {
+            dep[n] = i;
+            u[i] = s[n++];
+        }
+    double F[3], J[3][4];
+    pb_.FJ_point(u, F, J);
+    NearestScope nearest;
+    double h[3];
+    curve::cramer3(J[0][dep[0]], J[0][dep[1]], J[0][dep[2]], J[1][dep[0]], J[1][dep[1]],
+                   J[1][dep[2]], J[2][dep[0]], J[2][dep[1]], J[2][dep[2]], J[0][p], J[1][p],
+                   J[2][p], h[0], h[1], h[2]);
+    std::array<double, 3> g{};
+    for (int n = 0; n < 3; ++n) {
+        const double v = -h[n];
+        if (!std::isfinite(v) || std::fabs(v) > double(std::numeric_limits<float>::max()))
+            return {0, 0, 0};
+        g[n] = double(static_cast<float>(v));
+        if (g[n] == 0) g[n] = 0; // not -0: a zero slope is stored as none
+    }
+    return g;
+}
+
+namespace {
+// The run time's region middle, 0.5 lo + 0.5 hi, in round to nearest.
+[[gnu::noinline]] double middle_nearest(double lo, double hi) {
+    NearestScope nearest;
+    return 0.5 * lo + 0.5 * hi;
+}
+// The largest binary32 value not above b, when it is above a; else b.
+double float_below(double a, double b) {
+    float f = static_cast<float>(b);
+    if (double(f) > b) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    return double(f) > a ? double(f) : b;
+}
+} // namespace
+
 // G: every curve point with u_p in I. Each of the run's boxes whose arc
 // can reach I is contracted on its own (each is regular, their hull need
 // not be) by Krawczyk's operator, which keeps every root of the box it is
@@ -321,11 +367,73 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G, int max_ste
 // which is the curve's motion over [lo, hi]: the chain would then only prove
 // narrow intervals, and a region would need thousands of proofs.
 // Uniqueness against the curve: D_{-u_p}F regular over hull(P0, G).
-bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<double, 3>& s) {
+bool RegionBaker::prove(const Run& run, double lo, double hi, const Start& st) {
     ++proofs_;
+    const std::array<double, 3>& s = st.s;
+    const std::array<double, 3>* g = &st.g;
     const int p = run.var;
     const Interval I(lo, hi);
-    const Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
+    Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
+    // A sloped start, x0(c) = s + g (c - m) in the run time's double
+    // arithmetic (curve::start_at), m = 0.5 lo + 0.5 hi rounded to nearest
+    // (in the interval cm). D0 = s + g (I - cm) holds every such x0(c): each
+    // rounding is monotone. |F(c, x0(c))| is bounded by the mean value form
+    // along the line about (m, s): F(m, s) + (J_p + J_dep g)(B) (c - m) +
+    // J_dep(B) delta, B = [I] x D0 (it holds the segment), delta the
+    // rounding of x0(c) off the exact line (below 2^-51 (|s| + 2 |g| |c -
+    // m|) per component, for three roundings or a fused multiply-add). Near
+    // the curve J_p + J_dep g is about 0 (g is its tangent), so the bound is
+    // second order in I's width where F over [I] x D0 is first order: the
+    // first step is then the chained form's, from the iterate x0(c).
+    std::array<double, 3> Fb{};
+    const bool sloped = st.sloped();
+    if (sloped) {
+        const Interval cm = Interval(0.5 * st.lo) + Interval(0.5 * st.hi);
+        const Interval t = I - cm;
+        for (int n = 0; n < 3; ++n) D0[n] = Interval(s[n]) + Interval((*g)[n]) * t;
+        if (!finite(D0[0]) || !finite(D0[1]) || !finite(D0[2])) return false;
+        // Piece by piece over I (the boxes of a piece's segment are small,
+        // so that J_p + J_dep g over them is not inflated by the variables'
+        // decorrelation: two coaxial revolutions' angles turn F's Cartesian
+        // components together only along the line): on piece [c0, c1] with
+        // middle c_k, F(c, x0(c)) lies in F(c_k, line(c_k)) + (J_p + J_dep
+        // g)(B_k) (c - c_k) + J_dep(B_k) delta_all, with B_k = [c0, c1] x
+        // (s + g ([c0, c1] - cm)) + delta_all: the mean value form about the
+        // exact line's point, delta_all covering the rounding of x0(c) and of
+        // line(c_k).
+        int dep[3];
+        for (int j = 0, n = 0; j < 4; ++j)
+            if (j != p) dep[n++] = j;
+        Interval delta[3];
+        for (int n = 0; n < 3; ++n) {
+            const double e = 0x1p-51 * (std::fabs(s[n]) + 2 * std::fabs((*g)[n]) * mag(t));
+            delta[n] = Interval(-e, e);
+        }
+        constexpr int pieces = 8;
+        for (int q = 0; q < pieces; ++q) {
+            const double c0 = q == 0 ? lo : lo + (hi - lo) * (double(q) / pieces);
+            const double c1 = q == pieces - 1 ? hi : lo + (hi - lo) * (double(q + 1) / pieces);
+            if (!(c0 <= c1)) return false;
+            const Interval Ik(std::fmin(c0, c1), std::fmax(c0, c1));
+            const Interval ck(mid(Ik));
+            Vec3 line_k, seg;
+            for (int n = 0; n < 3; ++n) {
+                line_k[n] = Interval(s[n]) + Interval((*g)[n]) * (ck - cm) + delta[n];
+                seg[n] = Interval(s[n]) + Interval((*g)[n]) * (Ik - cm) + delta[n];
+            }
+            Interval Fk[3], Jk[3][4], FB[3];
+            pb_.F(box_of(p, ck, line_k), Fk);
+            pb_.FJ(box_of(p, Ik, seg), FB, Jk);
+            for (int i = 0; i < 3; ++i) {
+                Interval dir = Jk[i][p];
+                for (int n = 0; n < 3; ++n) dir += Jk[i][dep[n]] * Interval((*g)[n]);
+                Interval Fl = Fk[i] + dir * (Ik - ck);
+                for (int n = 0; n < 3; ++n) Fl += Jk[i][dep[n]] * (delta[n] + delta[n]);
+                Fb[i] = std::fmax(Fb[i], mag(Fl));
+                if (!std::isfinite(Fb[i])) return false;
+            }
+        }
+    }
     double K_prev = INFINITY;
     std::optional<Vec3> G;
     int G_steps = 0;
@@ -398,7 +506,9 @@ bool RegionBaker::prove(const Run& run, double lo, double hi, const std::array<d
     };
     for (int k = 0; k <= o_.max_images; ++k) {
         const Vec3 D_prev = k == 0 ? D0 : step.image; // the iterates x_k(c)
-        step = k == 0 ? pb_.kantorovich(p, I, D0) : pb_.kantorovich(p, I, step);
+        step = k > 0    ? pb_.kantorovich(p, I, step)
+               : sloped ? pb_.kantorovich(p, I, D0, Fb)
+                        : pb_.kantorovich(p, I, D0);
         ++steps_;
         if (!step.regular) {
             if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '2')
@@ -467,14 +577,14 @@ void RegionBaker::narrow_start(const Run& run, double a, double b, std::array<do
 // The paper's convergence(): the same start point, the parameter interval
 // halved for the proof only, both halves proven. tried: [lo, hi] itself has
 // already failed.
-bool RegionBaker::convergence(const Run& run, double lo, double hi, const std::array<double, 3>& s,
-                              int depth, bool tried) {
-    if (pb_.timed_out()) return false;
-    if (!tried && prove(run, lo, hi, s)) return true;
+bool RegionBaker::convergence(const Run& run, double lo, double hi, const Start& st, int depth,
+                              bool tried) {
+    if (pb_.timed_out() || proofs_ >= proof_budget_) return false;
+    if (!tried && prove(run, lo, hi, st)) return true;
     if (depth >= o_.max_proof_depth) return false;
     const double m = 0.5 * lo + 0.5 * hi;
     if (!(m > lo && m < hi)) return false;
-    return convergence(run, lo, m, s, depth + 1) && convergence(run, m, hi, s, depth + 1);
+    return convergence(run, lo, m, st, depth + 1) && convergence(run, m, hi, st, depth + 1);
 }
 
 // Covering the run greedily from its low end: each region is the longest
@@ -490,37 +600,76 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
     while (a < run.hi) {
         failed_at_ = a;
         if (pb_.timed_out() || ++regions_ > o_.max_conv_regions) return false;
-        auto attempt = [&](double b, std::array<double, 3>& s) {
-            s = start_point(run, 0.5 * a + 0.5 * b);
-            narrow_start(run, a, b, s);
-            // [a, b] in one proof first: most regions need no more (every
-            // one of the tire's 842 and wheel0's 124).
-            if (prove(run, a, b, s)) return true;
+        // An attempt at [a, b]: s the start, g its slope (zero: a fixed
+        // start), b_end the region's end as proven (a sloped start is
+        // proven over [a, b] with b rounded down to binary32 first, since
+        // its middle is part of what the run time computes).
+        struct Try {
+            std::array<double, 3> s{}, g{};
+            double b_end = 0;
+        };
+        auto attempt = [&](double b, Try& t) {
+            t.g = {0, 0, 0};
+            t.b_end = b;
+            t.s = start_point(run, 0.5 * a + 0.5 * b);
+            narrow_start(run, a, b, t.s);
+            // [a, b] in one proof from a fixed start first: most regions
+            // need no more (every one of the tire's 842 and wheel0's 124).
+            if (prove(run, a, b, Start{t.s, {0, 0, 0}, a, b})) return true;
+            if (o_.start_slopes) {
+                // Then from the tangent line at the middle: where the curve
+                // moves across [a, b] farther than a fixed start's Newton
+                // steps reach, F along the line is second order in b - a.
+                t.b_end = b < run.hi ? float_below(a, b) : b;
+                const double m = middle_nearest(a, t.b_end);
+                t.s = start_point(run, m);
+                narrow_start(run, a, t.b_end, t.s);
+                t.g = tangent_slope(run, m, t.s);
+                b = t.b_end;
+            }
+            const Start st{t.s, t.g, a, b};
             // Then the pieces at both ends, at the finest split: they lie
             // farthest from the start point and fail first when [a, b] is
             // too long, and convergence() would otherwise prove all of one
             // half before it reached the failing end of the other.
-            const double leaf = std::ldexp(b - a, -o_.max_proof_depth);
-            if (leaf > 0 && a + leaf < b &&
-                (!prove(run, a, a + leaf, s) || !prove(run, b - leaf, b, s)))
-                return false;
-            return convergence(run, a, b, s, 0, true);
+            auto pieces = [&](const Start& x) {
+                const double leaf = std::ldexp(b - a, -o_.max_proof_depth);
+                if (leaf > 0 && a + leaf < b &&
+                    (!prove(run, a, a + leaf, x) || !prove(run, b - leaf, b, x)))
+                    return false;
+                return convergence(run, a, b, x, 0, true);
+            };
+            if (!st.sloped()) return pieces(st);
+            if (!prove(run, a, b, st) && !pieces(st)) return false;
+            // Proven with the slope. Its 16 bytes are kept only where the
+            // fixed start (the same point) needs more than a few proofs
+            // for the same region: the fixed start's pieces are what cost
+            // the bake its time, and where they are cheap the slope buys
+            // nothing the object needs.
+            proof_budget_ = proofs_ + kFixedRetryProofs;
+            const bool fixed = pieces(Start{t.s, {0, 0, 0}, a, b});
+            proof_budget_ = UINT64_MAX;
+            if (fixed) t.g = {0, 0, 0};
+            return true;
         };
-        std::array<double, 3> s;
-        if (attempt(run.hi, s)) {
-            out.push_back({a, run.hi, s});
-            break;
+        Try t;
+        if (attempt(run.hi, t)) {
+            out.push_back({a, t.b_end, t.s, t.g});
+            if (t.b_end >= run.hi) break;
+            last_len = t.b_end - a;
+            a = t.b_end;
+            continue;
         }
         double good = 0, bad = run.hi - a;
-        std::array<double, 3> good_s{};
+        Try good_t;
         // The previous region's length first, when it is shorter than what
         // is left: along a run the provable length changes slowly, and each
         // halving from the whole remainder down to it is a failed attempt.
         // Proven, it is lengthened by bisection towards twice itself at most
         // (2 * last_len is not tried: it only bounds the bisection).
         if (last_len > 0 && last_len < 0.5 * bad) {
-            if (attempt(a + last_len, s)) {
-                good = last_len, good_s = s;
+            if (attempt(a + last_len, t)) {
+                good = last_len, good_t = t;
                 bad = std::fmin(bad, 2 * last_len);
             } else {
                 bad = last_len;
@@ -530,8 +679,8 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         for (int depth = 0; good == 0 && depth < o_.max_conv_depth; ++depth) {
             const double len = 0.5 * bad;
             if (!(a + len > a)) break;
-            if (attempt(a + len, s))
-                good = len, good_s = s;
+            if (attempt(a + len, t))
+                good = len, good_t = t;
             else
                 bad = len;
         }
@@ -543,20 +692,19 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
         }
         for (int it = 0; it < o_.conv_refinements && bad - good > 0.02 * total; ++it) {
             const double len = 0.5 * good + 0.5 * bad;
-            if (attempt(a + len, s))
-                good = len, good_s = s;
+            if (attempt(a + len, t))
+                good = len, good_t = t;
             else
                 bad = len;
         }
         // The .shobj stores a meeting point exact in binary32 in 4 bytes
         // instead of 8: the largest float not above a + good, when it is
         // above a, ends the region. Every c in [a, a + good] was proven, so
-        // every c in the shorter region is.
-        double b = a + good;
-        float f = static_cast<float>(b);
-        if (double(f) > b) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-        if (double(f) > a) b = double(f);
-        out.push_back({a, b, good_s});
+        // every c in the shorter region is. A sloped start was proven over
+        // its own end, already rounded (its middle must not move).
+        const bool sloped = good_t.g[0] != 0 || good_t.g[1] != 0 || good_t.g[2] != 0;
+        const double b = sloped ? good_t.b_end : float_below(a, a + good);
+        out.push_back({a, b, good_t.s, good_t.g});
         last_len = b - a;
         a = b;
     }

@@ -78,6 +78,13 @@ std::vector<uint32_t> wide_starts(const curve::CurveSet& cs) {
     return wide;
 }
 
+std::vector<uint32_t> sloped(const curve::CurveSet& cs) {
+    std::vector<uint32_t> s;
+    for (size_t k = 0; k < cs.conv.size(); ++k)
+        if (has_slope(cs.conv[k])) s.push_back(uint32_t(k));
+    return s;
+}
+
 std::vector<double> bounds(const curve::CurveSet& cs) {
     std::vector<double> v;
     v.reserve(cs.regions.size() + cs.conv.size());

@@ -66,6 +66,15 @@
 //   narrow values (12, required) 4 bytes per value: f32 bounds, in order
 //   wide values (13, required)   8 bytes per value: f64 bounds not exact in
 //      binary32, in order
+//   start slopes (14, required, may be absent = none; format 2.1)
+//                               16 bytes per entry
+//      u32 convergence region index, f32 slope[3]: the regions whose Newton
+//      start moves with the parameter (curve::start_at: start + slope (c -
+//      m), m the region's middle); indices strictly ascending, slopes finite
+//      and not all 0. Written only when some region has one, and a file
+//      without it is stamped 2.0: a 2.0 reader refuses a file with slopes
+//      (a required kind it does not know), since its start points are only
+//      proven with them.
 // Every required section but the spline must exist, empty or not: a file
 // without one could not be told from one that had lost it. (The spline
 // section may be absent for no spline data; the generated code embeds its
@@ -118,6 +127,7 @@ inline constexpr uint64_t kind_bytes = 1;
 inline constexpr uint64_t wide_start_bytes = 28;
 inline constexpr uint64_t narrow_value_bytes = 4;
 inline constexpr uint64_t wide_value_bytes = 8;
+inline constexpr uint64_t start_slope_bytes = 16;
 inline constexpr uint64_t object_name_max = 255;
 
 // Field offsets inside records, for error positions. A derived value's
@@ -128,6 +138,7 @@ inline constexpr uint64_t region_word = 0;
 inline constexpr uint64_t conv_start = 0;
 inline constexpr uint64_t link_curve = 0, link_next = 4;
 inline constexpr uint64_t wide_index = 0, wide_start = 4;
+inline constexpr uint64_t slope_index = 0, slope_value = 4;
 inline constexpr uint32_t curve_closed = 1, curve_next_follows = 2, curve_closes_run = 4;
 inline constexpr int curve_count_shift = 3, region_count_shift = 2;
 // The counts' limits, from the bits the words leave them.
@@ -154,6 +165,11 @@ struct LinkCode {
 LinkCode encode_links(const curve::CurveSet& cs);
 // The convergence regions whose start goes to the wide starts section.
 std::vector<uint32_t> wide_starts(const curve::CurveSet& cs);
+// The convergence regions with a start slope (not all 0).
+std::vector<uint32_t> sloped(const curve::CurveSet& cs);
+inline bool has_slope(const curve::ConvergenceRegion& r) {
+    return r.slope[0] != 0 || r.slope[1] != 0 || r.slope[2] != 0;
+}
 
 // What format 2 defines per known kind: its flags and its record size (0 for
 // the identity section, whose size is computed from its count), in kind
@@ -178,6 +194,7 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::wide_starts, "wide starts", section_required, wide_start_bytes, true},
     {SectionKind::narrow_values, "narrow values", section_required, narrow_value_bytes, true},
     {SectionKind::wide_values, "wide values", section_required, wide_value_bytes, true},
+    {SectionKind::start_slopes, "start slopes", section_required, start_slope_bytes, false},
 };
 const KindInfo* find_kind(uint32_t kind);
 

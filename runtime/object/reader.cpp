@@ -419,6 +419,25 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
                                                  "the conv regions section"};
         }
     }
+    if (const SectionInfo* s = section(SectionKind::start_slopes)) {
+        uint64_t next = 0; // the lowest index the next entry may have
+        for (uint64_t e = 0; e < s->count; ++e) {
+            const uint64_t r = s->offset + e * start_slope_bytes;
+            const uint64_t k = b.u32(r + slope_index);
+            if (k < next || k >= cs.conv.size())
+                return Error{r + slope_index,
+                             "start slope " + str(e) + ": convergence region " + str(k) +
+                                 (k >= cs.conv.size()
+                                      ? ", but there are " + str(cs.conv.size())
+                                      : std::string(", not after the entry before it"))};
+            next = k + 1;
+            std::array<double, 3>& slope = cs.conv[k].slope;
+            for (int d = 0; d < 3; ++d) slope[d] = b.f32(r + slope_value + 4 * uint64_t(d));
+            if (!has_slope(cs.conv[k]))
+                return Error{r + slope_value, "start slope " + str(e) + ": convergence region " +
+                                                  str(k) + "'s slope is 0, so it has no entry"};
+        }
+    }
     if (const SectionInfo* s = section(SectionKind::spline)) {
         obj.spline.resize(s->count);
         for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);

@@ -189,7 +189,8 @@ std::optional<Flaw> find_flaw(const Object& object) {
         return flaw(n ? SectionKind::narrow_values : SectionKind::wide_values, rank, 0,
                     std::move(m));
     };
-    uint64_t wide_before = 0; // start points before k that are stored wide
+    uint64_t wide_before = 0;   // start points before k that are stored wide
+    uint64_t sloped_before = 0; // regions before k with a start slope
     for (uint64_t j = 0; j < n_regions; ++j) {
         const curve::ParamRegion& r = cs.regions[j];
         const uint64_t first = r.first_conv, last = first + r.conv_count - 1;
@@ -225,6 +226,15 @@ std::optional<Flaw> find_flaw(const Object& object) {
                                 "convergence region " + std::to_string(k) + ": start[" +
                                     std::to_string(d) + "] is " + num(v.start[d]));
             wide_before += wide;
+            // A slope is stored in binary32: finite and exact in it.
+            for (int d = 0; d < 3; ++d)
+                if (!narrow(v.slope[d]))
+                    return flaw(SectionKind::start_slopes, sloped_before,
+                                slope_value + 4 * uint64_t(d),
+                                "convergence region " + std::to_string(k) + ": slope[" +
+                                    std::to_string(d) + "] is " + num(v.slope[d]) +
+                                    (std::isfinite(v.slope[d]) ? ", not exact in binary32" : ""));
+            sloped_before += has_slope(v);
         }
         if (std::bit_cast<uint64_t>(expect) != std::bit_cast<uint64_t>(r.hi))
             return bound(last, true,

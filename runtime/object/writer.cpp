@@ -23,6 +23,7 @@ struct Encoding {
     uint64_t narrow = 0, wide = 0;
     LinkCode links;
     std::vector<uint32_t> wide_starts;
+    std::vector<uint32_t> sloped;
 };
 
 Encoding encode(const curve::CurveSet& cs) {
@@ -39,6 +40,7 @@ Encoding encode(const curve::CurveSet& cs) {
     }
     e.links = encode_links(cs);
     e.wide_starts = wide_starts(cs);
+    e.sloped = sloped(cs);
     return e;
 }
 
@@ -57,10 +59,14 @@ std::vector<SectionInfo> layout(const Object& object, const Encoding& e) {
         {SectionKind::wide_starts, e.wide_starts.size()},
         {SectionKind::narrow_values, e.narrow},
         {SectionKind::wide_values, e.wide},
+        {SectionKind::start_slopes, e.sloped.size()},
     };
+    // Start slopes only where there are some (a 2.0 file otherwise).
+    const size_t n_sections = std::size(counts) - (e.sloped.empty() ? 1 : 0);
     std::vector<SectionInfo> sections;
-    uint64_t offset = header_size + std::size(counts) * entry_size_bytes;
+    uint64_t offset = header_size + n_sections * entry_size_bytes;
     for (auto [kind, count] : counts) {
+        if (kind == SectionKind::start_slopes && e.sloped.empty()) continue;
         const KindInfo* k = find_kind(uint32_t(kind));
         uint64_t size = k->record ? count * k->record : identity_fixed + count;
         sections.push_back({uint32_t(kind), k->flags, offset, size, count, true});
@@ -88,6 +94,7 @@ std::vector<SectionInfo> layout(const Object& object) {
     Encoding e;
     e.links = encode_links(cs);
     e.wide_starts = wide_starts(cs);
+    e.sloped = sloped(cs);
     return layout(object, e);
 }
 
@@ -103,7 +110,7 @@ Result<std::vector<uint8_t>> write(const Object& object) {
     out.insert(out.end(), std::begin(magic), std::end(magic));
     put_u16(out, format_major);
     put_u64(out, 0); // checksum, patched below
-    put_u16(out, format_minor);
+    put_u16(out, e.sloped.empty() ? uint16_t(0) : format_minor);
     put_u16(out, 0); // header flags
     put_u32(out, uint32_t(sections.size()));
     put_u64(out, total);
@@ -152,6 +159,10 @@ Result<std::vector<uint8_t>> write(const Object& object) {
         if (narrow(v)) put_f32(out, static_cast<float>(v));
     for (double v : e.values)
         if (!narrow(v)) put_f64(out, v);
+    for (uint32_t k : e.sloped) {
+        put_u32(out, k);
+        for (double x : cs.conv[k].slope) put_f32(out, static_cast<float>(x));
+    }
 
     if (out.size() != total)
         return Error{out.size(), "internal error: wrote " + std::to_string(out.size()) +

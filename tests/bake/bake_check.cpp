@@ -162,6 +162,12 @@ bool check_structure(const SceneRun& run, const bake::ObjectResult& obj) {
             for (double s : cr.start)
                 if (!std::isfinite(s))
                     fail("convergence region " + std::to_string(k) + ": start not finite");
+            // A start slope is the curve's tangent in binary32 (the .shobj
+            // stores it so): finite and exact in it.
+            for (double g : cr.slope)
+                if (!(std::isfinite(g) && double(static_cast<float>(g)) == g))
+                    fail("convergence region " + std::to_string(k) + ": slope " +
+                         std::to_string(g) + " not a finite binary32 value");
             // The bake rounds the start of a region at least 2^-16 of its
             // variable's domain long to binary32 before proving it, so the
             // .shobj stores it in 12 bytes (lang-spec/bake.md).
@@ -443,7 +449,12 @@ CurveReport check_curves(const SceneRun& run) {
                         "%s curve %u (pair %u) region %u (var u%d) conv %u [%.17g, %.17g] "
                         "c = %.17g",
                         an.name.c_str(), ci, cv.pair, r, pr.var, k, cr.lo, cr.hi, p.c);
-                    p.cp = run.code->newton(cv.pair, pr.var, p.c, cr.start, newton_tol, 12);
+                    // The run time's start for c (the stored start, moved
+                    // along its slope where the region has one).
+                    double x0[3];
+                    curve::start_at(cr, p.c, x0);
+                    const std::array<double, 3> start{x0[0], x0[1], x0[2]};
+                    p.cp = run.code->newton(cv.pair, pr.var, p.c, start, newton_tol, 12);
                     if (p.cp.status != Status::Converged) {
                         f_nc(std::string(where) + ": " + std::to_string(p.cp.iterations) +
                              " steps, |F| = " + std::to_string(p.cp.residual) + ", last u " +
@@ -487,7 +498,7 @@ CurveReport check_curves(const SceneRun& run) {
                     // in (nearly) exact arithmetic.
                     std::array<Real, 4> u;
                     u[pr.var] = Real(p.c);
-                    for (int j = 0; j < 3; ++j) u[dep[j]] = Real(cr.start[j]);
+                    for (int j = 0; j < 3; ++j) u[dep[j]] = Real(start[j]);
                     if (!run.model->newton(pd.a, pd.b, pr.var, u)) {
                         f_exact(where);
                         good = false;

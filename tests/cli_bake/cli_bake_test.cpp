@@ -190,9 +190,13 @@ TEST_F(CliBake, TwoSpheresMeetInOneClosedCurve) {
 
     Outcome info = shapes({"info", obj});
     ASSERT_EQ(info.status, 0) << info.err;
-    for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "format 2.0",
-                          "conv regions", "curves: 1 (1 closed)"})
+    for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "conv regions",
+                          "curves: 1 (1 closed)"})
         EXPECT_NE(info.out.find(s), std::string::npos) << s << "\n" << info.out;
+    // Format 2.1 exactly when the object has start slopes (a 2.0 reader
+    // can then still read every file without them).
+    const bool slopes = info.out.find("start slopes") != std::string::npos;
+    EXPECT_NE(info.out.find(slopes ? "format 2.1" : "format 2.0"), std::string::npos) << info.out;
 }
 
 TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
@@ -231,17 +235,21 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     EXPECT_TRUE(tangency);
 }
 
-// --conv-refine reaches the bake: on groove.shape (wheel2's groove in small,
-// whose two circles' provable convergence lengths vary along them) no
-// refinement stores more convergence regions than the default (16 against
-// 14 when this was written; two_objects' "bitten", which showed 17 against
-// 12 before the proof's column scaling, now needs 6 either way), and both
-// are certified on every sampled parameter value. Out of range is refused.
+// --conv-refine reaches the bake: on groove.shape (wheel2's groove in small)
+// with --fixed-starts, where its two circles' provable convergence lengths
+// vary along them, no refinement stores more convergence regions than the
+// default (16 against 14 when this was written; two_objects' "bitten",
+// which showed 17 against 12 before the proof's column scaling, now needs 6
+// either way; with start slopes, the default, the groove needs one region
+// per circle either way), and both are certified on every sampled
+// parameter value. Out of range is refused.
 TEST_F(CliBake, ConvRefineTradesRegionsForBakeTime) {
     const std::string model = (models / "two_objects.shape").string();
     auto conv_regions = [&](const std::vector<std::string>& extra) -> size_t {
+        std::vector<std::string> args{"--fixed-starts"};
+        args.insert(args.end(), extra.begin(), extra.end());
         const std::optional<shapes::shobj::Loaded> loaded =
-            bake_certified("groove.shape", "", extra);
+            bake_certified("groove.shape", "", args);
         return loaded ? loaded->object.curves.conv.size() : 0;
     };
     const size_t none = conv_regions({"--conv-refine", "0"});

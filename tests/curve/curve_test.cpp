@@ -309,6 +309,31 @@ TEST(CurveBatch, EqualsScalarWhenLanesFail) {
     check_batch_equals_scalar(shapes::test::cylinders::scene(0.3), CylindersKernel{}, three);
 }
 
+// A sloped start (ConvergenceRegion::slope): Newton starts at start_at, and
+// the batch's lanes start there too, bit for bit.
+TEST(CurveBatch, SlopedStartsMoveWithTheParameter) {
+    HandScene sc = shapes::test::spheres::scene(0.2);
+    const ConvergenceRegion& r0 = sc.cs.conv[0];
+    ConvergenceRegion r = r0;
+    r.slope = {0.25, -0.5, 1.0};
+    double x[3];
+    const double m = 0.5 * r.lo + 0.5 * r.hi;
+    start_at(r, m, x);
+    for (int n = 0; n < 3; ++n) EXPECT_EQ(x[n], r.start[n]);
+    start_at(r, r.hi, x);
+    for (int n = 0; n < 3; ++n) EXPECT_EQ(x[n], r.start[n] + r.slope[n] * (r.hi - m));
+    ConvergenceRegion flat = r0;
+    start_at(flat, r.lo, x);
+    for (int n = 0; n < 3; ++n)
+        EXPECT_EQ(std::bit_cast<uint64_t>(x[n]), std::bit_cast<uint64_t>(r0.start[n] + 0.0));
+    // Slopes on every region: the batch equals the scalar path.
+    for (ConvergenceRegion& v : sc.cs.conv) v.slope = {1e-3, -2e-3, 0.5e-3};
+    NewtonOptions three;
+    three.max_iterations = 3;
+    check_batch_equals_scalar(sc, SpheresKernel{}, three);
+    check_batch_equals_scalar(sc, SpheresKernel{}, {});
+}
+
 // Auto runs on the best instruction set there is; a request never runs on
 // one the processor lacks.
 TEST(CurveBatch, InstructionSetDispatch) {

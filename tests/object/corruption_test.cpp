@@ -85,6 +85,61 @@ TEST(ShobjBitFlip, EveryBitRefused) {
         }
 }
 
+// The sample with start slopes on regions 1 and 5 (format 2.1): a start
+// slopes section of two entries at the end, its table entry after the
+// others.
+Object sloped_object() {
+    Object o = sample_object();
+    o.curves.conv[1].slope = {0.5, -0.25, double(0.1f)};
+    o.curves.conv[5].slope = {0.0, 1.0, 0.0};
+    return o;
+}
+
+TEST(ShobjTruncation, SlopedEveryLengthRefused) {
+    const std::vector<uint8_t> f = *write(sloped_object());
+    ASSERT_EQ(f.size(), 767u + 32 + 32);
+    for (size_t n = 0; n < f.size(); ++n) {
+        std::vector<uint8_t> t(f.begin(), f.begin() + n);
+        ASSERT_FALSE(read(t)) << "accepted a truncation to " << n << " bytes";
+        if (n < 32) continue;
+        poke(t, 24, n, 8);
+        fix_checksum(t);
+        Result<Loaded> r = read(t);
+        ASSERT_FALSE(r) << "accepted a consistent truncation to " << n << " bytes";
+        EXPECT_LE(r.error().offset, n) << r.error().to_string();
+    }
+}
+
+TEST(ShobjBitFlip, SlopedEveryBitRefused) {
+    // Every flip caught by the checksum; and with the checksum recomputed,
+    // every flip in the start slopes section refused or read as another
+    // object whose canonical encoding is exactly the corrupted file.
+    const std::vector<uint8_t> f = *write(sloped_object());
+    const Object original = sloped_object();
+    size_t refused = 0, accepted = 0;
+    for (size_t i = 0; i < f.size(); ++i)
+        for (int bit = 0; bit < 8; ++bit) {
+            std::vector<uint8_t> c = f;
+            c[i] ^= uint8_t(1u << bit);
+            ASSERT_FALSE(read(c)) << "accepted a flip of bit " << bit << " of byte " << i;
+            if (i < f.size() - 32) continue;
+            fix_checksum(c);
+            Result<Loaded> r = read(c);
+            if (!r) {
+                ++refused;
+                EXPECT_LE(r.error().offset, f.size());
+                continue;
+            }
+            ++accepted;
+            EXPECT_FALSE(same(r->object, original)) << "byte " << i << " bit " << bit << " ignored";
+            Result<std::vector<uint8_t>> again = write(r->object);
+            ASSERT_TRUE(again) << again.error().to_string();
+            EXPECT_EQ(*again, c) << "byte " << i << " bit " << bit;
+        }
+    EXPECT_GT(refused, 0u);
+    EXPECT_GT(accepted, 0u);
+}
+
 TEST(ShobjBitFlip, StructuralValidationAloneEveryBit) {
     // Every bit flip after the checksum field, with the checksum recomputed.
     // Header and table: always refused, except the minor version, which a

@@ -23,7 +23,8 @@ TEST(ShobjRoundTrip, SampleReadsBackIdentical) {
     Result<Loaded> r = read(bytes);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
-    EXPECT_EQ(r->minor, format_minor);
+    // 2.0 without start slopes (the sample has none), 2.1 with them.
+    EXPECT_EQ(r->minor, 0);
     EXPECT_EQ(r->file_size, bytes.size());
     // And back again: the encoding is canonical.
     Result<std::vector<uint8_t>> again = write(r->object);
@@ -180,6 +181,71 @@ TEST(ShobjLayout, StartPointsNarrowOnlyWhereExact) {
     r = read(*w);
     ASSERT_TRUE(r) << r.error().to_string();
     EXPECT_TRUE(same(r->object, o));
+}
+
+TEST(ShobjLayout, StartSlopesOnlyWhereThereAreSome) {
+    // Regions 1 and 5 with slopes: a start slopes section of two 16-byte
+    // entries and its 32-byte table entry, stamped 2.1; read back bit for
+    // bit and written again the same. Without slopes the file is the 2.0
+    // one, byte for byte.
+    Object o = sample_object();
+    o.curves.conv[1].slope = {0.5, -0.0, double(0.1f)};
+    o.curves.conv[5].slope = {0.0, 1.0, 0.0};
+    Result<std::vector<uint8_t>> w = write(o);
+    ASSERT_TRUE(w) << w.error().to_string();
+    EXPECT_EQ(w->size(), 767u + 32 + 2 * 16);
+    Result<Loaded> r = read(*w);
+    ASSERT_TRUE(r) << r.error().to_string();
+    EXPECT_TRUE(same(r->object, o));
+    EXPECT_EQ(r->minor, 1);
+    Result<std::vector<uint8_t>> again = write(r->object);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(*again, *w);
+    const std::vector<uint8_t> start = *w;
+    // The entries: index 1 then 5, three floats each, after the wide values.
+    const uint64_t at = 767 + 32;
+    EXPECT_EQ(peek(start, at, 4), 1u);
+    EXPECT_EQ(peek(start, at + 16, 4), 5u);
+    EXPECT_EQ(peek(start, 16, 2), 1u); // the minor version
+    // Refused: an index out of order, a zero slope, a slope not finite.
+    auto refused = [&](std::vector<uint8_t> f, const std::string& what) {
+        fix_checksum(f);
+        Result<Loaded> x = read(f);
+        ASSERT_FALSE(x) << what;
+        EXPECT_NE(x.error().message.find(what), std::string::npos) << x.error().to_string();
+    };
+    {
+        std::vector<uint8_t> f = start;
+        poke(f, at + 16, 1, 4);
+        refused(f, "not after the entry before it");
+    }
+    {
+        std::vector<uint8_t> f = start;
+        poke(f, at + 16, 7, 4);
+        refused(f, "but there are 7");
+    }
+    {
+        std::vector<uint8_t> f = start;
+        for (int d = 0; d < 3; ++d) poke(f, at + 16 + 4 + 4 * d, 0, 4);
+        refused(f, "slope is 0");
+    }
+    {
+        std::vector<uint8_t> f = start;
+        poke(f, at + 4, 0x7fc00000u, 4); // a quiet NaN
+        refused(f, "slope[0] is nan");
+    }
+    // The writer refuses a slope not exact in binary32.
+    o.curves.conv[5].slope[0] = 0.1;
+    Result<std::vector<uint8_t>> bad = write(o);
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("slope[0] is 0.1"), std::string::npos)
+        << bad.error().to_string();
+    // No slopes: the 2.0 file.
+    o = sample_object();
+    w = write(o);
+    ASSERT_TRUE(w);
+    EXPECT_EQ(w->size(), 767u);
+    EXPECT_EQ(peek(*w, 16, 2), 0u);
 }
 
 TEST(ShobjCompatibility, Format1FilesRefused) {

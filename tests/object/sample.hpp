@@ -70,7 +70,7 @@ inline bool same(const Object& a, const Object& b) {
         const curve::ConvergenceRegion &x = p.conv[i], &y = q.conv[i];
         if (!eq(x.lo, y.lo) || !eq(x.hi, y.hi)) return false;
         for (int k = 0; k < 3; ++k)
-            if (!eq(x.start[k], y.start[k])) return false;
+            if (!eq(x.start[k], y.start[k]) || !eq(x.slope[k], y.slope[k])) return false;
     }
     for (size_t i = 0; i < a.spline.size(); ++i)
         if (!eq(a.spline[i], b.spline[i])) return false;

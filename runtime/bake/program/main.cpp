@@ -67,6 +67,7 @@ struct Args {
     uint64_t conv_refine = 0;
     bool have_conv_refine = false; // --conv-refine N (0 is a value)
     bool wide_starts = false;      // --wide-starts: bake::Options::narrow_starts off
+    bool fixed_starts = false;     // --fixed-starts: bake::Options::start_slopes off
     double time_limit = -1;
     bool have_code_bytes = false;
     uint64_t code_bytes = 0;
@@ -78,7 +79,7 @@ void usage(const char* argv0) {
         stderr,
         "usage: %s -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet] [--verify N] "
         "[--max-depth N] [--max-boxes N] [--max-conv-depth N] [--max-proof-depth N] "
-        "[--conv-refine N] [--wide-starts] [--time-limit S] "
+        "[--conv-refine N] [--wide-starts] [--fixed-starts] [--time-limit S] "
         "[--code-bytes N --code-what TEXT]\n",
         argv0);
 }
@@ -145,6 +146,8 @@ bool parse_args(int argc, char** argv, Args& a) {
             if (!count("a sample count", a.verify)) return false;
         } else if (arg == "--wide-starts") {
             a.wide_starts = true;
+        } else if (arg == "--fixed-starts") {
+            a.fixed_starts = true;
         } else if (arg == "--conv-refine") {
             if (!count("a number of bisection steps", a.conv_refine)) return false;
             a.have_conv_refine = true;
@@ -357,6 +360,7 @@ int run(int argc, char** argv) {
         options.conv_refinements = int(std::min<uint64_t>(args.conv_refine, 60));
     if (args.time_limit > 0) options.pair_time_limit_s = args.time_limit;
     if (args.wide_starts) options.narrow_starts = false;
+    if (args.fixed_starts) options.start_slopes = false;
     Progress progress(!args.quiet);
     options.progress = [&progress](size_t done, size_t total) { progress(done, total); };
 

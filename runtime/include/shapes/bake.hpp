@@ -110,6 +110,12 @@ struct Options {
     // Measured (bench/bake/README.md): 0.2-0.25 more Newton iterations per
     // curve point on average, the same regions on every sample.
     bool narrow_starts = true;
+    // Start slopes: where a fixed start point cannot cover a convergence
+    // region in one proof, the region's start is tried as start + g (c - m),
+    // g the curve's tangent at the region's middle m (curve::start_at), in
+    // one proof, before the fixed start's piecewise proofs. A region that
+    // keeps its slope takes 16 more bytes in the .shobj.
+    bool start_slopes = true;
     uint64_t max_conv_regions = 20000;
     // Wall-clock limit per pair, seconds (0: none).
     double pair_time_limit_s = 20.0;

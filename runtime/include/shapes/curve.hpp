@@ -30,7 +30,25 @@ namespace shapes::curve {
 struct ConvergenceRegion {
     double lo = 0, hi = 0;         // sub-interval of the parameterizing variable
     std::array<double, 3> start{}; // start values of the dependent variables
+    // The start's first-order term: Newton starts at start + slope (c - m),
+    // m = 0.5 lo + 0.5 hi (start_at). Zero for most regions (the start is
+    // then the same bits for every c); the bake stores one where the curve's
+    // tangent lets one proof cover a region that a fixed start could only
+    // cover in many pieces, or not at all.
+    std::array<double, 3> slope{};
 };
+
+// Newton's start for parameter value c in region r: x_n = start_n + slope_n
+// (c - m), m = 0.5 lo + 0.5 hi, in double. The bake's proof allows for the
+// rounding of each operation (and for a fused multiply-add, which rounds
+// less).
+inline void start_at(const ConvergenceRegion& r, double c, double x[3]) {
+    const double t = c - (0.5 * r.lo + 0.5 * r.hi);
+    for (int n = 0; n < 3; ++n) {
+        const double d = r.slope[n] * t;
+        x[n] = r.start[n] + d;
+    }
+}
 
 struct ParamRegion {
     uint8_t var = 0;                         // parameterizing variable, 0..3

@@ -90,7 +90,9 @@ CurvePoint evaluate(const CurveSet& cs, uint32_t curve, uint32_t region, double 
         r.status = Status::OutOfRange;
         return r;
     }
-    return newton(kernel, cv.pair, pr.var, c, cs.conv[k].start, absolute_tolerance(cs, opt),
+    double x0[3];
+    start_at(cs.conv[k], c, x0);
+    return newton(kernel, cv.pair, pr.var, c, {x0[0], x0[1], x0[2]}, absolute_tolerance(cs, opt),
                   std::min<uint32_t>(opt.max_iterations, 255));
 }
 
@@ -194,9 +196,11 @@ evaluate_batch_var(const CurveSet& cs, const Curve& cv, const ParamRegion& pr,
             return false;
         }
         u[Var] = c[j];
-        u[d0] = cs.conv[k].start[0];
-        u[d1] = cs.conv[k].start[1];
-        u[d2] = cs.conv[k].start[2];
+        double x0[3];
+        start_at(cs.conv[k], c[j], x0);
+        u[d0] = x0[0];
+        u[d1] = x0[1];
+        u[d2] = x0[2];
         return true;
     };
     const auto store = [&](size_t j, const double* u, const double* p, double residual2,

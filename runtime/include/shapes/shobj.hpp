@@ -34,7 +34,10 @@
 namespace shapes::shobj {
 
 inline constexpr uint16_t format_major = 2; // this code reads and writes this major version
-inline constexpr uint16_t format_minor = 0; // what this writer stamps
+// What this writer stamps: the lowest minor version that defines every
+// section the file has (1 with start slopes, else 0, so that a 2.0 reader
+// still reads a file without them).
+inline constexpr uint16_t format_minor = 1;
 // Format 1 (1.0, 1.1) stored every range, bound and link in full; format 2
 // stores counts instead of ranges, the meeting points of convergence regions
 // once, links between consecutive pieces as bits, and values in binary32
@@ -73,6 +76,7 @@ enum class SectionKind : uint32_t {
     wide_starts = 11,   // start points not exact in binary32
     narrow_values = 12, // bounds exact in binary32
     wide_values = 13,   // the other bounds
+    start_slopes = 14,  // the start points' first-order terms (format 2.1)
 };
 
 // One entry of a file's section table, as read or as the writer lays it out.
