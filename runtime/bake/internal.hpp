@@ -32,6 +32,10 @@ namespace shapes::bake {
 KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
                           const std::array<Interval, 3>& D, double fscale,
                           const std::array<double, 3>* F_bound);
+// sloped_start without a RoundingGuard of its own: callers hold one.
+SlopedStart sloped_start_impl(const Kernels& kernels, int pair, int var, Interval I, double m_lo,
+                              double m_hi, const std::array<double, 3>& s,
+                              const std::array<double, 3>& g, double fscale);
 
 namespace detail {
 
@@ -176,6 +180,9 @@ class PairBaker {
     }
 
     const Box& domain() const { return domain_; }
+    const Kernels& kernels() const { return m_.kernels; }
+    int pair() const { return k_; }
+    double fscale() const { return fscale_; }
     bool periodic(int j) const { return periodic_[j]; }
 
     void FJ(const Box& b, Interval F[3], Interval J[3][4]) const {

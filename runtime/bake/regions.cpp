@@ -203,6 +203,88 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
     return out;
 }
 
+// The first step's inputs for a sloped start x0(c) = s + g (c - m) in the
+// run time's double arithmetic (curve::start_at), m = 0.5 m_lo + 0.5 m_hi
+// rounded to nearest (in the interval cm). D0 = s + g (I - cm) holds every
+// such x0(c): each rounding is monotone. |F(c, x0(c))| is bounded piece by
+// piece over I (eight pieces: the boxes of a piece's segment are small, so
+// that J_p + J_dep g over them is not inflated by the variables'
+// decorrelation, as when two coaxial revolutions' angles turn F's Cartesian
+// components together only along the line): on piece [c0, c1] with middle
+// c_k, by the mean value form about the exact line's point (c_k, s + g (c_k
+// - m)), F(c, x0(c)) lies in F(c_k, line_k) + (J_p + J_dep g)(B_k) (c - c_k)
+// + J_dep(B_k) 2 delta, B_k = [c0, c1] x (s + g ([c0, c1] - cm) + delta),
+// with delta the rounding of x0(c) off the exact line (below 2^-51 (|s| + 2
+// |g| |c - m|) per component, for three roundings or a fused multiply-add).
+// Near the curve J_p + J_dep g is about 0 (g is its tangent), so the bound
+// is second order in the pieces' width where F over [I] x D0 is first order.
+SlopedStart sloped_start_impl(const Kernels& kernels, int pair, int var, Interval I, double m_lo,
+                              double m_hi, const std::array<double, 3>& s,
+                              const std::array<double, 3>& g, double fscale) {
+    SlopedStart out;
+    auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
+    auto box_of = [&](Interval c, const Vec3& dep) {
+        std::array<Interval, 4> b;
+        b[var] = c;
+        for (int i = 0, n = 0; i < 4; ++i)
+            if (i != var) b[i] = dep[n++];
+        return b;
+    };
+    const Interval cm = Interval(0.5 * m_lo) + Interval(0.5 * m_hi);
+    const Interval t = I - cm;
+    for (int n = 0; n < 3; ++n) out.D0[n] = Interval(s[n]) + Interval(g[n]) * t;
+    if (!finite(out.D0[0]) || !finite(out.D0[1]) || !finite(out.D0[2])) return out;
+    int dep[3];
+    for (int j = 0, n = 0; j < 4; ++j)
+        if (j != var) dep[n++] = j;
+    Interval delta[3];
+    for (int n = 0; n < 3; ++n) {
+        const double e = 0x1p-51 * (std::fabs(s[n]) + 2 * std::fabs(g[n]) * mag(t));
+        delta[n] = Interval(-e, e);
+    }
+    constexpr int pieces = 8;
+    const double lo = I.lo, hi = I.hi;
+    for (int q = 0; q < pieces; ++q) {
+        const double c0 = q == 0 ? lo : lo + (hi - lo) * (double(q) / pieces);
+        const double c1 = q == pieces - 1 ? hi : lo + (hi - lo) * (double(q + 1) / pieces);
+        if (!(c0 <= c1)) return out;
+        const Interval Ik(c0, c1);
+        const Interval ck(mid(Ik));
+        Vec3 line_k, seg;
+        for (int n = 0; n < 3; ++n) {
+            line_k[n] = Interval(s[n]) + Interval(g[n]) * (ck - cm) + delta[n];
+            seg[n] = Interval(s[n]) + Interval(g[n]) * (Ik - cm) + delta[n];
+        }
+        Interval Fk[3], Jk[3][4], FB[3];
+        kernels.pair_F_iv(pair, box_of(ck, line_k).data(), Fk);
+        kernels.pair_FJ_iv(pair, box_of(Ik, seg).data(), FB, Jk);
+        for (int i = 0; i < 3; ++i) {
+            Interval dir = scaled(Jk[i][var]);
+            for (int n = 0; n < 3; ++n) dir += scaled(Jk[i][dep[n]]) * Interval(g[n]);
+            Interval Fl = scaled(Fk[i]) + dir * (Ik - ck);
+            for (int n = 0; n < 3; ++n) Fl += scaled(Jk[i][dep[n]]) * (delta[n] + delta[n]);
+            out.F_bound[i] = std::fmax(out.F_bound[i], mag(Fl));
+            if (!std::isfinite(out.F_bound[i])) return out;
+        }
+    }
+    out.ok = true;
+    return out;
+}
+
+SlopedStart sloped_start(const Kernels& kernels, int pair, int var, Interval I, double m_lo,
+                         double m_hi, const std::array<double, 3>& s,
+                         const std::array<double, 3>& g, double fscale) {
+    RoundingGuard rounding;
+    return sloped_start_impl(kernels, pair, var, I, m_lo, m_hi, s, g, fscale);
+}
+
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const std::array<Interval, 3>& D, double fscale,
+                                 const std::array<double, 3>& F_bound) {
+    RoundingGuard rounding;
+    return step_impl(kernels, pair, var, I, D, fscale, &F_bound);
+}
+
 KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
                                  const std::array<Interval, 3>& D, double fscale) {
     RoundingGuard rounding;
@@ -370,69 +452,19 @@ bool RegionBaker::enclose_curve(const Run& run, Interval I, Vec3& G, int max_ste
 bool RegionBaker::prove(const Run& run, double lo, double hi, const Start& st) {
     ++proofs_;
     const std::array<double, 3>& s = st.s;
-    const std::array<double, 3>* g = &st.g;
     const int p = run.var;
     const Interval I(lo, hi);
     Vec3 D0{Interval(s[0]), Interval(s[1]), Interval(s[2])};
-    // A sloped start, x0(c) = s + g (c - m) in the run time's double
-    // arithmetic (curve::start_at), m = 0.5 lo + 0.5 hi rounded to nearest
-    // (in the interval cm). D0 = s + g (I - cm) holds every such x0(c): each
-    // rounding is monotone. |F(c, x0(c))| is bounded by the mean value form
-    // along the line about (m, s): F(m, s) + (J_p + J_dep g)(B) (c - m) +
-    // J_dep(B) delta, B = [I] x D0 (it holds the segment), delta the
-    // rounding of x0(c) off the exact line (below 2^-51 (|s| + 2 |g| |c -
-    // m|) per component, for three roundings or a fused multiply-add). Near
-    // the curve J_p + J_dep g is about 0 (g is its tangent), so the bound is
-    // second order in I's width where F over [I] x D0 is first order: the
-    // first step is then the chained form's, from the iterate x0(c).
+    // A sloped start (curve::start_at): D0 holds every x0(c), and Fb bounds
+    // |F(c, x0(c))| (sloped_start, beside kantorovich_step).
     std::array<double, 3> Fb{};
     const bool sloped = st.sloped();
     if (sloped) {
-        const Interval cm = Interval(0.5 * st.lo) + Interval(0.5 * st.hi);
-        const Interval t = I - cm;
-        for (int n = 0; n < 3; ++n) D0[n] = Interval(s[n]) + Interval((*g)[n]) * t;
-        if (!finite(D0[0]) || !finite(D0[1]) || !finite(D0[2])) return false;
-        // Piece by piece over I (the boxes of a piece's segment are small,
-        // so that J_p + J_dep g over them is not inflated by the variables'
-        // decorrelation: two coaxial revolutions' angles turn F's Cartesian
-        // components together only along the line): on piece [c0, c1] with
-        // middle c_k, F(c, x0(c)) lies in F(c_k, line(c_k)) + (J_p + J_dep
-        // g)(B_k) (c - c_k) + J_dep(B_k) delta_all, with B_k = [c0, c1] x
-        // (s + g ([c0, c1] - cm)) + delta_all: the mean value form about the
-        // exact line's point, delta_all covering the rounding of x0(c) and of
-        // line(c_k).
-        int dep[3];
-        for (int j = 0, n = 0; j < 4; ++j)
-            if (j != p) dep[n++] = j;
-        Interval delta[3];
-        for (int n = 0; n < 3; ++n) {
-            const double e = 0x1p-51 * (std::fabs(s[n]) + 2 * std::fabs((*g)[n]) * mag(t));
-            delta[n] = Interval(-e, e);
-        }
-        constexpr int pieces = 8;
-        for (int q = 0; q < pieces; ++q) {
-            const double c0 = q == 0 ? lo : lo + (hi - lo) * (double(q) / pieces);
-            const double c1 = q == pieces - 1 ? hi : lo + (hi - lo) * (double(q + 1) / pieces);
-            if (!(c0 <= c1)) return false;
-            const Interval Ik(std::fmin(c0, c1), std::fmax(c0, c1));
-            const Interval ck(mid(Ik));
-            Vec3 line_k, seg;
-            for (int n = 0; n < 3; ++n) {
-                line_k[n] = Interval(s[n]) + Interval((*g)[n]) * (ck - cm) + delta[n];
-                seg[n] = Interval(s[n]) + Interval((*g)[n]) * (Ik - cm) + delta[n];
-            }
-            Interval Fk[3], Jk[3][4], FB[3];
-            pb_.F(box_of(p, ck, line_k), Fk);
-            pb_.FJ(box_of(p, Ik, seg), FB, Jk);
-            for (int i = 0; i < 3; ++i) {
-                Interval dir = Jk[i][p];
-                for (int n = 0; n < 3; ++n) dir += Jk[i][dep[n]] * Interval((*g)[n]);
-                Interval Fl = Fk[i] + dir * (Ik - ck);
-                for (int n = 0; n < 3; ++n) Fl += Jk[i][dep[n]] * (delta[n] + delta[n]);
-                Fb[i] = std::fmax(Fb[i], mag(Fl));
-                if (!std::isfinite(Fb[i])) return false;
-            }
-        }
+        const SlopedStart ss =
+            sloped_start_impl(pb_.kernels(), pb_.pair(), p, I, st.lo, st.hi, s, st.g, pb_.fscale());
+        if (!ss.ok) return false;
+        D0 = ss.D0;
+        Fb = ss.F_bound;
     }
     double K_prev = INFINITY;
     std::optional<Vec3> G;

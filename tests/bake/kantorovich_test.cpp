@@ -207,6 +207,31 @@ class Exact {
         }
     }
 
+    // The curve's tangent at (c, x): g = -A^-1 F_p, exact, then rounded to
+    // binary32 as the bake stores a start slope.
+    bool tangent(double c, const DVec& x, std::array<double, 3>& g) {
+        std::array<Real, 4> u;
+        u[var_] = Real(c);
+        for (int n = 0; n < 3; ++n) u[dep_[n]] = Real(x[n]);
+        R3 f;
+        std::array<std::array<Real, 4>, 3> J;
+        model_.pair(a_, b_, u, f, J, nullptr);
+        RMat A;
+        RVec Fp;
+        for (int i = 0; i < 3; ++i) {
+            Fp[i] = J[i][var_];
+            for (int n = 0; n < 3; ++n) A[i][n] = J[i][dep_[n]];
+        }
+        bool ok = false;
+        const RVec h = solve(A, Fp, ok);
+        if (!ok) return false;
+        for (int n = 0; n < 3; ++n) {
+            g[n] = double(static_cast<float>(-h[n].to_double()));
+            if (!std::isfinite(g[n])) return false;
+        }
+        return true;
+    }
+
   private:
     MpfrModel& model_;
     int a_, b_, var_;
@@ -763,6 +788,88 @@ SceneCounts check_scene(const std::string& name, uint64_t seed) {
         }
     }
     return out;
+}
+
+// bake::sloped_start against MPFR: for convergence regions of real bakes,
+// with the start slope set to the curve's tangent at the start (in
+// binary32, as the bake stores it) and I the region or a random part of
+// it, every sampled c in I has the run time's start x0(c) (curve::start_at,
+// in double) inside D0 and |F_i(c, x0(c))| <= F_bound[i], F exact (192-bit
+// MPFR) and scaled as the bake scales it. Negative control: F_bound / 4
+// must fail on some inputs of every scene, so the bound is not vacuous.
+TEST(BakeKantorovich, SlopedStartBoundsHoldAgainstMpfr) {
+    uint64_t seed = 20261212;
+    for (const char* name : {"spheres", "cylinders", "torus_box", "sphere_cylinder", "groove"}) {
+        std::unique_ptr<SceneRun> run = bake_scene(name);
+        ASSERT_TRUE(run) << name;
+        ASSERT_FALSE(run->result.objects.empty()) << name;
+        const curve::CurveSet& cs = run->result.objects[0].curves;
+        ASSERT_FALSE(cs.conv.empty()) << name;
+        const double fscale = std::ldexp(1.0, -std::ilogb(cs.scale));
+        Rng rng(seed++);
+        long inputs = 0, proven = 0, samples = 0, violated = 0, quarter_caught = 0;
+        double worst = 0; // largest sampled |F_i| / F_bound[i]
+        std::string first;
+        for (const curve::Curve& cv : cs.curves)
+            for (uint32_t r = cv.first_region; r < cv.first_region + cv.region_count; ++r) {
+                const curve::ParamRegion& pr = cs.regions[r];
+                Exact ex(*run->model, run->module.pairs[cv.pair], pr.var, fscale);
+                for (uint32_t k = pr.first_conv; k < pr.first_conv + pr.conv_count; ++k) {
+                    curve::ConvergenceRegion cr = cs.conv[k];
+                    const double m = 0.5 * cr.lo + 0.5 * cr.hi;
+                    if (!ex.tangent(m, {cr.start[0], cr.start[1], cr.start[2]}, cr.slope)) continue;
+                    for (int rep = 0; rep < 4; ++rep) {
+                        Interval I(cr.lo, cr.hi);
+                        if (rep > 0) {
+                            const double len = (cr.hi - cr.lo) * std::pow(10.0, -4 * rng.unit());
+                            const double lo =
+                                std::min(cr.lo + (cr.hi - cr.lo - len) * rng.unit(), cr.hi);
+                            I = Interval(lo, std::min(lo + len, cr.hi));
+                        }
+                        ++inputs;
+                        const bake::SlopedStart st =
+                            bake::sloped_start(run->module.kernels, int(cv.pair), pr.var, I, cr.lo,
+                                               cr.hi, cr.start, cr.slope, fscale);
+                        if (!st.ok) continue;
+                        ++proven;
+                        bool caught = false;
+                        for (int q = 0; q < 16; ++q) {
+                            const double c = rng.in(I);
+                            double x0[3];
+                            curve::start_at(cr, c, x0);
+                            const std::string at = std::string(name) + " region " +
+                                                   std::to_string(k) + " c = " + fmt(c);
+                            for (int n = 0; n < 3; ++n)
+                                if (!(x0[n] >= st.D0[n].lo && x0[n] <= st.D0[n].hi)) {
+                                    if (violated++ == 0) first = "x0 outside D0 at " + at;
+                                }
+                            RVec F;
+                            RMat A;
+                            ex.at(c, {x0[0], x0[1], x0[2]}, F, A);
+                            ++samples;
+                            for (int i = 0; i < 3; ++i) {
+                                const Real f = abs(F[i]);
+                                if (!le(f, Real(st.F_bound[i]))) {
+                                    if (violated++ == 0)
+                                        first = "|F_" + std::to_string(i) + "| = " + fmt(f) +
+                                                " > F_bound = " + fmt(st.F_bound[i]) + " at " + at;
+                                }
+                                if (!le(f, Real(0.25 * st.F_bound[i]))) caught = true;
+                                if (st.F_bound[i] > 0)
+                                    worst = std::max(worst, f.to_double() / st.F_bound[i]);
+                            }
+                        }
+                        quarter_caught += caught;
+                    }
+                }
+            }
+        std::printf("[ sloped ] %s: %ld inputs, %ld bounded, %ld samples, %ld violations; "
+                    "F_bound / 4 caught on %ld; largest |F| / F_bound %.3g\n",
+                    name, inputs, proven, samples, violated, quarter_caught, worst);
+        EXPECT_GT(proven, 0) << name;
+        EXPECT_EQ(violated, 0) << name << ": " << first;
+        EXPECT_GT(quarter_caught, 0) << name << ": F_bound / 4 never failed";
+    }
 }
 
 TEST(BakeKantorovich, StepBoundsHoldAgainstMpfr) {

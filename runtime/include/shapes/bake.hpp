@@ -226,6 +226,25 @@ KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Inte
 // the Taylor bound second order.
 KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
                                  const KantorovichStep& prev, double fscale);
+// The first step from a start that moves with c: the chained form's claims
+// for iterates x0(c) in D with |F_i(c, x0(c))| <= F_bound[i].
+KantorovichStep kantorovich_step(const Kernels& kernels, int pair, int var, Interval I,
+                                 const std::array<Interval, 3>& D, double fscale,
+                                 const std::array<double, 3>& F_bound);
+
+// A sloped start's first step (curve::ConvergenceRegion::slope), exposed for
+// tests: for the region [m_lo, m_hi] with start s and slope g, over I (in
+// the region), claims for every c in I that the run time's start x0(c)
+// (curve::start_at, in double) lies in D0 and |F_i(c, x0(c))| <= F_bound[i]
+// (F scaled by fscale). ok false: nothing is claimed.
+struct SlopedStart {
+    bool ok = false;
+    std::array<Interval, 3> D0{};
+    std::array<double, 3> F_bound{};
+};
+SlopedStart sloped_start(const Kernels& kernels, int pair, int var, Interval I, double m_lo,
+                         double m_hi, const std::array<double, 3>& s,
+                         const std::array<double, 3>& g, double fscale);
 
 // The run time's Newton step in double, as the bounds allow for it: F
 // evaluated with an absolute error up to kSlackF (in units where the model's
