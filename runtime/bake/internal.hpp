@@ -437,10 +437,12 @@ class RegionBaker {
     uint64_t regions_ = 0;
     double failed_at_ = 0;
     uint64_t proofs_ = 0, steps_ = 0;
-    // convergence() gives up once proofs_ reaches this (the fixed start's
-    // retry after a sloped proof; otherwise unlimited).
+    // convergence() gives up once proofs_ reaches this (a fixed start's
+    // pieces before a slope is tried; otherwise unlimited). Measured
+    // (bench/bake/README.md): with 32 the speaker keeps 12 slopes, with 128
+    // three, with 512 none; wheel2 keeps its 2 with any of them.
     uint64_t proof_budget_ = UINT64_MAX;
-    static constexpr uint64_t kFixedRetryProofs = 512;
+    static constexpr uint64_t kFixedProofs = 512;
 };
 
 // Stage 4: a piece's arcs cut into runs of one common regular variable.

@@ -645,44 +645,51 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
             t.b_end = b;
             t.s = start_point(run, 0.5 * a + 0.5 * b);
             narrow_start(run, a, b, t.s);
+            const Start fixed{t.s, {0, 0, 0}, a, b};
             // [a, b] in one proof from a fixed start first: most regions
             // need no more (every one of the tire's 842 and wheel0's 124).
-            if (prove(run, a, b, Start{t.s, {0, 0, 0}, a, b})) return true;
-            if (o_.start_slopes) {
-                // Then from the tangent line at the middle: where the curve
-                // moves across [a, b] farther than a fixed start's Newton
-                // steps reach, F along the line is second order in b - a.
-                t.b_end = b < run.hi ? float_below(a, b) : b;
-                const double m = middle_nearest(a, t.b_end);
-                t.s = start_point(run, m);
-                narrow_start(run, a, t.b_end, t.s);
-                t.g = tangent_slope(run, m, t.s);
-                b = t.b_end;
-            }
-            const Start st{t.s, t.g, a, b};
-            // Then the pieces at both ends, at the finest split: they lie
-            // farthest from the start point and fail first when [a, b] is
-            // too long, and convergence() would otherwise prove all of one
-            // half before it reached the failing end of the other.
-            auto pieces = [&](const Start& x) {
-                const double leaf = std::ldexp(b - a, -o_.max_proof_depth);
-                if (leaf > 0 && a + leaf < b &&
-                    (!prove(run, a, a + leaf, x) || !prove(run, b - leaf, b, x)))
+            if (prove(run, a, b, fixed)) return true;
+            // Then in pieces, the ones at both ends at the finest split
+            // first: they lie farthest from the start point and fail first
+            // when [a, b] is too long, and convergence() would otherwise
+            // prove all of one half before it reached the failing end of
+            // the other.
+            auto pieces = [&](const Start& x, double e) {
+                const double leaf = std::ldexp(e - a, -o_.max_proof_depth);
+                if (leaf > 0 && a + leaf < e &&
+                    (!prove(run, a, a + leaf, x) || !prove(run, e - leaf, e, x)))
                     return false;
-                return convergence(run, a, b, x, 0, true);
+                return convergence(run, a, e, x, 0, true);
             };
-            if (!st.sloped()) return pieces(st);
-            if (!prove(run, a, b, st) && !pieces(st)) return false;
-            // Proven with the slope. Its 16 bytes are kept only where the
-            // fixed start (the same point) needs more than a few proofs
-            // for the same region: the fixed start's pieces are what cost
-            // the bake its time, and where they are cheap the slope buys
-            // nothing the object needs.
-            proof_budget_ = proofs_ + kFixedRetryProofs;
-            const bool fixed = pieces(Start{t.s, {0, 0, 0}, a, b});
+            if (!o_.start_slopes) return pieces(fixed, b);
+            // With start slopes on, the fixed start's pieces get a budget:
+            // beyond it a slope, 16 bytes, is the cheaper proof (the pieces
+            // are what cost the bake its time), and where they fit in it a
+            // slope would buy nothing the object needs.
+            proof_budget_ = proofs_ + kFixedProofs;
+            const bool ok = pieces(fixed, b);
+            const bool over = proofs_ >= proof_budget_;
             proof_budget_ = UINT64_MAX;
-            if (fixed) t.g = {0, 0, 0};
-            return true;
+            if (ok) return true;
+            // From the tangent line at the middle: where the curve moves
+            // across [a, b] farther than a fixed start's Newton steps reach,
+            // F along the line is second order in b - a. Its end is rounded
+            // as stored first, since its middle is part of what the run time
+            // computes.
+            Try u;
+            u.b_end = b < run.hi ? float_below(a, b) : b;
+            const double m = middle_nearest(a, u.b_end);
+            u.s = start_point(run, m);
+            narrow_start(run, a, u.b_end, u.s);
+            u.g = tangent_slope(run, m, u.s);
+            const Start sloped{u.s, u.g, a, u.b_end};
+            if (sloped.sloped() && (prove(run, a, u.b_end, sloped) || pieces(sloped, u.b_end))) {
+                t = u;
+                return true;
+            }
+            // No slope proves it: the fixed start's pieces without a budget,
+            // as with slopes off.
+            return over && pieces(fixed, b);
         };
         Try t;
         if (attempt(run.hi, t)) {
