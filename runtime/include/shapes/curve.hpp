@@ -41,8 +41,14 @@ struct ConvergenceRegion {
 // Newton's start for parameter value c in region r: x_n = start_n + slope_n
 // (c - m), m = 0.5 lo + 0.5 hi, in double. The bake's proof allows for the
 // rounding of each operation (and for a fused multiply-add, which rounds
-// less).
+// less). Without a slope, the start itself: the branch costs the batch less
+// than the arithmetic (bench/curve/README.md: 5% against 27% of its points
+// per second).
 inline void start_at(const ConvergenceRegion& r, double c, double x[3]) {
+    if (r.slope[0] == 0 && r.slope[1] == 0 && r.slope[2] == 0) {
+        x[0] = r.start[0], x[1] = r.start[1], x[2] = r.start[2];
+        return;
+    }
     const double t = c - (0.5 * r.lo + 0.5 * r.hi);
     for (int n = 0; n < 3; ++n) {
         const double d = r.slope[n] * t;
