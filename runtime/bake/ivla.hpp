@@ -117,6 +117,7 @@ inline double norm_inf(const Vec3& v) {
 // overestimation rejects boxes that are regular.
 struct Regularity {
     bool regular = false;
+    bool inverted = false; // mid(A) was invertible: C and E are set
     PMat3 C{};
     Mat3 E{};
     double e = 1;        // ||E|| (upper bound)
@@ -125,6 +126,7 @@ struct Regularity {
 inline Regularity regularity(const Mat3& A) {
     Regularity r;
     if (!mid_inverse(A, r.C)) return r;
+    r.inverted = true;
     r.E = residual_matrix(r.C, A);
     r.e = norm_inf(r.E);
     if (!(r.e < 1.0)) return r;
@@ -163,6 +165,7 @@ inline std::array<double, 3> column_scales(const Mat3& A) {
 inline Regularity regularity_scaled(const Mat3& A) {
     Regularity r;
     if (!mid_inverse(A, r.C)) return r;
+    r.inverted = true;
     const std::array<double, 3> s = column_scales(A);
     r.E = residual_matrix(r.C, A);
     double e = 0;

@@ -230,7 +230,7 @@ int PairBaker::split_for_regularity(const Box& b, const Interval J[3][4], const 
     Regularity best;
     for (int p = need_a ? 0 : 2; p < (need_a ? 2 : 4); ++p) {
         const Regularity R = regularity_scaled(drop_column(J, p));
-        if (R.C[0][0] == 0 && R.C[1][1] == 0 && R.C[2][2] == 0 && R.C[0][1] == 0) continue;
+        if (!R.inverted) continue;
         if (R.e < best_e) best_e = R.e, best_p = p, best = R;
     }
     if (best_p < 0 || !std::isfinite(best_e)) return -1;

@@ -28,6 +28,14 @@ using namespace detail;
 // the solve by eta (relative error gamma = kSlackSolve cond(A)), and x1
 // rounded (xi, at most tau); rho, the image and F_next allow for all three:
 //   F(x1~) = -delta - A eta + A xi + R, |R_i| <= 1/2 MF_i |x1~ - x0|^2.
+namespace {
+// x times fscale (a power of two): exact unless the product is subnormal,
+// and then the lower bound rounds down (FE_UPWARD is in force).
+Interval scale_outward(Interval x, double fscale) {
+    return Interval(-((-x.lo) * fscale), x.hi * fscale);
+}
+} // namespace
+
 KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
                           const std::array<Interval, 3>& D, double fscale,
                           const std::array<double, 3>* F_bound) {
@@ -39,7 +47,7 @@ KantorovichStep step_impl(const Kernels& kernels, int pair, int var, Interval I,
             if (i != var) b[i] = d[n++];
         return b;
     };
-    auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
+    auto scaled = [&](Interval x) { return scale_outward(x, fscale); };
     Interval Fv[3], J[3][4], Fu[3];
     kernels.pair_FJ_iv(pair, box(D).data(), Fv, J);
     // F over [I] x D also in mean value form, F(m) + J ([I] x D - m): second
@@ -222,7 +230,7 @@ SlopedStart sloped_start_impl(const Kernels& kernels, int pair, int var, Interva
                               double m_hi, const std::array<double, 3>& s,
                               const std::array<double, 3>& g, double fscale) {
     SlopedStart out;
-    auto scaled = [&](Interval x) { return Interval(-((-x.lo) * fscale), x.hi * fscale); };
+    auto scaled = [&](Interval x) { return scale_outward(x, fscale); };
     auto box_of = [&](Interval c, const Vec3& dep) {
         std::array<Interval, 4> b;
         b[var] = c;
@@ -692,12 +700,9 @@ bool RegionBaker::convergence_regions(const Run& run, std::vector<curve::Converg
             return over && pieces(fixed, b);
         };
         Try t;
-        if (attempt(run.hi, t)) {
+        if (attempt(run.hi, t)) { // the rest of the run (b_end is run.hi)
             out.push_back({a, t.b_end, t.s, t.g});
-            if (t.b_end >= run.hi) break;
-            last_len = t.b_end - a;
-            a = t.b_end;
-            continue;
+            break;
         }
         double good = 0, bad = run.hi - a;
         Try good_t;

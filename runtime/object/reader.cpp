@@ -390,18 +390,26 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
             cs.conv[p.first_conv + p.conv_count - 1].hi = p.hi;
         }
     }
+    // Entry e of a table keyed by convergence region (wide starts, start
+    // slopes): its index k at byte `at`, strictly after the entry before.
+    auto region_index = [&](const char* what, uint64_t e, uint64_t at, uint64_t k,
+                            uint64_t& next) -> std::optional<Error> {
+        if (k >= next && k < cs.conv.size()) {
+            next = k + 1;
+            return std::nullopt;
+        }
+        return Error{at,
+                     std::string(what) + " " + str(e) + ": convergence region " + str(k) +
+                         (k >= cs.conv.size() ? ", but there are " + str(cs.conv.size())
+                                              : std::string(", not after the entry before it"))};
+    };
     if (const SectionInfo* s = section(SectionKind::wide_starts)) {
         uint64_t next = 0; // the lowest index the next entry may have
         for (uint64_t e = 0; e < s->count; ++e) {
             const uint64_t r = s->offset + e * wide_start_bytes;
             const uint64_t k = b.u32(r + wide_index);
-            if (k < next || k >= cs.conv.size())
-                return Error{r + wide_index,
-                             "wide start " + str(e) + ": convergence region " + str(k) +
-                                 (k >= cs.conv.size()
-                                      ? ", but there are " + str(cs.conv.size())
-                                      : std::string(", not after the entry before it"))};
-            next = k + 1;
+            if (std::optional<Error> bad = region_index("wide start", e, r + wide_index, k, next))
+                return *bad;
             const uint64_t narrow_at = conv_s->offset + k * conv_region_bytes;
             if (const uint8_t* p = b.at(narrow_at, conv_region_bytes))
                 for (uint64_t i = 0; i < conv_region_bytes; ++i)
@@ -424,13 +432,8 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
         for (uint64_t e = 0; e < s->count; ++e) {
             const uint64_t r = s->offset + e * start_slope_bytes;
             const uint64_t k = b.u32(r + slope_index);
-            if (k < next || k >= cs.conv.size())
-                return Error{r + slope_index,
-                             "start slope " + str(e) + ": convergence region " + str(k) +
-                                 (k >= cs.conv.size()
-                                      ? ", but there are " + str(cs.conv.size())
-                                      : std::string(", not after the entry before it"))};
-            next = k + 1;
+            if (std::optional<Error> bad = region_index("start slope", e, r + slope_index, k, next))
+                return *bad;
             std::array<double, 3>& slope = cs.conv[k].slope;
             for (int d = 0; d < 3; ++d) slope[d] = b.f32(r + slope_value + 4 * uint64_t(d));
             if (!has_slope(cs.conv[k]))
