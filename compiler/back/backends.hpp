@@ -6,6 +6,7 @@
 #include "ir/scene.hpp"
 
 #include <string>
+#include <vector>
 
 namespace shapes::back {
 
@@ -27,6 +28,9 @@ struct Emitted {
     // what the paper's "C#" column counts. kernel_lines also counts the
     // normal and the second derivatives, which the run time does not call.
     int newton_lines = 0;
+    // C++ targets: per patch, the kernel lines emitted under it (0 for a
+    // patch that calls another's kernels or a template's).
+    std::vector<int> patch_lines;
 };
 
 Emitted emit_glsl(const EmitContext& cx, Stage stage);

@@ -190,11 +190,13 @@ Emitted emit_cpp(const EmitContext& cx) {
                           {}};
     std::ostringstream body;
     Emitted e;
+    e.patch_lines.assign(cx.plan.patches.size(), 0);
     CppFlavour fl{&dialect, "double", "", [](int j) { return "k[" + std::to_string(j) + "]"; }};
     fl.newton_attr = "[[gnu::always_inline]] ";
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.kernel == pp.patch)
-            e.kernel_lines += emit_cpp_patch(body, cx, pp, fl, true, &e.newton_lines);
+            e.kernel_lines += e.patch_lines[size_t(pp.patch)] =
+                emit_cpp_patch(body, cx, pp, fl, true, &e.newton_lines);
     emit_tables(body, cx);
     emit_cpp_pairs(body, cx, fl);
     const bool trig = used.count(ir::Op::Sin) || used.count(ir::Op::Cos);

@@ -27,6 +27,7 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
         {},         "shapes::Taylor"};
     std::ostringstream os;
     Emitted e;
+    e.patch_lines.assign(cx.plan.patches.size(), 0);
     os << generated_banner(cx, "//", "C++ interval code");
     os << "#pragma once\n";
     if (cx.plan.pairs.empty()) {
@@ -45,7 +46,8 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     fl.fused_d1 = true;
     for (const ir::PatchPlan& pp : cx.plan.patches)
         if (pp.kernel == pp.patch && pp.second)
-            e.kernel_lines += emit_cpp_patch(os, cx, pp, fl, false);
+            e.kernel_lines += e.patch_lines[size_t(pp.patch)] =
+                emit_cpp_patch(os, cx, pp, fl, false);
     os << "\n// Indexed like the point code's patches; null for patches outside every CSG\n"
           "// operation, which have no interval kernels.\n"
           "struct PatchInfo {\n"

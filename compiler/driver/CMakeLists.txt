@@ -1,6 +1,6 @@
 # The driver's bake command (bake_command.cpp) compiles runtime/bake/program/
-# point.cpp and interval.cpp against a model's generated headers and links
-# them with shapes_bake_main, shapes_bake and shapes_object. It finds them through bake_config.hpp, generated here with
+# unit.cpp (once per unit) against a model's generated headers and links
+# the units with shapes_bake_main, shapes_bake and shapes_object. It finds them through bake_config.hpp, generated here with
 # the paths of this build tree, so `shapesc bake` works from the build folder
 # without an install step. compiler/CMakeLists.txt includes this file after
 # it has defined shapes_driver and shapesc.

@@ -1,8 +1,9 @@
 // `shapesc bake` and `shapesc info` (lang-spec/bake.md).
 //
 // bake: the model is compiled to its two C++ headers (point and interval) in
-// a build folder; runtime/bake/program/point.cpp and interval.cpp are
-// compiled against them, at the same time, with the C++ compiler this shapesc
+// a build folder; runtime/bake/program/unit.cpp is compiled against them,
+// once per unit (each holds some patches' kernels), the units at the same
+// time, with the C++ compiler this shapesc
 // was configured with and linked with the shapes_bake_main, shapes_bake and
 // shapes_object libraries of the same build tree (paths
 // recorded at configure time, compiler/driver/CMakeLists.txt); the program
@@ -34,6 +35,7 @@ struct BakeRequest {
     bool wide_starts = false;  // start points kept in double precision (bake::Options)
     bool fixed_starts = false; // no start slopes (bake::Options::start_slopes off)
     double time_limit = 0;     // seconds per pair stage
+    int units = 0; // --units N: translation units of the bake program (0: by size and cores)
 };
 
 // Exit status: 0 certified, 3 written with unresolved pairs, 1 error.

@@ -167,6 +167,12 @@ Result compile(const Request& rq) {
     res.text = out.text;
     res.kernel_lines = out.kernel_lines;
     res.newton_lines = out.newton_lines;
+    res.code_lines = out.patch_lines;
+    for (const ir::PatchPlan& pp : plan.patches) {
+        const ir::PatchPlan& k = plan.patches[size_t(pp.kernel)];
+        res.code_group.push_back(k.tmpl >= 0 ? plan.templates[size_t(k.tmpl)].members[0]
+                                             : pp.kernel);
+    }
     res.ok = true;
     return res;
 }

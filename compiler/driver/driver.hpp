@@ -42,6 +42,10 @@ struct Result {
     int newton_lines = 0; // back::Emitted::newton_lines (C++ point code)
     ir::NodeCounts counts;
     size_t patches = 0, pairs = 0;
+    // C++ targets, per patch: the patch whose emitted code its kernels run
+    // (the first of its template's members, or of the patches sharing its
+    // kernels; itself otherwise), and the kernel lines emitted under it.
+    std::vector<int> code_group, code_lines;
 };
 
 // Parses a target name ("glsl", "cpp-interval", ...).

@@ -108,6 +108,10 @@ int main(int argc, char** argv) {
                      "build the bake program in this folder and keep it (default: a temporary "
                      "folder, removed)");
     bake->add_flag("--quiet", bake_rq.quiet, "no progress line on stderr");
+    bake->add_option("--units", bake_rq.units,
+                     "compile the bake program as N translation units at once (default: one "
+                     "per hardware thread, fewer for small models)")
+        ->check(CLI::Range(1, 16));
     bake->add_option("--max-depth", bake_rq.max_depth,
                      "splits of a 4D box before it is unresolved (default 100)")
         ->check(CLI::PositiveNumber);

@@ -7,7 +7,7 @@ target_compile_options(shapes_bake PRIVATE ${SHAPES_INTERVAL_FLAGS})
 
 # shapes_bake_main: the bake program's main (program/main.cpp), which does
 # not depend on the model, built once here. `shapesc bake` compiles the
-# model's two units (program/point.cpp, program/interval.cpp) and links them
+# model's units (program/unit.cpp, once per unit) and links them
 # with it, shapes_bake and shapes_object.
 add_library(shapes_bake_main STATIC program/main.cpp)
 target_link_libraries(shapes_bake_main PUBLIC shapes_bake shapes_object)

@@ -1,12 +1,12 @@
 // The layout of the types the bake program and the shapes_bake library pass
 // to each other (shapes/bake.hpp, shapes/curve.hpp), as a number. The bake
-// program's model units (program/point.cpp, interval.cpp) are compiled
-// against the source tree's headers at bake time, but link libraries built
+// program's model units (program/unit.cpp) are compiled against the source
+// tree's headers at bake time, but link libraries built
 // earlier: if a header changed in between (a field added to Options, say)
 // and the library was not rebuilt, the two disagree about every offset after
 // the change and the bake reads garbage limits -- silently. Each unit
 // records fingerprint() as it sees the headers; program/main.cpp compares
-// both with library_fingerprint(), the same function as the library was
+// each with library_fingerprint(), the same function as the library was
 // compiled (report.cpp), and refuses to run when they differ.
 //
 // What is counted: the size of every type and the offset of every member
@@ -54,7 +54,9 @@ constexpr uint64_t fingerprint() {
     SHAPES_ABI_AT(PatchDesc, solid);
     SHAPES_ABI_SIZE(PairDesc);
     SHAPES_ABI_SIZE(Kernels);
-    SHAPES_ABI_AT(Kernels, patch_eval);
+    SHAPES_ABI_AT(Kernels, ab);
+    SHAPES_ABI_SIZE(PatchKernels);
+    SHAPES_ABI_AT(PatchKernels, d1);
     SHAPES_ABI_SIZE(Module);
     SHAPES_ABI_AT(Module, code_hash);
     SHAPES_ABI_AT(Module, patches);

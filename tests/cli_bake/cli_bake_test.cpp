@@ -199,6 +199,48 @@ TEST_F(CliBake, TwoSpheresMeetInOneClosedCurve) {
     EXPECT_NE(info.out.find(slopes ? "format 2.1" : "format 2.0"), std::string::npos) << info.out;
 }
 
+// The bake program compiled as three units (each with some patches'
+// kernels) bakes the same object, byte for byte, as one unit; a program
+// linked without one of its units refuses to run instead of baking with
+// kernels missing.
+TEST_F(CliBake, UnitsSplitTheProgramAndChangeNothing) {
+    const std::string model = (models / "groove.shape").string();
+    Outcome one = shapes({"bake", model, "-o", path("one.shobj"), "--units", "1", "--quiet"});
+    ASSERT_EQ(one.status, 0) << one.out << one.err;
+    EXPECT_NE(one.out.find("one unit at once"), std::string::npos) << one.out;
+    Outcome three = shapes({"bake", model, "-o", path("three.shobj"), "--units", "3", "--quiet",
+                            "--keep-build", path("build")});
+    ASSERT_EQ(three.status, 0) << three.out << three.err;
+    EXPECT_NE(three.out.find("3 units at once"), std::string::npos) << three.out;
+    const std::string bytes = slurp(path("one.shobj"));
+    ASSERT_FALSE(bytes.empty());
+    EXPECT_EQ(bytes, slurp(path("three.shobj")));
+    // Each unit got patches: no unit holds all of them.
+    const std::string units = slurp(dir_ / "build" / "units.hpp");
+    for (const char* u : {"0", "1", "2"})
+        EXPECT_NE(units.find(std::string(" ") + u + ","), std::string::npos) << u << "\n" << units;
+
+    // Relink without unit 2, as compile.sh's last line does with it.
+    const std::string script = slurp(dir_ / "build" / "compile.sh");
+    const size_t last = script.rfind('\n', script.size() - 2);
+    ASSERT_NE(last, std::string::npos);
+    std::string link = script.substr(last + 1);
+    const std::string unit2 = quote((dir_ / "build" / "unit2.o").string()) + " ";
+    const size_t at = link.find(unit2);
+    ASSERT_NE(at, std::string::npos) << link;
+    link.erase(at, unit2.size());
+    const std::string program = (dir_ / "build" / "groove.bake").string();
+    ASSERT_EQ(std::system(link.c_str()), 0) << link;
+    const std::string err = path("missing.txt");
+    const int rc = std::system((quote(program) + " -o " + quote(path("missing.shobj")) +
+                                " --quiet > /dev/null 2> " + quote(err))
+                                   .c_str());
+    EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 1);
+    EXPECT_NE(slurp(err).find("model units that do not make one model's set"), std::string::npos)
+        << slurp(err);
+    EXPECT_FALSE(fs::exists(path("missing.shobj")));
+}
+
 TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     const std::string obj = path("tangent.shobj"), report = path("tangent.json");
     Outcome r = shapes(

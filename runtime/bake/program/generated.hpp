@@ -1,25 +1,29 @@
-// What the model's two translation units (point.cpp, interval.cpp, compiled
-// by `shapesc bake` against the generated headers) give the bake program's
+// What the model's translation units (unit.cpp, compiled by `shapesc bake`
+// against the generated headers, several at once) give the bake program's
 // main (main.cpp, built once with the project).
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "shapes/bake.hpp"
 
 namespace shapes::bake::generated {
 
-// point.cpp
-extern const char* const module_name; // the generated namespace's last component
-extern const uint64_t code_hash;      // shobj::code_hash of the point header's text
-// abi::fingerprint() as each translation unit saw shapes/bake.hpp and
-// shapes/curve.hpp when it was compiled: main compares both with the
-// library's, so that a library older than the headers is refused.
-extern const uint64_t point_fingerprint;
-void fill_point(Module& m); // tables and point kernels
+struct Unit {
+    int index = 0, count = 0;          // this unit, of how many
+    const char* module_name = nullptr; // the generated namespace's last component
+    uint64_t code_hash = 0;            // shobj::code_hash of the point header's text
+    // abi::fingerprint() as the unit saw shapes/bake.hpp and shapes/curve.hpp
+    // when it was compiled: main compares it with the library's, so that a
+    // library older than the headers is refused.
+    uint64_t fingerprint = 0;
+    void (*fill_tables)(Module&) = nullptr;  // unit 0 only: patches, pairs, objects
+    void (*fill_kernels)(Module&) = nullptr; // the kernels of this unit's patches
+};
 
-// interval.cpp
-extern const uint64_t interval_fingerprint;
-void fill_interval(Module& m); // interval kernels
+// Each unit adds itself from a static initializer, before main runs.
+bool add_unit(const Unit& unit);
+const std::vector<Unit>& units();
 
 } // namespace shapes::bake::generated

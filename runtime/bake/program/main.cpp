@@ -2,11 +2,9 @@
 // generated code was compiled against the headers the libraries were built
 // from, bakes, writes the objects and the report. It does not depend on the
 // model, so it is built once with the project (the library shapes_bake_main,
-// with the interval flags); `shapesc bake` compiles only the model's two
-// translation units, in parallel, and links them with it:
-//   point.cpp      the point header (tables and point kernels), and the
-//                  module's name and code hash (generated.hpp)
-//   interval.cpp   the interval header (interval kernels)
+// with the interval flags); `shapesc bake` compiles only the model's units
+// (unit.cpp, several at once, each with some patches' kernels and unit 0
+// with the tables too) and links them with it.
 //
 //   bake -o OUT.shobj [--json REPORT.json] [--object NAME] [--quiet]
 //        [--code-bytes N --code-what TEXT]
@@ -298,6 +296,33 @@ void print_summary(const shapes::bake::ObjectResult& r, const shobj::Footprint& 
     }
 }
 
+// The model's units, as they added themselves (unit.cpp).
+std::vector<shapes::bake::generated::Unit>& unit_list() {
+    static std::vector<shapes::bake::generated::Unit> list;
+    return list;
+}
+
+// Every unit 0..n-1 exactly once, all from the same model.
+bool units_complete(const std::vector<shapes::bake::generated::Unit>& units) {
+    const int n = units.empty() ? 0 : units[0].count;
+    std::vector<int> seen(size_t(n > 0 ? n : 0), 0);
+    bool ok = n > 0 && int(units.size()) == n;
+    for (const shapes::bake::generated::Unit& u : units) {
+        ok = ok && u.count == n && u.index >= 0 && u.index < n &&
+             u.code_hash == units[0].code_hash &&
+             std::strcmp(u.module_name, units[0].module_name) == 0;
+        if (ok) ++seen[size_t(u.index)];
+    }
+    for (int c : seen) ok = ok && c == 1;
+    if (!ok)
+        std::fprintf(stderr,
+                     "bake: internal error: this bake program was linked with %zu model "
+                     "units that do not make one model's set (each of 0..n-1 once, "
+                     "from one model): rebuild it with shapesc bake\n",
+                     units.size());
+    return ok;
+}
+
 int run(int argc, char** argv) {
     Args args;
     if (!parse_args(argc, argv, args)) {
@@ -305,16 +330,20 @@ int run(int argc, char** argv) {
         return exit_usage;
     }
     namespace generated = shapes::bake::generated;
-    if (shapes::bake::abi::library_fingerprint() != generated::point_fingerprint ||
-        shapes::bake::abi::library_fingerprint() != generated::interval_fingerprint) {
-        std::fprintf(stderr,
-                     "bake: the shapes_bake library was built from other versions of "
-                     "shapes/bake.hpp or shapes/curve.hpp than the ones the model's code was just "
-                     "compiled with (the sources changed since the last build): rebuild it "
-                     "(%s) and bake again\n",
-                     SHAPES_BAKE_REBUILD_HINT);
-        return exit_error;
-    }
+    std::vector<generated::Unit> units = generated::units();
+    if (!units_complete(units)) return exit_error;
+    std::sort(units.begin(), units.end(),
+              [](const generated::Unit& a, const generated::Unit& b) { return a.index < b.index; });
+    for (const generated::Unit& u : units)
+        if (shapes::bake::abi::library_fingerprint() != u.fingerprint) {
+            std::fprintf(stderr,
+                         "bake: the shapes_bake library was built from other versions of "
+                         "shapes/bake.hpp or shapes/curve.hpp than the ones the model's code was "
+                         "just compiled with (the sources changed since the last build): rebuild "
+                         "it (%s) and bake again\n",
+                         SHAPES_BAKE_REBUILD_HINT);
+            return exit_error;
+        }
     if (!shapes::interval_self_test()) {
         std::fprintf(stderr, "bake: internal error: the interval self-test failed: this program "
                              "was not built with -frounding-math -ffp-contract=off, or the "
@@ -323,10 +352,19 @@ int run(int argc, char** argv) {
     }
 
     shapes::bake::Module module;
-    module.code_hash = generated::code_hash;
-    module.name = generated::module_name;
-    generated::fill_point(module);
-    generated::fill_interval(module);
+    module.code_hash = units[0].code_hash;
+    module.name = units[0].module_name;
+    units[0].fill_tables(module);
+    for (const generated::Unit& u : units) u.fill_kernels(module);
+    if (const int p = module.kernels.missing(); p >= 0) {
+        std::fprintf(stderr,
+                     "bake: internal error: no unit of this bake program holds the kernels of "
+                     "patch %d (%s): rebuild it with shapesc bake\n",
+                     p,
+                     size_t(p) < module.patches.size() ? module.patches[size_t(p)].name.c_str()
+                                                       : "out of range");
+        return exit_error;
+    }
 
     shapes::bake::Options options;
     if (!args.object.empty()) {
@@ -437,6 +475,19 @@ int run(int argc, char** argv) {
 }
 
 } // namespace
+
+namespace shapes::bake::generated {
+
+bool add_unit(const Unit& unit) {
+    unit_list().push_back(unit);
+    return true;
+}
+
+const std::vector<Unit>& units() {
+    return unit_list();
+}
+
+} // namespace shapes::bake::generated
 
 int main(int argc, char** argv) {
     try {

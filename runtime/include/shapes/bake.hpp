@@ -53,15 +53,39 @@ struct PairDesc {
     int object = 0, csg = 0, a = 0, b = 0; // as in the generated pairs[] table
 };
 
-// The generated code. Interval kernels set their own rounding mode; point
-// kernels must be called in round-to-nearest.
+// The generated code of one patch. Interval kernels set their own rounding
+// mode; point kernels must be called in round-to-nearest. Null where the
+// patch takes part in no CSG pair (the interval header has no kernels for it).
+struct PatchKernels {
+    void (*eval_iv)(const Interval& u, const Interval& v, Interval P[3]) = nullptr;
+    void (*ed1_iv)(const Interval& u, const Interval& v, Interval P[3], Interval Pu[3],
+                   Interval Pv[3]) = nullptr;
+    void (*d2_iv)(const Interval& u, const Interval& v, Interval Puu[3], Interval Puv[3],
+                  Interval Pvv[3]) = nullptr;
+    void (*eval)(double u, double v, double P[3]) = nullptr;
+    void (*d1)(double u, double v, double Pu[3], double Pv[3]) = nullptr;
+};
+
+// The module's kernels: one PatchKernels per patch, and the pair functions
+// built from them (F(u) = f_a(u0, u1) - f_b(u2, u3) for pair k, as the
+// generated headers' pair_F, pair_FJ and pair_D2 compute it). The bake
+// program fills the patch table from several translation units compiled in
+// parallel (each holds only some patches' code); nothing here needs to know
+// which.
 struct Kernels {
-    void (*patch_eval_iv)(int patch, const Interval& u, const Interval& v, Interval P[3]) = nullptr;
-    void (*pair_F_iv)(int k, const Interval u[4], Interval F[3]) = nullptr;
-    void (*pair_FJ_iv)(int k, const Interval u[4], Interval F[3], Interval J[3][4]) = nullptr;
-    void (*pair_D2_iv)(int k, const Interval u[4], Interval H[3][4][4]) = nullptr;
-    void (*pair_FJ)(int k, const double u[4], double F[3], double J[3][4]) = nullptr;
-    void (*patch_eval)(int patch, double u, double v, double P[3]) = nullptr;
+    std::vector<PatchKernels> patch;    // by patch index
+    std::vector<std::array<int, 2>> ab; // by pair index: its patches a and b
+
+    void patch_eval_iv(int patch, const Interval& u, const Interval& v, Interval P[3]) const;
+    void pair_F_iv(int k, const Interval u[4], Interval F[3]) const;
+    void pair_FJ_iv(int k, const Interval u[4], Interval F[3], Interval J[3][4]) const;
+    // H[i][j][l] = d2F_i / du_j du_l; the blocks mixing the two surfaces are zero.
+    void pair_D2_iv(int k, const Interval u[4], Interval H[3][4][4]) const;
+    void pair_FJ(int k, const double u[4], double F[3], double J[3][4]) const;
+    void patch_eval(int patch, double u, double v, double P[3]) const;
+    // The first patch of a pair whose kernels are missing (a translation unit
+    // of the bake program that was not linked in), or -1.
+    int missing() const;
 };
 
 struct Module {

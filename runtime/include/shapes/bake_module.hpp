@@ -6,12 +6,16 @@
 // in the current namespace. The translation unit must be built with
 // SHAPES_INTERVAL_FLAGS (-frounding-math -ffp-contract=off).
 //
-// The two halves can also live in two translation units, compiled in
-// parallel (the bake program does this): with only the point header,
-// SHAPES_BAKE_DEFINE_POINT(fn, NS) defines void fn(Module&), which fills the
-// tables (patches, solids, pairs, objects) and the point kernels; with only
-// the interval header, SHAPES_BAKE_DEFINE_INTERVAL(fn, NS) defines
-// void fn(Module&), which fills the interval kernels.
+// The module can also be filled from several translation units compiled in
+// parallel (the bake program does this): one of them fills the tables with
+// SHAPES_BAKE_FILL_TABLES(m, NS), and each fills the kernels of the patches
+// it was given with SHAPES_BAKE_FILL_KERNELS(m, NS, keep), `keep` a
+// constexpr function of the patch index.
+//
+// The generated tables are read only in constant expressions, patch by
+// patch, so a translation unit compiles only the kernels it stores: the
+// point normals and second derivatives, which the bake never calls, and
+// other units' patches are parsed but never compiled.
 //
 // A macro rather than a template: the generated code is a namespace of
 // tables and static functions, not a type. The static functions stay local
@@ -19,62 +23,84 @@
 // compiled with other flags elsewhere, never merge at link time.
 #pragma once
 
+#include <cstddef>
 #include <iterator>
+#include <type_traits>
+#include <utility>
 
 #include "shapes/bake.hpp"
 
-#define SHAPES_BAKE_DEFINE_POINT(fn, NS)                                                           \
-    void fn(::shapes::bake::Module& m) {                                                           \
-        namespace P_ = NS;                                                                         \
-        for (int i = 0; i < P_::patch_count; ++i) {                                                \
-            const auto& p = P_::patches[i];                                                        \
-            ::shapes::bake::PatchDesc d;                                                           \
-            d.name = p.name;                                                                       \
-            d.lo = {p.u_lo, p.v_lo};                                                               \
-            d.hi = {p.u_hi, p.v_hi};                                                               \
-            d.periodic = {p.u_periodic, p.v_periodic};                                             \
-            m.patches.push_back(d);                                                                \
+namespace shapes::bake::fill_detail {
+
+// f(std::integral_constant<std::size_t, K>{}) for every K.
+template <class F, std::size_t... K> void each(F&& f, std::index_sequence<K...>) {
+    (f(std::integral_constant<std::size_t, K>{}), ...);
+}
+
+constexpr bool every(std::size_t) {
+    return true;
+}
+
+} // namespace shapes::bake::fill_detail
+
+// Patches, solids, pairs and objects; sizes m.kernels.patch.
+#define SHAPES_BAKE_FILL_TABLES(m, NS)                                                             \
+    do {                                                                                           \
+        ::shapes::bake::Module& m_ = (m);                                                          \
+        m_.patches.resize(std::size_t(NS::patch_count));                                           \
+        m_.kernels.patch.resize(std::size_t(NS::patch_count));                                     \
+        ::shapes::bake::fill_detail::each(                                                         \
+            [&](auto k_) {                                                                         \
+                constexpr std::size_t K = decltype(k_)::value;                                     \
+                ::shapes::bake::PatchDesc& d = m_.patches[K];                                      \
+                d.name = NS::patches[K].name;                                                      \
+                d.lo = {NS::patches[K].u_lo, NS::patches[K].v_lo};                                 \
+                d.hi = {NS::patches[K].u_hi, NS::patches[K].v_hi};                                 \
+                d.periodic = {NS::patches[K].u_periodic, NS::patches[K].v_periodic};               \
+            },                                                                                     \
+            std::make_index_sequence<std::size_t(NS::patch_count)>{});                             \
+        for (int s = 0; s < int(std::size(NS::solids)); ++s)                                       \
+            for (int j = 0; j < NS::solids[s].count; ++j)                                          \
+                m_.patches[std::size_t(NS::solid_patches[NS::solids[s].first + j])].solid = s;     \
+        for (int k = 0; k < NS::pair_count; ++k) {                                                 \
+            m_.pairs.push_back(                                                                    \
+                {NS::pairs[k].object, NS::pairs[k].csg, NS::pairs[k].a, NS::pairs[k].b});          \
+            m_.kernels.ab.push_back({NS::pairs[k].a, NS::pairs[k].b});                             \
         }                                                                                          \
-        for (int s = 0; s < int(std::size(P_::solids)); ++s)                                       \
-            for (int j = 0; j < P_::solids[s].count; ++j)                                          \
-                m.patches[P_::solid_patches[P_::solids[s].first + j]].solid = s;                   \
-        for (int k = 0; k < P_::pair_count; ++k)                                                   \
-            m.pairs.push_back(                                                                     \
-                {P_::pairs[k].object, P_::pairs[k].csg, P_::pairs[k].a, P_::pairs[k].b});          \
-        for (int o = 0; o < P_::object_count; ++o) m.objects.push_back(P_::objects[o].name);       \
-        auto& K = m.kernels;                                                                       \
-        K.pair_FJ = [](int k, const double* u, double* F, double(*J)[4]) {                         \
-            P_::pair_FJ(k, u, F, J);                                                               \
-        };                                                                                         \
-        K.patch_eval = [](int i, double u, double v, double* P) { P_::patches[i].eval(u, v, P); }; \
-    }
+        for (int o = 0; o < NS::object_count; ++o) m_.objects.push_back(NS::objects[o].name);      \
+    } while (false)
 
-#define SHAPES_BAKE_DEFINE_INTERVAL(fn, NS)                                                        \
-    void fn(::shapes::bake::Module& m) {                                                           \
-        namespace I_ = NS::iv;                                                                     \
-        auto& K = m.kernels;                                                                       \
-        K.patch_eval_iv = [](int i, const ::shapes::Interval& u, const ::shapes::Interval& v,      \
-                             ::shapes::Interval* P) { I_::patches[i].eval(u, v, P); };             \
-        K.pair_F_iv = [](int k, const ::shapes::Interval* u, ::shapes::Interval* F) {              \
-            I_::pair_F(k, u, F);                                                                   \
-        };                                                                                         \
-        K.pair_FJ_iv = [](int k, const ::shapes::Interval* u, ::shapes::Interval* F,               \
-                          ::shapes::Interval(*J)[4]) { I_::pair_FJ(k, u, F, J); };                 \
-        K.pair_D2_iv = [](int k, const ::shapes::Interval* u, ::shapes::Interval(*H)[4][4]) {      \
-            I_::pair_D2(k, u, H);                                                                  \
-        };                                                                                         \
-    }
+// The point and interval kernels of every patch K with keep(K); the tables
+// must have been filled (m.kernels.patch sized).
+#define SHAPES_BAKE_FILL_KERNELS(m, NS, keep)                                                      \
+    do {                                                                                           \
+        ::shapes::bake::Module& m_ = (m);                                                          \
+        ::shapes::bake::fill_detail::each(                                                         \
+            [&](auto k_) {                                                                         \
+                constexpr std::size_t K = decltype(k_)::value;                                     \
+                if constexpr (keep(K)) {                                                           \
+                    ::shapes::bake::PatchKernels& p = m_.kernels.patch[K];                         \
+                    constexpr auto eval = NS::patches[K].eval;                                     \
+                    constexpr auto d1 = NS::patches[K].d1;                                         \
+                    constexpr auto eval_iv = NS::iv::patches[K].eval;                              \
+                    constexpr auto ed1_iv = NS::iv::patches[K].ed1;                                \
+                    constexpr auto d2_iv = NS::iv::patches[K].d2;                                  \
+                    p.eval = eval;                                                                 \
+                    p.d1 = d1;                                                                     \
+                    p.eval_iv = eval_iv;                                                           \
+                    p.ed1_iv = ed1_iv;                                                             \
+                    p.d2_iv = d2_iv;                                                               \
+                }                                                                                  \
+            },                                                                                     \
+            std::make_index_sequence<std::size_t(NS::patch_count)>{});                             \
+    } while (false)
 
-// Both halves in one translation unit.
+// The whole module in one translation unit.
 #define SHAPES_BAKE_DEFINE_MODULE(fn, NS)                                                          \
-    namespace fn##_detail {                                                                        \
-        inline SHAPES_BAKE_DEFINE_POINT(point, NS) inline SHAPES_BAKE_DEFINE_INTERVAL(interval,    \
-                                                                                      NS)          \
-    }                                                                                              \
     inline ::shapes::bake::Module fn(uint64_t code_hash) {                                         \
         ::shapes::bake::Module m;                                                                  \
         m.code_hash = code_hash;                                                                   \
-        fn##_detail::point(m);                                                                     \
-        fn##_detail::interval(m);                                                                  \
+        SHAPES_BAKE_FILL_TABLES(m, NS);                                                            \
+        SHAPES_BAKE_FILL_KERNELS(m, NS, ::shapes::bake::fill_detail::every);                       \
         return m;                                                                                  \
     }
