@@ -41,16 +41,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The optimisation level of the bake program. Measured on samples/wheel0 and
-// samples/tire (lang-spec/bake.md has the table): -O1 compiles in 1.6-2x the
-// time of -O0, and its kernels run about 3x faster; -O2 adds compile time for
-// kernels no faster than -O1's.
-constexpr const char* bake_opt_level = "-O1";
-
-// Flags every translation unit with interval code needs (the top-level
-// CMakeLists.txt's SHAPES_INTERVAL_FLAGS).
-constexpr const char* interval_flags[] = {"-frounding-math", "-ffp-contract=off", "-fno-fast-math"};
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -410,11 +400,15 @@ int bake(const BakeRequest& rq) {
             return 1;
         }
     }
-    std::vector<std::string> common = {SHAPES_BAKE_CXX, "-std=c++20", bake_opt_level};
-    for (const char* f : interval_flags) common.push_back(f);
+    // The units' flags (with the interval flags and the optimisation level)
+    // come from compiler/driver/CMakeLists.txt, which builds the
+    // precompiled header with the same ones.
+    std::vector<std::string> common = {SHAPES_BAKE_CXX};
+    const std::vector<std::string> unit_flags = SHAPES_BAKE_UNIT_FLAGS;
+    common.insert(common.end(), unit_flags.begin(), unit_flags.end());
+    if (fs::exists(std::string(SHAPES_BAKE_PCH) + ".gch"))
+        for (const char* a : {"-Winvalid-pch", "-include", SHAPES_BAKE_PCH}) common.push_back(a);
     const std::vector<std::string> extra = SHAPES_BAKE_EXTRA_FLAGS;
-    for (const std::string& f : extra) common.push_back(f);
-    common.push_back("-I" + std::string(SHAPES_BAKE_RUNTIME_INCLUDE));
     common.push_back("-DSHAPES_BAKE_NS=shapes_gen::" + module);
     common.push_back("-DSHAPES_BAKE_POINT_HEADER=" + c_literal(point_h.string()));
     common.push_back("-DSHAPES_BAKE_INTERVAL_HEADER=" + c_literal(interval_h.string()));
@@ -552,11 +546,13 @@ int bake(const BakeRequest& rq) {
         return 1;
     }
     if (ran.exit_code == 0 || ran.exit_code == 3)
-        std::printf(
-            "  shapesc: generate %.2f s, compile %.2f s (%s %s, %s at once, then the "
-            "link), bake %.2f s\n",
-            t_generate, t_compile, fs::path(SHAPES_BAKE_CXX).filename().c_str(), bake_opt_level,
-            n_units == 1 ? "one unit" : (std::to_string(n_units) + " units").c_str(), t_bake);
+        std::printf("  shapesc: generate %.2f s, compile %.2f s (%s %s, %s, then the "
+                    "link), bake %.2f s\n",
+                    t_generate, t_compile, fs::path(SHAPES_BAKE_CXX).filename().c_str(),
+                    SHAPES_BAKE_OPT_LEVEL,
+                    n_units == 1 ? "one unit"
+                                 : (std::to_string(n_units) + " units at once").c_str(),
+                    t_bake);
     if (ran.exit_code == 2) {
         std::cerr << "shapesc: internal error: the bake program refused its arguments\n";
         return 1;

@@ -207,7 +207,7 @@ TEST_F(CliBake, UnitsSplitTheProgramAndChangeNothing) {
     const std::string model = (models / "groove.shape").string();
     Outcome one = shapes({"bake", model, "-o", path("one.shobj"), "--units", "1", "--quiet"});
     ASSERT_EQ(one.status, 0) << one.out << one.err;
-    EXPECT_NE(one.out.find("one unit at once"), std::string::npos) << one.out;
+    EXPECT_NE(one.out.find("one unit, then the link"), std::string::npos) << one.out;
     Outcome three = shapes({"bake", model, "-o", path("three.shobj"), "--units", "3", "--quiet",
                             "--keep-build", path("build")});
     ASSERT_EQ(three.status, 0) << three.out << three.err;

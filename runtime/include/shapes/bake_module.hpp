@@ -62,6 +62,8 @@ constexpr bool every(std::size_t) {
         for (int s = 0; s < int(std::size(NS::solids)); ++s)                                       \
             for (int j = 0; j < NS::solids[s].count; ++j)                                          \
                 m_.patches[std::size_t(NS::solid_patches[NS::solids[s].first + j])].solid = s;     \
+        m_.pairs.reserve(std::size_t(NS::pair_count));                                             \
+        m_.kernels.ab.reserve(std::size_t(NS::pair_count));                                        \
         for (int k = 0; k < NS::pair_count; ++k) {                                                 \
             m_.pairs.push_back(                                                                    \
                 {NS::pairs[k].object, NS::pairs[k].csg, NS::pairs[k].a, NS::pairs[k].b});          \
