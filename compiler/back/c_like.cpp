@@ -164,16 +164,13 @@ int KernelEmitter::emit(std::ostream& os, const std::vector<std::string>& inputs
     tname_.assign(count, std::string());
     seed_.assign(inputs.size(), std::string());
     const std::string pad(static_cast<size_t>(indent), ' ');
-    auto taylor_type = [&](NodeId i) {
-        return d_.taylor + "<" + std::to_string(tw_degree[static_cast<size_t>(poly[i].var)]) + ">";
-    };
     int lines = 0;
     int temps = 0;
     for (size_t k = 0; k < inputs.size(); ++k) {
         if (tw_degree[k] == 0) continue;
         seed_[k] = "s_" + inputs[k];
-        os << pad << "const " << d_.taylor << "<" << tw_degree[k] << "> " << seed_[k] << " = "
-           << d_.taylor << "<" << tw_degree[k] << ">::seed(" << inputs[k] << ");\n";
+        os << pad << "const " << d_.taylor << "<1> " << seed_[k] << " = " << d_.taylor
+           << "<1>::seed(" << inputs[k] << ");\n";
         ++lines;
     }
     for (NodeId i = 0; i <= top; ++i) {
@@ -190,8 +187,8 @@ int KernelEmitter::emit(std::ostream& os, const std::vector<std::string>& inputs
         // be computed twice).
         if (in_tw[i] && tuses[i] + exit[i] >= 2) {
             std::string t = "y" + std::to_string(temps++);
-            os << pad << "const " << taylor_type(i) << " " << t << " = " << expr(i, true).text
-               << ";\n";
+            // The form's degree bound is in its type, derived by the operations.
+            os << pad << "const auto " << t << " = " << expr(i, true).text << ";\n";
             tname_[i] = t;
             ++lines;
         }
@@ -262,6 +259,10 @@ KernelEmitter::Expr KernelEmitter::expr(NodeId id, bool tw) const {
     case Op::Neg:
         return {"-" + operand(n.a, 4, tw), 3};
     case Op::Powi:
+        if (d_.powi_call && tw) // a centred form's degree is k times its operand's
+            return {d_.intrinsic(n.op) + "<" + std::to_string(n.k) + ">(" + expr(n.a, tw).text +
+                        ")",
+                    4};
         if (d_.powi_call)
             return {d_.intrinsic(n.op) + "(" + expr(n.a, tw).text + ", " + std::to_string(n.k) +
                         ")",

@@ -30,12 +30,14 @@ struct Dialect {
     std::function<std::string(ir::Op)> intrinsic; // call name for unary/binary math ops
     bool powi_call = false; // emit Powi as powi(x, k) instead of a product chain
     std::set<std::string> reserved;
-    // Interval code only: the centred-form type template ("shapes::Taylor",
-    // runtime/include/shapes/taylor.hpp). Where it is set, every polynomial
+    // Interval code only: the centred-form type template ("shapes::Poly",
+    // runtime/include/shapes/poly.hpp). Where it is set, every polynomial
     // subexpression of one input in which the input occurs more than once
-    // (of degree at most 8) is computed as Taylor<N>, N the largest degree
-    // among them, and converted with range() where a non-polynomial
-    // operation or an output uses it. Empty: plain expressions.
+    // (of degree at most 8) is computed as a centred form, from the input's
+    // seed Poly<1> (temporaries are `auto`: each value's degree bound is in
+    // its type, as the operations derive it; powers are powi<k>(x)), and
+    // converted with range() where a non-polynomial operation or an output
+    // uses it. Empty: plain expressions.
     std::string taylor = {};
 };
 

@@ -24,7 +24,7 @@ std::string interval_literal(double v) {
 Emitted emit_cpp_interval(const EmitContext& cx) {
     static const Dialect dialect{
         "Interval", "const Interval", interval_literal, math_names("shapes::", "atan2"), true,
-        {},         "shapes::Taylor"};
+        {},         "shapes::Poly"};
     std::ostringstream os;
     Emitted e;
     e.patch_lines.assign(cx.plan.patches.size(), 0);
@@ -38,7 +38,7 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
     }
     os << "// Build the including translation unit with -frounding-math -ffp-contract=off.\n\n"
           "#include <shapes/interval.hpp>\n"
-          "#include <shapes/taylor.hpp>\n\n";
+          "#include <shapes/poly.hpp>\n\n";
     os << "namespace shapes_gen::" << cx.module
        << "::iv {\n\nusing shapes::Interval;\nusing shapes::range;\n";
     CppFlavour fl{&dialect, "const Interval&", "    shapes::RoundingGuard rounding;\n",

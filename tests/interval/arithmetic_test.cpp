@@ -60,6 +60,35 @@ TEST(IntervalArithmetic, Mul) {
         [](Interval a, Interval b) { return reference(mpfi_mul, a, b); }, always);
 }
 
+// detail::point_times(c, x), the generated kernels' product of a constant
+// and an interval (shapes/poly.hpp), gives Interval(c) * x's bits, signed
+// zeros and infinities included: it is as sound as the product above.
+TEST(IntervalArithmetic, PointTimesIsTheProductBitForBit) {
+    Sampler s(71);
+    const std::vector<double> edges = edge_values();
+    auto value = [&] {
+        if (s.chance(0.3)) return edges[size_t(s.integer(0, int(edges.size()) - 1))];
+        return s.chance(0.5) ? s.magnitude(-30, 30) : s.any_finite();
+    };
+    long cases = 0;
+    for (int k = 0; k < 200000; ++k) {
+        const double c = value();
+        Interval x = s.interval(value);
+        if (s.chance(0.05)) x = {-kInf, s.chance(0.5) ? x.hi : kInf};
+        if (s.chance(0.05)) x = {x.lo, kInf};
+        const Interval ours = guarded([&] { return detail::point_times(c, x); });
+        const Interval ref = guarded([&] { return Interval(c) * x; });
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(ours.lo), std::bit_cast<std::uint64_t>(ref.lo))
+            << c << " * " << show(x);
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(ours.hi), std::bit_cast<std::uint64_t>(ref.hi))
+            << c << " * " << show(x);
+        ++cases;
+    }
+    const Interval nan = guarded([] { return detail::point_times(2.0, detail::nan_interval()); });
+    EXPECT_TRUE(is_nan(nan));
+    EXPECT_EQ(cases, 200000);
+}
+
 // A divisor containing 0 gives the entire line by contract (MPFI: NaN for
 // [0, 0] / [0, 0], a half-line for [1, 2] / [0, 1]).
 TEST(IntervalArithmetic, Div) {

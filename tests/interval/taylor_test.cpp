@@ -5,16 +5,26 @@
 //    over a random interval U must contain MPFI's enclosure of the
 //    polynomial at every sampled point of U (its ends, its midpoint and
 //    random points);
+//  - Poly<D> (shapes/poly.hpp, the degree in the type, what the generated
+//    kernels use) gives Taylor<N>'s bits on the shapes the code generator
+//    writes, so it inherits the soundness shown here for Taylor;
 //  - tightness: on cubic Bernstein segments (the profile segments of the
 //    samples) over narrow intervals, range() is second-order tight: its width
 //    exceeds |p(b) - p(a)| by at most C w^2, where the natural interval
 //    extension exceeds it by a multiple of w.
 #include "mpfi_reference.hpp"
 
+#include <shapes/poly.hpp>
 #include <shapes/taylor.hpp>
 
 namespace shapes::test {
 namespace {
+
+// guarded() for a function that returns several intervals.
+template <class F> auto guarded_all(F f) {
+    const RoundingGuard guard;
+    return f();
+}
 
 constexpr int kDegree = 6;
 using T6 = Taylor<kDegree>;
@@ -334,6 +344,86 @@ TEST(TaylorForm, IsSecondOrderTightOnBernsteinSegments) {
                 worst_ours, worst_natural, w);
     EXPECT_LT(worst_ours, 100.0);
     EXPECT_GT(worst_natural, 1000.0); // the loss the centred form removes
+}
+
+// x^K written for each form as the generated code writes it.
+template <int K, int N> Taylor<N> pw(const Taylor<N>& x) {
+    return powi(x, K);
+}
+template <int K, int D> auto pw(const Poly<D>& x) {
+    return powi<K>(x);
+}
+
+bool same_bits(Interval a, Interval b) {
+    if (is_nan(a) || is_nan(b)) return is_nan(a) && is_nan(b);
+    return std::bit_cast<std::uint64_t>(a.lo) == std::bit_cast<std::uint64_t>(b.lo) &&
+           std::bit_cast<std::uint64_t>(a.hi) == std::bit_cast<std::uint64_t>(b.hi);
+}
+
+// Poly<D> against Taylor<N> on the shapes the generated kernels are made of:
+// Bernstein segments of degrees 1-3 (1 - u shared, constants as points), a
+// parameter mapped to [0, 1] first, products and sums of mixed degrees,
+// powers up to 8, non-point factors (a range() result times a form),
+// negation and division by a constant. Every range() has the same bits,
+// over points, narrow, wide, huge and unbounded intervals.
+TEST(PolyForm, GivesTaylorsBitsOnTheGeneratedShapes) {
+    Sampler s(59);
+    long cases = 0;
+    const double inf = kInf;
+    for (int c = 0; c < 20000; ++c) {
+        double b[4];
+        for (double& x : b) x = s.uniform(-4.0, 4.0);
+        const double m = s.uniform(-3.0, 3.0);
+        Interval u;
+        switch (s.integer(0, 5)) {
+        case 0:
+            u = Interval(m);
+            break;
+        case 1:
+            u = {m, m + std::ldexp(1.0, -s.integer(1, 50))};
+            break;
+        case 2:
+            u = {m - s.uniform(0, 4), m + s.uniform(0, 4)};
+            break;
+        case 3:
+            u = {-1e300, s.uniform(-1e300, 1e300)};
+            break;
+        case 4:
+            u = {-inf, m};
+            break;
+        default:
+            u = {m, inf};
+            break;
+        }
+        const Interval wide(b[2] - 1.0, b[2] + 0.5);
+        // Each shape once over a Taylor form of degree N, once over Poly.
+        auto shapes_of = [&](auto x, auto one) {
+            const auto t = one - x;
+            const auto y = (x - Interval(b[0])) / Interval(1.5707963267948966);
+            std::vector<Interval> out;
+            out.push_back(range(Interval(b[0]) * pw<3>(t) + Interval(3 * b[1]) * (x * pw<2>(t)) +
+                                Interval(3 * b[2]) * (t * pw<2>(x)) + Interval(b[3]) * pw<3>(x)));
+            out.push_back(range(Interval(b[1]) * (one - y) + Interval(b[2]) * y));
+            out.push_back(range(Interval(b[0]) * pw<2>(one - y) + Interval(b[1]) * (y * (one - y)) +
+                                Interval(b[3]) * pw<2>(y)));
+            out.push_back(range(-(pw<2>(pw<4>(x))) + x / Interval(3.0)));
+            out.push_back(range(wide * (x * x - Interval(b[3]) * x) + (x - x * t)));
+            out.push_back(range(pw<1>(x) * wide - pw<0>(x) * Interval(b[1]) + x * pw<3>(t)));
+            return out;
+        };
+        const std::vector<Interval> taylor =
+            guarded_all([&] { return shapes_of(Taylor<8>::seed(u), Interval(1.0)); });
+        const std::vector<Interval> poly =
+            guarded_all([&] { return shapes_of(Poly<1>::seed(u), Interval(1.0)); });
+        ASSERT_EQ(taylor.size(), poly.size());
+        for (size_t k = 0; k < taylor.size(); ++k) {
+            ASSERT_TRUE(same_bits(taylor[k], poly[k]))
+                << "shape " << k << " over " << show(u) << ": Taylor " << show(taylor[k])
+                << ", Poly " << show(poly[k]);
+            ++cases;
+        }
+    }
+    EXPECT_EQ(cases, 120000);
 }
 
 } // namespace

@@ -60,7 +60,7 @@ std::string emit_taylor(const ir::Graph& g, ir::NodeId n) {
                     back::math_names("shapes::", "atan2"),
                     true,
                     {},
-                    "shapes::Taylor"};
+                    "shapes::Poly"};
     back::KernelEmitter em(g, d);
     std::ostringstream os;
     em.emit(os, {"u", "v"}, {{"r", n}}, 0);
@@ -68,18 +68,23 @@ std::string emit_taylor(const ir::Graph& g, ir::NodeId n) {
 }
 } // namespace
 
-// u (u + 0.5): u occurs twice, so the product is a centred form of degree 2,
-// converted where the output uses it; v stays plain.
+// u (u + 0.5): u occurs twice, so the product is a centred form (of degree
+// 2, which its type derives from the seed's 1), converted where the output
+// uses it; v stays plain.
 TEST(Emitter, PolynomialOfOneInputBecomesACentredForm) {
     ir::Graph g;
     ir::NodeId u = g.var(0), v = g.var(1);
     const ir::NodeId p = g.mul(u, g.add(u, g.constant(0.5)));
     EXPECT_EQ(emit_taylor(g, g.mul(p, v)),
-              "const shapes::Taylor<2> s_u = shapes::Taylor<2>::seed(u);\n"
+              "const shapes::Poly<1> s_u = shapes::Poly<1>::seed(u);\n"
               "const Interval t0 = range(s_u * (s_u + Interval(0.5)));\n"
               "r = v * t0;\n");
     // One occurrence: the plain expression is already the exact range.
     EXPECT_EQ(emit_taylor(g, g.mul(g.powi(u, 3), v)), "r = v * shapes::powi(u, 3);\n");
+    // A power inside the form has its exponent in the type: (u + u^2)^3.
+    const std::string text = emit_taylor(g, g.powi(g.add(u, g.powi(u, 2)), 3));
+    EXPECT_NE(text.find("range(shapes::powi<3>(s_u + shapes::powi<2>(s_u)))"), std::string::npos)
+        << text;
 }
 
 // An exponent too large for the degree cap is no polynomial here (before,

@@ -16,4 +16,4 @@
 #include "shapes/bake.hpp"
 #include "shapes/bake_module.hpp"
 #include "shapes/interval.hpp"
-#include "shapes/taylor.hpp"
+#include "shapes/poly.hpp"

@@ -523,6 +523,32 @@ inline Interval operator*(Interval a, Interval b) {
             max2(mul_up(a.lo, b.lo), mul_up(a.hi, b.hi))};
 }
 
+namespace detail {
+
+// Interval(c) * x for a finite double c: the same bits as operator*, which
+// takes the extremes of four endpoint products that here are two, so half
+// the multiplications (the generated kernels' constant factors).
+inline Interval point_times(double c, Interval x) {
+    check_rounding();
+    if (is_nan(x)) return nan_interval();
+#if defined(__SSE2__)
+    const __m128d bb = _mm_set_pd(x.hi, x.lo);
+    __m128d p = _mm_mul_pd(_mm_set1_pd(c), bb);
+    // -c as 0 - c, as operator* negates: the same zero's sign.
+    __m128d n = _mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), _mm_set1_pd(c)), bb);
+    p = _mm_and_pd(p, _mm_cmpord_pd(p, p)); // 0 * inf counts as 0, as in operator*
+    n = _mm_and_pd(n, _mm_cmpord_pd(n, n));
+    const __m128d m = _mm_max_pd(_mm_unpacklo_pd(p, n), _mm_unpackhi_pd(p, n));
+    double r[2];
+    _mm_storeu_pd(r, m);
+    return {-r[1], r[0]};
+#else
+    return Interval(c) * x;
+#endif
+}
+
+} // namespace detail
+
 // A divisor containing 0 gives the entire line [-inf, inf], even where a
 // half-line would do ([1, 2] / [0, 1] = [1, inf]) and for [0, 0]. The cases
 // below never form inf / inf: the endpoint divided by is finite whenever the

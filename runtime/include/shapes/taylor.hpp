@@ -24,8 +24,11 @@
 //
 // The code generator (compiler/back/c_like.cpp, Dialect::taylor) writes every
 // polynomial subexpression of one parameter in which the parameter occurs
-// more than once in this type and converts it with range() where a
-// non-polynomial operation or a kernel output uses it. Everything here rounds through Interval, so
+// more than once as such a form and converts it with range() where a
+// non-polynomial operation or a kernel output uses it: as shapes::Poly<D>
+// (shapes/poly.hpp), the same forms with each value's degree bound in its
+// type, which give these bits. Taylor<N> keeps the degree at run time, for
+// expressions whose shape is only known then (the tests' random trees). Everything here rounds through Interval, so
 // the including translation unit needs the interval flags and a RoundingGuard, as for interval.hpp.
 #pragma once
 

@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::const_param::iv {
 

@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::csg_loop::iv {
 
@@ -80,8 +80,8 @@ static inline void flange_4_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.5) * t2 + u * shapes::cos(v);
@@ -90,8 +90,8 @@ static inline void flange_5_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void flange_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = shapes::cos(v);
     const Interval t3 = shapes::sin(v);
@@ -126,9 +126,9 @@ static inline void flange_5_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
@@ -136,13 +136,13 @@ static inline void flange_6_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void flange_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.5) * t2 + t4;
@@ -172,9 +172,9 @@ static inline void flange_6_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + Interval(-0.5) * t0;
     P[1] = u * shapes::sin(v) + t0 * t2;
@@ -182,13 +182,13 @@ static inline void flange_7_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void flange_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
     P[0] = t3 + Interval(-0.5) * t2;
     P[1] = t4 + t2 * t6;
@@ -218,9 +218,9 @@ static inline void flange_7_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.5) * (Interval(1.0) - y1) + Interval(0.5) * y1);
     P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
@@ -228,13 +228,13 @@ static inline void flange_8_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void flange_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.5) * (Interval(1.0) - y5) + Interval(0.5) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.5) * t2;
@@ -296,8 +296,8 @@ static inline void flange_9_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch flange_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.5) * t2 + u * shapes::cos(v);
@@ -306,8 +306,8 @@ static inline void flange_10_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.5) * (Interval(1.0) - y0) + Interval(0.5) * y0);
     const Interval t2 = shapes::cos(v);
     const Interval t3 = shapes::sin(v);
@@ -342,9 +342,9 @@ static inline void flange_10_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = Interval(0.5) * t0 + u * shapes::sin(v);
@@ -352,13 +352,13 @@ static inline void flange_11_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.5) * t2 + t4;
@@ -388,9 +388,9 @@ static inline void flange_11_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.5) * (Interval(1.0) - y1) + Interval(-0.5) * y1);
     P[0] = u * shapes::cos(v) + Interval(-0.5) * t0;
     P[1] = u * shapes::sin(v) + t0 * t2;
@@ -398,13 +398,13 @@ static inline void flange_12_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.5) * (Interval(1.0) - y5) + Interval(-0.5) * y5);
     P[0] = t3 + Interval(-0.5) * t2;
     P[1] = t4 + t2 * t6;
@@ -434,9 +434,9 @@ static inline void flange_12_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.5) * (Interval(1.0) - y1) + Interval(0.5) * y1);
     P[0] = u * shapes::cos(v) + t0 * t2;
     P[1] = u * shapes::sin(v) + Interval(-0.5) * t0;
@@ -444,13 +444,13 @@ static inline void flange_13_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = shapes::cos(v);
     const Interval t1 = shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.5) * (Interval(1.0) - y5) + Interval(0.5) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.5) * t2;
@@ -546,8 +546,8 @@ static inline void flange_18_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -556,8 +556,8 @@ static inline void flange_19_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -592,9 +592,9 @@ static inline void flange_19_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
@@ -602,9 +602,9 @@ static inline void flange_20_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -638,9 +638,9 @@ static inline void flange_20_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
@@ -648,9 +648,9 @@ static inline void flange_21_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -684,9 +684,9 @@ static inline void flange_21_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
@@ -694,9 +694,9 @@ static inline void flange_22_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -762,8 +762,8 @@ static inline void flange_23_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     P[0] = Interval(0.06) * t1 + u * (Interval(0.12) * shapes::cos(v)) + Interval(0.6);
@@ -772,8 +772,8 @@ static inline void flange_24_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_24_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -808,9 +808,9 @@ static inline void flange_24_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
@@ -818,9 +818,9 @@ static inline void flange_25_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -854,9 +854,9 @@ static inline void flange_25_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
@@ -864,9 +864,9 @@ static inline void flange_26_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -900,9 +900,9 @@ static inline void flange_26_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     P[0] = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
     P[1] = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
@@ -910,9 +910,9 @@ static inline void flange_27_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1032,8 +1032,8 @@ static inline void flange_32_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape2: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
@@ -1044,8 +1044,8 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -1093,9 +1093,9 @@ static inline void flange_33_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape3: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1105,9 +1105,9 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1154,9 +1154,9 @@ static inline void flange_34_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape4: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
@@ -1166,9 +1166,9 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1215,9 +1215,9 @@ static inline void flange_35_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape5: the kernels of 4 patches that differ only in the constants k[0..4)
 static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1227,9 +1227,9 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1315,8 +1315,8 @@ static inline void flange_37_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape7: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
@@ -1327,8 +1327,8 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -1376,9 +1376,9 @@ static inline void flange_38_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape8: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1388,9 +1388,9 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1437,9 +1437,9 @@ static inline void flange_39_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape9: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
@@ -1449,9 +1449,9 @@ static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1498,9 +1498,9 @@ static inline void flange_40_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // shape10: the kernels of 4 patches that differ only in the constants k[0..5)
 static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1510,9 +1510,9 @@ static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void shape10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1766,8 +1766,8 @@ static inline void flange_60_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_61: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
@@ -1778,8 +1778,8 @@ static inline void flange_61_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_61_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -1823,9 +1823,9 @@ static inline void flange_61_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_62: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_62_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1835,9 +1835,9 @@ static inline void flange_62_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_62_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1878,9 +1878,9 @@ static inline void flange_62_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_63: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_63_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
@@ -1890,9 +1890,9 @@ static inline void flange_63_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_63_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -1935,9 +1935,9 @@ static inline void flange_63_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_64: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_64_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -1947,9 +1947,9 @@ static inline void flange_64_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_64_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -2024,8 +2024,8 @@ static inline void flange_65_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_66: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = t1 * t2 + u * (Interval(0.12) * shapes::sin(v));
@@ -2036,8 +2036,8 @@ static inline void flange_66_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_66_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y0) + Interval(0.06) * y0);
     const Interval t3 = Interval(0.12) * shapes::cos(v);
@@ -2081,9 +2081,9 @@ static inline void flange_66_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_67: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void flange_67_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = Interval(0.06) * t0 + u * (Interval(0.12) * shapes::sin(v));
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -2093,9 +2093,9 @@ static inline void flange_67_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_67_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -2136,9 +2136,9 @@ static inline void flange_67_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_68: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void flange_68_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.06) * (Interval(1.0) - y1) + Interval(-0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + t0 * t2;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + Interval(-0.06) * t0 + Interval(0.6);
@@ -2148,9 +2148,9 @@ static inline void flange_68_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_68_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -2193,9 +2193,9 @@ static inline void flange_68_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch flange_69: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void flange_69_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.06) * (Interval(1.0) - y1) + Interval(0.06) * y1);
     const Interval t3 = u * (Interval(0.12) * shapes::sin(v)) + Interval(-0.06) * t0;
     const Interval t4 = u * (Interval(0.12) * shapes::cos(v)) + t0 * t2 + Interval(0.6);
@@ -2205,9 +2205,9 @@ static inline void flange_69_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void flange_69_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.12) * shapes::cos(v);
     const Interval t3 = Interval(0.12) * shapes::sin(v);
     const Interval t4 = u * t2;

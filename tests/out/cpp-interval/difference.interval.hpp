@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::difference::iv {
 
@@ -80,8 +80,8 @@ static inline void drilled_4_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.3) * t2 + u * (Interval(0.6) * shapes::cos(v));
@@ -90,8 +90,8 @@ static inline void drilled_5_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void drilled_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(0.6) * shapes::cos(v);
     const Interval t3 = Interval(0.6) * shapes::sin(v);
@@ -126,9 +126,9 @@ static inline void drilled_5_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
@@ -136,13 +136,13 @@ static inline void drilled_6_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void drilled_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.3) * t2 + t4;
@@ -172,9 +172,9 @@ static inline void drilled_6_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + Interval(-0.3) * t0;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
@@ -182,13 +182,13 @@ static inline void drilled_7_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void drilled_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
     P[0] = t3 + Interval(-0.3) * t2;
     P[1] = t4 + t2 * t6;
@@ -218,9 +218,9 @@ static inline void drilled_7_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.3) * (Interval(1.0) - y1) + Interval(0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
@@ -228,13 +228,13 @@ static inline void drilled_8_eval([[maybe_unused]] const Interval& u, [[maybe_un
 }
 static inline void drilled_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.3) * (Interval(1.0) - y5) + Interval(0.3) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.3) * t2;
@@ -296,8 +296,8 @@ static inline void drilled_9_d2([[maybe_unused]] const Interval& u, [[maybe_unus
 // patch drilled_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.3) * t2 + u * (Interval(0.6) * shapes::cos(v));
@@ -306,8 +306,8 @@ static inline void drilled_10_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.3) * (Interval(1.0) - y0) + Interval(0.3) * y0);
     const Interval t2 = Interval(0.6) * shapes::cos(v);
     const Interval t3 = Interval(0.6) * shapes::sin(v);
@@ -342,9 +342,9 @@ static inline void drilled_10_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.3) * t0 + u * (Interval(0.6) * shapes::sin(v));
@@ -352,13 +352,13 @@ static inline void drilled_11_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.3) * t2 + t4;
@@ -388,9 +388,9 @@ static inline void drilled_11_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.3) * (Interval(1.0) - y1) + Interval(-0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + Interval(-0.3) * t0;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + t0 * t2;
@@ -398,13 +398,13 @@ static inline void drilled_12_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.3) * (Interval(1.0) - y5) + Interval(-0.3) * y5);
     P[0] = t3 + Interval(-0.3) * t2;
     P[1] = t4 + t2 * t6;
@@ -434,9 +434,9 @@ static inline void drilled_12_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.3) * (Interval(1.0) - y1) + Interval(0.3) * y1);
     P[0] = u * (Interval(0.6) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.6) * shapes::sin(v)) + Interval(-0.3) * t0;
@@ -444,13 +444,13 @@ static inline void drilled_13_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.6) * shapes::cos(v);
     const Interval t1 = Interval(0.6) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.3) * (Interval(1.0) - y5) + Interval(0.3) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.3) * t2;
@@ -546,8 +546,8 @@ static inline void drilled_18_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_19: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
@@ -556,8 +556,8 @@ static inline void drilled_19_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_19_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     const Interval t3 = Interval(0.15) * shapes::cos(v);
@@ -592,9 +592,9 @@ static inline void drilled_19_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_20: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_20_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
@@ -602,9 +602,9 @@ static inline void drilled_20_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_20_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -638,9 +638,9 @@ static inline void drilled_20_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_21: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_21_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + Interval(-0.075) * t0 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
@@ -648,9 +648,9 @@ static inline void drilled_21_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_21_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -684,9 +684,9 @@ static inline void drilled_21_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_22: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_22_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
@@ -694,9 +694,9 @@ static inline void drilled_22_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_22_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -762,8 +762,8 @@ static inline void drilled_23_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_24: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     P[0] = Interval(0.075) * t1 + u * (Interval(0.15) * shapes::cos(v)) + Interval(0.3);
@@ -772,8 +772,8 @@ static inline void drilled_24_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_24_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y0) + Interval(0.075) * y0);
     const Interval t3 = Interval(0.15) * shapes::cos(v);
@@ -808,9 +808,9 @@ static inline void drilled_24_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_25: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void drilled_25_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = Interval(0.075) * t0 + u * (Interval(0.15) * shapes::sin(v)) + Interval(0.05);
@@ -818,9 +818,9 @@ static inline void drilled_25_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_25_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -854,9 +854,9 @@ static inline void drilled_25_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_26: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void drilled_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.075) * (Interval(1.0) - y1) + Interval(-0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + Interval(-0.075) * t0 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + t0 * t2 + Interval(0.05);
@@ -864,9 +864,9 @@ static inline void drilled_26_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -900,9 +900,9 @@ static inline void drilled_26_d2([[maybe_unused]] const Interval& u, [[maybe_unu
 // patch drilled_27: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void drilled_27_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.075) * (Interval(1.0) - y1) + Interval(0.075) * y1);
     P[0] = u * (Interval(0.15) * shapes::cos(v)) + t0 * t2 + Interval(0.3);
     P[1] = u * (Interval(0.15) * shapes::sin(v)) + Interval(-0.075) * t0 + Interval(0.05);
@@ -910,9 +910,9 @@ static inline void drilled_27_eval([[maybe_unused]] const Interval& u, [[maybe_u
 }
 static inline void drilled_27_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.15) * shapes::cos(v);
     const Interval t3 = Interval(0.15) * shapes::sin(v);
     const Interval t4 = u * t2;

@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::import_user::iv {
 
@@ -80,8 +80,8 @@ static inline void pegs_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v));
@@ -90,8 +90,8 @@ static inline void pegs_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void pegs_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
@@ -126,9 +126,9 @@ static inline void pegs_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void pegs_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
@@ -136,13 +136,13 @@ static inline void pegs_6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void pegs_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.1) * t2 + t4;
@@ -172,9 +172,9 @@ static inline void pegs_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void pegs_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
@@ -182,13 +182,13 @@ static inline void pegs_7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void pegs_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + Interval(-0.1) * t2;
     P[1] = t4 + t2 * t6;
@@ -218,9 +218,9 @@ static inline void pegs_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void pegs_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
@@ -228,13 +228,13 @@ static inline void pegs_8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void pegs_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.1) * t2;
@@ -296,8 +296,8 @@ static inline void pegs_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch pegs_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v));
@@ -306,8 +306,8 @@ static inline void pegs_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void pegs_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
@@ -342,9 +342,9 @@ static inline void pegs_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void pegs_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
@@ -352,13 +352,13 @@ static inline void pegs_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void pegs_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.1) * t2 + t4;
@@ -388,9 +388,9 @@ static inline void pegs_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void pegs_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
@@ -398,13 +398,13 @@ static inline void pegs_12_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void pegs_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + Interval(-0.1) * t2;
     P[1] = t4 + t2 * t6;
@@ -434,9 +434,9 @@ static inline void pegs_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch pegs_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void pegs_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
@@ -444,13 +444,13 @@ static inline void pegs_13_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void pegs_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.1) * t2;
@@ -602,8 +602,8 @@ static inline void pegs_19_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape2: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
@@ -612,8 +612,8 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
@@ -653,9 +653,9 @@ static inline void pegs_20_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape3: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
@@ -663,13 +663,13 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + t2 * t6 + Interval(k[0]);
     P[1] = Interval(0.1) * t2 + t4;
@@ -704,9 +704,9 @@ static inline void pegs_21_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape4: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
@@ -714,13 +714,13 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + Interval(-0.1) * t2 + Interval(k[0]);
     P[1] = t4 + t2 * t6;
@@ -755,9 +755,9 @@ static inline void pegs_22_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape5: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
@@ -765,13 +765,13 @@ static inline void shape5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
     P[0] = t3 + t2 * t6 + Interval(k[0]);
     P[1] = t4 + Interval(-0.1) * t2;
@@ -843,8 +843,8 @@ static inline void pegs_24_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape7: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.1) * t2 + u * (Interval(0.2) * shapes::cos(v)) + Interval(k[0]);
@@ -853,8 +853,8 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.1) * (Interval(1.0) - y0) + Interval(0.1) * y0);
     const Interval t2 = Interval(0.2) * shapes::cos(v);
     const Interval t3 = Interval(0.2) * shapes::sin(v);
@@ -894,9 +894,9 @@ static inline void pegs_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape8: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = Interval(0.1) * t0 + u * (Interval(0.2) * shapes::sin(v));
@@ -904,13 +904,13 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + t2 * t6 + Interval(k[0]);
     P[1] = Interval(0.1) * t2 + t4;
@@ -945,9 +945,9 @@ static inline void pegs_26_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape9: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.1) * (Interval(1.0) - y1) + Interval(-0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + Interval(-0.1) * t0 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + t0 * t2;
@@ -955,13 +955,13 @@ static inline void shape9_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape9_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.1) * (Interval(1.0) - y5) + Interval(-0.1) * y5);
     P[0] = t3 + Interval(-0.1) * t2 + Interval(k[0]);
     P[1] = t4 + t2 * t6;
@@ -996,9 +996,9 @@ static inline void pegs_27_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape10: the kernels of 2 patches that differ only in the constants k[0..1)
 static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.1) * (Interval(1.0) - y1) + Interval(0.1) * y1);
     P[0] = u * (Interval(0.2) * shapes::cos(v)) + t0 * t2 + Interval(k[0]);
     P[1] = u * (Interval(0.2) * shapes::sin(v)) + Interval(-0.1) * t0;
@@ -1006,13 +1006,13 @@ static inline void shape10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void shape10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.2) * shapes::cos(v);
     const Interval t1 = Interval(0.2) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.1) * (Interval(1.0) - y5) + Interval(0.1) * y5);
     P[0] = t3 + t2 * t6 + Interval(k[0]);
     P[1] = t4 + Interval(-0.1) * t2;

@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::nested_csg::iv {
 
@@ -282,8 +282,8 @@ static inline void part_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_11: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.2) * t2 + u * (Interval(0.4) * shapes::cos(v));
@@ -292,8 +292,8 @@ static inline void part_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(0.4) * shapes::cos(v);
     const Interval t3 = Interval(0.4) * shapes::sin(v);
@@ -329,9 +329,9 @@ static inline void part_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape2: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
@@ -339,13 +339,13 @@ static inline void shape2_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape2_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(k[1]) * t2 + t4;
@@ -380,9 +380,9 @@ static inline void part_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape3: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[2]) * (Interval(1.0) - y1) + Interval(k[1]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + Interval(k[1]) * t0;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
@@ -390,13 +390,13 @@ static inline void shape3_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape3_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[2]) * (Interval(1.0) - y5) + Interval(k[1]) * y5);
     P[0] = t3 + Interval(k[1]) * t2;
     P[1] = t4 + t2 * t6;
@@ -431,9 +431,9 @@ static inline void part_13_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape4: the kernels of 2 patches that differ only in the constants k[0..5)
 static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
@@ -441,13 +441,13 @@ static inline void shape4_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape4_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(k[1]) * t2;
@@ -518,8 +518,8 @@ static inline void part_15_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_16: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.2) * t2 + u * (Interval(0.4) * shapes::cos(v));
@@ -528,8 +528,8 @@ static inline void part_16_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_16_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.2) * (Interval(1.0) - y0) + Interval(0.2) * y0);
     const Interval t2 = Interval(0.4) * shapes::cos(v);
     const Interval t3 = Interval(0.4) * shapes::sin(v);
@@ -565,9 +565,9 @@ static inline void part_16_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape6: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(k[1]) * t0 + u * (Interval(k[0]) * shapes::sin(v));
@@ -575,13 +575,13 @@ static inline void shape6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(k[1]) * t2 + t4;
@@ -616,9 +616,9 @@ static inline void part_17_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape7: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[2]) * (Interval(1.0) - y1) + Interval(k[1]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + Interval(k[1]) * t0;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + t0 * t2;
@@ -626,13 +626,13 @@ static inline void shape7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[2]) * (Interval(1.0) - y5) + Interval(k[1]) * y5);
     P[0] = t3 + Interval(k[1]) * t2;
     P[1] = t4 + t2 * t6;
@@ -667,9 +667,9 @@ static inline void part_18_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // shape8: the kernels of 2 patches that differ only in the constants k[0..6)
 static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(k[1]) * (Interval(1.0) - y1) + Interval(k[2]) * y1);
     P[0] = u * (Interval(k[0]) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(k[0]) * shapes::sin(v)) + Interval(k[1]) * t0;
@@ -677,13 +677,13 @@ static inline void shape8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void shape8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3], [[maybe_unused]] const double* k) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(k[0]) * shapes::cos(v);
     const Interval t1 = Interval(k[0]) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(k[1]) * (Interval(1.0) - y5) + Interval(k[2]) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(k[1]) * t2;
@@ -774,8 +774,8 @@ static inline void part_25_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_26: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
@@ -784,8 +784,8 @@ static inline void part_26_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_26_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t3 = Interval(0.3) * shapes::cos(v);
@@ -844,8 +844,8 @@ static inline void part_30_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch part_31: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     P[0] = Interval(0.15) * t1 + u * (Interval(0.3) * shapes::cos(v));
@@ -854,8 +854,8 @@ static inline void part_31_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void part_31_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t3 = Interval(0.3) * shapes::cos(v);

@@ -4,7 +4,7 @@
 // Build the including translation unit with -frounding-math -ffp-contract=off.
 
 #include <shapes/interval.hpp>
-#include <shapes/taylor.hpp>
+#include <shapes/poly.hpp>
 
 namespace shapes_gen::selective_import::iv {
 
@@ -80,8 +80,8 @@ static inline void post_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t2 + u * (Interval(0.3) * shapes::cos(v));
@@ -90,8 +90,8 @@ static inline void post_5_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void post_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(0.3) * shapes::cos(v);
     const Interval t3 = Interval(0.3) * shapes::sin(v);
@@ -126,9 +126,9 @@ static inline void post_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void post_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
@@ -136,13 +136,13 @@ static inline void post_6_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void post_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.15) * t2 + t4;
@@ -172,9 +172,9 @@ static inline void post_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void post_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + Interval(-0.15) * t0;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
@@ -182,13 +182,13 @@ static inline void post_7_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void post_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
     P[0] = t3 + Interval(-0.15) * t2;
     P[1] = t4 + t2 * t6;
@@ -218,9 +218,9 @@ static inline void post_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void post_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y1) + Interval(0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
@@ -228,13 +228,13 @@ static inline void post_8_eval([[maybe_unused]] const Interval& u, [[maybe_unuse
 }
 static inline void post_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.15) * (Interval(1.0) - y5) + Interval(0.15) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.15) * t2;
@@ -296,8 +296,8 @@ static inline void post_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused]
 // patch post_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(1.0) - u;
     P[0] = Interval(0.15) * t2 + u * (Interval(0.3) * shapes::cos(v));
@@ -306,8 +306,8 @@ static inline void post_10_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void post_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = range(Interval(-0.15) * (Interval(1.0) - y0) + Interval(0.15) * y0);
     const Interval t2 = Interval(0.3) * shapes::cos(v);
     const Interval t3 = Interval(0.3) * shapes::sin(v);
@@ -342,9 +342,9 @@ static inline void post_10_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void post_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = Interval(0.15) * t0 + u * (Interval(0.3) * shapes::sin(v));
@@ -352,13 +352,13 @@ static inline void post_11_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void post_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = Interval(0.15) * t2 + t4;
@@ -388,9 +388,9 @@ static inline void post_11_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void post_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.15) * (Interval(1.0) - y1) + Interval(-0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + Interval(-0.15) * t0;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + t0 * t2;
@@ -398,13 +398,13 @@ static inline void post_12_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void post_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(0.15) * (Interval(1.0) - y5) + Interval(-0.15) * y5);
     P[0] = t3 + Interval(-0.15) * t2;
     P[1] = t4 + t2 * t6;
@@ -434,9 +434,9 @@ static inline void post_12_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch post_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void post_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.15) * (Interval(1.0) - y1) + Interval(0.15) * y1);
     P[0] = u * (Interval(0.3) * shapes::cos(v)) + t0 * t2;
     P[1] = u * (Interval(0.3) * shapes::sin(v)) + Interval(-0.15) * t0;
@@ -444,13 +444,13 @@ static inline void post_13_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void post_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(0.3) * shapes::cos(v);
     const Interval t1 = Interval(0.3) * shapes::sin(v);
     const Interval t2 = Interval(1.0) - u;
     const Interval t3 = u * t0;
     const Interval t4 = u * t1;
-    const shapes::Taylor<1> y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y5 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t6 = range(Interval(-0.15) * (Interval(1.0) - y5) + Interval(0.15) * y5);
     P[0] = t3 + t2 * t6;
     P[1] = t4 + Interval(-0.15) * t2;
@@ -591,8 +591,8 @@ static inline void stake_4_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_5: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
@@ -601,8 +601,8 @@ static inline void stake_5_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void stake_5_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
@@ -637,9 +637,9 @@ static inline void stake_5_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_6: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void stake_6_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
@@ -647,9 +647,9 @@ static inline void stake_6_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void stake_6_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -683,9 +683,9 @@ static inline void stake_6_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_7: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void stake_7_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + Interval(-0.05) * t0 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
@@ -693,9 +693,9 @@ static inline void stake_7_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void stake_7_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -729,9 +729,9 @@ static inline void stake_7_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_8: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void stake_8_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
@@ -739,9 +739,9 @@ static inline void stake_8_eval([[maybe_unused]] const Interval& u, [[maybe_unus
 }
 static inline void stake_8_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -807,8 +807,8 @@ static inline void stake_9_d2([[maybe_unused]] const Interval& u, [[maybe_unused
 // patch stake_10: t in [0.0, 1.0], a in [-0.7853981633974483, 0.7853981633974483]
 static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y0) + Interval(0.05) * y0);
     P[0] = Interval(0.05) * t1 + u * (Interval(0.1) * shapes::cos(v)) + Interval(2.0);
@@ -817,8 +817,8 @@ static inline void stake_10_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void stake_10_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
-    const shapes::Taylor<1> y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
+    const auto y0 = (s_v - Interval(-0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t1 = Interval(1.0) - u;
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
@@ -853,9 +853,9 @@ static inline void stake_10_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_11: t in [0.0, 1.0], a in [0.7853981633974483, 2.356194490192345]
 static inline void stake_11_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = Interval(0.05) * t0 + u * (Interval(0.1) * shapes::sin(v));
@@ -863,9 +863,9 @@ static inline void stake_11_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void stake_11_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(0.7853981633974483)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -899,9 +899,9 @@ static inline void stake_11_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_12: t in [0.0, 1.0], a in [2.356194490192345, 3.9269908169872414]
 static inline void stake_12_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(0.05) * (Interval(1.0) - y1) + Interval(-0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + Interval(-0.05) * t0 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + t0 * t2;
@@ -909,9 +909,9 @@ static inline void stake_12_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void stake_12_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(2.356194490192345)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
@@ -945,9 +945,9 @@ static inline void stake_12_d2([[maybe_unused]] const Interval& u, [[maybe_unuse
 // patch stake_13: t in [0.0, 1.0], a in [3.9269908169872414, 5.497787143782138]
 static inline void stake_13_eval([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = range(Interval(-0.05) * (Interval(1.0) - y1) + Interval(0.05) * y1);
     P[0] = u * (Interval(0.1) * shapes::cos(v)) + t0 * t2 + Interval(2.0);
     P[1] = u * (Interval(0.1) * shapes::sin(v)) + Interval(-0.05) * t0;
@@ -955,9 +955,9 @@ static inline void stake_13_eval([[maybe_unused]] const Interval& u, [[maybe_unu
 }
 static inline void stake_13_ed1([[maybe_unused]] const Interval& u, [[maybe_unused]] const Interval& v, Interval P[3], Interval Pu[3], Interval Pv[3]) {
     shapes::RoundingGuard rounding;
-    const shapes::Taylor<1> s_v = shapes::Taylor<1>::seed(v);
+    const shapes::Poly<1> s_v = shapes::Poly<1>::seed(v);
     const Interval t0 = Interval(1.0) - u;
-    const shapes::Taylor<1> y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
+    const auto y1 = (s_v - Interval(3.9269908169872414)) / Interval(1.5707963267948966);
     const Interval t2 = Interval(0.1) * shapes::cos(v);
     const Interval t3 = Interval(0.1) * shapes::sin(v);
     const Interval t4 = u * t2;
