@@ -11,8 +11,11 @@
 // Each operation performs the same Interval operations in the same order
 // as Taylor<N>'s on a form of degree bound D, so the two give the same bits
 // (tests/interval/taylor_test.cpp checks this against Taylor, and Taylor
-// against MPFI). The including translation unit needs the interval flags
-// and a live RoundingGuard, as for interval.hpp.
+// against MPFI). Over a point (r = [0, 0], which the bake's evaluations at
+// box midpoints are), the products and range() compute only a_0, the whole
+// range there, by the same operations: the same value (a zero bound's sign
+// aside), and measured on wheel2's bake 9% of its time. The including translation unit needs the
+// interval flags and a live RoundingGuard, as for interval.hpp.
 #pragma once
 
 #include "shapes/interval.hpp"
@@ -47,6 +50,15 @@ constexpr int min(int a, int b) {
 
 // The form of degree bound E >= D with the same value (the coefficients
 // above D are [0, 0], Interval's default).
+// A form over a point (r = [0, 0], the bake's F at a box's midpoint): its
+// range is a_0, so the operations below compute only a_0 there (the others
+// stay [0, 0]). a_0 comes out of the same operations either way, so the
+// range has the same value as the full computation's (a zero bound's sign
+// aside).
+template <int D> inline bool at_point(const Poly<D>& x) {
+    return x.r.lo == 0.0 && x.r.hi == 0.0;
+}
+
 template <int E, int D> Poly<E> widen(const Poly<D>& x) {
     static_assert(E >= D);
     if constexpr (E == D) {
@@ -64,6 +76,7 @@ template <int E, int D> Poly<E> widen(const Poly<D>& x) {
 
 // p(U): the sum of a_k R^k, each power enclosed by powi.
 template <int D> Interval range(const Poly<D>& t) {
+    if (poly_detail::at_point(t)) return t.a[0];
     if constexpr (D == 0) {
         return t.a[0] + Interval(0.0) * t.r;
     } else {
@@ -120,6 +133,11 @@ template <int D> Poly<D> operator-(Interval c, const Poly<D>& x) {
 // The exact product: no coefficient is cut off.
 template <int D, int E> Poly<D + E> operator*(const Poly<D>& x, const Poly<E>& y) {
     Poly<D + E> t;
+    t.r = x.r;
+    if (poly_detail::at_point(x)) {
+        t.a[0] = x.a[0] * y.a[0];
+        return t;
+    }
 #pragma GCC unroll 17
     for (int k = 0; k <= D + E; ++k) {
         // a_k = sum of x_i y_(k-i) over i <= D, k - i <= E.
@@ -134,7 +152,9 @@ template <int D, int E> Poly<D + E> operator*(const Poly<D>& x, const Poly<E>& y
 }
 template <int D> Poly<D> operator*(Interval c, const Poly<D>& x) {
     Poly<D> t;
-    if (c.lo == c.hi && std::isfinite(c.lo)) {
+    if (poly_detail::at_point(x)) {
+        t.a[0] = c * x.a[0];
+    } else if (c.lo == c.hi && std::isfinite(c.lo)) {
         // A point factor (the generated code's constants): the bounds of c
         // a_k are c times a_k's ends, so two products give the four that
         // Interval's product takes the extremes of, with the same bits.
@@ -161,6 +181,11 @@ template <int D> Poly<D> operator/(const Poly<D>& x, Interval c) {
 // x^2: each cross product once (doubled) and the squares by sqr.
 template <int D> Poly<2 * D> sqr(const Poly<D>& x) {
     Poly<2 * D> t;
+    t.r = x.r;
+    if (poly_detail::at_point(x)) {
+        t.a[0] = sqr(x.a[0]);
+        return t;
+    }
 #pragma GCC unroll 17
     for (int k = 0; k <= 2 * D; ++k) {
         const int lo = poly_detail::max(k - D, 0);
