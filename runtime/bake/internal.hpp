@@ -340,7 +340,10 @@ class PairBaker {
     int enters(const Crossing& c) const;
 
   private:
-    bool krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty) const;
+    // Jx, when given, receives F's Jacobian over x (after tighten_J where
+    // that was tried).
+    bool krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty,
+                       Interval (*Jx)[4] = nullptr) const;
 
     const Module& m_;
     const Options& o_;

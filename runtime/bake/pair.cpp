@@ -525,9 +525,20 @@ PairBaker::Contracted PairBaker::contract(int p, Interval Ib, const Box& bx, int
 // One Krawczyk step on face box x (variable j fixed): K over the three free
 // variables. inside: K lies in the interior of x (a unique root in x);
 // empty: K misses x (no root).
-bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty) const {
+bool PairBaker::krawczyk_face(const Box& x, int j, Vec3& K, bool& inside, bool& empty,
+                              Interval (*Jx)[4]) const {
     Interval Fv[3], J[3][4];
     FJ(x, Fv, J);
+    // J as it is when the function returns (tightened or not), into Jx.
+    struct Out {
+        const Interval (&J)[3][4];
+        Interval (*to)[4];
+        ~Out() {
+            if (to)
+                for (int r = 0; r < 3; ++r)
+                    for (int i = 0; i < 4; ++i) to[r][i] = J[r][i];
+        }
+    } out{J, Jx};
     inside = empty = false;
     if (excludes_zero(Fv[0]) || excludes_zero(Fv[1]) || excludes_zero(Fv[2])) {
         empty = true;
@@ -624,7 +635,8 @@ bool PairBaker::face_search(const Box& b, const Box& region, int j, int side,
         }
         Vec3 K;
         bool inside = false, empty = false;
-        const bool ok = krawczyk_face(x, j, K, inside, empty);
+        Interval Jx[3][4];
+        const bool ok = krawczyk_face(x, j, K, inside, empty, Jx);
         if (ok && empty) continue;
         if (ok && inside) {
             // Unique root in x, and it lies in K. Refine with epsilon
@@ -736,13 +748,13 @@ bool PairBaker::face_search(const Box& b, const Box& region, int j, int side,
             }
             return false;
         }
-        Interval Fv[3], J[3][4];
-        FJ(x0, Fv, J);
+        // The split side by width times the largest derivative, from the
+        // Jacobian krawczyk_face just had over x (x0 inflated by 2%).
         int d = free[0];
         double best = -1;
         for (int i = 0; i < 3; ++i) {
             double g = 0;
-            for (int r = 0; r < 3; ++r) g = std::fmax(g, mag(J[r][free[i]]));
+            for (int r = 0; r < 3; ++r) g = std::fmax(g, mag(Jx[r][free[i]]));
             const double s = width(x0[free[i]]) * (std::isfinite(g) ? std::fmax(g, 1e-300) : 1e300);
             if (s > best) best = s, d = free[i];
         }
