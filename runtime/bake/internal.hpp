@@ -185,8 +185,22 @@ class PairBaker {
     double fscale() const { return fscale_; }
     bool periodic(int j) const { return periodic_[j]; }
 
+    // F and J over b, as Kernels::pair_FJ_iv computes them (the same
+    // operations, so the same bits), each side's kernel skipped when its
+    // two intervals are those of the previous call: a box split along one
+    // side's variable is followed, depth first, by its child, whose other
+    // side is the same.
     void FJ(const Box& b, Interval F[3], Interval J[3][4]) const {
-        m_.kernels.pair_FJ_iv(k_, b.data(), F, J);
+        RoundingGuard rounding;
+        const Side& A = side(0, b[0], b[1]);
+        const Side& B = side(1, b[2], b[3]);
+        for (int i = 0; i < 3; ++i) {
+            F[i] = A.P[i] - B.P[i];
+            J[i][0] = A.Pu[i];
+            J[i][1] = A.Pv[i];
+            J[i][2] = -B.Pu[i];
+            J[i][3] = -B.Pv[i];
+        }
         for (int i = 0; i < 3; ++i) {
             F[i] = scaled(F[i]);
             for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);
@@ -293,6 +307,28 @@ class PairBaker {
                              double near_singular);
 
   private:
+    // The last position and first derivatives of each side's patch, by
+    // the bits of its two intervals.
+    struct Side {
+        bool valid = false;
+        std::array<uint64_t, 4> key{};
+        Interval P[3], Pu[3], Pv[3];
+    };
+    mutable Side sides_[2];
+    const Side& side(int s, const Interval& u, const Interval& v) const {
+        Side& c = sides_[s];
+        const std::array<uint64_t, 4> key = {
+            std::bit_cast<uint64_t>(u.lo), std::bit_cast<uint64_t>(u.hi),
+            std::bit_cast<uint64_t>(v.lo), std::bit_cast<uint64_t>(v.hi)};
+        if (!c.valid || c.key != key) {
+            const PairDesc& p = m_.pairs[size_t(k_)];
+            m_.kernels.patch_ed1_iv(s == 0 ? p.a : p.b, u, v, c.P, c.Pu, c.Pv);
+            c.key = key;
+            c.valid = true;
+        }
+        return c;
+    }
+
     // Exact for a power of two unless the product is subnormal; the lower
     // bound is then rounded down (FE_UPWARD is in force).
     Interval scaled(Interval x) const { return {-((-x.lo) * fscale_), x.hi * fscale_}; }

@@ -9,6 +9,11 @@ void Kernels::patch_eval_iv(int p, const Interval& u, const Interval& v, Interva
     patch[size_t(p)].eval_iv(u, v, P);
 }
 
+void Kernels::patch_ed1_iv(int p, const Interval& u, const Interval& v, Interval P[3],
+                           Interval Pu[3], Interval Pv[3]) const {
+    patch[size_t(p)].ed1_iv(u, v, P, Pu, Pv);
+}
+
 void Kernels::pair_F_iv(int k, const Interval u[4], Interval F[3]) const {
     RoundingGuard rounding;
     Interval A[3], B[3];

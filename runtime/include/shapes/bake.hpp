@@ -77,6 +77,8 @@ struct Kernels {
     std::vector<std::array<int, 2>> ab; // by pair index: its patches a and b
 
     void patch_eval_iv(int patch, const Interval& u, const Interval& v, Interval P[3]) const;
+    void patch_ed1_iv(int patch, const Interval& u, const Interval& v, Interval P[3],
+                      Interval Pu[3], Interval Pv[3]) const;
     void pair_F_iv(int k, const Interval u[4], Interval F[3]) const;
     void pair_FJ_iv(int k, const Interval u[4], Interval F[3], Interval J[3][4]) const;
     // H[i][j][l] = d2F_i / du_j du_l; the blocks mixing the two surfaces are zero.
