@@ -320,7 +320,8 @@ class PairBaker {
         const std::array<uint64_t, 4> key = {
             std::bit_cast<uint64_t>(u.lo), std::bit_cast<uint64_t>(u.hi),
             std::bit_cast<uint64_t>(v.lo), std::bit_cast<uint64_t>(v.hi)};
-        if (!c.valid || c.key != key) {
+        if (!c.valid || c.key[0] != key[0] || c.key[1] != key[1] || c.key[2] != key[2] ||
+            c.key[3] != key[3]) {
             const PairDesc& p = m_.pairs[size_t(k_)];
             m_.kernels.patch_ed1_iv(s == 0 ? p.a : p.b, u, v, c.P, c.Pu, c.Pv);
             c.key = key;
