@@ -155,6 +155,21 @@ struct PairWork {
     bool failed = false;
 };
 
+// F = f_a - f_b and its Jacobian [da/du0 da/du1 -db/du2 -db/du3] from the
+// two sides' positions and first derivatives: double in round-to-nearest,
+// Interval under a RoundingGuard (the generated pair_FJ's operations).
+template <class T>
+void compose_FJ(const T A[3], const T Au[3], const T Av[3], const T B[3], const T Bu[3],
+                const T Bv[3], T F[3], T J[3][4]) {
+    for (int i = 0; i < 3; ++i) {
+        F[i] = A[i] - B[i];
+        J[i][0] = Au[i];
+        J[i][1] = Av[i];
+        J[i][2] = -Bu[i];
+        J[i][3] = -Bv[i];
+    }
+}
+
 class PairBaker {
   public:
     PairBaker(const Module& m, const Options& o, int k, double fscale, Stats& st,
@@ -194,13 +209,7 @@ class PairBaker {
         RoundingGuard rounding;
         const Side& A = side(0, b[0], b[1]);
         const Side& B = side(1, b[2], b[3]);
-        for (int i = 0; i < 3; ++i) {
-            F[i] = A.P[i] - B.P[i];
-            J[i][0] = A.Pu[i];
-            J[i][1] = A.Pv[i];
-            J[i][2] = -B.Pu[i];
-            J[i][3] = -B.Pv[i];
-        }
+        compose_FJ(A.P, A.Pu, A.Pv, B.P, B.Pu, B.Pv, F, J);
         for (int i = 0; i < 3; ++i) {
             F[i] = scaled(F[i]);
             for (int j = 0; j < 4; ++j) J[i][j] = scaled(J[i][j]);

@@ -1,7 +1,7 @@
 // The pair functions of bake::Kernels, from the patches' kernels. They
 // compute what the generated headers' pair_F, pair_FJ and pair_D2 compute,
 // with the same operations in the same order, so the bits are the same.
-#include "shapes/bake.hpp"
+#include "internal.hpp"
 
 namespace shapes::bake {
 
@@ -27,13 +27,7 @@ void Kernels::pair_FJ_iv(int k, const Interval u[4], Interval F[3], Interval J[3
     Interval A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];
     patch[size_t(ab[size_t(k)][0])].ed1_iv(u[0], u[1], A, Au, Av);
     patch[size_t(ab[size_t(k)][1])].ed1_iv(u[2], u[3], B, Bu, Bv);
-    for (int i = 0; i < 3; ++i) {
-        F[i] = A[i] - B[i];
-        J[i][0] = Au[i];
-        J[i][1] = Av[i];
-        J[i][2] = -Bu[i];
-        J[i][3] = -Bv[i];
-    }
+    detail::compose_FJ(A, Au, Av, B, Bu, Bv, F, J);
 }
 
 void Kernels::pair_D2_iv(int k, const Interval u[4], Interval H[3][4][4]) const {
@@ -60,13 +54,7 @@ void Kernels::pair_FJ(int k, const double u[4], double F[3], double J[3][4]) con
     a.d1(u[0], u[1], Au, Av);
     b.eval(u[2], u[3], B);
     b.d1(u[2], u[3], Bu, Bv);
-    for (int i = 0; i < 3; ++i) {
-        F[i] = A[i] - B[i];
-        J[i][0] = Au[i];
-        J[i][1] = Av[i];
-        J[i][2] = -Bu[i];
-        J[i][3] = -Bv[i];
-    }
+    detail::compose_FJ(A, Au, Av, B, Bu, Bv, F, J);
 }
 
 void Kernels::patch_eval(int p, double u, double v, double P[3]) const {
