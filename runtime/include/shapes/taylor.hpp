@@ -28,8 +28,9 @@
 // non-polynomial operation or a kernel output uses it: as shapes::Poly<D>
 // (shapes/poly.hpp), the same forms with each value's degree bound in its
 // type, which give these bits. Taylor<N> keeps the degree at run time, for
-// expressions whose shape is only known then (the tests' random trees). Everything here rounds through Interval, so
-// the including translation unit needs the interval flags and a RoundingGuard, as for interval.hpp.
+// expressions whose shape is only known then (the tests' random trees).
+// Everything here rounds through Interval, so the including translation unit
+// needs the interval flags and a RoundingGuard, as for interval.hpp.
 #pragma once
 
 #include <cassert>
