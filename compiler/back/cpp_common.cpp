@@ -185,15 +185,11 @@ void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlav
        << " J[3][4]) {\n"
        << fl.prefix << "    " << T << " A[3], B[3], Au[3], Av[3], Bu[3], Bv[3];\n"
        << "    const auto& a = patches[pairs[k].a];\n"
-       << "    const auto& b = patches[pairs[k].b];\n";
-    if (fl.fused_d1)
-        os << "    a.ed1(u[0], u[1], A, Au, Av);\n"
-           << "    b.ed1(u[2], u[3], B, Bu, Bv);\n";
-    else
-        os << "    a.eval(u[0], u[1], A);\n"
-           << "    a.d1(u[0], u[1], Au, Av);\n"
-           << "    b.eval(u[2], u[3], B);\n"
-           << "    b.d1(u[2], u[3], Bu, Bv);\n";
+       << "    const auto& b = patches[pairs[k].b];\n"
+       << "    a.eval(u[0], u[1], A);\n"
+       << "    a.d1(u[0], u[1], Au, Av);\n"
+       << "    b.eval(u[2], u[3], B);\n"
+       << "    b.d1(u[2], u[3], Bu, Bv);\n";
     os << "    for (int i = 0; i < 3; ++i) {\n"
        << "        F[i] = A[i] - B[i];\n"
        << "        J[i][0] = Au[i];\n"

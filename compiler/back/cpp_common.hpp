@@ -39,8 +39,9 @@ struct CppFlavour {
 int emit_cpp_patch(std::ostringstream& os, const EmitContext& cx, const ir::PatchPlan& pp,
                    const CppFlavour& fl, bool with_normal, int* newton_lines = nullptr);
 
-// The pair table and pair_F, pair_FJ, pair_D2 (by pair index) when the scene
-// has CSG pairs. Needs the `patches` table to be emitted before it.
+// The point code's pair table and pair_F, pair_FJ, pair_D2 (by pair index)
+// when the scene has CSG pairs. Needs the `patches` table to be emitted
+// before it.
 void emit_cpp_pairs(std::ostringstream& os, const EmitContext& cx, const CppFlavour& fl);
 
 } // namespace shapes::back

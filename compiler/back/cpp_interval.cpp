@@ -1,8 +1,8 @@
 // C++ interval backend: the same kernels as the point code over
 // shapes::Interval boxes, for the offline bake. Only what the bake needs is
 // emitted: the patches that take part in a CSG operation (position, first and
-// second derivatives) and the pair functions. A scene without CSG gets a
-// header that says so and defines nothing.
+// second derivatives) and their table. A scene without CSG gets a header that
+// says so and defines nothing.
 //
 // Soundness rests on runtime/include/shapes/interval.hpp (outward rounding)
 // and on building the including translation unit with -frounding-math
@@ -66,7 +66,9 @@ Emitted emit_cpp_interval(const EmitContext& cx) {
             os << "    {\"" << n << "\", nullptr, nullptr, nullptr},\n";
     }
     os << "};\nstatic constexpr int patch_count = " << cx.plan.patches.size() << ";\n";
-    emit_cpp_pairs(os, cx, fl);
+    // No pair table or pair functions: the bake builds them from the patch
+    // kernels (bake::Kernels, runtime/bake/kernels.cpp) and the point code's
+    // pairs[] table.
     os << "\n} // namespace shapes_gen::" << cx.module << "::iv\n";
     e.text = os.str();
     return e;

@@ -27,7 +27,7 @@ TEST(Interval, EveryPrimitiveHasIntervalCode) {
     int with_code = 0;
     for (int i = 0; i < iv::patch_count; ++i) with_code += iv::patches[i].eval != nullptr;
     EXPECT_GT(with_code, 0);
-    EXPECT_EQ(static_cast<size_t>(iv::pair_count), model().plan.pairs.size());
+    EXPECT_EQ(static_cast<size_t>(gen::pair_count), model().plan.pairs.size());
 }
 
 TEST(Interval, BoxesContainPointResults) {
@@ -102,7 +102,7 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
     ASSERT_TRUE(model().ok) << model().errors;
     std::mt19937_64 rng(6);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (int k = 0; k < iv::pair_count; ++k) {
+    for (int k = 0; k < gen::pair_count; ++k) {
         const auto& pr = gen::pairs[k];
         const auto& a = gen::patches[pr.a];
         const auto& b = gen::patches[pr.b];
@@ -118,9 +118,31 @@ TEST(Interval, PairJacobianEnclosesPointJacobian) {
                 u[j] = x + w * unit(rng);
                 u[j] = std::min(std::max(u[j], U[j].lo), U[j].hi);
             }
+            // F, J and H over the box from the two patches' interval
+            // kernels, composed as the bake composes them (bake::Kernels).
             Interval F[3], J[3][4], H[3][4][4];
-            iv::pair_FJ(k, U, F, J);
-            iv::pair_D2(k, U, H);
+            {
+                const shapes::RoundingGuard guard;
+                Interval A[3], Au[3], Av[3], B[3], Bu[3], Bv[3];
+                Interval Auu[3], Auv[3], Avv[3], Buu[3], Buv[3], Bvv[3];
+                iv::patches[pr.a].ed1(U[0], U[1], A, Au, Av);
+                iv::patches[pr.b].ed1(U[2], U[3], B, Bu, Bv);
+                iv::patches[pr.a].d2(U[0], U[1], Auu, Auv, Avv);
+                iv::patches[pr.b].d2(U[2], U[3], Buu, Buv, Bvv);
+                for (int i = 0; i < 3; ++i) {
+                    F[i] = A[i] - B[i];
+                    const Interval row[4] = {Au[i], Av[i], -Bu[i], -Bv[i]};
+                    for (int j = 0; j < 4; ++j) J[i][j] = row[j];
+                    for (int j = 0; j < 4; ++j)
+                        for (int l = 0; l < 4; ++l) H[i][j][l] = Interval(0.0);
+                    H[i][0][0] = Auu[i];
+                    H[i][0][1] = H[i][1][0] = Auv[i];
+                    H[i][1][1] = Avv[i];
+                    H[i][2][2] = -Buu[i];
+                    H[i][2][3] = H[i][3][2] = -Buv[i];
+                    H[i][3][3] = -Bvv[i];
+                }
+            }
             double f[3], jac[3][4], h[3][4][4];
             gen::pair_FJ(k, u, f, jac);
             gen::pair_D2(k, u, h);

@@ -104,7 +104,10 @@ TEST(Backends, CsgSceneGetsPairsSecondDerivativesAndIntervals) {
     EXPECT_NE(cpp.find("pair_0_d2"), std::string::npos);
     EXPECT_NE(cpp.find("pair_FJ("), std::string::npos);
     std::string iv = back::emit_cpp_interval(cx).text;
-    EXPECT_NE(iv.find("pair_D2("), std::string::npos);
+    // The interval code has each patch's second derivatives and no pair
+    // functions (the bake composes them from the patch kernels).
+    EXPECT_NE(iv.find("pair_0_d2("), std::string::npos);
+    EXPECT_EQ(iv.find("pair_D2("), std::string::npos);
     EXPECT_NE(iv.find("shapes::RoundingGuard"), std::string::npos);
     EXPECT_NE(back::emit_glsl(cx, back::Stage::Vertex).text.find("patch_id"), std::string::npos);
 }

@@ -48,8 +48,6 @@ constexpr int min(int a, int b) {
     return a < b ? a : b;
 }
 
-// The form of degree bound E >= D with the same value (the coefficients
-// above D are [0, 0], Interval's default).
 // A form over a point (r = [0, 0], the bake's F at a box's midpoint): its
 // range is a_0, so the operations below compute only a_0 there (the others
 // stay [0, 0]). a_0 comes out of the same operations either way, so the
@@ -57,19 +55,6 @@ constexpr int min(int a, int b) {
 // aside).
 template <int D> inline bool at_point(const Poly<D>& x) {
     return x.r.lo == 0.0 && x.r.hi == 0.0;
-}
-
-template <int E, int D> Poly<E> widen(const Poly<D>& x) {
-    static_assert(E >= D);
-    if constexpr (E == D) {
-        return x;
-    } else {
-        Poly<E> t;
-#pragma GCC unroll 17
-        for (int k = 0; k <= D; ++k) t.a[k] = x.a[k];
-        t.r = x.r;
-        return t;
-    }
 }
 
 } // namespace poly_detail
@@ -212,11 +197,6 @@ template <int K, int D> Poly<K * D> powi(const Poly<D>& x) {
     } else {
         return sqr(powi<K / 2>(x)) * x;
     }
-}
-// The plain interval power with the exponent as a template argument, so
-// that generated code may write powi<K>(x) whatever x's type.
-template <int K> Interval powi(Interval x) {
-    return powi(x, K);
 }
 
 } // namespace shapes
