@@ -272,8 +272,9 @@ const char* signal_name(int sig) {
 // on samples/wheel2, lang-spec/bake.md). Code groups (the patches whose
 // kernels are one emitted function) go whole to one unit, largest first, to
 // the least loaded unit.
-std::vector<std::vector<int>> bake_units(const Result& point, const Result& interval,
-                                         int requested) {
+// Returns each patch's unit; units_out is set to their number.
+std::vector<int> bake_units(const Result& point, const Result& interval, int requested,
+                            int& units_out) {
     constexpr int kUnitLines = 2000;
     const size_t n = point.code_group.size();
     std::vector<int> cost(n, 0);
@@ -296,12 +297,12 @@ std::vector<std::vector<int>> bake_units(const Result& point, const Result& inte
         unit_of_group[size_t(g)] = int(u);
         load[u] += cost[size_t(g)];
     }
-    std::vector<std::vector<int>> out(static_cast<size_t>(units));
     // (more units than code groups leaves some empty: harmless, and only on
     // models too small to be split anyway)
-    for (size_t i = 0; i < n; ++i)
-        out[size_t(unit_of_group[size_t(point.code_group[i])])].push_back(int(i));
-    return out;
+    std::vector<int> unit_of(n, 0);
+    for (size_t i = 0; i < n; ++i) unit_of[i] = unit_of_group[size_t(point.code_group[i])];
+    units_out = units;
+    return unit_of;
 }
 
 } // namespace
@@ -381,13 +382,10 @@ int bake(const BakeRequest& rq) {
     // prebuilt main and the libraries. Each unit holds the kernels of some
     // patches (unit 0 the tables too); code that patches share (a template's
     // members, patches with equal kernels) stays in one unit.
-    const std::vector<std::vector<int>> unit_patches = bake_units(p, iv, rq.units);
-    const int n_units = int(unit_patches.size());
+    int n_units = 1;
+    const std::vector<int> unit_of = bake_units(p, iv, rq.units, n_units);
     const fs::path units_h = dir.path() / "units.hpp";
     {
-        std::vector<int> unit_of(p.code_group.size(), 0);
-        for (int u = 0; u < n_units; ++u)
-            for (int patch : unit_patches[size_t(u)]) unit_of[size_t(patch)] = u;
         std::string t = "// Written by shapesc bake: the bake program's unit that compiles each "
                         "patch's kernels.\n#pragma once\ninline constexpr unsigned short "
                         "shapes_bake_unit_of[] = {";
