@@ -89,6 +89,45 @@ TEST(IntervalArithmetic, PointTimesIsTheProductBitForBit) {
     EXPECT_EQ(cases, 200000);
 }
 
+// The widening of libm values takes kLibmSteps next_up steps at once where it
+// can; it must give the steps' bits everywhere, the boundaries of its fast
+// path included (DBL_MIN, DBL_MAX - k ulp, zero, subnormals, infinities).
+TEST(IntervalArithmetic, WideningIsKLibmStepsOfNextUp) {
+    auto steps_up = [](double x) {
+        for (int i = 0; i < detail::kLibmSteps; ++i) x = detail::next_up(x);
+        return x;
+    };
+    auto steps_down = [](double x) {
+        for (int i = 0; i < detail::kLibmSteps; ++i) x = detail::next_down(x);
+        return x;
+    };
+    std::vector<double> xs = edge_values();
+    for (const double b : {DBL_MIN, DBL_MAX, std::numeric_limits<double>::denorm_min(), 0.0, 1.0})
+        for (int d = -8; d <= 8; ++d) {
+            const auto bits = std::bit_cast<std::uint64_t>(b) + std::uint64_t(std::int64_t(d));
+            const double x = std::bit_cast<double>(bits);
+            if (x == x) {
+                xs.push_back(x);
+                xs.push_back(-x);
+            }
+        }
+    xs.push_back(kInf);
+    xs.push_back(-kInf);
+    Sampler s(97);
+    for (int k = 0; k < 100000; ++k)
+        xs.push_back(s.chance(0.5) ? s.magnitude(-320, 308) : s.any_finite());
+    for (const double x : xs) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(detail::widen_up(x)),
+                  std::bit_cast<std::uint64_t>(steps_up(x)))
+            << x;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(detail::widen_down(x)),
+                  std::bit_cast<std::uint64_t>(steps_down(x)))
+            << x;
+    }
+    EXPECT_TRUE(std::isnan(detail::widen_up(detail::kNaN)));
+    EXPECT_GT(xs.size(), 100000u);
+}
+
 // A divisor containing 0 gives the entire line by contract (MPFI: NaN for
 // [0, 0] / [0, 0], a half-line for [1, 2] / [0, 1]).
 TEST(IntervalArithmetic, Div) {

@@ -118,13 +118,22 @@ constexpr double next_down(double x) {
     return -next_up(-x);
 }
 
-constexpr double widen_down(double x) {
-    for (int i = 0; i < kLibmSteps; ++i) x = next_down(x);
-    return x;
-}
+// kLibmSteps next_up steps. Away from zero and infinity (the values libm
+// returns almost always) that is kLibmSteps added to the magnitude's bits of a
+// positive x or taken from a negative one's, as one integer operation; the
+// steps themselves are taken only near zero, at the largest doubles, and for
+// NaN and infinities. Each gives the loop's bits (tested on every boundary).
 constexpr double widen_up(double x) {
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    constexpr std::uint64_t k = kLibmSteps, lowest = 0x0010000000000000ull, // DBL_MIN
+        top = 0x7fefffffffffffffull - k;                                    // DBL_MAX - k ulp
+    const std::uint64_t mag = bits & 0x7fffffffffffffffull;
+    if (mag >= lowest && mag <= top) return std::bit_cast<double>(x > 0.0 ? bits + k : bits - k);
     for (int i = 0; i < kLibmSteps; ++i) x = next_up(x);
     return x;
+}
+constexpr double widen_down(double x) {
+    return -widen_up(-x);
 }
 
 constexpr double min2(double a, double b) {
