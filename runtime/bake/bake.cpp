@@ -66,38 +66,64 @@ using namespace detail;
 
 // ---------------------------------------------------------------- object
 
-struct Cell {
-    Interval u, v;
-    std::array<Interval, 3> p;
-};
-
-// Interval bounds of a patch on a grid of cells whose lines are jittered off
-// the symmetric values.
-std::vector<Cell> patch_cells(const Module& m, int patch, int n) {
-    RoundingGuard rounding;
-    const PatchDesc& d = m.patches[patch];
-    std::vector<double> us(n + 1), vs(n + 1);
-    for (int i = 0; i <= n; ++i) {
-        const double t = (i == 0 || i == n)
-                             ? double(i) / n
-                             : (i + 0.2 * jitter(Box{Interval(i), Interval(patch)}, 5)) / n;
-        us[i] = i == n ? d.hi[0] : d.lo[0] + (d.hi[0] - d.lo[0]) * t;
-        vs[i] = i == n ? d.hi[1] : d.lo[1] + (d.hi[1] - d.lo[1]) * t;
+// Interval bounds of patches on grids of n x n cells whose lines are jittered
+// off the symmetric values. Only the bounds are stored, in one array (its
+// first touch was most of stage 1's time with a vector of full cells per
+// patch); a cell's parameter intervals are read off its patch's grid lines.
+class Cells {
+  public:
+    static constexpr int n = 8;
+    using Bound = std::array<Interval, 3>;
+    explicit Cells(size_t patches) : slot_(patches, -1) {}
+    bool has(int patch) const { return slot_[patch] >= 0; }
+    void reserve(size_t patches) {
+        lines_.reserve(patches);
+        bounds_.reserve(patches * n * n);
     }
-    std::vector<Cell> cells;
-    cells.reserve(size_t(n) * size_t(n));
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-            Cell c;
-            c.u = Interval(us[i], us[i + 1]);
-            c.v = Interval(vs[j], vs[j + 1]);
-            Interval P[3];
-            m.kernels.patch_eval_iv(patch, c.u, c.v, P);
-            for (int k = 0; k < 3; ++k) c.p[k] = P[k];
-            cells.push_back(c);
+    // Bounds the patch's cells (once), row by row in u.
+    void add(const Module& m, int patch) {
+        if (has(patch)) return;
+        RoundingGuard rounding;
+        const int slot = int(lines_.size());
+        slot_[patch] = slot;
+        const PatchDesc& d = m.patches[patch];
+        Lines l;
+        for (int i = 0; i <= n; ++i) {
+            const double t = (i == 0 || i == n)
+                                 ? double(i) / n
+                                 : (i + 0.2 * jitter(Box{Interval(i), Interval(patch)}, 5)) / n;
+            l.u[i] = i == n ? d.hi[0] : d.lo[0] + (d.hi[0] - d.lo[0]) * t;
+            l.v[i] = i == n ? d.hi[1] : d.lo[1] + (d.hi[1] - d.lo[1]) * t;
         }
-    return cells;
-}
+        lines_.push_back(l);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                Interval P[3];
+                m.kernels.patch_eval_iv(patch, Interval(l.u[i], l.u[i + 1]),
+                                        Interval(l.v[j], l.v[j + 1]), P);
+                bounds_.push_back({P[0], P[1], P[2]});
+            }
+    }
+    // Cell c of a patch: 0 <= c < n * n.
+    const Bound& bound(int patch, int c) const { return bounds_[size_t(slot_[patch]) * n * n + c]; }
+    Interval u(int patch, int c) const {
+        const Lines& l = lines_[slot_[patch]];
+        return Interval(l.u[c / n], l.u[c / n + 1]);
+    }
+    Interval v(int patch, int c) const {
+        const Lines& l = lines_[slot_[patch]];
+        return Interval(l.v[c % n], l.v[c % n + 1]);
+    }
+    const std::vector<Bound>& all() const { return bounds_; }
+
+  private:
+    struct Lines {
+        std::array<double, n + 1> u, v;
+    };
+    std::vector<int> slot_; // by patch; -1: no cells
+    std::vector<Lines> lines_;
+    std::vector<Bound> bounds_;
+};
 
 bool overlap(const std::array<Interval, 3>& a, const std::array<Interval, 3>& b) {
     for (int i = 0; i < 3; ++i)
@@ -241,20 +267,23 @@ Result bake(const Module& module, const Options& options) {
         st.pairs = pairs.size();
         // Stage 1: cell bounds of every patch in a pair, the object's frame.
         const auto t0 = Clock::now();
-        constexpr int grid = 8;
-        // By patch index (empty: the patch is in none of the object's pairs).
-        std::vector<std::vector<Cell>> cells(module.patches.size());
-        for (int k : pairs)
-            for (int p : {module.pairs[k].a, module.pairs[k].b})
-                if (cells[p].empty()) cells[p] = patch_cells(module, p, grid);
+        Cells cells(module.patches.size());
+        {
+            std::vector<bool> in(module.patches.size());
+            for (int k : pairs) in[module.pairs[k].a] = in[module.pairs[k].b] = true;
+            cells.reserve(size_t(std::count(in.begin(), in.end(), true)));
+        }
+        for (int k : pairs) {
+            cells.add(module, module.pairs[k].a);
+            cells.add(module, module.pairs[k].b);
+        }
         std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-        for (const std::vector<Cell>& cs : cells)
-            for (const Cell& c : cs)
-                for (int i = 0; i < 3; ++i)
-                    if (finite(c.p[i])) {
-                        lo[i] = std::fmin(lo[i], c.p[i].lo);
-                        hi[i] = std::fmax(hi[i], c.p[i].hi);
-                    }
+        for (const Cells::Bound& c : cells.all())
+            for (int i = 0; i < 3; ++i)
+                if (finite(c[i])) {
+                    lo[i] = std::fmin(lo[i], c[i].lo);
+                    hi[i] = std::fmax(hi[i], c[i].hi);
+                }
         double size = 0;
         for (int i = 0; i < 3; ++i) size = std::fmax(size, hi[i] - lo[i]);
         if (!(size > 0) || !std::isfinite(size)) size = 1.0;
@@ -266,12 +295,12 @@ Result bake(const Module& module, const Options& options) {
         // only if each cell overlaps the other patch's hull, so the hulls go
         // first: most pairs end there, and the rest pair only the cells that
         // pass (the same seeds, in the same order, as all cell pairs give).
-        std::vector<std::array<Interval, 3>> hulls(module.patches.size());
-        for (size_t p = 0; p < cells.size(); ++p) {
-            if (cells[p].empty()) continue;
-            std::array<Interval, 3> h = cells[p][0].p;
-            for (const Cell& c : cells[p])
-                for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c.p[i]);
+        std::vector<Cells::Bound> hulls(module.patches.size());
+        for (size_t p = 0; p < module.patches.size(); ++p) {
+            if (!cells.has(int(p))) continue;
+            Cells::Bound h = cells.bound(int(p), 0);
+            for (int c = 0; c < Cells::n * Cells::n; ++c)
+                for (int i = 0; i < 3; ++i) h[i] = hull(h[i], cells.bound(int(p), c)[i]);
             hulls[p] = h;
         }
         // The seeds of pair k, appended to `seeds` when it is given; returns
@@ -279,40 +308,44 @@ Result bake(const Module& module, const Options& options) {
         // every pair: the seeds themselves are needed only by a second
         // attempt, and kept for every pair they were most of stage 1's time
         // (allocation and first touch of up to 64 x 64 boxes per pair).
-        std::vector<const Cell*> ca, cb;
+        std::vector<int> ca, cb; // cells of the pair's patches a and b
         auto seeds_of = [&](int k, Box& seed_hull, std::vector<Box>* seeds) {
-            const auto& ha = hulls[module.pairs[k].a];
-            const auto& hb = hulls[module.pairs[k].b];
+            const int pa = module.pairs[k].a, pb = module.pairs[k].b;
+            const auto& ha = hulls[pa];
+            const auto& hb = hulls[pb];
+            auto A = [&](int c) -> const Cells::Bound& { return cells.bound(pa, c); };
+            auto B = [&](int c) -> const Cells::Bound& { return cells.bound(pb, c); };
             ca.clear();
             cb.clear();
             if (overlap(ha, hb)) {
-                for (const Cell& x : cells[module.pairs[k].a])
-                    if (overlap(x.p, hb)) ca.push_back(&x);
-                for (const Cell& y : cells[module.pairs[k].b])
-                    if (overlap(ha, y.p)) cb.push_back(&y);
+                for (int c = 0; c < Cells::n * Cells::n; ++c)
+                    if (overlap(A(c), hb)) ca.push_back(c);
+                for (int c = 0; c < Cells::n * Cells::n; ++c)
+                    if (overlap(ha, B(c))) cb.push_back(c);
                 // A cell that misses the hull of the other side's remaining
                 // cells overlaps none of them: dropping it changes no seed,
                 // and the scans below are quadratic in what remains.
-                auto hull_cells = [](const std::vector<const Cell*>& cs) {
-                    std::array<Interval, 3> h = cs[0]->p;
-                    for (const Cell* c : cs)
-                        for (int i = 0; i < 3; ++i) h[i] = hull(h[i], c->p[i]);
+                auto hull_cells = [](const std::vector<int>& cs, auto&& bound) {
+                    Cells::Bound h = bound(cs[0]);
+                    for (const int c : cs)
+                        for (int i = 0; i < 3; ++i) h[i] = hull(h[i], bound(c)[i]);
                     return h;
                 };
                 for (int round = 0; round < 2 && !ca.empty() && !cb.empty(); ++round) {
-                    const std::array<Interval, 3> hcb = hull_cells(cb);
-                    std::erase_if(ca, [&](const Cell* x) { return !overlap(x->p, hcb); });
+                    const Cells::Bound hcb = hull_cells(cb, B);
+                    std::erase_if(ca, [&](int x) { return !overlap(A(x), hcb); });
                     if (ca.empty()) break;
-                    const std::array<Interval, 3> hca = hull_cells(ca);
-                    std::erase_if(cb, [&](const Cell* y) { return !overlap(hca, y->p); });
+                    const Cells::Bound hca = hull_cells(ca, A);
+                    std::erase_if(cb, [&](int y) { return !overlap(hca, B(y)); });
                 }
             }
             bool any = false;
             if (seeds) {
-                for (const Cell* x : ca)
-                    for (const Cell* y : cb)
-                        if (overlap(x->p, y->p)) {
-                            const Box b{x->u, x->v, y->u, y->v};
+                for (const int x : ca)
+                    for (const int y : cb)
+                        if (overlap(A(x), B(y))) {
+                            const Box b{cells.u(pa, x), cells.v(pa, x), cells.u(pb, y),
+                                        cells.v(pb, y)};
                             seeds->push_back(b);
                             if (!any) seed_hull = b;
                             for (int i = 0; i < 4; ++i) seed_hull[i] = hull(seed_hull[i], b[i]);
@@ -323,21 +356,21 @@ Result bake(const Module& module, const Options& options) {
             // The hull only: that of the seeds (x, y) is the hull of the
             // cells x that overlap some y times that of the cells y that
             // overlap some x, so each cell's scan stops at its first partner.
-            auto hull_of = [](const std::vector<const Cell*>& cs,
-                              const std::vector<const Cell*>& others, Interval& u, Interval& v) {
+            auto hull_of = [&](const std::vector<int>& cs, int pc, const std::vector<int>& others,
+                               int po, Interval& u, Interval& v) {
                 bool found = false;
-                for (const Cell* c : cs)
-                    for (const Cell* o : others)
-                        if (overlap(c->p, o->p)) {
-                            u = found ? hull(u, c->u) : c->u;
-                            v = found ? hull(v, c->v) : c->v;
+                for (const int c : cs)
+                    for (const int o : others)
+                        if (overlap(cells.bound(pc, c), cells.bound(po, o))) {
+                            u = found ? hull(u, cells.u(pc, c)) : cells.u(pc, c);
+                            v = found ? hull(v, cells.v(pc, c)) : cells.v(pc, c);
                             found = true;
                             break;
                         }
                 return found;
             };
-            return hull_of(ca, cb, seed_hull[0], seed_hull[1]) &&
-                   hull_of(cb, ca, seed_hull[2], seed_hull[3]);
+            return hull_of(ca, pa, cb, pb, seed_hull[0], seed_hull[1]) &&
+                   hull_of(cb, pb, ca, pa, seed_hull[2], seed_hull[3]);
         };
         std::vector<std::pair<int, Box>> seeded;
         for (int k : pairs) {
