@@ -80,12 +80,11 @@ class Cells {
         lines_.reserve(patches);
         bounds_.reserve(patches * n * n);
     }
-    // Bounds the patch's cells (once), row by row in u.
-    void add(const Module& m, int patch) {
-        if (has(patch)) return;
-        RoundingGuard rounding;
-        const int slot = int(lines_.size());
-        slot_[patch] = slot;
+    // The patch's grid lines.
+    struct Lines {
+        std::array<double, n + 1> u, v;
+    };
+    static Lines lines(const Module& m, int patch) {
         const PatchDesc& d = m.patches[patch];
         Lines l;
         for (int i = 0; i <= n; ++i) {
@@ -95,6 +94,27 @@ class Cells {
             l.u[i] = i == n ? d.hi[0] : d.lo[0] + (d.hi[0] - d.lo[0]) * t;
             l.v[i] = i == n ? d.hi[1] : d.lo[1] + (d.hi[1] - d.lo[1]) * t;
         }
+        return l;
+    }
+    // The hull of the bounds of the patch on a coarser grid, c x c cells of
+    // every other line.
+    static constexpr int c = n / 2;
+    static Bound coarse(const Module& m, int patch, const Lines& l) {
+        Bound h{};
+        for (int i = 0; i < c; ++i)
+            for (int j = 0; j < c; ++j) {
+                Interval P[3];
+                m.kernels.patch_eval_iv(patch, Interval(l.u[i * n / c], l.u[(i + 1) * n / c]),
+                                        Interval(l.v[j * n / c], l.v[(j + 1) * n / c]), P);
+                for (int k = 0; k < 3; ++k) h[k] = i + j == 0 ? P[k] : hull(h[k], P[k]);
+            }
+        return h;
+    }
+    // Bounds the patch's cells (once), row by row in u.
+    void add(const Module& m, int patch, const Lines& l) {
+        if (has(patch)) return;
+        RoundingGuard rounding;
+        slot_[patch] = int(lines_.size());
         lines_.push_back(l);
         for (int i = 0; i < n; ++i)
             for (int j = 0; j < n; ++j) {
@@ -117,9 +137,6 @@ class Cells {
     const std::vector<Bound>& all() const { return bounds_; }
 
   private:
-    struct Lines {
-        std::array<double, n + 1> u, v;
-    };
     std::vector<int> slot_; // by patch; -1: no cells
     std::vector<Lines> lines_;
     std::vector<Bound> bounds_;
@@ -267,23 +284,38 @@ Result bake(const Module& module, const Options& options) {
         st.pairs = pairs.size();
         // Stage 1: cell bounds of every patch in a pair, the object's frame.
         const auto t0 = Clock::now();
-        Cells cells(module.patches.size());
-        {
-            std::vector<bool> in(module.patches.size());
-            for (int k : pairs) in[module.pairs[k].a] = in[module.pairs[k].b] = true;
-            cells.reserve(size_t(std::count(in.begin(), in.end(), true)));
-        }
-        for (int k : pairs) {
-            cells.add(module, module.pairs[k].a);
-            cells.add(module, module.pairs[k].b);
-        }
+        // Stage 1 goes coarse to fine: the bounds of each patch's quarters
+        // first, then the cells only of patches whose quarters' hull meets
+        // that of a patch they are paired with (a pair whose coarse hulls
+        // miss has no curve; on wheel2 a third of the patches have cells).
+        // The object's frame is the hull of all the coarse bounds: it only
+        // normalises scale, and every surface lies in it.
+        RoundingGuard rounding;
+        std::vector<Cells::Bound> coarse(module.patches.size());
+        std::vector<Cells::Lines> lines(module.patches.size());
+        std::vector<char> in(module.patches.size());
         std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-        for (const Cells::Bound& c : cells.all())
-            for (int i = 0; i < 3; ++i)
-                if (finite(c[i])) {
-                    lo[i] = std::fmin(lo[i], c[i].lo);
-                    hi[i] = std::fmax(hi[i], c[i].hi);
-                }
+        for (int k : pairs)
+            for (const int p : {module.pairs[k].a, module.pairs[k].b}) {
+                if (in[p]) continue;
+                in[p] = 1;
+                lines[p] = Cells::lines(module, p);
+                coarse[p] = Cells::coarse(module, p, lines[p]);
+                for (int i = 0; i < 3; ++i)
+                    if (finite(coarse[p][i])) {
+                        lo[i] = std::fmin(lo[i], coarse[p][i].lo);
+                        hi[i] = std::fmax(hi[i], coarse[p][i].hi);
+                    }
+            }
+        std::vector<char> fine(module.patches.size());
+        for (int k : pairs)
+            if (overlap(coarse[module.pairs[k].a], coarse[module.pairs[k].b]))
+                fine[module.pairs[k].a] = fine[module.pairs[k].b] = 1;
+        Cells cells(module.patches.size());
+        cells.reserve(size_t(std::count(fine.begin(), fine.end(), 1)));
+        for (int k : pairs)
+            for (const int p : {module.pairs[k].a, module.pairs[k].b})
+                if (fine[p]) cells.add(module, p, lines[p]);
         double size = 0;
         for (int i = 0; i < 3; ++i) size = std::fmax(size, hi[i] - lo[i]);
         if (!(size > 0) || !std::isfinite(size)) size = 1.0;
@@ -311,6 +343,7 @@ Result bake(const Module& module, const Options& options) {
         std::vector<int> ca, cb; // cells of the pair's patches a and b
         auto seeds_of = [&](int k, Box& seed_hull, std::vector<Box>* seeds) {
             const int pa = module.pairs[k].a, pb = module.pairs[k].b;
+            if (!cells.has(pa) || !cells.has(pb)) return false;
             const auto& ha = hulls[pa];
             const auto& hb = hulls[pb];
             auto A = [&](int c) -> const Cells::Bound& { return cells.bound(pa, c); };
