@@ -639,42 +639,25 @@ bool PairBaker::face_search(const Box& b, const Box& region, int j, int side,
         const bool ok = krawczyk_face(x, j, K, inside, empty, Jx);
         if (ok && empty) continue;
         if (ok && inside) {
-            // Unique root in x, and it lies in K. Refine with epsilon
-            // inflation: Y inflated, K(Y) strictly inside Y proves the root
-            // (the same one: Y is inside x) lies in K(Y).
+            // Unique root in x, and it lies in K. The crossing's box is a
+            // tight one about the root polished by point Newton, proven by
+            // Krawczyk: K(t) inside x puts t's unique root in x, where the
+            // root is unique too, so it is the same root (t need not lie in
+            // x). Polished from K's midpoint first: that mostly proves at
+            // once. Where it does not, K is refined first by epsilon
+            // inflation (Y inflated, K(Y) strictly inside Y proves the root,
+            // the same one, lies in K(Y)), and the root polished from the
+            // refined box; where the tight box still fails, the crossing
+            // keeps the refined box. (The refinement alone was a third of
+            // the face searches' Krawczyk steps, 5352 of 17 472 on wheel2.)
             Box y = x;
             for (int i = 0; i < 3; ++i) y[free[i]] = K[i];
-            for (int it = 0; it < 40; ++it) {
-                double w = 0;
-                for (int i = 0; i < 3; ++i)
-                    w = std::fmax(w, width(y[free[i]]) / std::fmax(1.0, width(domain_[free[i]])));
-                if (w <= 1e-13) break;
-                Box yi = y;
-                for (int i = 0; i < 3; ++i) {
-                    Interval& v = yi[free[i]];
-                    const double e = 0.1 * width(v) + 4 * std::fabs(mid(v)) * 0x1p-52 + 1e-300;
-                    v = intersect(Interval(-(e - v.lo), v.hi + e), x[free[i]]);
-                }
-                Vec3 K2;
-                bool in2 = false, em2 = false;
-                if (!krawczyk_face(yi, j, K2, in2, em2) || !in2) break;
-                double before = 0, after = 0;
-                for (int i = 0; i < 3; ++i) {
-                    before = std::fmax(before, width(y[free[i]]));
-                    after = std::fmax(after, width(K2[i]));
-                }
-                for (int i = 0; i < 3; ++i) y[free[i]] = K2[i];
-                if (!(after < 0.7 * before)) break;
-            }
             Crossing cr;
             cr.var = j;
             cr.value = c;
-            cr.box = y;
-            cr.point = polish(y, j);
-            // A tight box about the polished root, proven by Krawczyk (it is
-            // inside x, so it holds the same unique root).
-            {
-                Box t = y;
+            auto tight = [&](const Box& from) {
+                cr.point = polish(from, j);
+                Box t = from;
                 for (int i = 0; i < 3; ++i) {
                     const double v = cr.point[free[i]];
                     const double e = 1e-13 * std::fmax(1.0, width(domain_[free[i]])) +
@@ -686,21 +669,48 @@ bool PairBaker::face_search(const Box& b, const Box& region, int j, int side,
                 bool valid = true;
                 for (int i = 0; i < 3; ++i) valid &= !is_nan(t[free[i]]);
                 bool kok = valid && krawczyk_face(t, j, Kt, in_t, em_t);
-                // t need not lie in x; K(t) inside x puts t's unique root in
-                // x, where the root is unique too: the same root.
                 for (int i = 0; kok && i < 3; ++i)
                     kok = Kt[i].lo >= x[free[i]].lo && Kt[i].hi <= x[free[i]].hi;
-                if (kok && in_t) {
-                    for (int i = 0; i < 3; ++i) cr.box[free[i]] = Kt[i];
-                    y = cr.box;
-                } else if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '3') {
-                    std::fprintf(stderr, "bake: tight box failed valid %d kok %d empty %d\n",
-                                 int(valid), int(kok), int(em_t));
-                    if (kok)
-                        for (int i = 0; i < 3; ++i)
-                            std::fprintf(stderr, "   free %d t [%.17g, %.17g] K [%.17g, %.17g]\n",
-                                         free[i], t[free[i]].lo, t[free[i]].hi, Kt[i].lo, Kt[i].hi);
+                if (!(kok && in_t)) {
+                    if (debugging() && std::getenv("SHAPES_BAKE_DEBUG")[0] == '3')
+                        std::fprintf(stderr, "bake: tight box failed valid %d kok %d empty %d\n",
+                                     int(valid), int(kok), int(em_t));
+                    return false;
                 }
+                cr.box = t;
+                for (int i = 0; i < 3; ++i) cr.box[free[i]] = Kt[i];
+                return true;
+            };
+            if (tight(y)) {
+                y = cr.box;
+            } else {
+                for (int it = 0; it < 40; ++it) {
+                    double w = 0;
+                    for (int i = 0; i < 3; ++i)
+                        w = std::fmax(w,
+                                      width(y[free[i]]) / std::fmax(1.0, width(domain_[free[i]])));
+                    if (w <= 1e-13) break;
+                    Box yi = y;
+                    for (int i = 0; i < 3; ++i) {
+                        Interval& v = yi[free[i]];
+                        const double e = 0.1 * width(v) + 4 * std::fabs(mid(v)) * 0x1p-52 + 1e-300;
+                        v = intersect(Interval(-(e - v.lo), v.hi + e), x[free[i]]);
+                    }
+                    Vec3 K2;
+                    bool in2 = false, em2 = false;
+                    if (!krawczyk_face(yi, j, K2, in2, em2) || !in2) break;
+                    double before = 0, after = 0;
+                    for (int i = 0; i < 3; ++i) {
+                        before = std::fmax(before, width(y[free[i]]));
+                        after = std::fmax(after, width(K2[i]));
+                    }
+                    for (int i = 0; i < 3; ++i) y[free[i]] = K2[i];
+                    if (!(after < 0.7 * before)) break;
+                }
+                if (tight(y))
+                    y = cr.box;
+                else
+                    cr.box = y;
             }
             cr.faces = uint8_t(1u << (2 * j + side));
             if (debugging()) {
