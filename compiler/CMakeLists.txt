@@ -39,7 +39,7 @@ endif()
 file(GLOB SHAPES_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/driver/*.cpp)
 list(FILTER SHAPES_DRIVER_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(shapes_driver STATIC ${SHAPES_DRIVER_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/ir/graph.hpp)
-target_link_libraries(shapes_driver PUBLIC shapes_front shapes_back shapes_spirv)
+target_link_libraries(shapes_driver PUBLIC shapes_front shapes_back shapes_spirv shapes_player)
 target_compile_definitions(shapes_driver PUBLIC SHAPES_VERSION="${PROJECT_VERSION}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/driver/main.cpp)

@@ -4,4 +4,6 @@ target_include_directories(shapes_runtime INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/
 add_subdirectory(object)
 if(NOT SHAPES_FRONT_ONLY)
   add_subdirectory(bake)
+  add_subdirectory(tess)
+  add_subdirectory(player)
 endif()

@@ -2,9 +2,13 @@
 # The main job: install what is needed, build, compile the default sample
 # (samples/wheel0.shape) to every target, printing what was produced, and
 # bake its intersection curves into out/<sample>.shobj with a JSON report
-# (lang-spec/bake.md), printing the bake's summary. A model without CSG has
-# nothing to bake. The script's exit status is the bake's: 3 when some parts
-# of the curves could not be certified (they are listed), 1 on an error.
+# (lang-spec/bake.md), printing the bake's summary; then render a model
+# headless into out/<model>.png (lang-spec/render.md). A CSG model is drawn
+# once the player trims patches by its curves (issue 4); until then the
+# sample without CSG, samples/sphere.shape, is rendered. A model without CSG
+# has nothing to bake. The script's exit status is the bake's: 3 when some
+# parts of the curves could not be certified (they are listed), 1 on an
+# error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -14,8 +18,14 @@ sample="${1:-samples/wheel0.shape}"
 stem="$(basename "$sample" .shape)"
 summary="$(./build/compiler/shapesc build "$sample" -o out)"
 echo "$summary"
+render() {
+  echo
+  echo "rendering $1 headless (OSMesa) into out/$(basename "$1" .shape).png:"
+  ./build/compiler/shapesc render "$1" -o "out/$(basename "$1" .shape).png"
+}
 if head -n 1 <<< "$summary" | grep -q ' 0 CSG pair(s)'; then
   echo "$sample has no CSG operation: nothing to bake"
+  render "$sample"
   exit 0
 fi
 echo
@@ -26,4 +36,5 @@ if [ "$status" -eq 3 ]; then
   echo "demo: the bake left parts of the curves unresolved (listed above);" \
        "out/$stem.shobj holds the certified curves only"
 fi
+render samples/sphere.shape
 exit "$status"

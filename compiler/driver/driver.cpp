@@ -82,6 +82,21 @@ std::string target_extension(Target t, back::Stage stage) {
     return "";
 }
 
+bool load_scene(const Request& rq, ir::Scene& scene, std::string& diagnostics) {
+    std::string source;
+    if (!read_file(rq.input, source)) {
+        diagnostics = rq.input + ": error[E0310]: cannot read '" + rq.input +
+                      "': " + std::strerror(errno) + "\n";
+        return false;
+    }
+    front::Diagnostics diags;
+    if (!front::compile_source(rq.input, source, rq.front, scene, diags)) {
+        diagnostics = diags.render();
+        return false;
+    }
+    return true;
+}
+
 Result compile(const Request& rq) {
     Result res;
     std::string source;

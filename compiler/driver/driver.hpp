@@ -56,6 +56,10 @@ std::string target_extension(Target t, back::Stage stage);
 
 Result compile(const Request& request);
 
+// The lowered scene alone (passes 1-3), for commands that need the patches
+// themselves (`shapesc render`): false with the rendered errors.
+bool load_scene(const Request& request, ir::Scene& scene, std::string& diagnostics);
+
 // For an already compiled scene: every dump pass name the driver knows.
 const std::vector<std::string>& dump_passes();
 

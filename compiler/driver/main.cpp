@@ -2,9 +2,11 @@
 // target of a model into a folder and prints what it produced (the README's
 // main job); `stats` prints the size figures the benchmark tabulates; `bake`
 // certifies the intersection curves into a .shobj and `info` describes one
-// (bake_command.hpp).
+// (bake_command.hpp); `render` draws a model headless into a PNG
+// (render_command.hpp).
 #include "bake_command.hpp"
 #include "driver.hpp"
+#include "render_command.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -143,6 +145,33 @@ int main(int argc, char** argv) {
                      "after the bake, check the certification on N sampled parameter values "
                      "(Newton as at run time, then a proven enclosure); a refutation is exit 1");
 
+    shapes::driver::RenderRequest render_rq;
+    CLI::App* render = app.add_subcommand(
+        "render", "draw a model headless (OSMesa) with the instancing player into a PNG");
+    add_common(render);
+    render->add_option("-o", render_rq.output, "the image to write, OUT.png")->required();
+    render->add_option("--width", render_rq.width, "image width in pixels (default 800)")
+        ->check(CLI::Range(1, 16384));
+    render->add_option("--height", render_rq.height, "image height in pixels (default 600)")
+        ->check(CLI::Range(1, 16384));
+    render->add_option("--view", render_rq.view,
+                       "AZIMUTH,ELEVATION[,DISTANCE]: the camera's direction from the scene's "
+                       "centre in degrees (Z up), and its distance (default 35,25 and framing "
+                       "the whole scene)");
+    render->add_option("--edge", render_rq.edge,
+                       "longest parametric edge of a sampling triangle (default 0.25)");
+    render->add_option("--n", render_rq.n,
+                       "segments per edge of the instance mesh: n^2 triangles per sampling "
+                       "triangle (default 4)");
+    render->add_flag("--wireframe", render_rq.wireframe, "draw the triangles' edges only");
+    render->add_option("--object", render_rq.object, "draw only this object (default: all)");
+    render->add_flag("--untrimmed", render_rq.untrimmed,
+                     "draw CSG objects' patches uncut (a debugging view: not the CSG result)");
+    render
+        ->add_option("--time", render_rq.timed_frames,
+                     "draw N more frames and report milliseconds per frame")
+        ->check(CLI::Range(0, 100000));
+
     std::string info_file;
     CLI::App* info =
         app.add_subcommand("info", "describe a runtime object (.shobj): footprint and regions");
@@ -179,6 +208,10 @@ int main(int argc, char** argv) {
     if (*bake) {
         bake_rq.model = rq;
         return shapes::driver::bake(bake_rq);
+    }
+    if (*render) {
+        render_rq.model = rq;
+        return shapes::driver::render(render_rq);
     }
     if (*compile) {
         rq.target = *shapes::driver::parse_target(target);

@@ -1,0 +1,238 @@
+// `shapesc render`. See render_command.hpp.
+#include "render_command.hpp"
+
+#include "shapes/player.hpp"
+#include "shapes/tess.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace shapes::driver {
+
+namespace {
+
+// The position of one patch at (u, v), from the nodes it depends on only
+// (the scene's graph is shared by all patches).
+class PatchPoints {
+  public:
+    PatchPoints(const ir::Graph& g, const ir::Patch& p) : g_(g), p_(p) {
+        std::vector<char> seen(g.size(), 0);
+        std::vector<ir::NodeId> stack(p.position.begin(), p.position.end());
+        while (!stack.empty()) {
+            const ir::NodeId id = stack.back();
+            stack.pop_back();
+            if (id == ir::kNoNode || seen[size_t(id)]) continue;
+            seen[size_t(id)] = 1;
+            order_.push_back(id);
+            const ir::Node& n = g.node(id);
+            if (n.op == ir::Op::Const || n.op == ir::Op::Var) continue;
+            stack.push_back(n.a);
+            if (n.b != ir::kNoNode) stack.push_back(n.b);
+        }
+        std::sort(order_.begin(), order_.end()); // operands first
+        value_.assign(g.size(), 0.0);
+    }
+    std::array<double, 3> at(double u, double v) {
+        for (const ir::NodeId id : order_) {
+            const ir::Node& n = g_.node(id);
+            double& out = value_[size_t(id)];
+            if (n.op == ir::Op::Const)
+                out = n.value;
+            else if (n.op == ir::Op::Var)
+                out = n.k == 0 ? u : n.k == 1 ? v : 0.0;
+            else
+                out = ir::eval_op(n.op, value_[size_t(n.a)],
+                                  n.b == ir::kNoNode ? 0.0 : value_[size_t(n.b)], n.k);
+        }
+        return {value_[size_t(p_.position[0])], value_[size_t(p_.position[1])],
+                value_[size_t(p_.position[2])]};
+    }
+
+  private:
+    const ir::Graph& g_;
+    const ir::Patch& p_;
+    std::vector<ir::NodeId> order_;
+    std::vector<double> value_;
+};
+
+// The solids under a CSG node, and whether any operation is there.
+void collect(const ir::Scene& s, int node, std::vector<int>& solids, bool& csg) {
+    const ir::CsgNode& c = s.csg[size_t(node)];
+    if (c.op == ir::CsgOp::Leaf) {
+        solids.push_back(c.solid);
+        return;
+    }
+    csg = true;
+    collect(s, c.left, solids, csg);
+    collect(s, c.right, solids, csg);
+}
+
+std::string where(const ir::SourceLoc& l) {
+    return l.file + ":" + std::to_string(l.line) + ":" + std::to_string(l.col);
+}
+
+bool parse_view(const std::string& text, player::View& v, std::string& error) {
+    if (text.empty()) return true;
+    std::vector<double> parts;
+    std::stringstream ss(text);
+    for (std::string item; std::getline(ss, item, ',');) {
+        char* end = nullptr;
+        const double x = std::strtod(item.c_str(), &end);
+        if (item.empty() || *end != '\0' || !std::isfinite(x)) {
+            error = "--view expects AZIMUTH,ELEVATION[,DISTANCE] (degrees, degrees, model units), "
+                    "got '" +
+                    text + "'";
+            return false;
+        }
+        parts.push_back(x);
+    }
+    if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && !(parts[2] > 0))) {
+        error = "--view expects AZIMUTH,ELEVATION[,DISTANCE] with DISTANCE > 0, got '" + text + "'";
+        return false;
+    }
+    v.azimuth_deg = parts[0];
+    v.elevation_deg = std::clamp(parts[1], -89.9, 89.9);
+    if (parts.size() == 3) v.distance = parts[2];
+    return true;
+}
+
+} // namespace
+
+int render(const RenderRequest& rq) {
+    if (std::filesystem::path(rq.model.input).extension() == ".shobj") {
+        std::fprintf(stderr,
+                     "shapesc: render: '%s' is a runtime object, which holds no shader code; "
+                     "render its model, the .shape file, instead\n",
+                     rq.model.input.c_str());
+        return 2;
+    }
+    if (!(rq.edge > 0) || !std::isfinite(rq.edge)) {
+        std::fprintf(stderr, "shapesc: render: --edge must be a positive length\n");
+        return 2;
+    }
+    if (rq.n < 1 || rq.n > 64) {
+        std::fprintf(stderr, "shapesc: render: --n must be 1..64\n");
+        return 2;
+    }
+    player::Options po;
+    po.width = rq.width;
+    po.height = rq.height;
+    po.wireframe = rq.wireframe;
+    po.timed_frames = rq.timed_frames;
+    std::string error;
+    if (!parse_view(rq.view, po.view, error)) {
+        std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
+        return 2;
+    }
+    ir::Scene scene;
+    std::string diagnostics;
+    if (!load_scene(rq.model, scene, diagnostics)) {
+        std::fputs(diagnostics.c_str(), stderr);
+        return 1;
+    }
+    // The objects drawn and their patches.
+    std::vector<int> patches;
+    bool any = false;
+    for (const ir::Object& o : scene.objects) {
+        if (!rq.object.empty() && o.name != rq.object) continue;
+        any = true;
+        std::vector<int> solids;
+        bool csg = false;
+        collect(scene, o.root, solids, csg);
+        if (csg && !rq.untrimmed) {
+            std::fprintf(stderr,
+                         "%s: error: object '%s' is a CSG result: drawing it needs its patches "
+                         "trimmed by the baked intersection curves, which `shapesc render` does "
+                         "not do yet; --untrimmed draws its patches uncut (a debugging view, not "
+                         "the object's surface)\n",
+                         where(o.loc).c_str(), o.name.c_str());
+            return 1;
+        }
+        if (csg)
+            std::fprintf(stderr,
+                         "shapesc: render: warning: object '%s' drawn untrimmed: its patches "
+                         "uncut, not the CSG result\n",
+                         o.name.c_str());
+        for (int s : solids)
+            for (int p : scene.solids[size_t(s)].patches) patches.push_back(p);
+    }
+    if (!any) {
+        std::fprintf(stderr, "shapesc: render: %s\n",
+                     rq.object.empty() ? "the model has no object"
+                                       : ("no object named '" + rq.object + "'").c_str());
+        return 1;
+    }
+    std::sort(patches.begin(), patches.end());
+    patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
+
+    // Sampling triangles, and the bounding sphere from 9 x 9 points a patch.
+    player::DrawScene ds;
+    ds.n = rq.n;
+    std::vector<tess::StaticMesh> meshes;
+    std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (int p : patches) {
+        const ir::Patch& patch = scene.patches[size_t(p)];
+        tess::PatchDomain d;
+        d.lo[0] = patch.u.lo, d.hi[0] = patch.u.hi, d.lo[1] = patch.v.lo, d.hi[1] = patch.v.hi;
+        meshes.push_back(tess::untrimmed(p, d));
+        tess::subdivide(meshes.back(), tess::cut_count(meshes.back(), rq.edge), ds.instances);
+        PatchPoints points(scene.graph, patch);
+        for (int i = 0; i <= 8; ++i)
+            for (int j = 0; j <= 8; ++j) {
+                const auto P = points.at(d.lo[0] + (d.hi[0] - d.lo[0]) * i / 8.0,
+                                         d.lo[1] + (d.hi[1] - d.lo[1]) * j / 8.0);
+                for (int k = 0; k < 3; ++k)
+                    if (std::isfinite(P[k])) {
+                        lo[k] = std::min(lo[k], P[k]);
+                        hi[k] = std::max(hi[k], P[k]);
+                    }
+            }
+    }
+    double r2 = 0; // the bounding box's half diagonal, squared
+    for (int k = 0; k < 3; ++k) {
+        ds.center[k] = std::isfinite(lo[k]) ? 0.5 * (lo[k] + hi[k]) : 0.0;
+        if (std::isfinite(lo[k])) r2 += 0.25 * (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    }
+    ds.radius = r2 > 0 ? std::sqrt(r2) : 1.0;
+
+    // The shaders.
+    for (const back::Stage stage : {back::Stage::Vertex, back::Stage::Fragment}) {
+        Request one = rq.model;
+        one.target = Target::Glsl;
+        one.stage = stage;
+        const Result res = compile(one);
+        if (!res.ok) {
+            std::fputs(res.diagnostics.c_str(), stderr);
+            return 1;
+        }
+        (stage == back::Stage::Vertex ? ds.vertex_glsl : ds.fragment_glsl) = res.text;
+    }
+    player::Frame frame;
+    player::Stats stats;
+    if (!player::render_offscreen(ds, po, frame, stats, error)) {
+        std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
+        return 1;
+    }
+    if (!player::write_png(rq.output, frame, error)) {
+        std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
+        return 1;
+    }
+    uint64_t statics = 0;
+    for (const auto& m : meshes) statics += m.triangles.size();
+    std::printf("%s: %zu patch(es), %llu static triangles, %llu sampling triangles (edge %g), "
+                "NNN mesh n=%d: %llu triangles; %s, %s\n",
+                rq.model.input.c_str(), patches.size(), (unsigned long long)statics,
+                (unsigned long long)stats.instances, rq.edge, rq.n,
+                (unsigned long long)stats.triangles, stats.renderer.c_str(), stats.version.c_str());
+    if (stats.frames_timed > 0)
+        std::printf("  %.2f ms per frame over %d frames (%.1f M triangles/s)\n", stats.ms_per_frame,
+                    stats.frames_timed,
+                    stats.ms_per_frame > 0 ? stats.triangles / (stats.ms_per_frame * 1e3) : 0.0);
+    std::printf("  wrote %s (%dx%d)\n", rq.output.c_str(), frame.width, frame.height);
+    return 0;
+}
+
+} // namespace shapes::driver

@@ -1,0 +1,36 @@
+// `shapesc render` (lang-spec/render.md): a model drawn headless by the
+// instancing player (runtime/player) into a PNG. The model is compiled to
+// its GLSL vertex and fragment shaders in-process; every patch of the
+// chosen objects becomes its static domain triangles (runtime/tess), cut
+// into sampling triangles no longer than --edge in parameter units, each
+// drawn as one instance of the NNN mesh with --n segments per edge.
+//
+// An object with CSG needs its patches trimmed by the baked intersection
+// curves, which the player cannot do yet: such an object is refused with a
+// message, unless --untrimmed asks for its patches uncut (a debugging view,
+// labelled as such: it is not the object's surface).
+#pragma once
+
+#include "driver.hpp"
+
+#include <string>
+
+namespace shapes::driver {
+
+struct RenderRequest {
+    Request model;      // input, -I, -D
+    std::string output; // -o OUT.png
+    int width = 800, height = 600;
+    std::string view;   // AZIMUTH,ELEVATION[,DISTANCE] in degrees (empty: the default)
+    double edge = 0.25; // parametric edge length of the sampling triangles
+    int n = 4;          // instance mesh segments per edge
+    bool wireframe = false;
+    std::string object; // --object NAME (empty: every object)
+    bool untrimmed = false;
+    int timed_frames = 0; // --time N: draw N more frames and report ms per frame
+};
+
+// Exit status: 0 written, 1 error (message on stderr), 2 bad options.
+int render(const RenderRequest& request);
+
+} // namespace shapes::driver

@@ -1,0 +1,67 @@
+// The OpenGL instancing player (paper section 5): every domain sampling
+// triangle is one instance of an instance mesh (shapes/tess.hpp), drawn in
+// one instanced draw per instance-mesh type per object; the vertex shader is
+// the compiler's GLSL (`shapesc compile --target glsl`), which evaluates the
+// surface at b0 p0 + b1 p1 + b2 p2. Core profile 3.3 or later (the
+// generated shaders ask for 4.50).
+//
+// render_offscreen draws into an OSMesa buffer (no display, no GPU: Mesa's
+// llvmpipe); the same Renderer draws into any current context whose entry
+// points a loader provides.
+#pragma once
+
+#include "shapes/tess.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shapes::player {
+
+struct View {
+    double azimuth_deg = 35, elevation_deg = 25; // camera direction from the target, Z up
+    double distance = 0;                         // from the target; 0: frame the whole scene
+};
+
+// What to draw: the shaders, the instances, and the scene's bounding sphere
+// (for framing and the depth range).
+struct DrawScene {
+    std::string vertex_glsl, fragment_glsl;
+    std::vector<tess::SamplingTriangle> instances;
+    int n = 4; // the NNN instance mesh's segments per edge
+    std::array<double, 3> center{0, 0, 0};
+    double radius = 1;
+    std::array<float, 4> color{0.75f, 0.72f, 0.66f, 1.0f};
+};
+
+struct Frame {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgba; // top row first
+};
+
+struct Stats {
+    uint64_t instances = 0, triangles = 0; // per frame
+    double ms_per_frame = 0;               // draw + finish, mean over the frames timed
+    int frames_timed = 0;
+    std::string renderer, version; // GL_RENDERER, GL_VERSION
+};
+
+struct Options {
+    int width = 800, height = 600;
+    View view;
+    bool wireframe = false;
+    int timed_frames = 0; // extra frames drawn only to time them
+};
+
+// Renders one frame headless through OSMesa. False with a message naming
+// the cause (no context, a shader that does not compile, with its log).
+bool render_offscreen(const DrawScene& scene, const Options& options, Frame& out, Stats& stats,
+                      std::string& error);
+
+// Writes an 8-bit RGBA PNG (libpng).
+bool write_png(const std::string& path, const Frame& frame, std::string& error);
+// Reads an 8-bit RGBA PNG, any PNG libpng reads converted to RGBA.
+bool read_png(const std::string& path, Frame& frame, std::string& error);
+
+} // namespace shapes::player

@@ -1,0 +1,104 @@
+// Headless rendering through OSMesa (Mesa's llvmpipe, a core 4.5 context
+// here). Only this file includes osmesa.h; the library links -lOSMesa and no
+// other GL library (see gl.hpp). OSMesa's buffer is bottom-up: rows are
+// flipped into the Frame.
+#include "renderer.hpp"
+
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+namespace shapes::player {
+
+namespace {
+
+void* osmesa_loader(const char* name) {
+    return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
+}
+
+struct Context {
+    OSMesaContext ctx = nullptr;
+    ~Context() {
+        if (ctx) OSMesaDestroyContext(ctx);
+    }
+};
+
+} // namespace
+
+bool render_offscreen(const DrawScene& scene, const Options& o, Frame& out, Stats& stats,
+                      std::string& error) {
+    if (o.width <= 0 || o.height <= 0 || o.width > 16384 || o.height > 16384) {
+        error = "the image size must be 1..16384 pixels on each side";
+        return false;
+    }
+    Context c;
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           4,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           5,
+                           0};
+    c.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+    if (!c.ctx) {
+        error = "OSMesa gave no OpenGL 4.5 core context (libosmesa6 with llvmpipe is needed)";
+        return false;
+    }
+    std::vector<uint8_t> buffer(size_t(o.width) * size_t(o.height) * 4);
+    if (!OSMesaMakeCurrent(c.ctx, buffer.data(), GL_UNSIGNED_BYTE, o.width, o.height)) {
+        error = "OSMesaMakeCurrent failed";
+        return false;
+    }
+    Gl gl;
+    std::string missing;
+    if (!gl.load(osmesa_loader, missing)) {
+        error = "the OSMesa context has no " + missing;
+        return false;
+    }
+    const char* renderer = reinterpret_cast<const char*>(gl.GetString(GL_RENDERER));
+    const char* version = reinterpret_cast<const char*>(gl.GetString(GL_VERSION));
+    stats.renderer = renderer ? renderer : "";
+    stats.version = version ? version : "";
+    {
+        Renderer r(gl);
+        if (!r.init(scene, error)) return false;
+        r.draw(o.view, o.width, o.height, o.wireframe);
+        gl.Finish();
+        stats.instances = r.instances();
+        stats.triangles = r.triangles();
+        if (o.timed_frames > 0) {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int f = 0; f < o.timed_frames; ++f) {
+                r.draw(o.view, o.width, o.height, o.wireframe);
+                gl.Finish();
+            }
+            stats.ms_per_frame =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count() /
+                o.timed_frames;
+            stats.frames_timed = o.timed_frames;
+            // The frame read back is the first one; the timed ones are the same.
+        }
+        const GLenum err = gl.GetError();
+        if (err != GL_NO_ERROR) {
+            error = "OpenGL error " + std::to_string(err) + " while drawing";
+            return false;
+        }
+    }
+    out.width = o.width;
+    out.height = o.height;
+    out.rgba.resize(buffer.size());
+    const size_t row = size_t(o.width) * 4;
+    for (int y = 0; y < o.height; ++y)
+        std::copy_n(buffer.data() + size_t(o.height - 1 - y) * row, row,
+                    out.rgba.data() + size_t(y) * row);
+    return true;
+}
+
+} // namespace shapes::player

@@ -1,0 +1,160 @@
+// The instanced draw. Attribute locations and uniform blocks are those of
+// the generated shaders (compiler/back/glsl.cpp): 0 bary (per vertex of the
+// instance mesh), 1-3 p0 p1 p2 and 4 patch_id (per instance); block
+// Transform at binding 0 (model, view_projection, normal_matrix), Lighting
+// at binding 1 (light_direction, eye_position, base_color), std140.
+#include "renderer.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cmath>
+#include <cstddef>
+
+namespace shapes::player {
+
+namespace {
+
+bool compile(const Gl& gl, GLenum stage, const std::string& text, GLuint& out, std::string& error) {
+    out = gl.CreateShader(stage);
+    const char* src = text.c_str();
+    gl.ShaderSource(out, 1, &src, nullptr);
+    gl.CompileShader(out);
+    GLint ok = 0;
+    gl.GetShaderiv(out, GL_COMPILE_STATUS, &ok);
+    if (ok) return true;
+    GLint n = 0;
+    gl.GetShaderiv(out, GL_INFO_LOG_LENGTH, &n);
+    std::string log(size_t(n > 0 ? n : 1), '\0');
+    gl.GetShaderInfoLog(out, GLsizei(log.size()), nullptr, log.data());
+    error = std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") +
+            " shader does not compile: " + log.c_str();
+    return false;
+}
+
+} // namespace
+
+Renderer::~Renderer() {
+    if (program_) gl_.DeleteProgram(program_);
+    GLuint buffers[4] = {mesh_vbo_, instance_vbo_, ubo_[0], ubo_[1]};
+    gl_.DeleteBuffers(4, buffers);
+    if (vao_) gl_.DeleteVertexArrays(1, &vao_);
+}
+
+bool Renderer::init(const DrawScene& scene, std::string& error) {
+    scene_ = scene;
+    GLuint vs = 0, fs = 0;
+    const bool ok = compile(gl_, GL_VERTEX_SHADER, scene.vertex_glsl, vs, error) &&
+                    compile(gl_, GL_FRAGMENT_SHADER, scene.fragment_glsl, fs, error);
+    if (!ok) {
+        if (vs) gl_.DeleteShader(vs);
+        if (fs) gl_.DeleteShader(fs);
+        return false;
+    }
+    program_ = gl_.CreateProgram();
+    gl_.AttachShader(program_, vs);
+    gl_.AttachShader(program_, fs);
+    gl_.LinkProgram(program_);
+    gl_.DeleteShader(vs);
+    gl_.DeleteShader(fs);
+    GLint linked = 0;
+    gl_.GetProgramiv(program_, GL_LINK_STATUS, &linked);
+    if (!linked) {
+        GLint n = 0;
+        gl_.GetProgramiv(program_, GL_INFO_LOG_LENGTH, &n);
+        std::string log(size_t(n > 0 ? n : 1), '\0');
+        gl_.GetProgramInfoLog(program_, GLsizei(log.size()), nullptr, log.data());
+        error = std::string("the shaders do not link: ") + log.c_str();
+        return false;
+    }
+    const std::vector<std::array<float, 3>> mesh = tess::instance_mesh_nnn(scene.n);
+    mesh_vertices_ = GLsizei(mesh.size());
+    instance_count_ = scene.instances.size();
+    triangles_ = instance_count_ * uint64_t(mesh.size() / 3);
+
+    gl_.GenVertexArrays(1, &vao_);
+    gl_.BindVertexArray(vao_);
+    gl_.GenBuffers(1, &mesh_vbo_);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, mesh_vbo_);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(mesh.size() * sizeof(mesh[0])), mesh.data(),
+                   GL_STATIC_DRAW);
+    gl_.EnableVertexAttribArray(0);
+    gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(mesh[0]), nullptr);
+
+    using T = tess::SamplingTriangle;
+    gl_.GenBuffers(1, &instance_vbo_);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, instance_vbo_);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(scene.instances.size() * sizeof(T)),
+                   scene.instances.data(), GL_STATIC_DRAW);
+    for (int c = 0; c < 3; ++c) {
+        gl_.EnableVertexAttribArray(GLuint(1 + c));
+        gl_.VertexAttribPointer(
+            GLuint(1 + c), 2, GL_FLOAT, GL_FALSE, sizeof(T),
+            reinterpret_cast<const void*>(offsetof(T, p) + c * 2 * sizeof(float)));
+        gl_.VertexAttribDivisor(GLuint(1 + c), 1);
+    }
+    gl_.EnableVertexAttribArray(4);
+    gl_.VertexAttribIPointer(4, 1, GL_INT, sizeof(T),
+                             reinterpret_cast<const void*>(offsetof(T, patch)));
+    gl_.VertexAttribDivisor(4, 1);
+
+    gl_.GenBuffers(2, ubo_);
+    for (int i = 0; i < 2; ++i) {
+        gl_.BindBuffer(GL_UNIFORM_BUFFER, ubo_[i]);
+        gl_.BufferData(GL_UNIFORM_BUFFER, i == 0 ? 3 * 64 : 3 * 16, nullptr, GL_DYNAMIC_DRAW);
+        gl_.BindBufferBase(GL_UNIFORM_BUFFER, GLuint(i), ubo_[i]);
+    }
+    gl_.BindVertexArray(0);
+    return true;
+}
+
+void Renderer::draw(const View& view, int width, int height, bool wireframe) {
+    const double pi = 3.14159265358979323846;
+    const double az = view.azimuth_deg * pi / 180, el = view.elevation_deg * pi / 180;
+    const double fov = 35.0 * pi / 180;
+    const double r = scene_.radius > 0 ? scene_.radius : 1.0;
+    const double dist = view.distance > 0 ? view.distance : 1.15 * r / std::sin(0.5 * fov);
+    const glm::dvec3 c(scene_.center[0], scene_.center[1], scene_.center[2]);
+    const glm::dvec3 dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    const glm::dvec3 eye = c + dist * dir;
+    const glm::dvec3 up = std::fabs(dir.z) > 0.999 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+    const double near_plane = std::max(1e-6 * r, dist - 1.5 * r);
+    const double far_plane = dist + 1.5 * r;
+    const glm::mat4 model(1.0f);
+    const glm::mat4 vp =
+        glm::mat4(glm::perspective(fov, double(width) / double(height), near_plane, far_plane) *
+                  glm::lookAt(eye, c, up));
+    const glm::mat4 normal_matrix(1.0f); // the inverse transpose of the identity model
+    float transform[48];
+    for (int i = 0; i < 16; ++i) {
+        transform[i] = glm::value_ptr(model)[i];
+        transform[16 + i] = glm::value_ptr(vp)[i];
+        transform[32 + i] = glm::value_ptr(normal_matrix)[i];
+    }
+    // The key light from above and behind the camera's left shoulder.
+    const glm::dvec3 light = glm::normalize(dir + glm::dvec3(-0.35 * dir.y, 0.35 * dir.x, 0.6));
+    const float lighting[12] = {float(light.x),  float(light.y),  float(light.z),  0.0f,
+                                float(eye.x),    float(eye.y),    float(eye.z),    1.0f,
+                                scene_.color[0], scene_.color[1], scene_.color[2], scene_.color[3]};
+    gl_.BindBuffer(GL_UNIFORM_BUFFER, ubo_[0]);
+    gl_.BufferData(GL_UNIFORM_BUFFER, sizeof transform, transform, GL_DYNAMIC_DRAW);
+    gl_.BindBuffer(GL_UNIFORM_BUFFER, ubo_[1]);
+    gl_.BufferData(GL_UNIFORM_BUFFER, sizeof lighting, lighting, GL_DYNAMIC_DRAW);
+    gl_.BindBufferBase(GL_UNIFORM_BUFFER, 0, ubo_[0]);
+    gl_.BindBufferBase(GL_UNIFORM_BUFFER, 1, ubo_[1]);
+
+    gl_.Viewport(0, 0, width, height);
+    gl_.ClearColor(0.93f, 0.93f, 0.95f, 1.0f);
+    gl_.Enable(GL_DEPTH_TEST);
+    gl_.DepthFunc(GL_LESS);
+    gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl_.PolygonMode(GL_FRONT_AND_BACK, wireframe ? GL_LINE : GL_FILL);
+    gl_.UseProgram(program_);
+    gl_.BindVertexArray(vao_);
+    if (instance_count_ > 0)
+        gl_.DrawArraysInstanced(GL_TRIANGLES, 0, mesh_vertices_, GLsizei(instance_count_));
+    gl_.BindVertexArray(0);
+    gl_.UseProgram(0);
+}
+
+} // namespace shapes::player

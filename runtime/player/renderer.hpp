@@ -1,0 +1,33 @@
+// Drawing into whatever context is current: the shaders compiled and linked,
+// the instance mesh and the instance stream uploaded, one instanced draw.
+// The context (OSMesa or a window) and its loader are the caller's.
+#pragma once
+
+#include "gl.hpp"
+#include "shapes/player.hpp"
+
+namespace shapes::player {
+
+class Renderer {
+  public:
+    explicit Renderer(const Gl& gl) : gl_(gl) {}
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Compiles the shaders and uploads the meshes; false with the info log.
+    bool init(const DrawScene& scene, std::string& error);
+    // Draws one frame into a width x height viewport.
+    void draw(const View& view, int width, int height, bool wireframe);
+    uint64_t triangles() const { return triangles_; }
+    uint64_t instances() const { return instance_count_; }
+
+  private:
+    const Gl& gl_;
+    DrawScene scene_;
+    GLuint program_ = 0, vao_ = 0, mesh_vbo_ = 0, instance_vbo_ = 0, ubo_[2] = {0, 0};
+    GLsizei mesh_vertices_ = 0;
+    uint64_t instance_count_ = 0, triangles_ = 0;
+};
+
+} // namespace shapes::player

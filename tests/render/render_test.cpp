@@ -1,0 +1,202 @@
+// `shapesc render`: images against reviewed goldens (tests/render/golden,
+// rewritten by `cmake --build build --target update-render-goldens`), the
+// triangle counts against shapes/tess.hpp's formula, and the refusals.
+//
+// Tolerance: llvmpipe renders the same bits run after run on one machine;
+// across Mesa versions and CPUs rasterisation and shading differ slightly.
+// A golden holds when at most 0.5% of the pixels differ by more than 24 in
+// any channel and the mean difference over all channels is at most 1.5.
+#include "shapes/player.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct Outcome {
+    int status = -1;
+    std::string out, err;
+};
+
+Outcome shapesc(const std::string& args, const std::string& tag) {
+    const std::string out = std::string(SHAPES_RENDER_OUT) + "/" + tag + ".stdout";
+    const std::string err = std::string(SHAPES_RENDER_OUT) + "/" + tag + ".stderr";
+    const std::string cmd = std::string(SHAPESC_PATH) + " " + args + " >" + out + " 2>" + err;
+    Outcome r;
+    const int s = std::system(cmd.c_str());
+    r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+    auto slurp = [](const std::string& p) {
+        std::ifstream in(p);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    };
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+std::string sample(const std::string& name) {
+    return std::string(SHAPES_SOURCE_DIR) + "/samples/" + name;
+}
+std::string out_path(const std::string& name) {
+    return std::string(SHAPES_RENDER_OUT) + "/" + name;
+}
+
+shapes::player::Frame load(const std::string& path) {
+    shapes::player::Frame f;
+    std::string error;
+    EXPECT_TRUE(shapes::player::read_png(path, f, error)) << error;
+    return f;
+}
+
+struct Difference {
+    double mean = 0; // over all channels
+    double over = 0; // share of pixels with a channel off by more than 24
+};
+Difference compare(const shapes::player::Frame& a, const shapes::player::Frame& b) {
+    Difference d;
+    if (a.width != b.width || a.height != b.height) return {255, 1};
+    const size_t n = size_t(a.width) * size_t(a.height);
+    size_t over = 0;
+    double sum = 0;
+    for (size_t p = 0; p < n; ++p) {
+        int worst = 0;
+        for (int c = 0; c < 4; ++c) {
+            const int x = std::abs(int(a.rgba[4 * p + c]) - int(b.rgba[4 * p + c]));
+            sum += x;
+            worst = std::max(worst, x);
+        }
+        over += worst > 24;
+    }
+    d.mean = sum / (4.0 * double(n));
+    d.over = double(over) / double(n);
+    return d;
+}
+
+// Pixels that are not the background (the clear colour 0.93, 0.93, 0.95).
+double covered(const shapes::player::Frame& f) {
+    size_t n = 0;
+    for (size_t p = 0; p < f.rgba.size() / 4; ++p) {
+        const int r = f.rgba[4 * p], g = f.rgba[4 * p + 1], b = f.rgba[4 * p + 2];
+        n += std::abs(r - 237) + std::abs(g - 237) + std::abs(b - 242) > 12;
+    }
+    return double(n) / double(f.rgba.size() / 4);
+}
+
+void golden(const std::string& name, const std::string& args) {
+    const std::string png = out_path(name + ".png");
+    const Outcome r = shapesc("render " + args + " -o " + png, name);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::string gold =
+        std::string(SHAPES_SOURCE_DIR) + "/tests/render/golden/" + name + ".png";
+    if (std::getenv("SHAPES_UPDATE_GOLDENS")) {
+        std::filesystem::create_directories(std::filesystem::path(gold).parent_path());
+        std::filesystem::copy_file(png, gold, std::filesystem::copy_options::overwrite_existing);
+        std::printf("rewrote %s\n", gold.c_str());
+        return;
+    }
+    ASSERT_TRUE(std::filesystem::exists(gold))
+        << gold << " is missing: cmake --build build --target update-render-goldens";
+    const Difference d = compare(load(png), load(gold));
+    EXPECT_LE(d.over, 0.005) << name << ": " << d.over * 100 << "% of the pixels off by > 24";
+    EXPECT_LE(d.mean, 1.5) << name << ": mean difference " << d.mean;
+}
+
+} // namespace
+
+TEST(RenderGolden, Sphere) {
+    golden("sphere", sample("sphere.shape") + " --width 320 --height 240");
+}
+
+TEST(RenderGolden, SphereWireframe) {
+    golden("sphere_wireframe",
+           sample("sphere.shape") + " --width 320 --height 240 --wireframe --edge 0.5 --n 2");
+}
+
+// The comparison itself: a different view of the sphere is not within the
+// tolerance of the golden (so a golden cannot pass whatever is drawn).
+TEST(Render, AnotherViewIsNotTheGolden) {
+    const std::string png = out_path("sphere_other.png");
+    const Outcome r = shapesc("render " + sample("sphere.shape") +
+                                  " --width 320 --height 240 --view 35,25,2.5 -o " + png,
+                              "sphere_other");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::string gold = std::string(SHAPES_SOURCE_DIR) + "/tests/render/golden/sphere.png";
+    ASSERT_TRUE(std::filesystem::exists(gold));
+    const Difference d = compare(load(png), load(gold));
+    EXPECT_TRUE(d.over > 0.005 || d.mean > 1.5) << d.over << " " << d.mean;
+}
+
+TEST(Render, DrawsTheSurfaceFilledAndAsWireframe) {
+    const Outcome a = shapesc("render " + sample("sphere.shape") + " --width 200 --height 200 -o " +
+                                  out_path("fill.png"),
+                              "fill");
+    const Outcome b = shapesc("render " + sample("sphere.shape") +
+                                  " --width 200 --height 200 --wireframe --edge 1 --n 1 -o " +
+                                  out_path("wire.png"),
+                              "wire");
+    ASSERT_EQ(a.status, 0) << a.err;
+    ASSERT_EQ(b.status, 0) << b.err;
+    const auto fa = load(out_path("fill.png")), fb = load(out_path("wire.png"));
+    // The sphere fills about pi r^2 of the frame; its wireframe, coarse, much less.
+    EXPECT_GT(covered(fa), 0.15);
+    EXPECT_GT(covered(fb), 0.02);
+    EXPECT_LT(covered(fb), 0.9 * covered(fa));
+}
+
+// sphere(1): theta in [0, pi], a in [0, 2 pi]; two static triangles cut k
+// times, k = ceil(diagonal / edge), and n^2 triangles per sampling triangle.
+TEST(Render, TriangleCountsFollowTheFormula) {
+    for (const auto& [edge, n] : {std::pair{0.5, 3}, std::pair{0.1, 1}, std::pair{2.0, 8}}) {
+        char args[128];
+        std::snprintf(args, sizeof args, " --width 64 --height 64 --edge %g --n %d -o ", edge, n);
+        const Outcome r =
+            shapesc("render " + sample("sphere.shape") + args + out_path("count.png"), "count");
+        ASSERT_EQ(r.status, 0) << r.err;
+        const double pi = 3.14159265358979323846;
+        const long k = long(std::ceil(std::hypot(pi, 2 * pi) / edge));
+        const long sampling = 2 * k * k, triangles = sampling * n * n;
+        EXPECT_NE(r.out.find(std::to_string(sampling) + " sampling triangles"), std::string::npos)
+            << r.out;
+        EXPECT_NE(r.out.find(": " + std::to_string(triangles) + " triangles"), std::string::npos)
+            << r.out;
+    }
+}
+
+TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {
+    const Outcome r =
+        shapesc("render " + sample("wheel0.shape") + " -o " + out_path("w0.png"), "w0");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("trimmed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("wheel0.shape:"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out_path("w0.png")));
+    const Outcome u = shapesc("render " + sample("wheel0.shape") +
+                                  " --untrimmed --width 160 --height 120 -o " + out_path("w0u.png"),
+                              "w0u");
+    EXPECT_EQ(u.status, 0) << u.err;
+    EXPECT_NE(u.err.find("untrimmed"), std::string::npos) << u.err;
+    EXPECT_GT(covered(load(out_path("w0u.png"))), 0.05);
+}
+
+TEST(Render, BadInputIsRefused) {
+    EXPECT_EQ(shapesc("render x.shobj -o " + out_path("x.png"), "shobj").status, 2);
+    EXPECT_EQ(
+        shapesc("render " + sample("sphere.shape") + " --edge 0 -o " + out_path("x.png"), "edge")
+            .status,
+        2);
+    EXPECT_EQ(
+        shapesc("render " + sample("sphere.shape") + " --view 10 -o " + out_path("x.png"), "view")
+            .status,
+        2);
+    const Outcome missing = shapesc("render nowhere.shape -o " + out_path("x.png"), "missing");
+    EXPECT_EQ(missing.status, 1);
+    EXPECT_NE(missing.err.find("nowhere.shape"), std::string::npos);
+}
