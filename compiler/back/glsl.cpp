@@ -59,6 +59,7 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     os << "invariant gl_Position;\n";
     ShaderSyntax syn{&glsl_dialect(), "vec2", "vec3", "out", "vec3(0.0)"};
     lines += emit_patch_functions(os, cx, syn, widths);
+    emit_seam_helper(os, cx);
     os << "\nvoid main() {\n"
           "    // precise: every triangle computes a shared edge's domain point with the\n"
           "    // same operations, so neighbours agree bit for bit.\n"
@@ -73,7 +74,7 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     if (cx.plan.patches.empty())
         os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "patch_id", args);
+        emit_patch_dispatch(os, cx, "patch_id", args, "vec2");
     os << "    vec4 world = model * vec4(P, 1.0);\n"
           "    gl_Position = view_projection * world;\n"
           "    world_position = world.xyz;\n"

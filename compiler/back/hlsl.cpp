@@ -60,6 +60,7 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     os << "};\n";
     ShaderSyntax syn{&hlsl_dialect(), "float2", "float3", "out", "float3(0.0, 0.0, 0.0)"};
     lines += emit_patch_functions(os, cx, syn, widths);
+    emit_seam_helper(os, cx);
     os << "\nVS_OUT main(VS_IN input) {\n"
           "    VS_OUT output;\n"
           "    precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z "
@@ -75,7 +76,7 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
     if (cx.plan.patches.empty())
         os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "input.patch_id", args);
+        emit_patch_dispatch(os, cx, "input.patch_id", args, "float2");
     os << "    float4 world = mul(model, float4(P, 1.0));\n"
           "    output.position = mul(view_projection, world);\n"
           "    output.world_position = world.xyz;\n"

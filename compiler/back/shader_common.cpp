@@ -1,6 +1,7 @@
 // Per-patch shader kernels shared by the GLSL and HLSL backends.
 #include "shader_common.hpp"
 
+#include <algorithm>
 #include <map>
 
 namespace shapes::back {
@@ -85,31 +86,68 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
     return lines;
 }
 
+// The seam helper, emitted once where a patch has a periodic parameter. Its
+// two ends are the same points, but a domain point computed on the hi side
+// is only about hi (b1 hi + b2 hi need not round to hi), and f(hi) is not
+// f(lo) in float: points within 4 ulps of either end become lo exactly, so
+// both sides of the seam evaluate the same bits (no crack). The next domain
+// points are a sampling triangle's edge away.
+void emit_seam_helper(std::ostringstream& os, const EmitContext& cx) {
+    bool any = false;
+    for (const ir::Patch& p : cx.scene.patches) any |= p.u.periodic || p.v.periodic;
+    if (!any) return;
+    os << "\n// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of\n"
+          "// either become lo, so both sides of the seam evaluate the same points.\n"
+          "float shapes_seam(float x, float lo, float hi) {\n"
+          "    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));\n"
+          "    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;\n"
+          "}\n";
+}
+
 void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
-                         const std::string& args) {
+                         const std::string& args, const std::string& vec2) {
     const auto& patches = cx.plan.patches;
-    std::vector<int> kernels;
-    for (const ir::PatchPlan& pp : patches)
-        if (pp.kernel == pp.patch) kernels.push_back(pp.patch);
-    auto call = [&](int kernel) {
-        const ir::PatchPlan& pp = patches[kernel];
+    // The domain point a patch is evaluated at: d, with its periodic
+    // parameters through the seam helper.
+    auto point = [&](int patch) {
+        const ir::Patch& p = cx.scene.patches[size_t(patch)];
+        if (!p.u.periodic && !p.v.periodic) return std::string("d");
+        auto seam = [](const char* c, const ir::ParamDomain& dom) {
+            return "shapes_seam(d." + std::string(c) + ", " + float_literal(dom.lo) + ", " +
+                   float_literal(dom.hi) + ")";
+        };
+        return vec2 + "(" + (p.u.periodic ? seam("x", p.u) : "d.x") + ", " +
+               (p.v.periodic ? seam("y", p.v) : "d.y") + ")";
+    };
+    // One call per kernel and seam: patches that share a kernel may have
+    // different domains.
+    std::vector<std::pair<int, std::string>> groups; // (kernel, point), in first-patch order
+    std::vector<int> group_of(patches.size());
+    for (size_t i = 0; i < patches.size(); ++i) {
+        const std::pair<int, std::string> g{patches[i].kernel, point(int(i))};
+        auto it = std::find(groups.begin(), groups.end(), g);
+        group_of[i] = int(it - groups.begin());
+        if (it == groups.end()) groups.push_back(g);
+    }
+    auto call = [&](const std::pair<int, std::string>& g) {
+        const ir::PatchPlan& pp = patches[size_t(g.first)];
         std::string values;
         if (pp.tmpl >= 0)
             for (double v : cx.plan.templates[pp.tmpl].values[pp.slot])
                 values += float_literal(v) + ", ";
-        return kernel_function(cx, pp) + "(d, " + values + "P, N" + args + ");";
+        return kernel_function(cx, pp) + "(" + g.second + ", " + values + "P, N" + args + ");";
     };
-    if (kernels.size() == 1) {
-        os << "    " << call(kernels[0]) << "\n";
+    if (groups.size() == 1) {
+        os << "    " << call(groups[0]) << "\n";
         return;
     }
     os << "    switch (" << index << ") {\n";
-    for (size_t g = 0; g < kernels.size(); ++g) {
+    for (size_t g = 0; g < groups.size(); ++g) {
         os << "   ";
         for (size_t i = 0; i < patches.size(); ++i)
-            if (patches[i].kernel == kernels[g]) os << " case " << i << ":";
-        if (g + 1 == kernels.size()) os << " default:";
-        os << "\n        " << call(kernels[g]) << "\n        break;\n";
+            if (group_of[i] == int(g)) os << " case " << i << ":";
+        if (g + 1 == groups.size()) os << " default:";
+        os << "\n        " << call(groups[g]) << "\n        break;\n";
     }
     os << "    }\n";
 }

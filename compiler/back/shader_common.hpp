@@ -28,10 +28,16 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
                          const std::vector<int>& widths);
 
 // The body of main's dispatch on the patch index: one call per distinct
-// kernel, under the case labels of every patch that uses it. `index` is the
-// expression holding the patch index; `args` the arguments after d, P, N.
+// kernel and seam (the periodic parameters' domains, which patches sharing a
+// kernel need not share), under the case labels of every patch that uses
+// it, with the periodic parameters of d through shapes_seam. `index` is the
+// expression holding the patch index; `args` the arguments after d, P, N;
+// `vec2` the language's two-vector type.
 void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
-                         const std::string& args);
+                         const std::string& args, const std::string& vec2);
+// shapes_seam(x, lo, hi), where a patch has a periodic parameter (the
+// dispatch calls it).
+void emit_seam_helper(std::ostringstream& os, const EmitContext& cx);
 
 // The GLSL type name for a width 1..3 ("float", "vec2", "vec3"), or HLSL's.
 std::string glsl_type(int width);

@@ -167,6 +167,9 @@ int main(int argc, char** argv) {
     render->add_option("--object", render_rq.object, "draw only this object (default: all)");
     render->add_flag("--untrimmed", render_rq.untrimmed,
                      "draw CSG objects' patches uncut (a debugging view: not the CSG result)");
+    render->add_flag("--check-edges", render_rq.check_edges,
+                     "report the drawn triangles' open edges (the crack checker, on the vertex "
+                     "shader's output through transform feedback)");
     render
         ->add_option("--time", render_rq.timed_frames,
                      "draw N more frames and report milliseconds per frame")

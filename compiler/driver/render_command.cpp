@@ -101,7 +101,7 @@ bool parse_view(const std::string& text, player::View& v, std::string& error) {
 
 } // namespace
 
-int render(const RenderRequest& rq) {
+int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& summary) {
     if (std::filesystem::path(rq.model.input).extension() == ".shobj") {
         std::fprintf(stderr,
                      "shapesc: render: '%s' is a runtime object, which holds no shader code; "
@@ -117,13 +117,8 @@ int render(const RenderRequest& rq) {
         std::fprintf(stderr, "shapesc: render: --n must be 1..64\n");
         return 2;
     }
-    player::Options po;
-    po.width = rq.width;
-    po.height = rq.height;
-    po.wireframe = rq.wireframe;
-    po.timed_frames = rq.timed_frames;
     std::string error;
-    if (!parse_view(rq.view, po.view, error)) {
+    if (!parse_view(rq.view, summary.view, error)) {
         std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
         return 2;
     }
@@ -169,7 +164,6 @@ int render(const RenderRequest& rq) {
     patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
 
     // Sampling triangles, and the bounding sphere from 9 x 9 points a patch.
-    player::DrawScene ds;
     ds.n = rq.n;
     std::vector<tess::StaticMesh> meshes;
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
@@ -210,6 +204,22 @@ int render(const RenderRequest& rq) {
         }
         (stage == back::Stage::Vertex ? ds.vertex_glsl : ds.fragment_glsl) = res.text;
     }
+    summary.patches = patches.size();
+    for (const auto& m : meshes) summary.static_triangles += m.triangles.size();
+    return 0;
+}
+
+int render(const RenderRequest& rq) {
+    player::DrawScene ds;
+    DrawSummary summary;
+    if (const int status = prepare_draw(rq, ds, summary)) return status;
+    player::Options po;
+    po.width = rq.width;
+    po.height = rq.height;
+    po.wireframe = rq.wireframe;
+    po.timed_frames = rq.timed_frames;
+    po.view = summary.view;
+    std::string error;
     player::Frame frame;
     player::Stats stats;
     if (!player::render_offscreen(ds, po, frame, stats, error)) {
@@ -220,17 +230,32 @@ int render(const RenderRequest& rq) {
         std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
         return 1;
     }
-    uint64_t statics = 0;
-    for (const auto& m : meshes) statics += m.triangles.size();
+    const uint64_t statics = summary.static_triangles;
     std::printf("%s: %zu patch(es), %llu static triangles, %llu sampling triangles (edge %g), "
                 "NNN mesh n=%d: %llu triangles; %s, %s\n",
-                rq.model.input.c_str(), patches.size(), (unsigned long long)statics,
+                rq.model.input.c_str(), summary.patches, (unsigned long long)statics,
                 (unsigned long long)stats.instances, rq.edge, rq.n,
                 (unsigned long long)stats.triangles, stats.renderer.c_str(), stats.version.c_str());
     if (stats.frames_timed > 0)
         std::printf("  %.2f ms per frame over %d frames (%.1f M triangles/s)\n", stats.ms_per_frame,
                     stats.frames_timed,
                     stats.ms_per_frame > 0 ? stats.triangles / (stats.ms_per_frame * 1e3) : 0.0);
+    if (rq.check_edges) {
+        // The vertex shader's own output, through transform feedback.
+        player::Measurement m;
+        player::Stats ms;
+        player::Options one = po;
+        one.width = one.height = 1;
+        if (!player::measure_offscreen(ds, one, 0, true, m, ms, error)) {
+            std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
+            return 1;
+        }
+        const tess::EdgeReport e = tess::check_edges(m.captured, 6);
+        std::printf("  edges: %llu, open %llu, on more than two triangles %llu, collapsed %llu "
+                    "(the vertex shader's positions, matched bit for bit)\n",
+                    (unsigned long long)e.edges, (unsigned long long)e.open,
+                    (unsigned long long)e.overshared, (unsigned long long)e.degenerate);
+    }
     std::printf("  wrote %s (%dx%d)\n", rq.output.c_str(), frame.width, frame.height);
     return 0;
 }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "driver.hpp"
+#include "shapes/player.hpp"
 
 #include <string>
 
@@ -28,9 +29,20 @@ struct RenderRequest {
     std::string object; // --object NAME (empty: every object)
     bool untrimmed = false;
     int timed_frames = 0; // --time N: draw N more frames and report ms per frame
+    bool check_edges = false; // --check-edges: the crack checker on the drawn triangles
 };
 
 // Exit status: 0 written, 1 error (message on stderr), 2 bad options.
 int render(const RenderRequest& request);
+
+// What render draws, without drawing it (the player bench uses it too): the
+// shaders, the sampling triangles, the bounds. The same exit statuses, 0
+// when `scene` is ready.
+struct DrawSummary {
+    size_t patches = 0;
+    uint64_t static_triangles = 0;
+    player::View view;
+};
+int prepare_draw(const RenderRequest& request, player::DrawScene& scene, DrawSummary& summary);
 
 } // namespace shapes::driver

@@ -58,7 +58,11 @@ namespace shapes::player {
     X(PFNGLDELETEQUERIESPROC, DeleteQueries)                                                       \
     X(PFNGLBEGINQUERYPROC, BeginQuery)                                                             \
     X(PFNGLENDQUERYPROC, EndQuery)                                                                 \
-    X(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)
+    X(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)                                           \
+    X(PFNGLTRANSFORMFEEDBACKVARYINGSPROC, TransformFeedbackVaryings)                               \
+    X(PFNGLBEGINTRANSFORMFEEDBACKPROC, BeginTransformFeedback)                                     \
+    X(PFNGLENDTRANSFORMFEEDBACKPROC, EndTransformFeedback)                                         \
+    X(PFNGLGETBUFFERSUBDATAPROC, GetBufferSubData)
 
 struct Gl {
 #define SHAPES_GL_MEMBER(type, name) type name = nullptr;

@@ -32,41 +32,74 @@ bool compile(const Gl& gl, GLenum stage, const std::string& text, GLuint& out, s
     return false;
 }
 
+// Links vs and fs into a program; with capture, the vertex outputs
+// world_position and world_normal are recorded by transform feedback.
+bool link(const Gl& gl, const std::string& vs_text, const std::string& fs_text, bool capture,
+          GLuint& program, std::string& error) {
+    GLuint vs = 0, fs = 0;
+    const bool ok = compile(gl, GL_VERTEX_SHADER, vs_text, vs, error) &&
+                    compile(gl, GL_FRAGMENT_SHADER, fs_text, fs, error);
+    if (!ok) {
+        if (vs) gl.DeleteShader(vs);
+        if (fs) gl.DeleteShader(fs);
+        return false;
+    }
+    program = gl.CreateProgram();
+    gl.AttachShader(program, vs);
+    gl.AttachShader(program, fs);
+    if (capture) {
+        const char* varyings[] = {"world_position", "world_normal"};
+        gl.TransformFeedbackVaryings(program, 2, varyings, GL_INTERLEAVED_ATTRIBS);
+    }
+    gl.LinkProgram(program);
+    gl.DeleteShader(vs);
+    gl.DeleteShader(fs);
+    GLint linked = 0;
+    gl.GetProgramiv(program, GL_LINK_STATUS, &linked);
+    if (linked) return true;
+    GLint n = 0;
+    gl.GetProgramiv(program, GL_INFO_LOG_LENGTH, &n);
+    std::string log(size_t(n > 0 ? n : 1), '\0');
+    gl.GetProgramInfoLog(program, GLsizei(log.size()), nullptr, log.data());
+    error = std::string("the shaders do not link: ") + log.c_str();
+    return false;
+}
+
+// The baseline's vertex shader: a captured vertex as it is, in the
+// generated shaders' interface (locations and the Transform block).
+const char* kStaticVertex = R"(#version 450 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(std140, binding = 0) uniform Transform {
+    mat4 model;
+    mat4 view_projection;
+    mat4 normal_matrix;
+};
+layout(location = 0) out vec3 world_position;
+layout(location = 1) out vec3 world_normal;
+layout(location = 2) out vec2 uv;
+void main() {
+    gl_Position = view_projection * vec4(position, 1.0);
+    world_position = position;
+    world_normal = normal;
+    uv = vec2(0.0);
+}
+)";
+
 } // namespace
 
 Renderer::~Renderer() {
     if (program_) gl_.DeleteProgram(program_);
-    GLuint buffers[4] = {mesh_vbo_, instance_vbo_, ubo_[0], ubo_[1]};
-    gl_.DeleteBuffers(4, buffers);
+    if (static_program_) gl_.DeleteProgram(static_program_);
+    GLuint buffers[5] = {mesh_vbo_, instance_vbo_, ubo_[0], ubo_[1], static_vbo_};
+    gl_.DeleteBuffers(5, buffers);
     if (vao_) gl_.DeleteVertexArrays(1, &vao_);
+    if (static_vao_) gl_.DeleteVertexArrays(1, &static_vao_);
 }
 
 bool Renderer::init(const DrawScene& scene, std::string& error) {
     scene_ = scene;
-    GLuint vs = 0, fs = 0;
-    const bool ok = compile(gl_, GL_VERTEX_SHADER, scene.vertex_glsl, vs, error) &&
-                    compile(gl_, GL_FRAGMENT_SHADER, scene.fragment_glsl, fs, error);
-    if (!ok) {
-        if (vs) gl_.DeleteShader(vs);
-        if (fs) gl_.DeleteShader(fs);
-        return false;
-    }
-    program_ = gl_.CreateProgram();
-    gl_.AttachShader(program_, vs);
-    gl_.AttachShader(program_, fs);
-    gl_.LinkProgram(program_);
-    gl_.DeleteShader(vs);
-    gl_.DeleteShader(fs);
-    GLint linked = 0;
-    gl_.GetProgramiv(program_, GL_LINK_STATUS, &linked);
-    if (!linked) {
-        GLint n = 0;
-        gl_.GetProgramiv(program_, GL_INFO_LOG_LENGTH, &n);
-        std::string log(size_t(n > 0 ? n : 1), '\0');
-        gl_.GetProgramInfoLog(program_, GLsizei(log.size()), nullptr, log.data());
-        error = std::string("the shaders do not link: ") + log.c_str();
-        return false;
-    }
+    if (!link(gl_, scene.vertex_glsl, scene.fragment_glsl, true, program_, error)) return false;
     const std::vector<std::array<float, 3>> mesh = tess::instance_mesh_nnn(scene.n);
     mesh_vertices_ = GLsizei(mesh.size());
     instance_count_ = scene.instances.size();
@@ -108,7 +141,8 @@ bool Renderer::init(const DrawScene& scene, std::string& error) {
     return true;
 }
 
-void Renderer::draw(const View& view, int width, int height, bool wireframe) {
+// The uniforms for the view, the viewport, the cleared target.
+void Renderer::frame(const View& view, int width, int height, bool wireframe) {
     const double pi = 3.14159265358979323846;
     const double az = view.azimuth_deg * pi / 180, el = view.elevation_deg * pi / 180;
     const double fov = 35.0 * pi / 180;
@@ -149,10 +183,79 @@ void Renderer::draw(const View& view, int width, int height, bool wireframe) {
     gl_.DepthFunc(GL_LESS);
     gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     gl_.PolygonMode(GL_FRONT_AND_BACK, wireframe ? GL_LINE : GL_FILL);
+}
+
+void Renderer::draw(const View& view, int width, int height, bool wireframe) {
+    frame(view, width, height, wireframe);
     gl_.UseProgram(program_);
     gl_.BindVertexArray(vao_);
     if (instance_count_ > 0)
         gl_.DrawArraysInstanced(GL_TRIANGLES, 0, mesh_vertices_, GLsizei(instance_count_));
+    gl_.BindVertexArray(0);
+    gl_.UseProgram(0);
+}
+
+bool Renderer::capture(std::vector<float>& out, std::string& error) {
+    const size_t floats = size_t(triangles_) * 3 * 6;
+    if (floats > (size_t(1) << 31) / sizeof(float)) {
+        error = "too many triangles to capture at once";
+        return false;
+    }
+    GLuint tf = 0;
+    gl_.GenBuffers(1, &tf);
+    gl_.BindBuffer(GL_TRANSFORM_FEEDBACK_BUFFER, tf);
+    gl_.BufferData(GL_TRANSFORM_FEEDBACK_BUFFER, GLsizeiptr(floats * sizeof(float)), nullptr,
+                   GL_STATIC_READ);
+    gl_.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tf);
+    // The uniforms (world coordinates depend on the model matrix only).
+    frame(View{}, 1, 1, false);
+    gl_.Enable(GL_RASTERIZER_DISCARD);
+    gl_.UseProgram(program_);
+    gl_.BindVertexArray(vao_);
+    gl_.BeginTransformFeedback(GL_TRIANGLES);
+    if (instance_count_ > 0)
+        gl_.DrawArraysInstanced(GL_TRIANGLES, 0, mesh_vertices_, GLsizei(instance_count_));
+    gl_.EndTransformFeedback();
+    gl_.BindVertexArray(0);
+    gl_.UseProgram(0);
+    gl_.Disable(GL_RASTERIZER_DISCARD);
+    out.assign(floats, 0.0f);
+    gl_.GetBufferSubData(GL_TRANSFORM_FEEDBACK_BUFFER, 0, GLsizeiptr(floats * sizeof(float)),
+                         out.data());
+    gl_.BindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
+    gl_.DeleteBuffers(1, &tf);
+    const GLenum err = gl_.GetError();
+    if (err != GL_NO_ERROR) {
+        error = "OpenGL error " + std::to_string(err) + " during transform feedback";
+        return false;
+    }
+    return true;
+}
+
+bool Renderer::init_static(const std::vector<float>& captured, std::string& error) {
+    if (!link(gl_, kStaticVertex, scene_.fragment_glsl, false, static_program_, error))
+        return false;
+    static_vertices_ = GLsizei(captured.size() / 6);
+    gl_.GenVertexArrays(1, &static_vao_);
+    gl_.BindVertexArray(static_vao_);
+    gl_.GenBuffers(1, &static_vbo_);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, static_vbo_);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(captured.size() * sizeof(float)), captured.data(),
+                   GL_STATIC_DRAW);
+    gl_.EnableVertexAttribArray(0);
+    gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    gl_.EnableVertexAttribArray(1);
+    gl_.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                            reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl_.BindVertexArray(0);
+    return true;
+}
+
+void Renderer::draw_static(const View& view, int width, int height, bool wireframe) {
+    frame(view, width, height, wireframe);
+    gl_.UseProgram(static_program_);
+    gl_.BindVertexArray(static_vao_);
+    if (static_vertices_ > 0) gl_.DrawArrays(GL_TRIANGLES, 0, static_vertices_);
     gl_.BindVertexArray(0);
     gl_.UseProgram(0);
 }

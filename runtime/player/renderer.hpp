@@ -19,13 +19,25 @@ class Renderer {
     bool init(const DrawScene& scene, std::string& error);
     // Draws one frame into a width x height viewport.
     void draw(const View& view, int width, int height, bool wireframe);
+    // The vertex shader's output for every triangle drawn, through transform
+    // feedback (nothing rasterised): per vertex world_position then
+    // world_normal, 6 floats, 3 vertices a triangle, instance by instance.
+    bool capture(std::vector<float>& out, std::string& error);
+    // The same triangles from a prebuilt static vertex buffer (what capture
+    // gave), drawn by a pass-through vertex shader with the same fragment
+    // shader: the baseline the instanced draw is measured against.
+    bool init_static(const std::vector<float>& captured, std::string& error);
+    void draw_static(const View& view, int width, int height, bool wireframe);
     uint64_t triangles() const { return triangles_; }
     uint64_t instances() const { return instance_count_; }
 
   private:
     const Gl& gl_;
     DrawScene scene_;
+    void frame(const View& view, int width, int height, bool wireframe);
     GLuint program_ = 0, vao_ = 0, mesh_vbo_ = 0, instance_vbo_ = 0, ubo_[2] = {0, 0};
+    GLuint static_program_ = 0, static_vao_ = 0, static_vbo_ = 0;
+    GLsizei static_vertices_ = 0;
     GLsizei mesh_vertices_ = 0;
     uint64_t instance_count_ = 0, triangles_ = 0;
 };

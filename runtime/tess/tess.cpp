@@ -3,15 +3,20 @@
 #include "shapes/tess.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <unordered_map>
 
 namespace shapes::tess {
 
 StaticMesh untrimmed(int patch, const PatchDomain& d) {
     StaticMesh m;
     m.patch = patch;
-    m.vertices = {{d.lo[0], d.lo[1]}, {d.hi[0], d.lo[1]}, {d.hi[0], d.hi[1]}, {d.lo[0], d.hi[1]}};
-    m.triangles = {StaticTriangle{{0, 1, 2}}, StaticTriangle{{0, 2, 3}}};
+    // Opposite edges run the same way from their lower-indexed vertex (0-1
+    // and 2-3 from u = lo, 0-2 and 1-3 from v = lo), so the two edges of a
+    // periodic parameter's seam are cut at the same bits of the other one.
+    m.vertices = {{d.lo[0], d.lo[1]}, {d.hi[0], d.lo[1]}, {d.lo[0], d.hi[1]}, {d.hi[0], d.hi[1]}};
+    m.triangles = {StaticTriangle{{0, 1, 3}}, StaticTriangle{{0, 3, 2}}};
     return m;
 }
 
@@ -110,6 +115,48 @@ uint64_t triangle_count(const std::vector<StaticMesh>& meshes, double edge, int 
         t += uint64_t(m.triangles.size()) * k * k;
     }
     return t * uint64_t(n < 1 ? 1 : n) * uint64_t(n < 1 ? 1 : n);
+}
+
+EdgeReport check_edges(const std::vector<float>& soup, int stride) {
+    EdgeReport r;
+    if (stride < 3) return r;
+    using Key = std::array<uint32_t, 3>;
+    auto key = [&](size_t v) {
+        Key k;
+        for (int c = 0; c < 3; ++c) {
+            const float x = soup[v * size_t(stride) + size_t(c)];
+            k[c] = std::bit_cast<uint32_t>(x == 0.0f ? 0.0f : x);
+        }
+        return k;
+    };
+    struct Hash {
+        size_t operator()(const std::array<Key, 2>& e) const {
+            uint64_t h = 1469598103934665603ull;
+            for (const Key& k : e)
+                for (uint32_t x : k) h = (h ^ x) * 1099511628211ull;
+            return size_t(h);
+        }
+    };
+    std::unordered_map<std::array<Key, 2>, uint32_t, Hash> count;
+    const size_t vertices = soup.size() / size_t(stride);
+    r.triangles = vertices / 3;
+    count.reserve(size_t(r.triangles) * 2);
+    for (size_t t = 0; t < r.triangles; ++t)
+        for (int e = 0; e < 3; ++e) {
+            Key a = key(3 * t + size_t(e)), b = key(3 * t + size_t((e + 1) % 3));
+            if (a == b) {
+                ++r.degenerate;
+                continue;
+            }
+            if (b < a) std::swap(a, b);
+            ++count[{a, b}];
+        }
+    r.edges = count.size();
+    for (const auto& [e, n] : count) {
+        if (n == 1) ++r.open;
+        if (n > 2) ++r.overshared;
+    }
+    return r;
 }
 
 } // namespace shapes::tess

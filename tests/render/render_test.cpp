@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -116,6 +117,11 @@ TEST(RenderGolden, Sphere) {
     golden("sphere", sample("sphere.shape") + " --width 320 --height 240");
 }
 
+TEST(RenderGolden, Torus) {
+    golden("torus",
+           std::string(SHAPES_SOURCE_DIR) + "/tests/in/torus.shape --width 320 --height 240");
+}
+
 TEST(RenderGolden, SphereWireframe) {
     golden("sphere_wireframe",
            sample("sphere.shape") + " --width 320 --height 240 --wireframe --edge 0.5 --n 2");
@@ -169,6 +175,37 @@ TEST(Render, TriangleCountsFollowTheFormula) {
         EXPECT_NE(r.out.find(": " + std::to_string(triangles) + " triangles"), std::string::npos)
             << r.out;
     }
+}
+
+// The crack checker on the vertex shader's own output (transform feedback):
+// the torus, periodic in both parameters, is closed bit for bit across both
+// seams; the sphere is closed but for the ring at theta = pi, where
+// sin(float(pi)) = -8.7e-8 leaves a hole of that radius (k n edges), while
+// the pole at theta = 0 collapses exactly.
+TEST(Render, SeamsAreClosedBitForBit) {
+    auto edges = [](const std::string& out, const char* what) {
+        const size_t at = out.find(what);
+        EXPECT_NE(at, std::string::npos) << out;
+        return at == std::string::npos ? -1L : std::atol(out.c_str() + at + std::strlen(what));
+    };
+    const Outcome torus = shapesc("render " + std::string(SHAPES_SOURCE_DIR) +
+                                      "/tests/in/torus.shape --width 64 --height 64 --check-edges "
+                                      "-o " +
+                                      out_path("torus_edges.png"),
+                                  "torus_edges");
+    ASSERT_EQ(torus.status, 0) << torus.err;
+    EXPECT_GT(edges(torus.out, "edges: "), 10000);
+    EXPECT_EQ(edges(torus.out, ", open "), 0);
+    EXPECT_EQ(edges(torus.out, "collapsed "), 0);
+    const Outcome sphere =
+        shapesc("render " + sample("sphere.shape") +
+                    " --width 64 --height 64 --edge 0.5 --n 3 --check-edges -o " +
+                    out_path("sphere_edges.png"),
+                "sphere_edges");
+    ASSERT_EQ(sphere.status, 0) << sphere.err;
+    const double pi = 3.14159265358979323846;
+    const long k = long(std::ceil(std::hypot(pi, 2 * pi) / 0.5));
+    EXPECT_EQ(edges(sphere.out, ", open "), k * 3);
 }
 
 TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {

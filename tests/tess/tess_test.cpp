@@ -186,3 +186,37 @@ TEST(Tess, InstanceMeshEdgesAreSharedBitForBitOnTheDomain) {
             EXPECT_EQ(once, 4 * k * n) << "n " << n << " k " << k;
         }
 }
+
+// The crack checker on hand-made soups: a closed tetrahedron has no open
+// edge; moved by one ulp, one vertex of one triangle opens three edges of
+// it and of its neighbours; -0 and +0 are one coordinate.
+TEST(Tess, CheckEdgesFindsOpenEdges) {
+    const float P[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+    auto soup = [&](bool nudge, bool negative_zero) {
+        std::vector<float> s;
+        for (int f = 0; f < 4; ++f)
+            for (int v = 0; v < 3; ++v) {
+                for (int c = 0; c < 3; ++c) {
+                    float x = P[faces[f][v]][c];
+                    if (negative_zero && f == 2 && x == 0.0f) x = -0.0f;
+                    if (nudge && f == 1 && faces[f][v] == 3 && c == 2) x = std::nextafter(x, 2.0f);
+                    s.push_back(x);
+                }
+                s.insert(s.end(), {0.0f, 0.0f, 1.0f}); // a normal, ignored
+            }
+        return s;
+    };
+    const EdgeReport closed = check_edges(soup(false, false), 6);
+    EXPECT_EQ(closed.triangles, 4u);
+    EXPECT_EQ(closed.edges, 6u);
+    EXPECT_EQ(closed.open, 0u);
+    const EdgeReport signed_zero = check_edges(soup(false, true), 6);
+    EXPECT_EQ(signed_zero.open, 0u);
+    const EdgeReport nudged = check_edges(soup(true, false), 6);
+    EXPECT_EQ(nudged.open, 4u); // face 1's two edges at the moved vertex, and their partners
+    std::vector<float> degenerate = {0, 0, 0, 1, 0, 0, 1, 0, 0};
+    const EdgeReport d = check_edges(degenerate, 3);
+    EXPECT_EQ(d.degenerate, 1u);
+    EXPECT_EQ(d.open, 0u); // its two other edges are one edge, twice
+}

@@ -59,6 +59,21 @@ struct Options {
 bool render_offscreen(const DrawScene& scene, const Options& options, Frame& out, Stats& stats,
                       std::string& error);
 
+// The instanced draw against the same triangles from a prebuilt static
+// vertex buffer (captured from the instanced draw's vertex shader by
+// transform feedback), in one context, frames alternating between the two.
+struct Measurement {
+    int frames = 0;                         // of each kind
+    uint64_t triangles = 0;                 // per frame, both kinds
+    double instanced_ms = 0, static_ms = 0; // per frame, mean (draw + glFinish)
+    double capture_ms = 0;                  // the transform feedback pass once
+    // The captured vertices (world position, world normal: 6 floats each,
+    // 3 a triangle) when asked for.
+    std::vector<float> captured;
+};
+bool measure_offscreen(const DrawScene& scene, const Options& options, int frames,
+                       bool keep_capture, Measurement& out, Stats& stats, std::string& error);
+
 // Writes an 8-bit RGBA PNG (libpng).
 bool write_png(const std::string& path, const Frame& frame, std::string& error);
 // Reads an 8-bit RGBA PNG, any PNG libpng reads converted to RGBA.

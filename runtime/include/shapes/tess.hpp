@@ -48,7 +48,7 @@ struct StaticMesh {
 };
 
 // The untrimmed patch: its rectangle as two triangles over the corners
-// 0 (lo, lo), 1 (hi, lo), 2 (hi, hi), 3 (lo, hi), split along 0-2.
+// 0 (lo, lo), 1 (hi, lo), 2 (lo, hi), 3 (hi, hi), split along 0-3.
 StaticMesh untrimmed(int patch, const PatchDomain& d);
 
 // One instance: a domain sampling triangle of a patch. The corners are
@@ -72,5 +72,18 @@ std::vector<std::array<float, 3>> instance_mesh_nnn(int n);
 
 // Triangles drawn for these static meshes at edge length `edge` and mesh N.
 uint64_t triangle_count(const std::vector<StaticMesh>& meshes, double edge, int n);
+
+// The crack checker: edges of a triangle soup (3 vertices a triangle, each
+// vertex `stride` floats of which the first three are its 3D position, as
+// the player's transform feedback captures them), matched by the exact bits
+// of their endpoints (-0 taken as +0). An open edge is one that no other
+// triangle has; a closed surface drawn watertight has none. Edges whose
+// endpoints are the same point (the collapsed triangles at a pole) are
+// counted apart and never open.
+struct EdgeReport {
+    uint64_t triangles = 0, edges = 0, open = 0, degenerate = 0;
+    uint64_t overshared = 0; // edges on more than two triangles
+};
+EdgeReport check_edges(const std::vector<float>& soup, int stride);
 
 } // namespace shapes::tess

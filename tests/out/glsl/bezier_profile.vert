@@ -164,6 +164,13 @@ void patch_pot_by_hand_1(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv, out floa
     a_slope = t13 / sqrt(t13 * t13 + t14 * t14);
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -174,16 +181,16 @@ void main() {
     float a_slope;
     switch (patch_id) {
     case 0:
-        patch_pot_0(d, P, N, a_uv, a_slope);
+        patch_pot_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 1:
-        patch_pot_1(d, P, N, a_uv, a_slope);
+        patch_pot_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 2:
-        patch_pot_by_hand_0(d, P, N, a_uv, a_slope);
+        patch_pot_by_hand_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 3: default:
-        patch_pot_by_hand_1(d, P, N, a_uv, a_slope);
+        patch_pot_by_hand_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     }
     vec4 world = model * vec4(P, 1.0);

@@ -447,6 +447,13 @@ void patch_knob_4(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     a_uv.y = d.y / 6.2831855;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -456,43 +463,43 @@ void main() {
     vec2 a_uv;
     switch (patch_id) {
     case 0:
-        patch_rim_0(d, P, N, a_uv);
+        patch_rim_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 1:
-        patch_rim_1(d, P, N, a_uv);
+        patch_rim_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 2:
-        patch_rim_2(d, P, N, a_uv);
+        patch_rim_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 3:
-        patch_rim_3(d, P, N, a_uv);
+        patch_rim_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 4:
-        patch_ring_0(d, P, N, a_uv);
+        patch_ring_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 5:
-        patch_ring_1(d, P, N, a_uv);
+        patch_ring_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 6:
-        patch_ring_2(d, P, N, a_uv);
+        patch_ring_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 7:
-        patch_ring_3(d, P, N, a_uv);
+        patch_ring_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 8:
-        patch_knob_0(d, P, N, a_uv);
+        patch_knob_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 9:
-        patch_knob_1(d, P, N, a_uv);
+        patch_knob_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 10:
-        patch_knob_2(d, P, N, a_uv);
+        patch_knob_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 11:
-        patch_knob_3(d, P, N, a_uv);
+        patch_knob_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 12: default:
-        patch_knob_4(d, P, N, a_uv);
+        patch_knob_4(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     }
     vec4 world = model * vec4(P, 1.0);

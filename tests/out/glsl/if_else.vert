@@ -377,6 +377,13 @@ void patch_c_8(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     a_uv.y = t8 + 0.5;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -419,7 +426,7 @@ void main() {
         patch_a_13(d, P, N, a_uv);
         break;
     case 14:
-        patch_b_0(d, P, N, a_uv);
+        patch_b_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 15: case 16: case 17: case 18:
         patch_c_0(d, P, N, a_uv);

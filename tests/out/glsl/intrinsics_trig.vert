@@ -60,6 +60,13 @@ void patch_wobbly_0(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     a_uv.y = d.y / 6.2831855;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -67,7 +74,7 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    patch_wobbly_0(d, P, N, a_uv);
+    patch_wobbly_0(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;
     world_position = world.xyz;

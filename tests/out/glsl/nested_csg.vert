@@ -383,6 +383,13 @@ void patch_part_31(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     a_uv.y = t8 / 0.6 + 0.5;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -443,7 +450,7 @@ void main() {
         patch_shape8(d, 0.4, -0.2, 0.2, 0.9, 0.2546479, 0.8, P, N, a_uv);
         break;
     case 20:
-        patch_part_20(d, P, N, a_uv);
+        patch_part_20(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 21: case 22: case 23: case 24:
         patch_shape0(d, 0.3, 2.0, P, N, a_uv);

@@ -372,6 +372,13 @@ void patch_slab_11(vec2 d, out vec3 P, out vec3 N, out vec2 a_uv) {
     a_uv.y = t11;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 void main() {
     // precise: every triangle computes a shared edge's domain point with the
     // same operations, so neighbours agree bit for bit.
@@ -381,7 +388,7 @@ void main() {
     vec2 a_uv;
     switch (patch_id) {
     case 0:
-        patch_tilted_0(d, P, N, a_uv);
+        patch_tilted_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 1:
         patch_slab_0(d, P, N, a_uv);

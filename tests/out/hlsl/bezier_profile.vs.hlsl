@@ -165,6 +165,13 @@ void patch_pot_by_hand_1(float2 d, out float3 P, out float3 N, out float2 a_uv, 
     a_slope = t13 / sqrt(t13 * t13 + t14 * t14);
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 VS_OUT main(VS_IN input) {
     VS_OUT output;
     precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z * input.p2;
@@ -174,16 +181,16 @@ VS_OUT main(VS_IN input) {
     float a_slope;
     switch (input.patch_id) {
     case 0:
-        patch_pot_0(d, P, N, a_uv, a_slope);
+        patch_pot_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 1:
-        patch_pot_1(d, P, N, a_uv, a_slope);
+        patch_pot_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 2:
-        patch_pot_by_hand_0(d, P, N, a_uv, a_slope);
+        patch_pot_by_hand_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     case 3: default:
-        patch_pot_by_hand_1(d, P, N, a_uv, a_slope);
+        patch_pot_by_hand_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
         break;
     }
     float4 world = mul(model, float4(P, 1.0));

@@ -326,6 +326,13 @@ void patch_donut_3(float2 d, out float3 P, out float3 N, out float2 a_uv) {
     a_uv.y = d.y / 6.2831855;
 }
 
+// A periodic parameter's ends lo and hi are one seam: values within 4 ulps of
+// either become lo, so both sides of the seam evaluate the same points.
+float shapes_seam(float x, float lo, float hi) {
+    float tol = 4.0 * 1.1920929e-7 * max(abs(lo), abs(hi));
+    return (abs(x - lo) <= tol || abs(x - hi) <= tol) ? lo : x;
+}
+
 VS_OUT main(VS_IN input) {
     VS_OUT output;
     precise float2 d = input.bary.x * input.p0 + input.bary.y * input.p1 + input.bary.z * input.p2;
@@ -334,31 +341,31 @@ VS_OUT main(VS_IN input) {
     float2 a_uv;
     switch (input.patch_id) {
     case 0:
-        patch_bulb_0(d, P, N, a_uv);
+        patch_bulb_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 1:
-        patch_bulb_1(d, P, N, a_uv);
+        patch_bulb_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 2:
-        patch_bulb_2(d, P, N, a_uv);
+        patch_bulb_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 3:
-        patch_bulb_3(d, P, N, a_uv);
+        patch_bulb_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 4:
-        patch_bulb_4(d, P, N, a_uv);
+        patch_bulb_4(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 5:
-        patch_donut_0(d, P, N, a_uv);
+        patch_donut_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 6:
-        patch_donut_1(d, P, N, a_uv);
+        patch_donut_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 7:
-        patch_donut_2(d, P, N, a_uv);
+        patch_donut_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     case 8: default:
-        patch_donut_3(d, P, N, a_uv);
+        patch_donut_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
         break;
     }
     float4 world = mul(model, float4(P, 1.0));
