@@ -66,15 +66,22 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "    precise vec2 d = bary.x * p0 + bary.y * p1 + bary.z * p2;\n"
           "    vec3 P;\n"
           "    vec3 N;\n";
-    std::string args;
+    std::string args, pole_args;
     for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
         os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
+    if (!cx.plan.patches.empty()) {
+        os << "    vec3 P_pole;\n";
+        for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
+            os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << "_pole;\n";
+            pole_args += ", a_" + cx.plan.attributes[i] + "_pole";
+        }
+    }
     if (cx.plan.patches.empty())
         os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "patch_id", args, "vec2");
+        emit_patch_dispatch(os, cx, "patch_id", args, pole_args, "vec2", "mix");
     os << "    vec4 world = model * vec4(P, 1.0);\n"
           "    gl_Position = view_projection * world;\n"
           "    world_position = world.xyz;\n"

@@ -68,15 +68,22 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "input.p2;\n"
           "    float3 P;\n"
           "    float3 N;\n";
-    std::string args;
+    std::string args, pole_args;
     for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
         os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
+    if (!cx.plan.patches.empty()) {
+        os << "    float3 P_pole;\n";
+        for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
+            os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << "_pole;\n";
+            pole_args += ", a_" + cx.plan.attributes[i] + "_pole";
+        }
+    }
     if (cx.plan.patches.empty())
         os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "input.patch_id", args, "float2");
+        emit_patch_dispatch(os, cx, "input.patch_id", args, pole_args, "float2", "lerp");
     os << "    float4 world = mul(model, float4(P, 1.0));\n"
           "    output.position = mul(view_projection, world);\n"
           "    output.world_position = world.xyz;\n"

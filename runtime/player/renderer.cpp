@@ -15,6 +15,16 @@ namespace shapes::player {
 
 namespace {
 
+// A shader's or a program's info log (get: glGetShaderiv or glGetProgramiv,
+// read: the matching glGet*InfoLog).
+template <class Get, class Read> std::string info_log(GLuint object, Get get, Read read) {
+    GLint n = 0;
+    get(object, GL_INFO_LOG_LENGTH, &n);
+    std::string log(size_t(n > 0 ? n : 1), '\0');
+    read(object, GLsizei(log.size()), nullptr, log.data());
+    return log.c_str();
+}
+
 bool compile(const Gl& gl, GLenum stage, const std::string& text, GLuint& out, std::string& error) {
     out = gl.CreateShader(stage);
     const char* src = text.c_str();
@@ -23,12 +33,8 @@ bool compile(const Gl& gl, GLenum stage, const std::string& text, GLuint& out, s
     GLint ok = 0;
     gl.GetShaderiv(out, GL_COMPILE_STATUS, &ok);
     if (ok) return true;
-    GLint n = 0;
-    gl.GetShaderiv(out, GL_INFO_LOG_LENGTH, &n);
-    std::string log(size_t(n > 0 ? n : 1), '\0');
-    gl.GetShaderInfoLog(out, GLsizei(log.size()), nullptr, log.data());
     error = std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") +
-            " shader does not compile: " + log.c_str();
+            " shader does not compile: " + info_log(out, gl.GetShaderiv, gl.GetShaderInfoLog);
     return false;
 }
 
@@ -57,11 +63,7 @@ bool link(const Gl& gl, const std::string& vs_text, const std::string& fs_text, 
     GLint linked = 0;
     gl.GetProgramiv(program, GL_LINK_STATUS, &linked);
     if (linked) return true;
-    GLint n = 0;
-    gl.GetProgramiv(program, GL_INFO_LOG_LENGTH, &n);
-    std::string log(size_t(n > 0 ? n : 1), '\0');
-    gl.GetProgramInfoLog(program, GLsizei(log.size()), nullptr, log.data());
-    error = std::string("the shaders do not link: ") + log.c_str();
+    error = "the shaders do not link: " + info_log(program, gl.GetProgramiv, gl.GetProgramInfoLog);
     return false;
 }
 

@@ -208,6 +208,23 @@ TEST(Render, SeamsAreClosedBitForBit) {
     EXPECT_EQ(edges(sphere.out, ", open "), k * 3);
 }
 
+// Seen from above the pole (theta = 0), where the generated normal is
+// 0 / 0: the shader takes the normal next to it, so no pixel of the sphere
+// is black (before, the pole's triangles were).
+TEST(Render, PoleIsShaded) {
+    const Outcome r =
+        shapesc("render " + sample("sphere.shape") + " --width 200 --height 200 --view 0,89.9 -o " +
+                    out_path("pole.png"),
+                "pole");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto f = load(out_path("pole.png"));
+    size_t dark = 0;
+    for (size_t p = 0; p < f.rgba.size() / 4; ++p)
+        dark += f.rgba[4 * p] < 40 && f.rgba[4 * p + 1] < 40 && f.rgba[4 * p + 2] < 40;
+    EXPECT_GT(covered(f), 0.15);
+    EXPECT_EQ(dark, 0u);
+}
+
 TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {
     const Outcome r =
         shapesc("render " + sample("wheel0.shape") + " -o " + out_path("w0.png"), "w0");
