@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     int frames = 20, width = 800, height = 600, n = 4;
     double edge = 0.25;
     bool untrimmed = false;
+    bool knob = false;
     std::vector<std::string> models;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -47,10 +48,14 @@ int main(int argc, char** argv) {
             edge = std::atof(value());
         else if (a == "--untrimmed")
             untrimmed = true;
+        else if (a == "--knob")
+            knob = true;
         else if (a == "--help") {
             std::printf("usage: player_bench [--frames F] [--width W] [--height H] [--edge L] "
-                        "[--n N] [--untrimmed] [MODEL.shape ...]\n(default: samples/sphere.shape; "
-                        "with --untrimmed also the CSG samples)\n");
+                        "[--n N] [--untrimmed] [--knob] [MODEL.shape ...]\n(default: "
+                        "samples/sphere.shape; with --untrimmed also the CSG samples; --knob: "
+                        "every edge in 1, 0.5, 0.25, 0.125 times n in 1, 2, 4, 8 instead of "
+                        "--edge and --n)\n");
             return 0;
         } else
             models.push_back(a);
@@ -64,50 +69,62 @@ int main(int argc, char** argv) {
     }
     std::printf("player_bench: %d frames of each kind at %dx%d, edge %g, NNN n=%d%s\n", frames,
                 width, height, edge, n, untrimmed ? ", CSG samples untrimmed" : "");
-    std::printf("%-10s %8s %10s %10s %10s %10s %8s %9s %9s %7s %7s\n", "model", "patches",
-                "instances", "triangles", "inst ms", "static ms", "ratio", "inst Mt/s", "stat Mt/s",
-                "open", "degen");
-    int status = 0;
-    for (const std::string& model : models) {
-        shapes::driver::RenderRequest rq;
-        rq.model.input = model;
-        rq.model.front.stdlib_dir = SHAPES_STDLIB_DIR;
-        rq.edge = edge;
-        rq.n = n;
-        rq.untrimmed = untrimmed;
-        shapes::player::DrawScene scene;
-        shapes::driver::DrawSummary summary;
-        if (shapes::driver::prepare_draw(rq, scene, summary) != 0) {
-            status = 1;
-            continue;
-        }
-        shapes::player::Options o;
-        o.width = width;
-        o.height = height;
-        o.view = summary.view;
-        shapes::player::Measurement m;
-        shapes::player::Stats st;
-        std::string error;
-        if (!shapes::player::measure_offscreen(scene, o, frames, true, m, st, error)) {
-            std::fprintf(stderr, "player_bench: %s: %s\n", model.c_str(), error.c_str());
-            status = 1;
-            continue;
-        }
-        const shapes::tess::EdgeReport e = shapes::tess::check_edges(m.captured, 6);
-        std::string name = model.substr(model.find_last_of('/') + 1);
-        name = name.substr(0, name.find('.'));
-        std::printf("%-10s %8zu %10llu %10llu %10.2f %10.2f %8.2f %9.2f %9.2f %7llu %7llu\n",
-                    name.c_str(), summary.patches, (unsigned long long)st.instances,
-                    (unsigned long long)m.triangles, m.instanced_ms, m.static_ms,
-                    m.instanced_ms / m.static_ms, m.triangles / (m.instanced_ms * 1e3),
-                    m.triangles / (m.static_ms * 1e3), (unsigned long long)e.open,
-                    (unsigned long long)e.degenerate);
-        if (model == models.back())
-            std::printf("renderer: %s, %s\n", st.renderer.c_str(), st.version.c_str());
+    std::printf("%-10s %5s %3s %7s %9s %9s %9s %9s %6s %9s %9s %6s %6s %9s %9s\n", "model", "edge",
+                "n", "patches", "instances", "triangles", "inst ms", "static ms", "ratio",
+                "inst Mt/s", "stat Mt/s", "open", "degen", "max err", "mean err");
+    std::vector<std::pair<double, int>> settings{{edge, n}};
+    if (knob) {
+        settings.clear();
+        for (double e : {1.0, 0.5, 0.25, 0.125})
+            for (int k : {1, 2, 4, 8}) settings.push_back({e, k});
     }
+    int status = 0;
+    std::string renderer;
+    for (const std::string& model : models)
+        for (const auto& [set_edge, set_n] : settings) {
+            shapes::driver::RenderRequest rq;
+            rq.model.input = model;
+            rq.model.front.stdlib_dir = SHAPES_STDLIB_DIR;
+            rq.edge = set_edge;
+            rq.n = set_n;
+            rq.untrimmed = untrimmed;
+            shapes::player::DrawScene scene;
+            shapes::driver::DrawSummary summary;
+            if (shapes::driver::prepare_draw(rq, scene, summary) != 0) {
+                status = 1;
+                continue;
+            }
+            shapes::player::Options o;
+            o.width = width;
+            o.height = height;
+            o.view = summary.view;
+            shapes::player::Measurement m;
+            shapes::player::Stats st;
+            std::string error;
+            if (!shapes::player::measure_offscreen(scene, o, frames, true, m, st, error)) {
+                std::fprintf(stderr, "player_bench: %s: %s\n", model.c_str(), error.c_str());
+                status = 1;
+                continue;
+            }
+            renderer = st.renderer + ", " + st.version;
+            const shapes::tess::EdgeReport e = shapes::tess::check_edges(m.captured, 6);
+            std::string name = model.substr(model.find_last_of('/') + 1);
+            name = name.substr(0, name.find('.'));
+            std::printf("%-10s %5g %3d %7zu %9llu %9llu %9.2f %9.2f %6.2f %9.2f %9.2f %6llu %6llu "
+                        "%9.3g %9.3g\n",
+                        name.c_str(), set_edge, set_n, summary.patches,
+                        (unsigned long long)st.instances, (unsigned long long)m.triangles,
+                        m.instanced_ms, m.static_ms, m.instanced_ms / m.static_ms,
+                        m.triangles / (m.instanced_ms * 1e3), m.triangles / (m.static_ms * 1e3),
+                        (unsigned long long)e.open, (unsigned long long)e.degenerate,
+                        summary.max_error, summary.mean_error);
+        }
+    std::printf("renderer: %s\n", renderer.c_str());
     std::printf("ratio = instanced ms / static ms per frame (1: the generated surface costs "
                 "nothing over a stored mesh); open: edges of the captured triangles that no "
                 "other triangle shares (0 on a watertight closed surface); degen: edges of "
-                "collapsed triangles (poles)\n");
+                "collapsed triangles (poles); max err, mean err: the distance between the "
+                "surface and the drawn triangles at the mesh triangles' edge midpoints and "
+                "centroids, in model units\n");
     return status;
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 namespace shapes::driver {
@@ -18,7 +19,10 @@ namespace {
 // (the scene's graph is shared by all patches).
 class PatchPoints {
   public:
-    PatchPoints(const ir::Graph& g, const ir::Patch& p) : g_(g), p_(p) {
+    // `values`: scratch for every node of the graph, shared by all patches
+    // (each point recomputes the nodes of its own patch).
+    PatchPoints(const ir::Graph& g, const ir::Patch& p, std::vector<double>& values)
+        : g_(g), p_(p), value_(values) {
         std::vector<char> seen(g.size(), 0);
         std::vector<ir::NodeId> stack(p.position.begin(), p.position.end());
         while (!stack.empty()) {
@@ -33,7 +37,7 @@ class PatchPoints {
             if (n.b != ir::kNoNode) stack.push_back(n.b);
         }
         std::sort(order_.begin(), order_.end()); // operands first
-        value_.assign(g.size(), 0.0);
+        if (value_.size() < g.size()) value_.assign(g.size(), 0.0);
     }
     std::array<double, 3> at(double u, double v) {
         for (const ir::NodeId id : order_) {
@@ -55,8 +59,76 @@ class PatchPoints {
     const ir::Graph& g_;
     const ir::Patch& p_;
     std::vector<ir::NodeId> order_;
-    std::vector<double> value_;
+    std::vector<double>& value_;
 };
+
+// The geometric error of the drawn triangles: on sampled sampling triangles
+// (at most `budget`, evenly spread), for every triangle of the instance
+// mesh, the distance between the surface and the flat triangle at its three
+// edge midpoints and its centroid (the surface point at the domain point
+// against the mean of the corners' surface points), in double.
+void estimate_error(const ir::Scene& scene, const player::DrawScene& ds, size_t budget,
+                    DrawSummary& out) {
+    if (ds.instances.empty()) return;
+    std::vector<double> values;
+    std::map<int, PatchPoints> points;
+    const size_t stride = std::max<size_t>(1, ds.instances.size() / budget);
+    const int n = ds.n;
+    double sum = 0;
+    uint64_t count = 0;
+    using P3 = std::array<double, 3>;
+    auto dist = [](const P3& a, const P3& b) {
+        return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                         (a[2] - b[2]) * (a[2] - b[2]));
+    };
+    for (size_t t = 0; t < ds.instances.size(); t += stride) {
+        const tess::SamplingTriangle& st = ds.instances[t];
+        auto it = points.find(st.patch);
+        if (it == points.end())
+            it = points
+                     .emplace(st.patch,
+                              PatchPoints(scene.graph, scene.patches[size_t(st.patch)], values))
+                     .first;
+        PatchPoints& pp = it->second;
+        // The surface at grid point (i, j) / n of the sampling triangle
+        // (barycentric weights 1 - (i + j) / n, i / n, j / n).
+        auto at = [&](double i, double j) {
+            const double w1 = i / n, w2 = j / n, w0 = 1 - w1 - w2;
+            return pp.at(w0 * st.p[0][0] + w1 * st.p[1][0] + w2 * st.p[2][0],
+                         w0 * st.p[0][1] + w1 * st.p[1][1] + w2 * st.p[2][1]);
+        };
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i + j < n; ++i)
+                for (int up = 0; up < (i + j + 1 < n ? 2 : 1); ++up) {
+                    const double c[3][2] = {{double(up ? i + 1 : i), double(j)},
+                                            {double(i + 1), double(up ? j + 1 : j)},
+                                            {double(i), double(j + 1)}};
+                    P3 P[3];
+                    for (int v = 0; v < 3; ++v) P[v] = at(c[v][0], c[v][1]);
+                    double worst = 0;
+                    for (int e = 0; e < 3; ++e) {
+                        const int a = e, b = (e + 1) % 3;
+                        const P3 S = at(0.5 * (c[a][0] + c[b][0]), 0.5 * (c[a][1] + c[b][1]));
+                        const P3 M{0.5 * (P[a][0] + P[b][0]), 0.5 * (P[a][1] + P[b][1]),
+                                   0.5 * (P[a][2] + P[b][2])};
+                        worst = std::max(worst, dist(S, M));
+                    }
+                    const P3 S = at((c[0][0] + c[1][0] + c[2][0]) / 3.0,
+                                    (c[0][1] + c[1][1] + c[2][1]) / 3.0);
+                    const P3 M{(P[0][0] + P[1][0] + P[2][0]) / 3.0,
+                               (P[0][1] + P[1][1] + P[2][1]) / 3.0,
+                               (P[0][2] + P[1][2] + P[2][2]) / 3.0};
+                    worst = std::max(worst, dist(S, M));
+                    if (std::isfinite(worst)) {
+                        out.max_error = std::max(out.max_error, worst);
+                        sum += worst;
+                        ++count;
+                    }
+                }
+        ++out.error_samples;
+    }
+    out.mean_error = count ? sum / double(count) : 0.0;
+}
 
 // The solids under a CSG node, and whether any operation is there.
 void collect(const ir::Scene& s, int node, std::vector<int>& solids, bool& csg) {
@@ -166,6 +238,7 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
     // Sampling triangles, and the bounding sphere from 9 x 9 points a patch.
     ds.n = rq.n;
     std::vector<tess::StaticMesh> meshes;
+    std::vector<double> values; // PatchPoints' scratch
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     for (int p : patches) {
         const ir::Patch& patch = scene.patches[size_t(p)];
@@ -173,7 +246,7 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         d.lo[0] = patch.u.lo, d.hi[0] = patch.u.hi, d.lo[1] = patch.v.lo, d.hi[1] = patch.v.hi;
         meshes.push_back(tess::untrimmed(p, d));
         tess::subdivide(meshes.back(), tess::cut_count(meshes.back(), rq.edge), ds.instances);
-        PatchPoints points(scene.graph, patch);
+        PatchPoints points(scene.graph, patch, values);
         for (int i = 0; i <= 8; ++i)
             for (int j = 0; j <= 8; ++j) {
                 const auto P = points.at(d.lo[0] + (d.hi[0] - d.lo[0]) * i / 8.0,
@@ -206,6 +279,8 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
     }
     summary.patches = patches.size();
     for (const auto& m : meshes) summary.static_triangles += m.triangles.size();
+    summary.radius = ds.radius;
+    estimate_error(scene, ds, 2048, summary);
     return 0;
 }
 
@@ -236,6 +311,10 @@ int render(const RenderRequest& rq) {
                 rq.model.input.c_str(), summary.patches, (unsigned long long)statics,
                 (unsigned long long)stats.instances, rq.edge, rq.n,
                 (unsigned long long)stats.triangles, stats.renderer.c_str(), stats.version.c_str());
+    std::printf("  geometric error: max %.3g, mean %.3g (%.2g and %.2g of the bounding radius; "
+                "%llu sampling triangles sampled)\n",
+                summary.max_error, summary.mean_error, summary.max_error / summary.radius,
+                summary.mean_error / summary.radius, (unsigned long long)summary.error_samples);
     if (stats.frames_timed > 0)
         std::printf("  %.2f ms per frame over %d frames (%.1f M triangles/s)\n", stats.ms_per_frame,
                     stats.frames_timed,

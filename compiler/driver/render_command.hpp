@@ -28,7 +28,7 @@ struct RenderRequest {
     bool wireframe = false;
     std::string object; // --object NAME (empty: every object)
     bool untrimmed = false;
-    int timed_frames = 0; // --time N: draw N more frames and report ms per frame
+    int timed_frames = 0;     // --time N: draw N more frames and report ms per frame
     bool check_edges = false; // --check-edges: the crack checker on the drawn triangles
 };
 
@@ -42,6 +42,12 @@ struct DrawSummary {
     size_t patches = 0;
     uint64_t static_triangles = 0;
     player::View view;
+    double radius = 1; // the bounding sphere's
+    // The distance between the surface and the drawn triangles (at the edge
+    // midpoints and centroids of the instance mesh's triangles, on up to
+    // 2048 sampled sampling triangles), in model units.
+    double max_error = 0, mean_error = 0;
+    uint64_t error_samples = 0;
 };
 int prepare_draw(const RenderRequest& request, player::DrawScene& scene, DrawSummary& summary);
 

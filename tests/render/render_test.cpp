@@ -225,6 +225,29 @@ TEST(Render, PoleIsShaded) {
     EXPECT_EQ(dark, 0u);
 }
 
+// The reported geometric error is the chord error of the drawn triangles:
+// second order in the mesh triangles' size, so halving --edge quarters it,
+// and --edge 1 --n 2 draws what --edge 0.5 --n 1 does.
+TEST(Render, GeometricErrorIsSecondOrderInTheEdge) {
+    auto max_error = [](const std::string& args, const std::string& tag) {
+        const Outcome r = shapesc("render " + std::string(SHAPES_SOURCE_DIR) +
+                                      "/tests/in/torus.shape --width 32 --height 32 " + args +
+                                      " -o " + out_path(tag + ".png"),
+                                  tag);
+        EXPECT_EQ(r.status, 0) << r.err;
+        const size_t at = r.out.find("geometric error: max ");
+        EXPECT_NE(at, std::string::npos) << r.out;
+        return at == std::string::npos ? -1.0 : std::atof(r.out.c_str() + at + 21);
+    };
+    const double coarse = max_error("--edge 0.5 --n 1", "err_coarse");
+    const double fine = max_error("--edge 0.25 --n 1", "err_fine");
+    const double mesh = max_error("--edge 1 --n 2", "err_mesh");
+    EXPECT_GT(fine, 0);
+    EXPECT_GT(coarse / fine, 3.5);
+    EXPECT_LT(coarse / fine, 4.5);
+    EXPECT_NEAR(mesh / coarse, 1.0, 0.05);
+}
+
 TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {
     const Outcome r =
         shapesc("render " + sample("wheel0.shape") + " -o " + out_path("w0.png"), "w0");
