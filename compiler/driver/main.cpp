@@ -175,6 +175,27 @@ int main(int argc, char** argv) {
                      "draw N more frames and report milliseconds per frame")
         ->check(CLI::Range(0, 100000));
 
+    shapes::driver::ViewRequest view_rq;
+    CLI::App* view =
+        app.add_subcommand("view", "show a model in a window (GLFW): drag to orbit, scroll to "
+                                   "zoom, ] [ edge, n m mesh N, w wireframe, Esc to close");
+    add_common(view);
+    view->add_option("--width", view_rq.render.width, "window width (default 800)")
+        ->check(CLI::Range(1, 16384));
+    view->add_option("--height", view_rq.render.height, "window height (default 600)")
+        ->check(CLI::Range(1, 16384));
+    view->add_option("--view", view_rq.render.view, "AZIMUTH,ELEVATION[,DISTANCE] to start from");
+    view->add_option("--edge", view_rq.render.edge, "the first sampling edge (default 0.25)");
+    view->add_option("--n", view_rq.render.n, "the first instance mesh N (default 4)");
+    view->add_flag("--wireframe", view_rq.render.wireframe, "start in wireframe");
+    view->add_option("--object", view_rq.render.object, "show only this object");
+    view->add_flag("--untrimmed", view_rq.render.untrimmed,
+                   "show CSG objects' patches uncut (a debugging view)");
+    view->add_option("--frames", view_rq.frames, "close after N frames (scripted runs)")
+        ->check(CLI::Range(0, 1000000));
+    view->add_option("--screenshot", view_rq.screenshot,
+                     "with --frames: write the last frame to this PNG");
+
     std::string info_file;
     CLI::App* info =
         app.add_subcommand("info", "describe a runtime object (.shobj): footprint and regions");
@@ -215,6 +236,15 @@ int main(int argc, char** argv) {
     if (*render) {
         render_rq.model = rq;
         return shapes::driver::render(render_rq);
+    }
+    if (*view) {
+        view_rq.render.model = rq;
+        view_rq.render.output.clear();
+        if (!view_rq.screenshot.empty() && view_rq.frames == 0) {
+            std::cerr << "shapesc: view: --screenshot needs --frames N\n";
+            return 2;
+        }
+        return shapes::driver::view(view_rq);
     }
     if (*compile) {
         rq.target = *shapes::driver::parse_target(target);

@@ -339,4 +339,51 @@ int render(const RenderRequest& rq) {
     return 0;
 }
 
+int view(const ViewRequest& vr) {
+    player::DrawScene first;
+    DrawSummary summary;
+    if (const int status = prepare_draw(vr.render, first, summary)) return status;
+    player::WindowOptions wo;
+    wo.width = vr.render.width;
+    wo.height = vr.render.height;
+    wo.view = summary.view;
+    wo.density = {vr.render.edge, vr.render.n};
+    wo.wireframe = vr.render.wireframe;
+    wo.frames = vr.frames;
+    wo.screenshot = vr.screenshot;
+    wo.title = "shapes view: " + std::filesystem::path(vr.render.model.input).filename().string();
+    bool used_first = false;
+    auto rebuild = [&](const player::Density& d, player::DrawScene& out, double& error,
+                       std::string& why) {
+        if (!used_first && d.edge == vr.render.edge && d.n == vr.render.n) {
+            used_first = true;
+            out = std::move(first);
+            error = summary.max_error;
+            return true;
+        }
+        RenderRequest rq = vr.render;
+        rq.edge = d.edge;
+        rq.n = d.n;
+        DrawSummary s;
+        if (prepare_draw(rq, out, s) != 0) {
+            why = "the model no longer compiles";
+            return false;
+        }
+        error = s.max_error;
+        return true;
+    };
+    player::Stats stats;
+    std::string error;
+    if (!player::run_window(wo, rebuild, stats, error)) {
+        std::fprintf(stderr, "shapesc: view: %s\n", error.c_str());
+        return 1;
+    }
+    std::printf("%s: %d frame(s), %llu triangles, %.2f ms the last; %s, %s\n",
+                vr.render.model.input.c_str(), stats.frames_timed,
+                (unsigned long long)stats.triangles, stats.ms_per_frame, stats.renderer.c_str(),
+                stats.version.c_str());
+    if (!vr.screenshot.empty()) std::printf("  wrote %s\n", vr.screenshot.c_str());
+    return 0;
+}
+
 } // namespace shapes::driver

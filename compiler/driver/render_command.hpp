@@ -51,4 +51,14 @@ struct DrawSummary {
 };
 int prepare_draw(const RenderRequest& request, player::DrawScene& scene, DrawSummary& summary);
 
+// `shapesc view`: the same scene in a window (player::run_window), its
+// density changed by keys; --frames N and --screenshot PATH for scripted
+// runs (tests under xvfb-run). Exit status as render's.
+struct ViewRequest {
+    RenderRequest render; // the model, the objects, the first density, the view
+    int frames = 0;
+    std::string screenshot;
+};
+int view(const ViewRequest& request);
+
 } // namespace shapes::driver

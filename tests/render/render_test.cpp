@@ -277,3 +277,35 @@ TEST(Render, BadInputIsRefused) {
     EXPECT_EQ(missing.status, 1);
     EXPECT_NE(missing.err.find("nowhere.shape"), std::string::npos);
 }
+
+// The window (shapesc view, GLFW) under Xvfb: it opens, draws, reads its
+// frame back and closes; the frame is the offscreen golden's (the same
+// renderer, llvmpipe, through GLX instead of OSMesa), within the tolerance.
+TEST(Window, OpensDrawsReadsBackAndCloses) {
+    ASSERT_EQ(std::system("command -v xvfb-run > /dev/null"), 0)
+        << "xvfb-run is missing (scripts/install-deps.sh installs xvfb)";
+    const std::string png = out_path("window_torus.png");
+    std::filesystem::remove(png);
+    const std::string cmd = "xvfb-run -a -s '-screen 0 640x480x24' " + std::string(SHAPESC_PATH) +
+                            " view " + std::string(SHAPES_SOURCE_DIR) +
+                            "/tests/in/torus.shape --width 320 --height 240 --frames 2 "
+                            "--screenshot " +
+                            png + " > " + out_path("window.stdout") + " 2>&1";
+    const int s = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(s) && WEXITSTATUS(s) == 0) << cmd;
+    ASSERT_TRUE(std::filesystem::exists(png));
+    const auto f = load(png);
+    EXPECT_EQ(f.width, 320);
+    EXPECT_EQ(f.height, 240);
+    const Difference d =
+        compare(f, load(std::string(SHAPES_SOURCE_DIR) + "/tests/render/golden/torus.png"));
+    EXPECT_LE(d.over, 0.005) << d.over;
+    EXPECT_LE(d.mean, 1.5) << d.mean;
+}
+
+TEST(Window, NoDisplayIsAClearError) {
+    const Outcome r = shapesc("view " + sample("sphere.shape") + " --frames 1", "nodisplay");
+    if (std::getenv("DISPLAY")) GTEST_SKIP() << "a display is set";
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("xvfb-run"), std::string::npos) << r.err;
+}

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,32 @@ struct Measurement {
 };
 bool measure_offscreen(const DrawScene& scene, const Options& options, int frames,
                        bool keep_capture, Measurement& out, Stats& stats, std::string& error);
+
+// A window through GLFW (OpenGL 4.5 core; under Xvfb too): drag to orbit,
+// scroll to zoom, ] and [ halve and double the sampling triangles' edge,
+// n and m raise and lower the instance mesh's N, w toggles the wireframe,
+// Escape closes. The title shows the triangles, milliseconds per frame, curve
+// points per second and the estimated geometric error. `frames` > 0 closes
+// the window after that many frames (tests); `screenshot` then writes the
+// last frame.
+struct Density {
+    double edge = 0.25;
+    int n = 4;
+};
+struct WindowOptions {
+    int width = 960, height = 720;
+    View view;
+    Density density;
+    bool wireframe = false;
+    int frames = 0;
+    std::string screenshot;
+    std::string title;
+};
+// Builds the scene for a density: the instances, and the error estimate
+// (model units) the title shows. False with a message.
+using Rebuild = std::function<bool(const Density&, DrawScene&, double& error, std::string& why)>;
+bool run_window(const WindowOptions& options, const Rebuild& rebuild, Stats& stats,
+                std::string& error);
 
 // Writes an 8-bit RGBA PNG (libpng).
 bool write_png(const std::string& path, const Frame& frame, std::string& error);
