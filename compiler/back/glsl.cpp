@@ -66,22 +66,15 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "    precise vec2 d = bary.x * p0 + bary.y * p1 + bary.z * p2;\n"
           "    vec3 P;\n"
           "    vec3 N;\n";
-    std::string args, pole_args;
+    std::string args;
     for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
         os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
-    if (!cx.plan.patches.empty()) {
-        os << "    vec3 P_pole;\n";
-        for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
-            os << "    " << glsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << "_pole;\n";
-            pole_args += ", a_" + cx.plan.attributes[i] + "_pole";
-        }
-    }
     if (cx.plan.patches.empty())
         os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "patch_id", args, pole_args, "vec2", "mix");
+        emit_patch_dispatch(os, cx, "patch_id", args, "vec2");
     os << "    vec4 world = model * vec4(P, 1.0);\n"
           "    gl_Position = view_projection * world;\n"
           "    world_position = world.xyz;\n"
@@ -105,6 +98,10 @@ void emit_fragment(std::ostringstream& os, const EmitContext& cx) {
           "layout(location = 0) out vec4 frag_color;\n\n"
           "void main() {\n"
           "    vec3 n = normalize(world_normal);\n"
+          "    // At a singular point of the parameterization (a pole) the surface normal is\n"
+          "    // 0 / 0: the triangle's own normal then, from the position's derivatives.\n"
+          "    if (any(isnan(n))) n = normalize(cross(dFdx(world_position), "
+          "dFdy(world_position)));\n"
           "    vec3 l = normalize(light_direction.xyz);\n"
           "    vec3 e = normalize(eye_position.xyz - world_position);\n"
           "    if (dot(n, e) < 0.0) n = -n; // back faces of open cuts read as the inside\n"

@@ -68,22 +68,15 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "input.p2;\n"
           "    float3 P;\n"
           "    float3 N;\n";
-    std::string args, pole_args;
+    std::string args;
     for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
         os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << ";\n";
         args += ", a_" + cx.plan.attributes[i];
     }
-    if (!cx.plan.patches.empty()) {
-        os << "    float3 P_pole;\n";
-        for (size_t i = 0; i < cx.plan.attributes.size(); ++i) {
-            os << "    " << hlsl_type(widths[i]) << " a_" << cx.plan.attributes[i] << "_pole;\n";
-            pole_args += ", a_" + cx.plan.attributes[i] + "_pole";
-        }
-    }
     if (cx.plan.patches.empty())
         os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
     else
-        emit_patch_dispatch(os, cx, "input.patch_id", args, pole_args, "float2", "lerp");
+        emit_patch_dispatch(os, cx, "input.patch_id", args, "float2");
     os << "    float4 world = mul(model, float4(P, 1.0));\n"
           "    output.position = mul(view_projection, world);\n"
           "    output.world_position = world.xyz;\n"
@@ -109,6 +102,10 @@ void emit_fragment(std::ostringstream& os, const EmitContext& cx) {
           "};\n\n"
           "float4 main(PS_IN input) : SV_Target {\n"
           "    float3 n = normalize(input.world_normal);\n"
+          "    // At a singular point of the parameterization (a pole) the surface normal is\n"
+          "    // 0 / 0: the triangle's own normal then, from the position's derivatives.\n"
+          "    if (any(isnan(n)))\n"
+          "        n = normalize(cross(ddx(input.world_position), ddy(input.world_position)));\n"
           "    float3 l = normalize(light_direction.xyz);\n"
           "    float3 e = normalize(eye_position.xyz - input.world_position);\n"
           "    if (dot(n, e) < 0.0) n = -n;\n"

@@ -105,8 +105,7 @@ void emit_seam_helper(std::ostringstream& os, const EmitContext& cx) {
 }
 
 void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
-                         const std::string& args, const std::string& pole_args,
-                         const std::string& vec2, const std::string& mix) {
+                         const std::string& args, const std::string& vec2) {
     const auto& patches = cx.plan.patches;
     // The domain point a patch is evaluated at: d, with its periodic
     // parameters through the seam helper.
@@ -120,56 +119,54 @@ void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const st
         return vec2 + "(" + (p.u.periodic ? seam("x", p.u) : "d.x") + ", " +
                (p.v.periodic ? seam("y", p.v) : "d.y") + ")";
     };
-    // The domain's centre, towards which a singular point's normal is taken.
-    auto centre = [&](int patch) {
-        const ir::Patch& p = cx.scene.patches[size_t(patch)];
-        return vec2 + "(" + float_literal(0.5 * p.u.lo + 0.5 * p.u.hi) + ", " +
-               float_literal(0.5 * p.v.lo + 0.5 * p.v.hi) + ")";
-    };
-    // One call per kernel, seam and domain centre: patches that share a
-    // kernel may have different domains.
-    struct Group {
-        int kernel;
-        std::string point, centre;
-        bool operator==(const Group&) const = default;
-    };
-    std::vector<Group> groups; // in first-patch order
+    // One call per kernel and seam: patches that share a kernel may have
+    // different domains.
+    std::vector<std::pair<int, std::string>> groups; // (kernel, point), in first-patch order
     std::vector<int> group_of(patches.size());
     for (size_t i = 0; i < patches.size(); ++i) {
-        const Group g{patches[i].kernel, point(int(i)), centre(int(i))};
+        const std::pair<int, std::string> g{patches[i].kernel, point(int(i))};
         auto it = std::find(groups.begin(), groups.end(), g);
         group_of[i] = int(it - groups.begin());
         if (it == groups.end()) groups.push_back(g);
     }
-    // The call, and where the normal is not a unit vector (0 / 0 at a pole
-    // or another singular point of the parameterization), the normal of the
-    // point a thousandth of the way towards the domain's centre: the limit
-    // of the normals there, near enough to shade. P and the attributes stay
-    // the singular point's.
-    auto call = [&](const Group& g, const std::string& indent) {
-        const ir::PatchPlan& pp = patches[size_t(g.kernel)];
+    auto call = [&](const std::pair<int, std::string>& g) {
+        const ir::PatchPlan& pp = patches[size_t(g.first)];
         std::string values;
         if (pp.tmpl >= 0)
             for (double v : cx.plan.templates[pp.tmpl].values[pp.slot])
                 values += float_literal(v) + ", ";
-        const std::string fn = kernel_function(cx, pp);
-        return indent + fn + "(" + g.point + ", " + values + "P, N" + args + ");\n" + indent +
-               "if (!(dot(N, N) > 0.5)) " + fn + "(" + mix + "(" + g.point + ", " + g.centre +
-               ", 0.001), " + values + "P_pole, N" + pole_args + ");\n";
+        return kernel_function(cx, pp) + "(" + g.second + ", " + values + "P, N" + args + ");";
     };
     if (groups.size() == 1) {
-        os << call(groups[0], "    ");
+        os << "    " << call(groups[0]) << "\n";
         return;
     }
-    os << "    switch (" << index << ") {\n";
-    for (size_t g = 0; g < groups.size(); ++g) {
-        os << "   ";
-        for (size_t i = 0; i < patches.size(); ++i)
-            if (group_of[i] == int(g)) os << " case " << i << ":";
-        if (g + 1 == groups.size()) os << " default:";
-        os << "\n" << call(groups[g], "        ") << "        break;\n";
-    }
-    os << "    }\n";
+    // A binary search over runs of consecutive patches with the same call,
+    // not a switch: Mesa's llvmpipe (22.3) runs a switch of a few hundred
+    // cases wrongly, every case from about the 80th on leaving P at zero
+    // (measured through transform feedback on samples/gear.shape, wheel0 and
+    // the tire: 63 to 292 patches lost), and a search is depth log2(runs)
+    // on every driver.
+    struct Run {
+        size_t first, group;
+    };
+    std::vector<Run> runs;
+    for (size_t i = 0; i < patches.size(); ++i)
+        if (runs.empty() || runs.back().group != size_t(group_of[i]))
+            runs.push_back({i, size_t(group_of[i])});
+    auto tree = [&](auto&& self, size_t lo, size_t hi, const std::string& indent) -> void {
+        if (hi - lo == 1) {
+            os << indent << call(groups[runs[lo].group]) << "\n";
+            return;
+        }
+        const size_t mid = lo + (hi - lo) / 2;
+        os << indent << "if (" << index << " < " << runs[mid].first << ") {\n";
+        self(self, lo, mid, indent + "    ");
+        os << indent << "} else {\n";
+        self(self, mid, hi, indent + "    ");
+        os << indent << "}\n";
+    };
+    tree(tree, 0, runs.size(), "    ");
 }
 
 } // namespace shapes::back

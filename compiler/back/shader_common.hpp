@@ -29,17 +29,13 @@ int emit_patch_functions(std::ostringstream& os, const EmitContext& cx, const Sh
 
 // The body of main's dispatch on the patch index: one call per distinct
 // kernel and seam (the periodic parameters' domains, which patches sharing a
-// kernel need not share), under the case labels of every patch that uses
-// it, with the periodic parameters of d through shapes_seam. `index` is the
-// expression holding the patch index; `args` the arguments after d, P, N;
-// `vec2` the language's two-vector type.
-// Where the normal comes out singular (not a unit vector: 0 / 0 at a pole),
-// it is taken a thousandth of the way towards the domain's centre, into
-// P_pole and `pole_args` (the attributes' scratch variables), which main
-// declares. `mix` is the language's lerp.
+// kernel need not share), with the periodic parameters of d through
+// shapes_seam, chosen by a binary search on the index over runs of
+// consecutive patches with the same call (not a switch: see the .cpp).
+// `index` is the expression holding the patch index; `args` the arguments
+// after d, P, N; `vec2` the language's two-vector type.
 void emit_patch_dispatch(std::ostringstream& os, const EmitContext& cx, const std::string& index,
-                         const std::string& args, const std::string& pole_args,
-                         const std::string& vec2, const std::string& mix);
+                         const std::string& args, const std::string& vec2);
 // shapes_seam(x, lo, hi), where a patch has a periodic parameter (the
 // dispatch calls it).
 void emit_seam_helper(std::ostringstream& os, const EmitContext& cx);

@@ -5,6 +5,7 @@
 #include "shapes/tess.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -334,6 +335,25 @@ int render(const RenderRequest& rq) {
                     "(the vertex shader's positions, matched bit for bit)\n",
                     (unsigned long long)e.edges, (unsigned long long)e.open,
                     (unsigned long long)e.overshared, (unsigned long long)e.degenerate);
+        // Patches whose every captured vertex is one point: drawn as nothing
+        // (a driver that runs the shader wrongly, or a patch that is a point).
+        const size_t per = ds.instances.empty() ? 0 : m.captured.size() / 6 / ds.instances.size();
+        std::map<int, std::array<float, 6>> box;
+        for (size_t i = 0; i < ds.instances.size(); ++i) {
+            auto& b = box.try_emplace(ds.instances[i].patch,
+                                      std::array<float, 6>{INFINITY, INFINITY, INFINITY, -INFINITY,
+                                                           -INFINITY, -INFINITY})
+                          .first->second;
+            for (size_t v = 0; v < per; ++v)
+                for (int c = 0; c < 3; ++c) {
+                    const float x = m.captured[(i * per + v) * 6 + size_t(c)];
+                    b[size_t(c)] = std::min(b[size_t(c)], x);
+                    b[size_t(c) + 3] = std::max(b[size_t(c) + 3], x);
+                }
+        }
+        size_t points = 0;
+        for (const auto& [patch, b] : box) points += !(b[3] > b[0] || b[4] > b[1] || b[5] > b[2]);
+        std::printf("  patches drawn as a single point: %zu of %zu\n", points, box.size());
     }
     std::printf("  wrote %s (%dx%d)\n", rq.output.c_str(), frame.width, frame.height);
     return 0;

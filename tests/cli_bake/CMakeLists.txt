@@ -14,7 +14,7 @@ gtest_discover_tests(cli_bake_test PROPERTIES LABELS bake TIMEOUT 300)
 # within 1e-12 of the result, |F| <= 1e-12 of the model's size). Exit 0 only
 # when every pair is certified and every sample passes. Minutes under the
 # sanitizers, so they run in the main build only (label tool).
-foreach(sample speaker wheel0 wheel1 wheel2 tire)
+foreach(sample speaker wheel0 wheel1 wheel2 tire flange gear)
   add_test(NAME bake.sample.${sample}
     COMMAND shapesc bake ${PROJECT_SOURCE_DIR}/samples/${sample}.shape
             -o ${CMAKE_CURRENT_BINARY_DIR}/${sample}.shobj

@@ -248,6 +248,23 @@ TEST(Render, GeometricErrorIsSecondOrderInTheEdge) {
     EXPECT_NEAR(mesh / coarse, 1.0, 0.05);
 }
 
+// Every patch of a model with hundreds of them is drawn (the vertex
+// shader's output through transform feedback): the dispatch on the patch
+// index is a binary search, where llvmpipe ran a switch of that size wrongly
+// and left every patch from about the 80th at a point (63 of wheel0's 161).
+TEST(Render, EveryPatchOfALargeModelIsDrawn) {
+    for (const char* model : {"wheel0.shape", "gear.shape"}) {
+        const Outcome r = shapesc("render " + sample(model) +
+                                      " --untrimmed --width 32 --height 32 --edge 1 --n 1 "
+                                      "--check-edges -o " +
+                                      out_path("all_patches.png"),
+                                  "all_patches");
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.out.find("patches drawn as a single point: 0 of"), std::string::npos)
+            << model << ": " << r.out;
+    }
+}
+
 TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {
     const Outcome r =
         shapesc("render " + sample("wheel0.shape") + " -o " + out_path("w0.png"), "w0");

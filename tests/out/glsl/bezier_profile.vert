@@ -179,26 +179,18 @@ void main() {
     vec3 N;
     vec2 a_uv;
     float a_slope;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    float a_slope_pole;
-    switch (patch_id) {
-    case 0:
-        patch_pot_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 1:
-        patch_pot_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 2:
-        patch_pot_by_hand_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_by_hand_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 3: default:
-        patch_pot_by_hand_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_by_hand_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
+    if (patch_id < 2) {
+        if (patch_id < 1) {
+            patch_pot_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        } else {
+            patch_pot_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        }
+    } else {
+        if (patch_id < 3) {
+            patch_pot_by_hand_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        } else {
+            patch_pot_by_hand_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -461,61 +461,54 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_rim_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_rim_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_rim_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_rim_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_3(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_ring_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_ring_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_ring_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_ring_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_3(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_knob_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_knob_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_knob_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_knob_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_3(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12: default:
-        patch_knob_4(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_4(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 6) {
+        if (patch_id < 3) {
+            if (patch_id < 1) {
+                patch_rim_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (patch_id < 2) {
+                    patch_rim_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_rim_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 4) {
+                patch_rim_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (patch_id < 5) {
+                    patch_ring_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_ring_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (patch_id < 9) {
+            if (patch_id < 7) {
+                patch_ring_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (patch_id < 8) {
+                    patch_ring_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 11) {
+                if (patch_id < 10) {
+                    patch_knob_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 12) {
+                    patch_knob_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_4(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -102,25 +102,18 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_part_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_row_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_row_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.7, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 0.7, P_pole, N, a_uv_pole);
-        break;
-    case 3: default:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.4, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 1.4, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 2) {
+        if (patch_id < 1) {
+            patch_part_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            patch_row_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        }
+    } else {
+        if (patch_id < 3) {
+            patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.7, P, N, a_uv);
+        } else {
+            patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.4, P, N, a_uv);
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

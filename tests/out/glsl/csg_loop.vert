@@ -1002,401 +1002,310 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_flange_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_0(mix(d, vec2(0.0, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_flange_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_0(mix(d, vec2(1.5707964, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_flange_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_0(mix(d, vec2(3.1415927, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_flange_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_0(mix(d, vec2(4.712389, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_flange_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_flange_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_flange_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_flange_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_flange_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_flange_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_flange_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_flange_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_flange_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_flange_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_flange_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_14(mix(d, vec2(0.0, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_flange_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_14(mix(d, vec2(1.5707964, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_flange_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_14(mix(d, vec2(3.1415927, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_flange_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_14(mix(d, vec2(4.712389, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_flange_18(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_18(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_flange_19(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_19(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_flange_20(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_20(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_flange_21(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_21(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_flange_22(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_22(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_flange_23(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_23(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_flange_24(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_24(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_flange_25(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_25(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_flange_26(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_26(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_flange_27(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_27(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.3), 0.001), 0.5, 0.103923045, 0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 29:
-        patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.3), 0.001), 0.5, 0.103923045, 0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 30:
-        patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.3), 0.001), 0.5, 0.103923045, 0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 31:
-        patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.3), 0.001), 0.5, 0.103923045, 0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 32:
-        patch_shape1(d, 0.8660254, -0.2, -0.8660254, -1.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), 0.8660254, -0.2, -0.8660254, -1.0, P_pole, N, a_uv_pole);
-        break;
-    case 33:
-        patch_shape2(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), 0.5, 0.8660254, 0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 34:
-        patch_shape3(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), 0.5, 0.8660254, 0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 35:
-        patch_shape4(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), 0.5, 0.8660254, 0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 36:
-        patch_shape5(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), 0.5, 0.8660254, 0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 37:
-        patch_shape6(d, 0.8660254, 0.4, -0.8660254, 1.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.0, 0.0), 0.001), 0.8660254, 0.4, -0.8660254, 1.0, P_pole, N, a_uv_pole);
-        break;
-    case 38:
-        patch_shape7(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 39:
-        patch_shape8(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 40:
-        patch_shape9(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 41:
-        patch_shape10(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 42:
-        patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.3), 0.001), -0.5, 0.103923045, -0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 43:
-        patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.3), 0.001), -0.5, 0.103923045, -0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 44:
-        patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.3), 0.001), -0.5, 0.103923045, -0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 45:
-        patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.3), 0.001), -0.5, 0.103923045, -0.06, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 46:
-        patch_shape11(d, -0.5, 0.8660254, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape11(mix(d, vec2(0.0, 0.0), 0.001), -0.5, 0.8660254, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 47:
-        patch_shape2(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), -0.5, 0.8660254, -0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 48:
-        patch_shape3(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), -0.5, 0.8660254, 0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 49:
-        patch_shape4(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), -0.5, 0.8660254, -0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 50:
-        patch_shape5(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), -0.5, 0.8660254, 0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 51:
-        patch_shape12(d, -0.5, 0.8660254, 0.4, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape12(mix(d, vec2(0.0, 0.0), 0.001), -0.5, 0.8660254, 0.4, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 52:
-        patch_shape7(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 53:
-        patch_shape8(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 54:
-        patch_shape9(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 55:
-        patch_shape10(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 56:
-        patch_flange_56(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_56(mix(d, vec2(0.0, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 57:
-        patch_flange_56(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_56(mix(d, vec2(1.5707964, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 58:
-        patch_flange_56(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_56(mix(d, vec2(3.1415927, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 59:
-        patch_flange_56(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_56(mix(d, vec2(4.712389, 0.3), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 60:
-        patch_flange_60(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_60(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 61:
-        patch_flange_61(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_61(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 62:
-        patch_flange_62(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_62(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 63:
-        patch_flange_63(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_63(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 64:
-        patch_flange_64(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_64(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 65:
-        patch_flange_65(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_65(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 66:
-        patch_flange_66(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_66(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 67:
-        patch_flange_67(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_67(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 68:
-        patch_flange_68(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_68(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 69:
-        patch_flange_69(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_flange_69(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 70:
-        patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.3), 0.001), -0.5, -0.103923045, -0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 71:
-        patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.3), 0.001), -0.5, -0.103923045, -0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 72:
-        patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.3), 0.001), -0.5, -0.103923045, -0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 73:
-        patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.3), 0.001), -0.5, -0.103923045, -0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 74:
-        patch_shape11(d, -0.5, -0.8660254, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape11(mix(d, vec2(0.0, 0.0), 0.001), -0.5, -0.8660254, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 75:
-        patch_shape2(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), -0.5, -0.8660254, -0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 76:
-        patch_shape3(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), -0.5, -0.8660254, -0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 77:
-        patch_shape4(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), -0.5, -0.8660254, -0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 78:
-        patch_shape5(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), -0.5, -0.8660254, -0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 79:
-        patch_shape12(d, -0.5, -0.8660254, 0.4, 0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape12(mix(d, vec2(0.0, 0.0), 0.001), -0.5, -0.8660254, 0.4, 0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 80:
-        patch_shape7(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 81:
-        patch_shape8(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 82:
-        patch_shape9(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 83:
-        patch_shape10(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P_pole, N, a_uv_pole);
-        break;
-    case 84:
-        patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.3), 0.001), 0.5, -0.103923045, 0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 85:
-        patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.3), 0.001), 0.5, -0.103923045, 0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 86:
-        patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.3), 0.001), 0.5, -0.103923045, 0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 87:
-        patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.3), 0.001), 0.5, -0.103923045, 0.06, -0.8660254, P_pole, N, a_uv_pole);
-        break;
-    case 88:
-        patch_shape6(d, -0.8660254, -0.2, 0.8660254, -1.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.0, 0.0), 0.001), -0.8660254, -0.2, 0.8660254, -1.0, P_pole, N, a_uv_pole);
-        break;
-    case 89:
-        patch_shape2(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), 0.5, -0.8660254, 0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 90:
-        patch_shape3(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), 0.5, -0.8660254, -0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 91:
-        patch_shape4(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), 0.5, -0.8660254, 0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 92:
-        patch_shape5(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), 0.5, -0.8660254, -0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 93:
-        patch_shape1(d, -0.8660254, 0.4, 0.8660254, 1.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), -0.8660254, 0.4, 0.8660254, 1.0, P_pole, N, a_uv_pole);
-        break;
-    case 94:
-        patch_shape7(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 95:
-        patch_shape8(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
-    case 96:
-        patch_shape9(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P_pole, N, a_uv_pole);
-        break;
-    case 97: default:
-        patch_shape10(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 50) {
+        if (patch_id < 25) {
+            if (patch_id < 12) {
+                if (patch_id < 7) {
+                    if (patch_id < 5) {
+                        if (patch_id < 4) {
+                            patch_flange_0(d, P, N, a_uv);
+                        } else {
+                            patch_flange_4(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 6) {
+                            patch_flange_5(d, P, N, a_uv);
+                        } else {
+                            patch_flange_6(d, P, N, a_uv);
+                        }
+                    }
+                } else {
+                    if (patch_id < 9) {
+                        if (patch_id < 8) {
+                            patch_flange_7(d, P, N, a_uv);
+                        } else {
+                            patch_flange_8(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 10) {
+                            patch_flange_9(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 11) {
+                                patch_flange_10(d, P, N, a_uv);
+                            } else {
+                                patch_flange_11(d, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            } else {
+                if (patch_id < 20) {
+                    if (patch_id < 14) {
+                        if (patch_id < 13) {
+                            patch_flange_12(d, P, N, a_uv);
+                        } else {
+                            patch_flange_13(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 18) {
+                            patch_flange_14(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 19) {
+                                patch_flange_18(d, P, N, a_uv);
+                            } else {
+                                patch_flange_19(d, P, N, a_uv);
+                            }
+                        }
+                    }
+                } else {
+                    if (patch_id < 22) {
+                        if (patch_id < 21) {
+                            patch_flange_20(d, P, N, a_uv);
+                        } else {
+                            patch_flange_21(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 23) {
+                            patch_flange_22(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 24) {
+                                patch_flange_23(d, P, N, a_uv);
+                            } else {
+                                patch_flange_24(d, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 37) {
+                if (patch_id < 32) {
+                    if (patch_id < 27) {
+                        if (patch_id < 26) {
+                            patch_flange_25(d, P, N, a_uv);
+                        } else {
+                            patch_flange_26(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 28) {
+                            patch_flange_27(d, P, N, a_uv);
+                        } else {
+                            patch_shape0(d, 0.5, 0.103923045, 0.06, 0.8660254, P, N, a_uv);
+                        }
+                    }
+                } else {
+                    if (patch_id < 34) {
+                        if (patch_id < 33) {
+                            patch_shape1(d, 0.8660254, -0.2, -0.8660254, -1.0, P, N, a_uv);
+                        } else {
+                            patch_shape2(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 35) {
+                            patch_shape3(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
+                        } else {
+                            if (patch_id < 36) {
+                                patch_shape4(d, 0.5, 0.8660254, 0.06, 0.103923045, P, N, a_uv);
+                            } else {
+                                patch_shape5(d, 0.5, 0.8660254, 0.103923045, 0.06, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            } else {
+                if (patch_id < 42) {
+                    if (patch_id < 39) {
+                        if (patch_id < 38) {
+                            patch_shape6(d, 0.8660254, 0.4, -0.8660254, 1.0, P, N, a_uv);
+                        } else {
+                            patch_shape7(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 40) {
+                            patch_shape8(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
+                        } else {
+                            if (patch_id < 41) {
+                                patch_shape9(d, 0.5, 0.8660254, 0.4, 0.06, 0.103923045, P, N, a_uv);
+                            } else {
+                                patch_shape10(d, 0.5, 0.8660254, 0.4, 0.103923045, 0.06, P, N, a_uv);
+                            }
+                        }
+                    }
+                } else {
+                    if (patch_id < 47) {
+                        if (patch_id < 46) {
+                            patch_shape0(d, -0.5, 0.103923045, -0.06, 0.8660254, P, N, a_uv);
+                        } else {
+                            patch_shape11(d, -0.5, 0.8660254, -0.8660254, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 48) {
+                            patch_shape2(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
+                        } else {
+                            if (patch_id < 49) {
+                                patch_shape3(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
+                            } else {
+                                patch_shape4(d, -0.5, 0.8660254, -0.06, 0.103923045, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 75) {
+            if (patch_id < 62) {
+                if (patch_id < 54) {
+                    if (patch_id < 52) {
+                        if (patch_id < 51) {
+                            patch_shape5(d, -0.5, 0.8660254, 0.103923045, -0.06, P, N, a_uv);
+                        } else {
+                            patch_shape12(d, -0.5, 0.8660254, 0.4, -0.8660254, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 53) {
+                            patch_shape7(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
+                        } else {
+                            patch_shape8(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
+                        }
+                    }
+                } else {
+                    if (patch_id < 56) {
+                        if (patch_id < 55) {
+                            patch_shape9(d, -0.5, 0.8660254, 0.4, -0.06, 0.103923045, P, N, a_uv);
+                        } else {
+                            patch_shape10(d, -0.5, 0.8660254, 0.4, 0.103923045, -0.06, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 60) {
+                            patch_flange_56(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 61) {
+                                patch_flange_60(d, P, N, a_uv);
+                            } else {
+                                patch_flange_61(d, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            } else {
+                if (patch_id < 67) {
+                    if (patch_id < 64) {
+                        if (patch_id < 63) {
+                            patch_flange_62(d, P, N, a_uv);
+                        } else {
+                            patch_flange_63(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 65) {
+                            patch_flange_64(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 66) {
+                                patch_flange_65(d, P, N, a_uv);
+                            } else {
+                                patch_flange_66(d, P, N, a_uv);
+                            }
+                        }
+                    }
+                } else {
+                    if (patch_id < 69) {
+                        if (patch_id < 68) {
+                            patch_flange_67(d, P, N, a_uv);
+                        } else {
+                            patch_flange_68(d, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 70) {
+                            patch_flange_69(d, P, N, a_uv);
+                        } else {
+                            if (patch_id < 74) {
+                                patch_shape0(d, -0.5, -0.103923045, -0.06, -0.8660254, P, N, a_uv);
+                            } else {
+                                patch_shape11(d, -0.5, -0.8660254, 0.8660254, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 88) {
+                if (patch_id < 80) {
+                    if (patch_id < 77) {
+                        if (patch_id < 76) {
+                            patch_shape2(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
+                        } else {
+                            patch_shape3(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 78) {
+                            patch_shape4(d, -0.5, -0.8660254, -0.06, -0.103923045, P, N, a_uv);
+                        } else {
+                            if (patch_id < 79) {
+                                patch_shape5(d, -0.5, -0.8660254, -0.103923045, -0.06, P, N, a_uv);
+                            } else {
+                                patch_shape12(d, -0.5, -0.8660254, 0.4, 0.8660254, P, N, a_uv);
+                            }
+                        }
+                    }
+                } else {
+                    if (patch_id < 82) {
+                        if (patch_id < 81) {
+                            patch_shape7(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
+                        } else {
+                            patch_shape8(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 83) {
+                            patch_shape9(d, -0.5, -0.8660254, 0.4, -0.06, -0.103923045, P, N, a_uv);
+                        } else {
+                            if (patch_id < 84) {
+                                patch_shape10(d, -0.5, -0.8660254, 0.4, -0.103923045, -0.06, P, N, a_uv);
+                            } else {
+                                patch_shape0(d, 0.5, -0.103923045, 0.06, -0.8660254, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            } else {
+                if (patch_id < 93) {
+                    if (patch_id < 90) {
+                        if (patch_id < 89) {
+                            patch_shape6(d, -0.8660254, -0.2, 0.8660254, -1.0, P, N, a_uv);
+                        } else {
+                            patch_shape2(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 91) {
+                            patch_shape3(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
+                        } else {
+                            if (patch_id < 92) {
+                                patch_shape4(d, 0.5, -0.8660254, 0.06, -0.103923045, P, N, a_uv);
+                            } else {
+                                patch_shape5(d, 0.5, -0.8660254, -0.103923045, 0.06, P, N, a_uv);
+                            }
+                        }
+                    }
+                } else {
+                    if (patch_id < 95) {
+                        if (patch_id < 94) {
+                            patch_shape1(d, -0.8660254, 0.4, 0.8660254, 1.0, P, N, a_uv);
+                        } else {
+                            patch_shape7(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
+                        }
+                    } else {
+                        if (patch_id < 96) {
+                            patch_shape8(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
+                        } else {
+                            if (patch_id < 97) {
+                                patch_shape9(d, 0.5, -0.8660254, 0.4, 0.06, -0.103923045, P, N, a_uv);
+                            } else {
+                                patch_shape10(d, 0.5, -0.8660254, 0.4, -0.103923045, 0.06, P, N, a_uv);
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

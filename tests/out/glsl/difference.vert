@@ -458,121 +458,90 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(mix(d, vec2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(mix(d, vec2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(mix(d, vec2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(mix(d, vec2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_drilled_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_drilled_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_drilled_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_drilled_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_drilled_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_drilled_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_drilled_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_drilled_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_drilled_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_drilled_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(mix(d, vec2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(mix(d, vec2(1.5707964, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(mix(d, vec2(3.1415927, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(mix(d, vec2(4.712389, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_drilled_18(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_18(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_drilled_19(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_19(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_drilled_20(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_20(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_drilled_21(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_21(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_drilled_22(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_22(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_drilled_23(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_23(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_drilled_24(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_24(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_drilled_25(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_25(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_drilled_26(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_26(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27: default:
-        patch_drilled_27(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_27(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 14) {
+        if (patch_id < 8) {
+            if (patch_id < 5) {
+                if (patch_id < 4) {
+                    patch_drilled_0(d, P, N, a_uv);
+                } else {
+                    patch_drilled_4(d, P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 6) {
+                    patch_drilled_5(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 7) {
+                        patch_drilled_6(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_7(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 11) {
+                if (patch_id < 9) {
+                    patch_drilled_8(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 10) {
+                        patch_drilled_9(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_10(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 12) {
+                    patch_drilled_11(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 13) {
+                        patch_drilled_12(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_13(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 22) {
+            if (patch_id < 19) {
+                if (patch_id < 18) {
+                    patch_drilled_14(d, P, N, a_uv);
+                } else {
+                    patch_drilled_18(d, P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 20) {
+                    patch_drilled_19(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 21) {
+                        patch_drilled_20(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_21(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 25) {
+                if (patch_id < 23) {
+                    patch_drilled_22(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 24) {
+                        patch_drilled_23(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_24(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 26) {
+                    patch_drilled_25(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 27) {
+                        patch_drilled_26(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_27(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

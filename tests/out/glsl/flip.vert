@@ -235,33 +235,26 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_whole_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_whole_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_whole_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_per_patch_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_per_patch_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5: default:
-        patch_per_patch_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 3) {
+        if (patch_id < 1) {
+            patch_whole_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            if (patch_id < 2) {
+                patch_whole_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_whole_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
+    } else {
+        if (patch_id < 4) {
+            patch_per_patch_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            if (patch_id < 5) {
+                patch_per_patch_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_per_patch_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

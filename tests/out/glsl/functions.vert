@@ -57,10 +57,7 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
     patch_lens_a_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-    if (!(dot(N, N) > 0.5)) patch_lens_a_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;
     world_position = world.xyz;

@@ -521,189 +521,146 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_pegs_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_0(mix(d, vec2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_pegs_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_0(mix(d, vec2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_pegs_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_0(mix(d, vec2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_pegs_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_0(mix(d, vec2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_pegs_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_pegs_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_pegs_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_pegs_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_pegs_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_pegs_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_pegs_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_pegs_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_pegs_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_pegs_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_pegs_14(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pegs_14(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_shape0(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.5), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_shape0(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.5), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_shape0(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.5), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_shape0(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.5), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_shape1(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_shape2(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_shape3(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_shape4(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_shape5(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_shape6(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.0, 0.0), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_shape7(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_shape8(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_shape9(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_shape10(d, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 29:
-        patch_shape11(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape11(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 30:
-        patch_shape0(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.5), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 31:
-        patch_shape0(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.5), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 32:
-        patch_shape0(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.5), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 33:
-        patch_shape0(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.5), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 34:
-        patch_shape1(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 35:
-        patch_shape2(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.0), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 36:
-        patch_shape3(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 1.5707964), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 37:
-        patch_shape4(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 3.1415927), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 38:
-        patch_shape5(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.5, 4.712389), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 39:
-        patch_shape6(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.0, 0.0), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 40:
-        patch_shape7(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 0.0), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 41:
-        patch_shape8(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 1.5707964), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 42:
-        patch_shape9(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape9(mix(d, vec2(0.5, 3.1415927), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 43:
-        patch_shape10(d, 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape10(mix(d, vec2(0.5, 4.712389), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
-    case 44: default:
-        patch_shape11(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.3, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape11(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 1.3, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 24) {
+        if (patch_id < 12) {
+            if (patch_id < 7) {
+                if (patch_id < 5) {
+                    if (patch_id < 4) {
+                        patch_pegs_0(d, P, N, a_uv);
+                    } else {
+                        patch_pegs_4(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 6) {
+                        patch_pegs_5(d, P, N, a_uv);
+                    } else {
+                        patch_pegs_6(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 9) {
+                    if (patch_id < 8) {
+                        patch_pegs_7(d, P, N, a_uv);
+                    } else {
+                        patch_pegs_8(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 10) {
+                        patch_pegs_9(d, P, N, a_uv);
+                    } else {
+                        if (patch_id < 11) {
+                            patch_pegs_10(d, P, N, a_uv);
+                        } else {
+                            patch_pegs_11(d, P, N, a_uv);
+                        }
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 19) {
+                if (patch_id < 14) {
+                    if (patch_id < 13) {
+                        patch_pegs_12(d, P, N, a_uv);
+                    } else {
+                        patch_pegs_13(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 15) {
+                        patch_pegs_14(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    } else {
+                        patch_shape0(d, 0.65, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 21) {
+                    if (patch_id < 20) {
+                        patch_shape1(d, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape2(d, 0.65, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 22) {
+                        patch_shape3(d, 0.65, P, N, a_uv);
+                    } else {
+                        if (patch_id < 23) {
+                            patch_shape4(d, 0.65, P, N, a_uv);
+                        } else {
+                            patch_shape5(d, 0.65, P, N, a_uv);
+                        }
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 36) {
+            if (patch_id < 28) {
+                if (patch_id < 26) {
+                    if (patch_id < 25) {
+                        patch_shape6(d, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape7(d, 0.65, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 27) {
+                        patch_shape8(d, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape9(d, 0.65, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 30) {
+                    if (patch_id < 29) {
+                        patch_shape10(d, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape11(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.65, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 34) {
+                        patch_shape0(d, 1.3, P, N, a_uv);
+                    } else {
+                        if (patch_id < 35) {
+                            patch_shape1(d, 1.3, P, N, a_uv);
+                        } else {
+                            patch_shape2(d, 1.3, P, N, a_uv);
+                        }
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 40) {
+                if (patch_id < 38) {
+                    if (patch_id < 37) {
+                        patch_shape3(d, 1.3, P, N, a_uv);
+                    } else {
+                        patch_shape4(d, 1.3, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 39) {
+                        patch_shape5(d, 1.3, P, N, a_uv);
+                    } else {
+                        patch_shape6(d, 1.3, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 42) {
+                    if (patch_id < 41) {
+                        patch_shape7(d, 1.3, P, N, a_uv);
+                    } else {
+                        patch_shape8(d, 1.3, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 43) {
+                        patch_shape9(d, 1.3, P, N, a_uv);
+                    } else {
+                        if (patch_id < 44) {
+                            patch_shape10(d, 1.3, P, N, a_uv);
+                        } else {
+                            patch_shape11(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.3, P, N, a_uv);
+                        }
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

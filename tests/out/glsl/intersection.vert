@@ -129,37 +129,30 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_rounded_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_0(mix(d, vec2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_rounded_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_1(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_rounded_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_2(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_rounded_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_3(mix(d, vec2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_rounded_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_rounded_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_5(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6: default:
-        patch_rounded_6(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_6(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 3) {
+        if (patch_id < 1) {
+            patch_rounded_0(d, P, N, a_uv);
+        } else {
+            if (patch_id < 2) {
+                patch_rounded_1(d, P, N, a_uv);
+            } else {
+                patch_rounded_2(d, P, N, a_uv);
+            }
+        }
+    } else {
+        if (patch_id < 5) {
+            if (patch_id < 4) {
+                patch_rounded_3(d, P, N, a_uv);
+            } else {
+                patch_rounded_4(d, P, N, a_uv);
+            }
+        } else {
+            if (patch_id < 6) {
+                patch_rounded_5(d, P, N, a_uv);
+            } else {
+                patch_rounded_6(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -182,33 +182,26 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_twisted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_0(mix(d, vec2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_twisted_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_1(mix(d, vec2(1.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_twisted_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_2(mix(d, vec2(1.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_twisted_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_3(mix(d, vec2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_twisted_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5: default:
-        patch_twisted_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_5(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 3) {
+        if (patch_id < 1) {
+            patch_twisted_0(d, P, N, a_uv);
+        } else {
+            if (patch_id < 2) {
+                patch_twisted_1(d, P, N, a_uv);
+            } else {
+                patch_twisted_2(d, P, N, a_uv);
+            }
+        }
+    } else {
+        if (patch_id < 4) {
+            patch_twisted_3(d, P, N, a_uv);
+        } else {
+            if (patch_id < 5) {
+                patch_twisted_4(d, P, N, a_uv);
+            } else {
+                patch_twisted_5(d, P, N, a_uv);
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -381,73 +381,54 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(mix(d, vec2(0.0, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(mix(d, vec2(1.5707964, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(mix(d, vec2(3.1415927, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(mix(d, vec2(4.712389, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_tilted_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_tilted_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_tilted_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_tilted_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_tilted_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_tilted_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_tilted_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_tilted_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_tilted_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_tilted_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 15: default:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 3.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 3.0, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 9) {
+        if (patch_id < 6) {
+            if (patch_id < 4) {
+                patch_tilted_0(d, P, N, a_uv);
+            } else {
+                if (patch_id < 5) {
+                    patch_tilted_4(d, P, N, a_uv);
+                } else {
+                    patch_tilted_5(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 7) {
+                patch_tilted_6(d, P, N, a_uv);
+            } else {
+                if (patch_id < 8) {
+                    patch_tilted_7(d, P, N, a_uv);
+                } else {
+                    patch_tilted_8(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (patch_id < 12) {
+            if (patch_id < 10) {
+                patch_tilted_9(d, P, N, a_uv);
+            } else {
+                if (patch_id < 11) {
+                    patch_tilted_10(d, P, N, a_uv);
+                } else {
+                    patch_tilted_11(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 14) {
+                if (patch_id < 13) {
+                    patch_tilted_12(d, P, N, a_uv);
+                } else {
+                    patch_tilted_13(d, P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 15) {
+                    patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 2.0, P, N, a_uv);
+                } else {
+                    patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 3.0, P, N, a_uv);
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

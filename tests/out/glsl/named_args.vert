@@ -320,77 +320,58 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_tube_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_0(mix(d, vec2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_tube_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_0(mix(d, vec2(1.5707964, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_tube_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_0(mix(d, vec2(3.1415927, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_tube_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_0(mix(d, vec2(4.712389, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_tube_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_tube_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_tube_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_tube_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_tube_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_tube_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_tube_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_tube_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_tube_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_tube_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tube_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_ring_0(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_0(mix(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), vec2(3.1415927, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_pill_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pill_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16: default:
-        patch_ball_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ball_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 10) {
+        if (patch_id < 6) {
+            if (patch_id < 4) {
+                patch_tube_0(d, P, N, a_uv);
+            } else {
+                if (patch_id < 5) {
+                    patch_tube_4(d, P, N, a_uv);
+                } else {
+                    patch_tube_5(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 8) {
+                if (patch_id < 7) {
+                    patch_tube_6(d, P, N, a_uv);
+                } else {
+                    patch_tube_7(d, P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 9) {
+                    patch_tube_8(d, P, N, a_uv);
+                } else {
+                    patch_tube_9(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (patch_id < 13) {
+            if (patch_id < 11) {
+                patch_tube_10(d, P, N, a_uv);
+            } else {
+                if (patch_id < 12) {
+                    patch_tube_11(d, P, N, a_uv);
+                } else {
+                    patch_tube_12(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 15) {
+                if (patch_id < 14) {
+                    patch_tube_13(d, P, N, a_uv);
+                } else {
+                    patch_ring_0(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 16) {
+                    patch_pill_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_ball_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -397,149 +397,118 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_part_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_0(mix(d, vec2(0.0, 0.2), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_part_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_1(mix(d, vec2(0.2, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_part_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_2(mix(d, vec2(0.2, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_part_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_3(mix(d, vec2(0.0, 0.2), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_part_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_part_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_5(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_shape0(d, 0.4, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.4), 0.001), 0.4, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_shape0(d, 0.4, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 0.4), 0.001), 0.4, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_shape0(d, 0.4, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 0.4), 0.001), 0.4, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_shape0(d, 0.4, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 0.4), 0.001), 0.4, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_shape1(d, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_part_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_11(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_shape2(d, 0.4, 0.2, -0.2, -0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 1.5707964), 0.001), 0.4, 0.2, -0.2, -0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_shape3(d, 0.4, -0.2, 0.2, -0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 3.1415927), 0.001), 0.4, -0.2, 0.2, -0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_shape4(d, 0.4, -0.2, 0.2, 0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 4.712389), 0.001), 0.4, -0.2, 0.2, 0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_shape5(d, 0.9, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.0, 0.0), 0.001), 0.9, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_part_16(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_16(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_shape6(d, 0.4, 0.2, -0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.5, 1.5707964), 0.001), 0.4, 0.2, -0.2, 0.9, -0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_shape7(d, 0.4, -0.2, 0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 3.1415927), 0.001), 0.4, -0.2, 0.2, 0.9, -0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_shape8(d, 0.4, -0.2, 0.2, 0.9, 0.2546479, 0.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 4.712389), 0.001), 0.4, -0.2, 0.2, 0.9, 0.2546479, 0.8, P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_part_20(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_20(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_shape0(d, 0.3, 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 1.0), 0.001), 0.3, 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_shape0(d, 0.3, 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(1.5707964, 1.0), 0.001), 0.3, 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_shape0(d, 0.3, 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(3.1415927, 1.0), 0.001), 0.3, 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_shape0(d, 0.3, 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(4.712389, 1.0), 0.001), 0.3, 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_shape1(d, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.0, 0.0), 0.001), 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_part_26(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_26(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_shape2(d, 0.3, 0.15, -0.15, -0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 1.5707964), 0.001), 0.3, 0.15, -0.15, -0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_shape3(d, 0.3, -0.15, 0.15, -0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 3.1415927), 0.001), 0.3, -0.15, 0.15, -0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 29:
-        patch_shape4(d, 0.3, -0.15, 0.15, 0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.5, 4.712389), 0.001), 0.3, -0.15, 0.15, 0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 30:
-        patch_shape5(d, 2.1, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.0, 0.0), 0.001), 2.1, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 31:
-        patch_part_31(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_31(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 32:
-        patch_shape6(d, 0.3, 0.15, -0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape6(mix(d, vec2(0.5, 1.5707964), 0.001), 0.3, 0.15, -0.15, 2.1, -0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 33:
-        patch_shape7(d, 0.3, -0.15, 0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape7(mix(d, vec2(0.5, 3.1415927), 0.001), 0.3, -0.15, 0.15, 2.1, -0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 34: default:
-        patch_shape8(d, 0.3, -0.15, 0.15, 2.1, 0.19098593, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape8(mix(d, vec2(0.5, 4.712389), 0.001), 0.3, -0.15, 0.15, 2.1, 0.19098593, 0.6, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 17) {
+        if (patch_id < 10) {
+            if (patch_id < 3) {
+                if (patch_id < 1) {
+                    patch_part_0(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 2) {
+                        patch_part_1(d, P, N, a_uv);
+                    } else {
+                        patch_part_2(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 5) {
+                    if (patch_id < 4) {
+                        patch_part_3(d, P, N, a_uv);
+                    } else {
+                        patch_part_4(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 6) {
+                        patch_part_5(d, P, N, a_uv);
+                    } else {
+                        patch_shape0(d, 0.4, 0.8, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 13) {
+                if (patch_id < 11) {
+                    patch_shape1(d, 0.8, P, N, a_uv);
+                } else {
+                    if (patch_id < 12) {
+                        patch_part_11(d, P, N, a_uv);
+                    } else {
+                        patch_shape2(d, 0.4, 0.2, -0.2, -0.2546479, 0.8, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 15) {
+                    if (patch_id < 14) {
+                        patch_shape3(d, 0.4, -0.2, 0.2, -0.2546479, 0.8, P, N, a_uv);
+                    } else {
+                        patch_shape4(d, 0.4, -0.2, 0.2, 0.2546479, 0.8, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 16) {
+                        patch_shape5(d, 0.9, 0.8, P, N, a_uv);
+                    } else {
+                        patch_part_16(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 27) {
+            if (patch_id < 20) {
+                if (patch_id < 18) {
+                    patch_shape6(d, 0.4, 0.2, -0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
+                } else {
+                    if (patch_id < 19) {
+                        patch_shape7(d, 0.4, -0.2, 0.2, 0.9, -0.2546479, 0.8, P, N, a_uv);
+                    } else {
+                        patch_shape8(d, 0.4, -0.2, 0.2, 0.9, 0.2546479, 0.8, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 25) {
+                    if (patch_id < 21) {
+                        patch_part_20(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    } else {
+                        patch_shape0(d, 0.3, 2.0, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 26) {
+                        patch_shape1(d, 0.6, P, N, a_uv);
+                    } else {
+                        patch_part_26(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 31) {
+                if (patch_id < 29) {
+                    if (patch_id < 28) {
+                        patch_shape2(d, 0.3, 0.15, -0.15, -0.19098593, 0.6, P, N, a_uv);
+                    } else {
+                        patch_shape3(d, 0.3, -0.15, 0.15, -0.19098593, 0.6, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 30) {
+                        patch_shape4(d, 0.3, -0.15, 0.15, 0.19098593, 0.6, P, N, a_uv);
+                    } else {
+                        patch_shape5(d, 2.1, 0.6, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 33) {
+                    if (patch_id < 32) {
+                        patch_part_31(d, P, N, a_uv);
+                    } else {
+                        patch_shape6(d, 0.3, 0.15, -0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 34) {
+                        patch_shape7(d, 0.3, -0.15, 0.15, 2.1, -0.19098593, 0.6, P, N, a_uv);
+                    } else {
+                        patch_shape8(d, 0.3, -0.15, 0.15, 2.1, 0.19098593, 0.6, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

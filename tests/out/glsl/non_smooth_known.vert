@@ -154,105 +154,98 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_shape0(d, 0.225, 0.35, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.175), 0.001), 0.225, 0.35, P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_shape1(d, -0.225, 0.35, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.175, 0.0), 0.001), -0.225, 0.35, P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_blocks_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_blocks_2(mix(d, vec2(0.175, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_blocks_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_blocks_3(mix(d, vec2(0.0, 0.175), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_blocks_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_blocks_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_blocks_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_blocks_5(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_shape0(d, 0.825, 0.45, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.225), 0.001), 0.825, 0.45, P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_shape1(d, 0.375, 0.45, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.225, 0.0), 0.001), 0.375, 0.45, P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_shape2(d, 0.6, 0.45, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.225, 0.0), 0.001), 0.6, 0.45, P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_shape3(d, 0.6, 0.45, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.0, 0.225), 0.001), 0.6, 0.45, P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_shape4(d, 0.6, 0.45, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.0, 0.0), 0.001), 0.6, 0.45, P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_shape5(d, 0.6, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.0, 0.0), 0.001), 0.6, P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_shape0(d, 1.425, 0.55, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.275), 0.001), 1.425, 0.55, P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_shape1(d, 0.975, 0.55, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.275, 0.0), 0.001), 0.975, 0.55, P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_shape2(d, 1.2, 0.55, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.275, 0.0), 0.001), 1.2, 0.55, P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_shape3(d, 1.2, 0.55, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.0, 0.275), 0.001), 1.2, 0.55, P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_shape4(d, 1.2, 0.55, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.0, 0.0), 0.001), 1.2, 0.55, P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_shape5(d, 1.2, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.0, 0.0), 0.001), 1.2, P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_shape0(d, 2.025, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.0, 0.325), 0.001), 2.025, 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_shape1(d, 1.575, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.325, 0.0), 0.001), 1.575, 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_shape2(d, 1.8, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.325, 0.0), 0.001), 1.8, 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_shape3(d, 1.8, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.0, 0.325), 0.001), 1.8, 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_shape4(d, 1.8, 0.65, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape4(mix(d, vec2(0.0, 0.0), 0.001), 1.8, 0.65, P_pole, N, a_uv_pole);
-        break;
-    case 23: default:
-        patch_shape5(d, 1.8, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape5(mix(d, vec2(0.0, 0.0), 0.001), 1.8, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 12) {
+        if (patch_id < 6) {
+            if (patch_id < 3) {
+                if (patch_id < 1) {
+                    patch_shape0(d, 0.225, 0.35, P, N, a_uv);
+                } else {
+                    if (patch_id < 2) {
+                        patch_shape1(d, -0.225, 0.35, P, N, a_uv);
+                    } else {
+                        patch_blocks_2(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 4) {
+                    patch_blocks_3(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 5) {
+                        patch_blocks_4(d, P, N, a_uv);
+                    } else {
+                        patch_blocks_5(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 9) {
+                if (patch_id < 7) {
+                    patch_shape0(d, 0.825, 0.45, P, N, a_uv);
+                } else {
+                    if (patch_id < 8) {
+                        patch_shape1(d, 0.375, 0.45, P, N, a_uv);
+                    } else {
+                        patch_shape2(d, 0.6, 0.45, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 10) {
+                    patch_shape3(d, 0.6, 0.45, P, N, a_uv);
+                } else {
+                    if (patch_id < 11) {
+                        patch_shape4(d, 0.6, 0.45, P, N, a_uv);
+                    } else {
+                        patch_shape5(d, 0.6, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 18) {
+            if (patch_id < 15) {
+                if (patch_id < 13) {
+                    patch_shape0(d, 1.425, 0.55, P, N, a_uv);
+                } else {
+                    if (patch_id < 14) {
+                        patch_shape1(d, 0.975, 0.55, P, N, a_uv);
+                    } else {
+                        patch_shape2(d, 1.2, 0.55, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 16) {
+                    patch_shape3(d, 1.2, 0.55, P, N, a_uv);
+                } else {
+                    if (patch_id < 17) {
+                        patch_shape4(d, 1.2, 0.55, P, N, a_uv);
+                    } else {
+                        patch_shape5(d, 1.2, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 21) {
+                if (patch_id < 19) {
+                    patch_shape0(d, 2.025, 0.65, P, N, a_uv);
+                } else {
+                    if (patch_id < 20) {
+                        patch_shape1(d, 1.575, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape2(d, 1.8, 0.65, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 22) {
+                    patch_shape3(d, 1.8, 0.65, P, N, a_uv);
+                } else {
+                    if (patch_id < 23) {
+                        patch_shape4(d, 1.8, 0.65, P, N, a_uv);
+                    } else {
+                        patch_shape5(d, 1.8, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

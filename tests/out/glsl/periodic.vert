@@ -80,17 +80,10 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
+    if (patch_id < 1) {
         patch_globe_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_globe_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1: default:
+    } else {
         patch_ring_0(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, -3.1415927, 3.1415927)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_0(mix(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, -3.1415927, 3.1415927)), vec2(3.1415927, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -594,105 +594,98 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_plate_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_0(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_plate_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_1(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_plate_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_2(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_plate_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_3(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_plate_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_4(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_plate_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_5(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_plate_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_6(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_plate_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_7(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_plate_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_8(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_plate_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_9(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_plate_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_10(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_plate_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_plate_11(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_mirror_plate_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_0(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_mirror_plate_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_1(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_mirror_plate_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_2(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_mirror_plate_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_3(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_mirror_plate_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_4(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_mirror_plate_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_5(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_mirror_plate_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_6(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_mirror_plate_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_7(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_mirror_plate_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_8(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_mirror_plate_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_9(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_mirror_plate_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_10(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23: default:
-        patch_mirror_plate_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_mirror_plate_11(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 12) {
+        if (patch_id < 6) {
+            if (patch_id < 3) {
+                if (patch_id < 1) {
+                    patch_plate_0(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 2) {
+                        patch_plate_1(d, P, N, a_uv);
+                    } else {
+                        patch_plate_2(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 4) {
+                    patch_plate_3(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 5) {
+                        patch_plate_4(d, P, N, a_uv);
+                    } else {
+                        patch_plate_5(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 9) {
+                if (patch_id < 7) {
+                    patch_plate_6(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 8) {
+                        patch_plate_7(d, P, N, a_uv);
+                    } else {
+                        patch_plate_8(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 10) {
+                    patch_plate_9(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 11) {
+                        patch_plate_10(d, P, N, a_uv);
+                    } else {
+                        patch_plate_11(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 18) {
+            if (patch_id < 15) {
+                if (patch_id < 13) {
+                    patch_mirror_plate_0(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 14) {
+                        patch_mirror_plate_1(d, P, N, a_uv);
+                    } else {
+                        patch_mirror_plate_2(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 16) {
+                    patch_mirror_plate_3(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 17) {
+                        patch_mirror_plate_4(d, P, N, a_uv);
+                    } else {
+                        patch_mirror_plate_5(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 21) {
+                if (patch_id < 19) {
+                    patch_mirror_plate_6(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 20) {
+                        patch_mirror_plate_7(d, P, N, a_uv);
+                    } else {
+                        patch_mirror_plate_8(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 22) {
+                    patch_mirror_plate_9(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 23) {
+                        patch_mirror_plate_10(d, P, N, a_uv);
+                    } else {
+                        patch_mirror_plate_11(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

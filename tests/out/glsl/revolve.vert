@@ -339,45 +339,38 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_bulb_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bulb_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_bulb_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bulb_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_bulb_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bulb_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_bulb_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bulb_3(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_bulb_4(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bulb_4(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_donut_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_donut_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_donut_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_donut_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_donut_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_donut_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8: default:
-        patch_donut_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_donut_3(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 4) {
+        if (patch_id < 2) {
+            if (patch_id < 1) {
+                patch_bulb_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_bulb_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        } else {
+            if (patch_id < 3) {
+                patch_bulb_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_bulb_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
+    } else {
+        if (patch_id < 6) {
+            if (patch_id < 5) {
+                patch_bulb_4(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_donut_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        } else {
+            if (patch_id < 7) {
+                patch_donut_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (patch_id < 8) {
+                    patch_donut_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_donut_3(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

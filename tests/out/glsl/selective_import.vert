@@ -510,129 +510,98 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(mix(d, vec2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(mix(d, vec2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(mix(d, vec2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(mix(d, vec2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_post_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_post_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_post_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_post_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_post_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_post_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_post_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_post_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_post_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_post_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_post_14(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_14(mix(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), vec2(3.1415927, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(mix(d, vec2(0.0, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(mix(d, vec2(1.5707964, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(mix(d, vec2(3.1415927, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(mix(d, vec2(4.712389, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_stake_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_4(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_stake_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_5(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_stake_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_6(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_stake_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_7(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_stake_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_8(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_stake_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_9(mix(d, vec2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_stake_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_10(mix(d, vec2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_stake_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_11(mix(d, vec2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_stake_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_12(mix(d, vec2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_stake_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_13(mix(d, vec2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 29: default:
-        patch_stake_14(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_14(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 15) {
+        if (patch_id < 9) {
+            if (patch_id < 6) {
+                if (patch_id < 4) {
+                    patch_post_0(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 5) {
+                        patch_post_4(d, P, N, a_uv);
+                    } else {
+                        patch_post_5(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 7) {
+                    patch_post_6(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 8) {
+                        patch_post_7(d, P, N, a_uv);
+                    } else {
+                        patch_post_8(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 12) {
+                if (patch_id < 10) {
+                    patch_post_9(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 11) {
+                        patch_post_10(d, P, N, a_uv);
+                    } else {
+                        patch_post_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 13) {
+                    patch_post_12(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 14) {
+                        patch_post_13(d, P, N, a_uv);
+                    } else {
+                        patch_post_14(vec2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 24) {
+            if (patch_id < 21) {
+                if (patch_id < 19) {
+                    patch_stake_0(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 20) {
+                        patch_stake_4(d, P, N, a_uv);
+                    } else {
+                        patch_stake_5(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 22) {
+                    patch_stake_6(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 23) {
+                        patch_stake_7(d, P, N, a_uv);
+                    } else {
+                        patch_stake_8(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 27) {
+                if (patch_id < 25) {
+                    patch_stake_9(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 26) {
+                        patch_stake_10(d, P, N, a_uv);
+                    } else {
+                        patch_stake_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 28) {
+                    patch_stake_12(d, P, N, a_uv);
+                } else {
+                    if (patch_id < 29) {
+                        patch_stake_13(d, P, N, a_uv);
+                    } else {
+                        patch_stake_14(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -1264,137 +1264,130 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_frame_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_0(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_frame_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_1(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_frame_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_2(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_frame_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_3(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_frame_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_4(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_frame_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_5(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_frame_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_6(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_frame_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_7(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_frame_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_8(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_frame_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_9(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_frame_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_10(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_frame_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_11(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_frame_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_12(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_frame_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_13(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_frame_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_14(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_frame_15(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_15(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_frame_16(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_16(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_frame_17(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_17(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_frame_18(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_18(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_frame_19(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_19(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_bend_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_0(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_bend_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_1(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_bend_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_2(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_bend_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_3(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_shape0(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.5, 0.5), 0.001), -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_shape1(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.5, 0.5), 0.001), -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_shape0(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(d, vec2(0.5, 0.5), 0.001), 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_shape1(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(d, vec2(0.5, 0.5), 0.001), 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_shape2(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.5), 0.001), -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 29:
-        patch_shape3(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 0.5), 0.001), -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 30:
-        patch_shape2(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(mix(d, vec2(0.5, 0.5), 0.001), 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 31: default:
-        patch_shape3(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(mix(d, vec2(0.5, 0.5), 0.001), 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 16) {
+        if (patch_id < 8) {
+            if (patch_id < 4) {
+                if (patch_id < 2) {
+                    if (patch_id < 1) {
+                        patch_frame_0(d, P, N, a_uv);
+                    } else {
+                        patch_frame_1(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 3) {
+                        patch_frame_2(d, P, N, a_uv);
+                    } else {
+                        patch_frame_3(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 6) {
+                    if (patch_id < 5) {
+                        patch_frame_4(d, P, N, a_uv);
+                    } else {
+                        patch_frame_5(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 7) {
+                        patch_frame_6(d, P, N, a_uv);
+                    } else {
+                        patch_frame_7(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 12) {
+                if (patch_id < 10) {
+                    if (patch_id < 9) {
+                        patch_frame_8(d, P, N, a_uv);
+                    } else {
+                        patch_frame_9(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 11) {
+                        patch_frame_10(d, P, N, a_uv);
+                    } else {
+                        patch_frame_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 14) {
+                    if (patch_id < 13) {
+                        patch_frame_12(d, P, N, a_uv);
+                    } else {
+                        patch_frame_13(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 15) {
+                        patch_frame_14(d, P, N, a_uv);
+                    } else {
+                        patch_frame_15(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (patch_id < 24) {
+            if (patch_id < 20) {
+                if (patch_id < 18) {
+                    if (patch_id < 17) {
+                        patch_frame_16(d, P, N, a_uv);
+                    } else {
+                        patch_frame_17(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 19) {
+                        patch_frame_18(d, P, N, a_uv);
+                    } else {
+                        patch_frame_19(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 22) {
+                    if (patch_id < 21) {
+                        patch_bend_0(d, P, N, a_uv);
+                    } else {
+                        patch_bend_1(d, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 23) {
+                        patch_bend_2(d, P, N, a_uv);
+                    } else {
+                        patch_bend_3(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (patch_id < 28) {
+                if (patch_id < 26) {
+                    if (patch_id < 25) {
+                        patch_shape0(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    } else {
+                        patch_shape1(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 27) {
+                        patch_shape0(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    } else {
+                        patch_shape1(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (patch_id < 30) {
+                    if (patch_id < 29) {
+                        patch_shape2(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    } else {
+                        patch_shape3(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    }
+                } else {
+                    if (patch_id < 31) {
+                        patch_shape2(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    } else {
+                        patch_shape3(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -147,37 +147,30 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_pair_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pair_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_pair_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_pair_1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 4.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 4.0, P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_shape1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 4.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 4.0, P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 8.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 8.0, P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_shape1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 8.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), 8.0, P_pole, N, a_uv_pole);
-        break;
-    case 6: default:
-        patch_triple_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_triple_2(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 3) {
+        if (patch_id < 1) {
+            patch_pair_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            if (patch_id < 2) {
+                patch_pair_1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 4.0, P, N, a_uv);
+            }
+        }
+    } else {
+        if (patch_id < 5) {
+            if (patch_id < 4) {
+                patch_shape1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 4.0, P, N, a_uv);
+            } else {
+                patch_shape0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 8.0, P, N, a_uv);
+            }
+        } else {
+            if (patch_id < 6) {
+                patch_shape1(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 8.0, P, N, a_uv);
+            } else {
+                patch_triple_2(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

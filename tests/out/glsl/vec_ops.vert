@@ -386,61 +386,54 @@ void main() {
     vec3 P;
     vec3 N;
     vec2 a_uv;
-    vec3 P_pole;
-    vec2 a_uv_pole;
-    switch (patch_id) {
-    case 0:
-        patch_tilted_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(mix(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), vec2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_slab_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_0(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_slab_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_1(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_slab_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_2(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_slab_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_3(mix(d, vec2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_slab_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_4(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_slab_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_5(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_slab_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_6(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_slab_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_7(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_slab_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_8(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_slab_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_9(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_slab_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_10(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12: default:
-        patch_slab_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_11(mix(d, vec2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (patch_id < 6) {
+        if (patch_id < 3) {
+            if (patch_id < 1) {
+                patch_tilted_0(vec2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (patch_id < 2) {
+                    patch_slab_0(d, P, N, a_uv);
+                } else {
+                    patch_slab_1(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 4) {
+                patch_slab_2(d, P, N, a_uv);
+            } else {
+                if (patch_id < 5) {
+                    patch_slab_3(d, P, N, a_uv);
+                } else {
+                    patch_slab_4(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (patch_id < 9) {
+            if (patch_id < 7) {
+                patch_slab_5(d, P, N, a_uv);
+            } else {
+                if (patch_id < 8) {
+                    patch_slab_6(d, P, N, a_uv);
+                } else {
+                    patch_slab_7(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (patch_id < 11) {
+                if (patch_id < 10) {
+                    patch_slab_8(d, P, N, a_uv);
+                } else {
+                    patch_slab_9(d, P, N, a_uv);
+                }
+            } else {
+                if (patch_id < 12) {
+                    patch_slab_10(d, P, N, a_uv);
+                } else {
+                    patch_slab_11(d, P, N, a_uv);
+                }
+            }
+        }
     }
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;

@@ -179,26 +179,18 @@ VS_OUT main(VS_IN input) {
     float3 N;
     float2 a_uv;
     float a_slope;
-    float3 P_pole;
-    float2 a_uv_pole;
-    float a_slope_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_pot_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 1:
-        patch_pot_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 2:
-        patch_pot_by_hand_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_by_hand_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
-    case 3: default:
-        patch_pot_by_hand_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
-        if (!(dot(N, N) > 0.5)) patch_pot_by_hand_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole, a_slope_pole);
-        break;
+    if (input.patch_id < 2) {
+        if (input.patch_id < 1) {
+            patch_pot_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        } else {
+            patch_pot_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        }
+    } else {
+        if (input.patch_id < 3) {
+            patch_pot_by_hand_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        } else {
+            patch_pot_by_hand_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv, a_slope);
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

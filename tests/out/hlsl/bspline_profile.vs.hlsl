@@ -461,61 +461,54 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_rim_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_rim_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_rim_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_2(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_rim_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rim_3(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_ring_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_ring_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_ring_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_2(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_ring_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_ring_3(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_knob_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_knob_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_knob_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_2(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_knob_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_3(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12: default:
-        patch_knob_4(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_knob_4(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 6) {
+        if (input.patch_id < 3) {
+            if (input.patch_id < 1) {
+                patch_rim_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (input.patch_id < 2) {
+                    patch_rim_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_rim_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 4) {
+                patch_rim_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (input.patch_id < 5) {
+                    patch_ring_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_ring_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 9) {
+            if (input.patch_id < 7) {
+                patch_ring_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (input.patch_id < 8) {
+                    patch_ring_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 11) {
+                if (input.patch_id < 10) {
+                    patch_knob_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 12) {
+                    patch_knob_3(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                } else {
+                    patch_knob_4(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

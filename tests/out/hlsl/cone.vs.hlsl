@@ -147,45 +147,26 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_spike_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_0(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_spike_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_0(lerp(d, float2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_spike_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_0(lerp(d, float2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_spike_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_0(lerp(d, float2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_spike_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_spike_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_spike_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_spike_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8: default:
-        patch_spike_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_spike_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 6) {
+        if (input.patch_id < 4) {
+            patch_spike_0(d, P, N, a_uv);
+        } else {
+            if (input.patch_id < 5) {
+                patch_spike_4(d, P, N, a_uv);
+            } else {
+                patch_spike_5(d, P, N, a_uv);
+            }
+        }
+    } else {
+        if (input.patch_id < 7) {
+            patch_spike_6(d, P, N, a_uv);
+        } else {
+            if (input.patch_id < 8) {
+                patch_spike_7(d, P, N, a_uv);
+            } else {
+                patch_spike_8(d, P, N, a_uv);
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -102,25 +102,18 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_part_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_part_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_row_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_row_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.7, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), 0.7, P_pole, N, a_uv_pole);
-        break;
-    case 3: default:
-        patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.4, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), 1.4, P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 2) {
+        if (input.patch_id < 1) {
+            patch_part_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            patch_row_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        }
+    } else {
+        if (input.patch_id < 3) {
+            patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 0.7, P, N, a_uv);
+        } else {
+            patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 1.4, P, N, a_uv);
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -458,121 +458,90 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(lerp(d, float2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(lerp(d, float2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_drilled_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_0(lerp(d, float2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_drilled_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_drilled_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_drilled_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_drilled_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_drilled_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_drilled_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_drilled_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_drilled_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_drilled_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_drilled_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(lerp(d, float2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(lerp(d, float2(1.5707964, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(lerp(d, float2(3.1415927, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_drilled_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_14(lerp(d, float2(4.712389, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_drilled_18(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_18(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_drilled_19(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_19(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_drilled_20(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_20(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_drilled_21(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_21(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_drilled_22(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_22(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_drilled_23(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_23(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_drilled_24(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_24(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_drilled_25(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_25(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_drilled_26(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_26(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27: default:
-        patch_drilled_27(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_drilled_27(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 14) {
+        if (input.patch_id < 8) {
+            if (input.patch_id < 5) {
+                if (input.patch_id < 4) {
+                    patch_drilled_0(d, P, N, a_uv);
+                } else {
+                    patch_drilled_4(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 6) {
+                    patch_drilled_5(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 7) {
+                        patch_drilled_6(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_7(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 11) {
+                if (input.patch_id < 9) {
+                    patch_drilled_8(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 10) {
+                        patch_drilled_9(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_10(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 12) {
+                    patch_drilled_11(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 13) {
+                        patch_drilled_12(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_13(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 22) {
+            if (input.patch_id < 19) {
+                if (input.patch_id < 18) {
+                    patch_drilled_14(d, P, N, a_uv);
+                } else {
+                    patch_drilled_18(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 20) {
+                    patch_drilled_19(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 21) {
+                        patch_drilled_20(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_21(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 25) {
+                if (input.patch_id < 23) {
+                    patch_drilled_22(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 24) {
+                        patch_drilled_23(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_24(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 26) {
+                    patch_drilled_25(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 27) {
+                        patch_drilled_26(d, P, N, a_uv);
+                    } else {
+                        patch_drilled_27(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -235,33 +235,26 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_whole_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_whole_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_whole_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_whole_2(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_per_patch_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_per_patch_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_1(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5: default:
-        patch_per_patch_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_per_patch_2(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 3) {
+        if (input.patch_id < 1) {
+            patch_whole_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            if (input.patch_id < 2) {
+                patch_whole_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_whole_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
+    } else {
+        if (input.patch_id < 4) {
+            patch_per_patch_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+        } else {
+            if (input.patch_id < 5) {
+                patch_per_patch_1(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                patch_per_patch_2(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

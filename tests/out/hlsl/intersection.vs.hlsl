@@ -129,37 +129,30 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_rounded_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_0(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_rounded_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_1(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_rounded_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_2(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_rounded_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_3(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_rounded_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_rounded_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_5(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6: default:
-        patch_rounded_6(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_rounded_6(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 3) {
+        if (input.patch_id < 1) {
+            patch_rounded_0(d, P, N, a_uv);
+        } else {
+            if (input.patch_id < 2) {
+                patch_rounded_1(d, P, N, a_uv);
+            } else {
+                patch_rounded_2(d, P, N, a_uv);
+            }
+        }
+    } else {
+        if (input.patch_id < 5) {
+            if (input.patch_id < 4) {
+                patch_rounded_3(d, P, N, a_uv);
+            } else {
+                patch_rounded_4(d, P, N, a_uv);
+            }
+        } else {
+            if (input.patch_id < 6) {
+                patch_rounded_5(d, P, N, a_uv);
+            } else {
+                patch_rounded_6(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

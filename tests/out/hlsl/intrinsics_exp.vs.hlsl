@@ -76,10 +76,7 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
     patch_sheared_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-    if (!(dot(N, N) > 0.5)) patch_sheared_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);
     output.world_position = world.xyz;

@@ -182,33 +182,26 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_twisted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_0(lerp(d, float2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_twisted_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_1(lerp(d, float2(1.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_twisted_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_2(lerp(d, float2(1.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_twisted_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_3(lerp(d, float2(0.0, 1.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_twisted_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5: default:
-        patch_twisted_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_twisted_5(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 3) {
+        if (input.patch_id < 1) {
+            patch_twisted_0(d, P, N, a_uv);
+        } else {
+            if (input.patch_id < 2) {
+                patch_twisted_1(d, P, N, a_uv);
+            } else {
+                patch_twisted_2(d, P, N, a_uv);
+            }
+        }
+    } else {
+        if (input.patch_id < 4) {
+            patch_twisted_3(d, P, N, a_uv);
+        } else {
+            if (input.patch_id < 5) {
+                patch_twisted_4(d, P, N, a_uv);
+            } else {
+                patch_twisted_5(d, P, N, a_uv);
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

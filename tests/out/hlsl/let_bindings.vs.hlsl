@@ -272,69 +272,50 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_can_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_0(lerp(d, float2(0.0, 0.75), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_can_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_0(lerp(d, float2(1.5707964, 0.75), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_can_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_0(lerp(d, float2(3.1415927, 0.75), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_can_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_0(lerp(d, float2(4.712389, 0.75), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_can_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_can_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_can_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_can_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_can_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_can_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_can_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_can_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_can_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_can_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_can_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14: default:
-        patch_dome_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_dome_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 9) {
+        if (input.patch_id < 6) {
+            if (input.patch_id < 4) {
+                patch_can_0(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 5) {
+                    patch_can_4(d, P, N, a_uv);
+                } else {
+                    patch_can_5(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 7) {
+                patch_can_6(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 8) {
+                    patch_can_7(d, P, N, a_uv);
+                } else {
+                    patch_can_8(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 12) {
+            if (input.patch_id < 10) {
+                patch_can_9(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 11) {
+                    patch_can_10(d, P, N, a_uv);
+                } else {
+                    patch_can_11(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 13) {
+                patch_can_12(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 14) {
+                    patch_can_13(d, P, N, a_uv);
+                } else {
+                    patch_dome_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -381,73 +381,54 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(lerp(d, float2(0.0, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(lerp(d, float2(1.5707964, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(lerp(d, float2(3.1415927, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_tilted_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(lerp(d, float2(4.712389, 0.625), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_tilted_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_tilted_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_tilted_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_tilted_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_tilted_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_tilted_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_tilted_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_tilted_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_tilted_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_tilted_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 2.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), 2.0, P_pole, N, a_uv_pole);
-        break;
-    case 15: default:
-        patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 3.0, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), 3.0, P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 9) {
+        if (input.patch_id < 6) {
+            if (input.patch_id < 4) {
+                patch_tilted_0(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 5) {
+                    patch_tilted_4(d, P, N, a_uv);
+                } else {
+                    patch_tilted_5(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 7) {
+                patch_tilted_6(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 8) {
+                    patch_tilted_7(d, P, N, a_uv);
+                } else {
+                    patch_tilted_8(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 12) {
+            if (input.patch_id < 10) {
+                patch_tilted_9(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 11) {
+                    patch_tilted_10(d, P, N, a_uv);
+                } else {
+                    patch_tilted_11(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 14) {
+                if (input.patch_id < 13) {
+                    patch_tilted_12(d, P, N, a_uv);
+                } else {
+                    patch_tilted_13(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 15) {
+                    patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 2.0, P, N, a_uv);
+                } else {
+                    patch_shape0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), 3.0, P, N, a_uv);
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

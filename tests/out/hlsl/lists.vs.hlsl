@@ -210,81 +210,74 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_cube_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_0(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_shape0(d, -0.5, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(d, float2(0.0, 0.0), 0.001), -0.5, P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_cube_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_2(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_cube_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_3(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_cube_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_cube_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_5(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_shape1(d, 2.5, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(lerp(d, float2(0.0, 0.0), 0.001), 2.5, P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_shape0(d, 1.5, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(d, float2(0.0, 0.0), 0.001), 1.5, P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_cube_too_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_too_2(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_cube_too_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_too_3(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_cube_too_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_too_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_cube_too_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_cube_too_5(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_shape1(d, 4.5, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(lerp(d, float2(0.0, 0.0), 0.001), 4.5, P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_shape0(d, 3.5, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(d, float2(0.0, 0.0), 0.001), 3.5, P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_nested_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_nested_2(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_nested_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_nested_3(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_nested_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_nested_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17: default:
-        patch_nested_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_nested_5(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 9) {
+        if (input.patch_id < 4) {
+            if (input.patch_id < 2) {
+                if (input.patch_id < 1) {
+                    patch_cube_0(d, P, N, a_uv);
+                } else {
+                    patch_shape0(d, -0.5, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 3) {
+                    patch_cube_2(d, P, N, a_uv);
+                } else {
+                    patch_cube_3(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 6) {
+                if (input.patch_id < 5) {
+                    patch_cube_4(d, P, N, a_uv);
+                } else {
+                    patch_cube_5(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 7) {
+                    patch_shape1(d, 2.5, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 8) {
+                        patch_shape0(d, 1.5, P, N, a_uv);
+                    } else {
+                        patch_cube_too_2(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 13) {
+            if (input.patch_id < 11) {
+                if (input.patch_id < 10) {
+                    patch_cube_too_3(d, P, N, a_uv);
+                } else {
+                    patch_cube_too_4(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 12) {
+                    patch_cube_too_5(d, P, N, a_uv);
+                } else {
+                    patch_shape1(d, 4.5, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 15) {
+                if (input.patch_id < 14) {
+                    patch_shape0(d, 3.5, P, N, a_uv);
+                } else {
+                    patch_nested_2(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 16) {
+                    patch_nested_3(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 17) {
+                        patch_nested_4(d, P, N, a_uv);
+                    } else {
+                        patch_nested_5(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

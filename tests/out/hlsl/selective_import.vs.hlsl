@@ -510,129 +510,98 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(lerp(d, float2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(lerp(d, float2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_post_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_0(lerp(d, float2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_post_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_post_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_post_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_post_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_post_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_post_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_post_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_post_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_post_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_post_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_post_14(float2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_post_14(lerp(float2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), float2(3.1415927, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(lerp(d, float2(0.0, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(lerp(d, float2(1.5707964, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(lerp(d, float2(3.1415927, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_stake_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_0(lerp(d, float2(4.712389, 0.25), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_stake_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_stake_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_stake_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_stake_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_stake_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_stake_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_stake_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_stake_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_stake_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_stake_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 29: default:
-        patch_stake_14(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_stake_14(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 15) {
+        if (input.patch_id < 9) {
+            if (input.patch_id < 6) {
+                if (input.patch_id < 4) {
+                    patch_post_0(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 5) {
+                        patch_post_4(d, P, N, a_uv);
+                    } else {
+                        patch_post_5(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 7) {
+                    patch_post_6(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 8) {
+                        patch_post_7(d, P, N, a_uv);
+                    } else {
+                        patch_post_8(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 12) {
+                if (input.patch_id < 10) {
+                    patch_post_9(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 11) {
+                        patch_post_10(d, P, N, a_uv);
+                    } else {
+                        patch_post_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 13) {
+                    patch_post_12(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 14) {
+                        patch_post_13(d, P, N, a_uv);
+                    } else {
+                        patch_post_14(float2(shapes_seam(d.x, 0.0, 6.2831855), shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 24) {
+            if (input.patch_id < 21) {
+                if (input.patch_id < 19) {
+                    patch_stake_0(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 20) {
+                        patch_stake_4(d, P, N, a_uv);
+                    } else {
+                        patch_stake_5(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 22) {
+                    patch_stake_6(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 23) {
+                        patch_stake_7(d, P, N, a_uv);
+                    } else {
+                        patch_stake_8(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 27) {
+                if (input.patch_id < 25) {
+                    patch_stake_9(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 26) {
+                        patch_stake_10(d, P, N, a_uv);
+                    } else {
+                        patch_stake_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 28) {
+                    patch_stake_12(d, P, N, a_uv);
+                } else {
+                    if (input.patch_id < 29) {
+                        patch_stake_13(d, P, N, a_uv);
+                    } else {
+                        patch_stake_14(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -1264,137 +1264,130 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_frame_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_0(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_frame_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_1(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_frame_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_2(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_frame_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_3(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_frame_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_4(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_frame_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_5(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_frame_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_6(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_frame_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_7(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_frame_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_8(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_frame_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_9(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_frame_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_10(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_frame_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_11(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_frame_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_12(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13:
-        patch_frame_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_13(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 14:
-        patch_frame_14(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_14(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 15:
-        patch_frame_15(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_15(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 16:
-        patch_frame_16(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_16(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 17:
-        patch_frame_17(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_17(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 18:
-        patch_frame_18(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_18(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 19:
-        patch_frame_19(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_frame_19(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 20:
-        patch_bend_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_0(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 21:
-        patch_bend_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_1(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 22:
-        patch_bend_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_2(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 23:
-        patch_bend_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_bend_3(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 24:
-        patch_shape0(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(d, float2(0.5, 0.5), 0.001), -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 25:
-        patch_shape1(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(lerp(d, float2(0.5, 0.5), 0.001), -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 26:
-        patch_shape0(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape0(lerp(d, float2(0.5, 0.5), 0.001), 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 27:
-        patch_shape1(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape1(lerp(d, float2(0.5, 0.5), 0.001), 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 28:
-        patch_shape2(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(lerp(d, float2(0.5, 0.5), 0.001), -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
-    case 29:
-        patch_shape3(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(lerp(d, float2(0.5, 0.5), 0.001), -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 30:
-        patch_shape2(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape2(lerp(d, float2(0.5, 0.5), 0.001), 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P_pole, N, a_uv_pole);
-        break;
-    case 31: default:
-        patch_shape3(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_shape3(lerp(d, float2(0.5, 0.5), 0.001), 0.06666667, 0.2, 0.1, P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 16) {
+        if (input.patch_id < 8) {
+            if (input.patch_id < 4) {
+                if (input.patch_id < 2) {
+                    if (input.patch_id < 1) {
+                        patch_frame_0(d, P, N, a_uv);
+                    } else {
+                        patch_frame_1(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 3) {
+                        patch_frame_2(d, P, N, a_uv);
+                    } else {
+                        patch_frame_3(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 6) {
+                    if (input.patch_id < 5) {
+                        patch_frame_4(d, P, N, a_uv);
+                    } else {
+                        patch_frame_5(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 7) {
+                        patch_frame_6(d, P, N, a_uv);
+                    } else {
+                        patch_frame_7(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 12) {
+                if (input.patch_id < 10) {
+                    if (input.patch_id < 9) {
+                        patch_frame_8(d, P, N, a_uv);
+                    } else {
+                        patch_frame_9(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 11) {
+                        patch_frame_10(d, P, N, a_uv);
+                    } else {
+                        patch_frame_11(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 14) {
+                    if (input.patch_id < 13) {
+                        patch_frame_12(d, P, N, a_uv);
+                    } else {
+                        patch_frame_13(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 15) {
+                        patch_frame_14(d, P, N, a_uv);
+                    } else {
+                        patch_frame_15(d, P, N, a_uv);
+                    }
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 24) {
+            if (input.patch_id < 20) {
+                if (input.patch_id < 18) {
+                    if (input.patch_id < 17) {
+                        patch_frame_16(d, P, N, a_uv);
+                    } else {
+                        patch_frame_17(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 19) {
+                        patch_frame_18(d, P, N, a_uv);
+                    } else {
+                        patch_frame_19(d, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 22) {
+                    if (input.patch_id < 21) {
+                        patch_bend_0(d, P, N, a_uv);
+                    } else {
+                        patch_bend_1(d, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 23) {
+                        patch_bend_2(d, P, N, a_uv);
+                    } else {
+                        patch_bend_3(d, P, N, a_uv);
+                    }
+                }
+            }
+        } else {
+            if (input.patch_id < 28) {
+                if (input.patch_id < 26) {
+                    if (input.patch_id < 25) {
+                        patch_shape0(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    } else {
+                        patch_shape1(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 27) {
+                        patch_shape0(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    } else {
+                        patch_shape1(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    }
+                }
+            } else {
+                if (input.patch_id < 30) {
+                    if (input.patch_id < 29) {
+                        patch_shape2(d, -0.1, -0.2, -0.06666667, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    } else {
+                        patch_shape3(d, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    }
+                } else {
+                    if (input.patch_id < 31) {
+                        patch_shape2(d, 0.1, 0.2, 0.06666667, -0.06666667, -0.2, -0.1, P, N, a_uv);
+                    } else {
+                        patch_shape3(d, 0.06666667, 0.2, 0.1, P, N, a_uv);
+                    }
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

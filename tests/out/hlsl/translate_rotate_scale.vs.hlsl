@@ -469,65 +469,46 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_moved_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_0(lerp(d, float2(0.0, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_moved_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_0(lerp(d, float2(1.5707964, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_moved_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_0(lerp(d, float2(3.1415927, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_moved_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_0(lerp(d, float2(4.712389, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_moved_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_4(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_moved_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_5(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_moved_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_6(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_moved_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_7(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_moved_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_8(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_moved_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_9(lerp(d, float2(0.0, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_moved_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_10(lerp(d, float2(0.5, 0.0), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_moved_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_11(lerp(d, float2(0.5, 1.5707964), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12:
-        patch_moved_12(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_12(lerp(d, float2(0.5, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 13: default:
-        patch_moved_13(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_moved_13(lerp(d, float2(0.5, 4.712389), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 8) {
+        if (input.patch_id < 5) {
+            if (input.patch_id < 4) {
+                patch_moved_0(d, P, N, a_uv);
+            } else {
+                patch_moved_4(d, P, N, a_uv);
+            }
+        } else {
+            if (input.patch_id < 6) {
+                patch_moved_5(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 7) {
+                    patch_moved_6(d, P, N, a_uv);
+                } else {
+                    patch_moved_7(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 11) {
+            if (input.patch_id < 9) {
+                patch_moved_8(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 10) {
+                    patch_moved_9(d, P, N, a_uv);
+                } else {
+                    patch_moved_10(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 12) {
+                patch_moved_11(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 13) {
+                    patch_moved_12(d, P, N, a_uv);
+                } else {
+                    patch_moved_13(d, P, N, a_uv);
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);

@@ -386,61 +386,54 @@ VS_OUT main(VS_IN input) {
     float3 P;
     float3 N;
     float2 a_uv;
-    float3 P_pole;
-    float2 a_uv_pole;
-    switch (input.patch_id) {
-    case 0:
-        patch_tilted_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_tilted_0(lerp(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), float2(1.5707964, 3.1415927), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 1:
-        patch_slab_0(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_0(lerp(d, float2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 2:
-        patch_slab_1(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_1(lerp(d, float2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 3:
-        patch_slab_2(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_2(lerp(d, float2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 4:
-        patch_slab_3(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_3(lerp(d, float2(0.5, 0.1), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 5:
-        patch_slab_4(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_4(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 6:
-        patch_slab_5(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_5(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 7:
-        patch_slab_6(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_6(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 8:
-        patch_slab_7(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_7(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 9:
-        patch_slab_8(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_8(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 10:
-        patch_slab_9(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_9(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 11:
-        patch_slab_10(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_10(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
-    case 12: default:
-        patch_slab_11(d, P, N, a_uv);
-        if (!(dot(N, N) > 0.5)) patch_slab_11(lerp(d, float2(0.5, 0.5), 0.001), P_pole, N, a_uv_pole);
-        break;
+    if (input.patch_id < 6) {
+        if (input.patch_id < 3) {
+            if (input.patch_id < 1) {
+                patch_tilted_0(float2(d.x, shapes_seam(d.y, 0.0, 6.2831855)), P, N, a_uv);
+            } else {
+                if (input.patch_id < 2) {
+                    patch_slab_0(d, P, N, a_uv);
+                } else {
+                    patch_slab_1(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 4) {
+                patch_slab_2(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 5) {
+                    patch_slab_3(d, P, N, a_uv);
+                } else {
+                    patch_slab_4(d, P, N, a_uv);
+                }
+            }
+        }
+    } else {
+        if (input.patch_id < 9) {
+            if (input.patch_id < 7) {
+                patch_slab_5(d, P, N, a_uv);
+            } else {
+                if (input.patch_id < 8) {
+                    patch_slab_6(d, P, N, a_uv);
+                } else {
+                    patch_slab_7(d, P, N, a_uv);
+                }
+            }
+        } else {
+            if (input.patch_id < 11) {
+                if (input.patch_id < 10) {
+                    patch_slab_8(d, P, N, a_uv);
+                } else {
+                    patch_slab_9(d, P, N, a_uv);
+                }
+            } else {
+                if (input.patch_id < 12) {
+                    patch_slab_10(d, P, N, a_uv);
+                } else {
+                    patch_slab_11(d, P, N, a_uv);
+                }
+            }
+        }
     }
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);
