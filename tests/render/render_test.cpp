@@ -209,8 +209,8 @@ TEST(Render, SeamsAreClosedBitForBit) {
 }
 
 // Seen from above the pole (theta = 0), where the generated normal is
-// 0 / 0: the shader takes the normal next to it, so no pixel of the sphere
-// is black (before, the pole's triangles were).
+// 0 / 0: the fragment shader takes the triangle's own normal there, so no
+// pixel of the sphere is black (before, the pole's triangles were: 6 pixels).
 TEST(Render, PoleIsShaded) {
     const Outcome r =
         shapesc("render " + sample("sphere.shape") + " --width 200 --height 200 --view 0,89.9 -o " +
