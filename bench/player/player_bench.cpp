@@ -107,6 +107,23 @@ int main(int argc, char** argv) {
                 continue;
             }
             renderer = st.renderer + ", " + st.version;
+            // Footprint against an indexed mesh of the same triangles (so of
+            // the same error), at the paper's 22 bytes a triangle (section 6):
+            // the model's is its code, the paper's 6 bytes per statement of
+            // the HLSL vertex shader, and no data without CSG. CSG models need
+            // their baked data and their trimmed triangle counts: not yet.
+            std::string footprint = "-";
+            if (!summary.csg) {
+                shapes::driver::Request hlsl = rq.model;
+                hlsl.target = shapes::driver::Target::Hlsl;
+                const shapes::driver::Result h = shapes::driver::compile(hlsl);
+                const double model_bytes = 6.0 * h.kernel_lines;
+                const double mesh_bytes = 22.0 * double(m.triangles);
+                char buf[96];
+                std::snprintf(buf, sizeof buf, "%.0f B / %.0f B = %.0fx", model_bytes, mesh_bytes,
+                              model_bytes > 0 ? mesh_bytes / model_bytes : 0.0);
+                footprint = buf;
+            }
             const shapes::tess::EdgeReport e = shapes::tess::check_edges(m.captured, 6);
             std::string name = model.substr(model.find_last_of('/') + 1);
             name = name.substr(0, name.find('.'));
@@ -118,6 +135,8 @@ int main(int argc, char** argv) {
                         m.triangles / (m.instanced_ms * 1e3), m.triangles / (m.static_ms * 1e3),
                         (unsigned long long)e.open, (unsigned long long)e.degenerate,
                         summary.max_error, summary.mean_error);
+            std::printf("           footprint, model / mesh of these triangles: %s\n",
+                        footprint.c_str());
         }
     std::printf("renderer: %s\n", renderer.c_str());
     std::printf("ratio = instanced ms / static ms per frame (1: the generated surface costs "

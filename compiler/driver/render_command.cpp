@@ -210,6 +210,7 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         std::vector<int> solids;
         bool csg = false;
         collect(scene, o.root, solids, csg);
+        summary.csg |= csg;
         if (csg && !rq.untrimmed) {
             std::fprintf(stderr,
                          "%s: error: object '%s' is a CSG result: drawing it needs its patches "

@@ -48,6 +48,7 @@ struct DrawSummary {
     // 2048 sampled sampling triangles), in model units.
     double max_error = 0, mean_error = 0;
     uint64_t error_samples = 0;
+    bool csg = false; // some object drawn has a CSG operation (drawn --untrimmed)
 };
 int prepare_draw(const RenderRequest& request, player::DrawScene& scene, DrawSummary& summary);
 
