@@ -15,7 +15,6 @@ namespace shapes::player {
 
 #define SHAPES_GL_FUNCTIONS(X)                                                                     \
     X(PFNGLGETSTRINGPROC, GetString)                                                               \
-    X(PFNGLGETINTEGERVPROC, GetIntegerv)                                                           \
     X(PFNGLGETERRORPROC, GetError)                                                                 \
     X(PFNGLVIEWPORTPROC, Viewport)                                                                 \
     X(PFNGLCLEARCOLORPROC, ClearColor)                                                             \
@@ -54,11 +53,6 @@ namespace shapes::player {
     X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)                                           \
     X(PFNGLDRAWARRAYSPROC, DrawArrays)                                                             \
     X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                                           \
-    X(PFNGLGENQUERIESPROC, GenQueries)                                                             \
-    X(PFNGLDELETEQUERIESPROC, DeleteQueries)                                                       \
-    X(PFNGLBEGINQUERYPROC, BeginQuery)                                                             \
-    X(PFNGLENDQUERYPROC, EndQuery)                                                                 \
-    X(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)                                           \
     X(PFNGLTRANSFORMFEEDBACKVARYINGSPROC, TransformFeedbackVaryings)                               \
     X(PFNGLBEGINTRANSFORMFEEDBACKPROC, BeginTransformFeedback)                                     \
     X(PFNGLENDTRANSFORMFEEDBACKPROC, EndTransformFeedback)                                         \

@@ -127,6 +127,10 @@ bool measure_offscreen(const DrawScene& scene, const Options& o, int frames, boo
     auto t0 = std::chrono::steady_clock::now();
     if (!r.capture(captured, error)) return false;
     m.capture_ms = ms_since(t0);
+    if (frames <= 0) { // the capture alone (shapesc render --check-edges)
+        if (keep_capture) m.captured = std::move(captured);
+        return true;
+    }
     if (!r.init_static(captured, error)) return false;
     // One frame of each first (shader compilation, first touch), then
     // alternating frames, each timed on its own.

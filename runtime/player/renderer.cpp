@@ -88,7 +88,14 @@ void main() {
 }
 )";
 
+constexpr double kFieldOfView = 35.0; // degrees, vertical
+
 } // namespace
+
+double framing_distance(double radius) {
+    return 1.15 * (radius > 0 ? radius : 1.0) /
+           std::sin(0.5 * kFieldOfView * 3.14159265358979323846 / 180);
+}
 
 Renderer::~Renderer() {
     if (program_) gl_.DeleteProgram(program_);
@@ -147,9 +154,9 @@ bool Renderer::init(const DrawScene& scene, std::string& error) {
 void Renderer::frame(const View& view, int width, int height, bool wireframe) {
     const double pi = 3.14159265358979323846;
     const double az = view.azimuth_deg * pi / 180, el = view.elevation_deg * pi / 180;
-    const double fov = 35.0 * pi / 180;
+    const double fov = kFieldOfView * pi / 180;
     const double r = scene_.radius > 0 ? scene_.radius : 1.0;
-    const double dist = view.distance > 0 ? view.distance : 1.15 * r / std::sin(0.5 * fov);
+    const double dist = view.distance > 0 ? view.distance : framing_distance(r);
     const glm::dvec3 c(scene_.center[0], scene_.center[1], scene_.center[2]);
     const glm::dvec3 dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     const glm::dvec3 eye = c + dist * dir;

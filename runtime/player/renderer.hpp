@@ -8,6 +8,10 @@
 
 namespace shapes::player {
 
+// The camera distance at which the scene's bounding sphere fills the
+// renderer's field of view (View::distance 0 means this).
+double framing_distance(double radius);
+
 class Renderer {
   public:
     explicit Renderer(const Gl& gl) : gl_(gl) {}

@@ -140,8 +140,7 @@ bool run_window(const WindowOptions& o, const Rebuild& rebuild, Stats& stats, st
         r = std::move(fresh);
         scene = std::move(next);
         est = next_error;
-        if (!(in.view.distance > 0))
-            in.view.distance = 1.15 * scene.radius / std::sin(0.5 * 35.0 * 3.14159265358979 / 180);
+        if (!(in.view.distance > 0)) in.view.distance = framing_distance(scene.radius);
         return true;
     };
     bool ok = build();
