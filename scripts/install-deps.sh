@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build git clang clang-format libclang-rt-14-dev
   glslang-dev glslang-tools spirv-tools libglm-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmpfi-dev libmpfr-dev libgmp-dev
-  libceres-dev libeigen3-dev libpng-dev libosmesa6-dev
+  libceres-dev libeigen3-dev libpng-dev libosmesa6-dev libcgal-dev
   libglfw3-dev xvfb xauth libgl1-mesa-dri libglx-mesa0
 )
 missing=()

@@ -429,6 +429,8 @@ int bake(const BakeRequest& rq) {
         link.push_back(o.string());
     }
     for (const std::string& lib : libraries) link.push_back(lib);
+    const std::vector<std::string> system_libraries = SHAPES_BAKE_SYSTEM_LIBRARIES;
+    for (const std::string& lib : system_libraries) link.push_back(lib);
     link.push_back("-pthread");
     link.push_back("-o");
     link.push_back(program.string());

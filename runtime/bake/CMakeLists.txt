@@ -3,6 +3,10 @@
 file(GLOB SHAPES_BAKE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(shapes_bake STATIC ${SHAPES_BAKE_SOURCES})
 target_link_libraries(shapes_bake PUBLIC shapes_runtime)
+# CGAL (header-only; its exact predicates use GMP and MPFR) is used by
+# trim.cpp alone, which includes its headers: nothing else compiles them.
+find_package(CGAL REQUIRED)
+target_link_libraries(shapes_bake PRIVATE CGAL::CGAL)
 target_compile_options(shapes_bake PRIVATE ${SHAPES_INTERVAL_FLAGS})
 
 # shapes_bake_main: the bake program's main (program/main.cpp), which does

@@ -2,7 +2,8 @@
 // in total (the paper's Table 1 "data" column counts convergence regions,
 // static domain triangles and splines; here every section is listed, so the
 // curve and region descriptors the paper leaves implicit are visible too),
-// plus the distribution of regions (paper Figs. 10 and 11).
+// plus the distribution of regions (paper Figs. 10 and 11) and, for a trimmed
+// object, what its trimmed domains hold.
 #include <cstdio>
 #include <map>
 #include <vector>
@@ -132,6 +133,21 @@ std::string info_report(const Loaded& loaded) {
                  st.param_regions_per_curve);
     distribution(out, "convergence regions per parameterization region", "conv", "regions",
                  st.conv_regions_per_param_region);
+    const trim::TrimSet& t = obj.trim;
+    if (!t.empty()) {
+        uint64_t states[3] = {}, curve_triangles = 0;
+        for (const trim::PatchTrim& p : t.patches)
+            if (uint8_t(p.state) < 3) ++states[uint8_t(p.state)];
+        for (const trim::Triangle& tri : t.triangles) curve_triangles += tri.span != trim::none;
+        line(out,
+             "trim: %zu patches (%llu dropped, %llu whole, %llu trimmed), %zu vertices, %zu "
+             "triangles (%llu curve triangles), %zu curve vertices, %zu spans\n",
+             t.patches.size(), static_cast<unsigned long long>(states[0]),
+             static_cast<unsigned long long>(states[1]), static_cast<unsigned long long>(states[2]),
+             t.vertices.size(), t.triangles.size(),
+             static_cast<unsigned long long>(curve_triangles), t.curve_vertices.size(),
+             t.spans.size());
+    }
     return out;
 }
 

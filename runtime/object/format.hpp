@@ -1,4 +1,4 @@
-// The .shobj byte layout, format 2.0, and the little-endian byte helpers the
+// The .shobj byte layout, format 2.2, and the little-endian byte helpers the
 // reader and the writer share. All multi-byte values are little-endian;
 // doubles are IEEE-754 binary64 and floats binary32 bit patterns.
 //
@@ -75,12 +75,33 @@
 //      without it is stamped 2.0: a 2.0 reader refuses a file with slopes
 //      (a required kind it does not know), since its start points are only
 //      proven with them.
-// Every required section but the spline must exist, empty or not: a file
-// without one could not be told from one that had lost it. (The spline
-// section may be absent for no spline data; the generated code embeds its
-// spline data, so it is empty in every file written so far.)
-// The writer lays the sections out in kind order and writes every kind but
-// the static domain triangles (7, not yet defined); the reader accepts any
+// The trimmed patch domains (shapes/trim.hpp; format 2.2), five sections,
+// all required: a reader that does not know them would draw a CSG object's
+// patches uncut, so a 2.0 or 2.1 reader must refuse the file. They are
+// written together, only for an object whose TrimSet is not empty, and a
+// file has all five or none; when present, trim patches holds at least one
+// record. Vertex and triangle ranges are not stored: a patch's vertices and
+// triangles follow the previous patch's, so only counts are. Doubles are
+// binary64 bit patterns (finite). A file with them is stamped 2.2.
+//   trim patches (7, required, may be absent = no trim)  14 bytes per patch
+//      u32 patch (strictly ascending), u8 state (0 dropped, 1 whole, 2
+//      trimmed), u8 flip (0 or 1), u32 vertex count, u32 triangle count
+//      (both 0 unless trimmed)
+//   trim vertices (15, required with trim patches)  20 bytes per vertex
+//      f64 uv[2], u32 curve vertex (0xffffffff: none)
+//   trim triangles (16, required with trim patches)  17 bytes per triangle
+//      u32 v[3] (relative to the patch's first vertex), u32 span
+//      (0xffffffff: a simple triangle), u8 flags: bit 0 forward, bit 1 side
+//      (0 a, 1 b), bit 2 flip, bits 3-7 0
+//   curve vertices (17, required with trim patches)  68 bytes per vertex
+//      u32 parameterization region, f64 t, f64 u[4], f64 p[3]
+//   curve spans (18, required with trim patches)  28 bytes per span
+//      u32 parameterization region, f64 t0, f64 t1, u32 v0, u32 v1
+// Every required section but the spline and the trim sections must exist,
+// empty or not: a file without one could not be told from one that had lost
+// it. (The spline section may be absent for no spline data; the generated
+// code embeds its spline data, so it is empty in every file written so far.)
+// The writer lays the sections out in kind order; the reader accepts any
 // table order.
 //
 // Format 1 (1.0 and 1.1) stored every range and bound as a u32 or f64, its
@@ -128,6 +149,11 @@ inline constexpr uint64_t wide_start_bytes = 28;
 inline constexpr uint64_t narrow_value_bytes = 4;
 inline constexpr uint64_t wide_value_bytes = 8;
 inline constexpr uint64_t start_slope_bytes = 16;
+inline constexpr uint64_t trim_patch_bytes = 14;
+inline constexpr uint64_t trim_vertex_bytes = 20;
+inline constexpr uint64_t trim_triangle_bytes = 17;
+inline constexpr uint64_t curve_vertex_bytes = 68;
+inline constexpr uint64_t curve_span_bytes = 28;
 inline constexpr uint64_t object_name_max = 255;
 
 // Field offsets inside records, for error positions. A derived value's
@@ -139,6 +165,13 @@ inline constexpr uint64_t conv_start = 0;
 inline constexpr uint64_t link_curve = 0, link_next = 4;
 inline constexpr uint64_t wide_index = 0, wide_start = 4;
 inline constexpr uint64_t slope_index = 0, slope_value = 4;
+inline constexpr uint64_t patch_index = 0, patch_state = 4, patch_flip = 5, patch_vertex_count = 6,
+                          patch_triangle_count = 10;
+inline constexpr uint64_t vertex_uv = 0, vertex_curve = 16;
+inline constexpr uint64_t triangle_v = 0, triangle_span = 12, triangle_flags = 16;
+inline constexpr uint64_t cv_region = 0, cv_t = 4, cv_u = 12, cv_p = 44;
+inline constexpr uint64_t span_region = 0, span_t0 = 4, span_t1 = 12, span_v0 = 20, span_v1 = 24;
+inline constexpr uint8_t triangle_forward = 1, triangle_side = 2, triangle_flip = 4;
 inline constexpr uint32_t curve_closed = 1, curve_next_follows = 2, curve_closes_run = 4;
 inline constexpr int curve_count_shift = 3, region_count_shift = 2;
 // The counts' limits, from the bits the words leave them.
@@ -188,6 +221,7 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::param_regions, "param regions", section_required, param_region_bytes, true},
     {SectionKind::conv_regions, "conv regions", section_required, conv_region_bytes, true},
     {SectionKind::spline, "spline", section_required, spline_bytes, false},
+    {SectionKind::trim_patches, "trim patches", section_required, trim_patch_bytes, false},
     {SectionKind::curve_links, "curve links", section_required, link_bytes, true},
     {SectionKind::object_name, "object name", 0, name_bytes, false},
     {SectionKind::value_kinds, "value kinds", section_required, kind_bytes, true},
@@ -195,7 +229,20 @@ inline constexpr KindInfo known_kinds[] = {
     {SectionKind::narrow_values, "narrow values", section_required, narrow_value_bytes, true},
     {SectionKind::wide_values, "wide values", section_required, wide_value_bytes, true},
     {SectionKind::start_slopes, "start slopes", section_required, start_slope_bytes, false},
+    {SectionKind::trim_vertices, "trim vertices", section_required, trim_vertex_bytes, false},
+    {SectionKind::trim_triangles, "trim triangles", section_required, trim_triangle_bytes, false},
+    {SectionKind::curve_vertices, "curve vertices", section_required, curve_vertex_bytes, false},
+    {SectionKind::curve_spans, "curve spans", section_required, curve_span_bytes, false},
 };
+// The trim sections, present all together or not at all.
+inline constexpr SectionKind trim_kinds[] = {SectionKind::trim_patches, SectionKind::trim_vertices,
+                                             SectionKind::trim_triangles,
+                                             SectionKind::curve_vertices, SectionKind::curve_spans};
+inline bool is_trim_kind(SectionKind kind) {
+    for (SectionKind k : trim_kinds)
+        if (k == kind) return true;
+    return false;
+}
 const KindInfo* find_kind(uint32_t kind);
 
 // Little-endian loads from a pointer the caller has bounds-checked.

@@ -11,7 +11,8 @@
 // could wrap, and every element count is checked against its section's byte
 // size before anything is allocated, so an allocation is at most 8 times the
 // file's size (a 4-byte region record decodes to a 32-byte ParamRegion, a
-// 12-byte convergence region to 40 bytes); read_file takes files up to 64 MiB.
+// 12-byte convergence region to 40 bytes; the trim records decode to little
+// more than their size); read_file takes files up to 64 MiB.
 #include <fstream>
 #include <new>
 
@@ -176,12 +177,29 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
         if (k.must_exist && !by_kind[&k - known_kinds])
             return Error{header_size, "no " + std::string(k.name) + " section"};
 
-    // Decode. Every section lies inside the file and its count matches its
-    // size, so the loads below stay inside it.
     auto section = [&](SectionKind kind) -> const SectionInfo* {
         size_t slot = by_kind[find_kind(uint32_t(kind)) - known_kinds];
         return slot ? &loaded.sections[slot - 1] : nullptr;
     };
+    auto table_count = [&](const SectionInfo* s) {
+        const uint64_t i = uint64_t(s - loaded.sections.data());
+        return header_size + i * entry_size_bytes + entry_count;
+    };
+    // The trim sections: all five or none, and then at least one patch (an
+    // object without trim is written without them).
+    const SectionInfo* trim_s = section(SectionKind::trim_patches);
+    for (SectionKind k : trim_kinds)
+        if (!section(k) != !trim_s)
+            return Error{header_size,
+                         trim_s ? "trim patches, but no " + section_name(uint32_t(k)) + " section"
+                                : "a " + section_name(uint32_t(k)) +
+                                      " section, but no trim patches section"};
+    if (trim_s && trim_s->count == 0)
+        return Error{table_count(trim_s), "the trim patches section holds no patches (an object "
+                                          "without trim has no trim sections)"};
+
+    // Decode. Every section lies inside the file and its count matches its
+    // size, so the loads below stay inside it.
     Object& obj = loaded.object;
     curve::CurveSet& cs = obj.curves;
     {
@@ -199,10 +217,6 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
     // Ranges from counts. A count is below 2^30 and there are fewer than
     // 2^32 of them, so the 64-bit sums cannot wrap; each is checked against
     // the next section's count before it is stored.
-    auto table_count = [&](const SectionInfo* s) {
-        const uint64_t i = uint64_t(s - loaded.sections.data());
-        return header_size + i * entry_size_bytes + entry_count;
-    };
     const SectionInfo* curves_s = section(SectionKind::curves);
     std::vector<uint64_t> run_start; // per curve: the first curve of its run
     const SectionInfo* regions_s = section(SectionKind::param_regions);
@@ -444,6 +458,92 @@ Result<Loaded> read_checked(std::span<const uint8_t> file) {
     if (const SectionInfo* s = section(SectionKind::spline)) {
         obj.spline.resize(s->count);
         for (uint64_t j = 0; j < s->count; ++j) obj.spline[j] = b.f64(s->offset + 8 * j);
+    }
+    if (trim_s) {
+        // The trim: counts to ranges, as for the curves; the two flag bytes
+        // must be the bools' encodings, so that an object has one file.
+        trim::TrimSet& t = obj.trim;
+        const SectionInfo* vs = section(SectionKind::trim_vertices);
+        const SectionInfo* ts = section(SectionKind::trim_triangles);
+        const SectionInfo* cvs = section(SectionKind::curve_vertices);
+        const SectionInfo* ss = section(SectionKind::curve_spans);
+        t.patches.resize(trim_s->count);
+        uint64_t first_vertex = 0, first_triangle = 0;
+        for (uint64_t i = 0; i < trim_s->count; ++i) {
+            const uint64_t r = trim_s->offset + i * trim_patch_bytes;
+            trim::PatchTrim& p = t.patches[i];
+            const std::string name = "trim patch " + str(i) + ": ";
+            p.patch = b.u32(r + patch_index);
+            p.state = trim::State(b.get(r + patch_state, 1)); // checked with the invariants
+            const uint64_t flip = b.get(r + patch_flip, 1);
+            if (flip > 1)
+                return Error{r + patch_flip, name + "flip is " + str(flip) + ", not 0 or 1"};
+            p.flip = flip;
+            p.vertex_count = b.u32(r + patch_vertex_count);
+            p.triangle_count = b.u32(r + patch_triangle_count);
+            if (p.vertex_count > vs->count - first_vertex)
+                return Error{r + patch_vertex_count,
+                             name + "vertices " + str(first_vertex) + " + " + str(p.vertex_count) +
+                                 " run past the " + str(vs->count) + " there are"};
+            if (p.triangle_count > ts->count - first_triangle)
+                return Error{r + patch_triangle_count, name + "triangles " + str(first_triangle) +
+                                                           " + " + str(p.triangle_count) +
+                                                           " run past the " + str(ts->count) +
+                                                           " there are"};
+            p.first_vertex = uint32_t(first_vertex);
+            p.first_triangle = uint32_t(first_triangle);
+            first_vertex += p.vertex_count;
+            first_triangle += p.triangle_count;
+        }
+        if (first_vertex != vs->count)
+            return Error{table_count(vs), "the trim patches hold " + str(first_vertex) +
+                                              " vertices, the trim vertices section " +
+                                              str(vs->count)};
+        if (first_triangle != ts->count)
+            return Error{table_count(ts), "the trim patches hold " + str(first_triangle) +
+                                              " triangles, the trim triangles section " +
+                                              str(ts->count)};
+        t.vertices.resize(vs->count);
+        for (uint64_t k = 0; k < vs->count; ++k) {
+            const uint64_t r = vs->offset + k * trim_vertex_bytes;
+            trim::Vertex& v = t.vertices[k];
+            for (int d = 0; d < 2; ++d) v.uv[d] = b.f64(r + vertex_uv + 8 * uint64_t(d));
+            v.curve_vertex = b.u32(r + vertex_curve);
+        }
+        t.triangles.resize(ts->count);
+        for (uint64_t k = 0; k < ts->count; ++k) {
+            const uint64_t r = ts->offset + k * trim_triangle_bytes;
+            trim::Triangle& tri = t.triangles[k];
+            for (int c = 0; c < 3; ++c) tri.v[c] = b.u32(r + triangle_v + 4 * uint64_t(c));
+            tri.span = b.u32(r + triangle_span);
+            const uint64_t flags = b.get(r + triangle_flags, 1);
+            constexpr uint64_t known = triangle_forward | triangle_side | triangle_flip;
+            if (flags & ~known)
+                return Error{r + triangle_flags,
+                             "trim triangle " + str(k) + ": unknown flags " + str(flags & ~known)};
+            tri.forward = flags & triangle_forward;
+            tri.side = (flags & triangle_side) ? 1 : 0;
+            tri.flip = flags & triangle_flip;
+        }
+        t.curve_vertices.resize(cvs->count);
+        for (uint64_t k = 0; k < cvs->count; ++k) {
+            const uint64_t r = cvs->offset + k * curve_vertex_bytes;
+            trim::CurveVertex& c = t.curve_vertices[k];
+            c.region = b.u32(r + cv_region);
+            c.t = b.f64(r + cv_t);
+            for (int d = 0; d < 4; ++d) c.u[d] = b.f64(r + cv_u + 8 * uint64_t(d));
+            for (int d = 0; d < 3; ++d) c.p[d] = b.f64(r + cv_p + 8 * uint64_t(d));
+        }
+        t.spans.resize(ss->count);
+        for (uint64_t k = 0; k < ss->count; ++k) {
+            const uint64_t r = ss->offset + k * curve_span_bytes;
+            trim::Span& sp = t.spans[k];
+            sp.region = b.u32(r + span_region);
+            sp.t0 = b.f64(r + span_t0);
+            sp.t1 = b.f64(r + span_t1);
+            sp.v0 = b.u32(r + span_v0);
+            sp.v1 = b.u32(r + span_v1);
+        }
     }
     // Its length (at most the file's size) is checked with the other
     // invariants below.

@@ -18,7 +18,17 @@
 //  - curve links: prev and next are no_curve or index a curve other than the
 //    piece itself; they agree (a.next == b exactly when b.prev == a), so the
 //    pieces form disjoint chains and cycles; a closed piece is a whole curve
-//    and has no links.
+//    and has no links;
+//  - trim (shapes/trim.hpp): empty, or at least one patch; patches strictly
+//    ascending by patch index, state dropped, whole or trimmed, no vertices
+//    or triangles unless trimmed; their vertex and triangle ranges follow
+//    each other in patch order and cover `vertices` and `triangles`; a
+//    triangle's vertex indices below its patch's vertex count, side 0 or 1,
+//    span none or a span; a curve triangle's v[1] and v[2] at its span's v0
+//    and v1 curve vertices (forward) or v1 and v0; a vertex's curve vertex
+//    none or a curve vertex; a curve vertex's and a span's region one of
+//    `regions`; a span's t0 < t1 within its region's [lo, hi], its v0 and v1
+//    curve vertices; every double finite.
 // Range checks are done in 64 bits, so first + count cannot wrap.
 #include <algorithm>
 #include <bit>
@@ -35,6 +45,168 @@ std::string num(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.17g", v);
     return buf;
+}
+
+std::optional<Flaw> flaw(SectionKind kind, uint64_t index, uint64_t field, std::string message) {
+    return Flaw{kind, index, field, std::move(message)};
+}
+
+std::string str(uint64_t v) {
+    return std::to_string(v);
+}
+
+// The trim invariants (see the top), the regions already checked.
+std::optional<Flaw> find_trim_flaw(const trim::TrimSet& t, const curve::CurveSet& cs) {
+    const uint64_t n_regions = cs.regions.size(), n_vertices = t.vertices.size(),
+                   n_triangles = t.triangles.size(), n_cv = t.curve_vertices.size(),
+                   n_spans = t.spans.size();
+    if (t.patches.empty()) {
+        // Without patches, no trim sections are written: nothing may be lost.
+        const std::pair<SectionKind, uint64_t> records[] = {
+            {SectionKind::trim_vertices, n_vertices},
+            {SectionKind::trim_triangles, n_triangles},
+            {SectionKind::curve_vertices, n_cv},
+            {SectionKind::curve_spans, n_spans}};
+        for (auto [kind, n] : records)
+            if (n)
+                return flaw(kind, 0, 0,
+                            str(n) + " " + section_name(uint32_t(kind)) +
+                                ", but no trim patches (an object without trim has none)");
+        return std::nullopt;
+    }
+
+    for (uint64_t k = 0; k < n_cv; ++k) {
+        const trim::CurveVertex& c = t.curve_vertices[k];
+        auto at = [&](uint64_t field, std::string m) {
+            return flaw(SectionKind::curve_vertices, k, field, "curve vertex " + str(k) + ": " + m);
+        };
+        if (c.region >= n_regions)
+            return at(cv_region, "parameterization region " + str(c.region) + ", but there are " +
+                                     str(n_regions));
+        if (!std::isfinite(c.t)) return at(cv_t, "t is " + num(c.t));
+        for (int d = 0; d < 4; ++d)
+            if (!std::isfinite(c.u[d]))
+                return at(cv_u + 8 * uint64_t(d), "u[" + str(d) + "] is " + num(c.u[d]));
+        for (int d = 0; d < 3; ++d)
+            if (!std::isfinite(c.p[d]))
+                return at(cv_p + 8 * uint64_t(d), "p[" + str(d) + "] is " + num(c.p[d]));
+    }
+
+    for (uint64_t k = 0; k < n_spans; ++k) {
+        const trim::Span& s = t.spans[k];
+        auto at = [&](uint64_t field, std::string m) {
+            return flaw(SectionKind::curve_spans, k, field, "curve span " + str(k) + ": " + m);
+        };
+        if (s.region >= n_regions)
+            return at(span_region, "parameterization region " + str(s.region) + ", but there are " +
+                                       str(n_regions));
+        if (!std::isfinite(s.t0)) return at(span_t0, "t0 is " + num(s.t0));
+        if (!std::isfinite(s.t1)) return at(span_t1, "t1 is " + num(s.t1));
+        if (!(s.t0 < s.t1)) return at(span_t0, "t0 " + num(s.t0) + " is not below t1 " + num(s.t1));
+        const curve::ParamRegion& r = cs.regions[s.region];
+        const std::string within = " is outside parameterization region " + str(s.region) + "'s [" +
+                                   num(r.lo) + ", " + num(r.hi) + "]";
+        if (!(s.t0 >= r.lo)) return at(span_t0, "t0 " + num(s.t0) + within);
+        if (!(s.t1 <= r.hi)) return at(span_t1, "t1 " + num(s.t1) + within);
+        if (s.v0 >= n_cv)
+            return at(span_v0, "v0 is curve vertex " + str(s.v0) + ", but there are " + str(n_cv));
+        if (s.v1 >= n_cv)
+            return at(span_v1, "v1 is curve vertex " + str(s.v1) + ", but there are " + str(n_cv));
+    }
+
+    for (uint64_t k = 0; k < n_vertices; ++k) {
+        const trim::Vertex& v = t.vertices[k];
+        auto at = [&](uint64_t field, std::string m) {
+            return flaw(SectionKind::trim_vertices, k, field, "trim vertex " + str(k) + ": " + m);
+        };
+        for (int d = 0; d < 2; ++d)
+            if (!std::isfinite(v.uv[d]))
+                return at(vertex_uv + 8 * uint64_t(d), "uv[" + str(d) + "] is " + num(v.uv[d]));
+        if (v.curve_vertex != trim::none && v.curve_vertex >= n_cv)
+            return at(vertex_curve,
+                      "curve vertex " + str(v.curve_vertex) + ", but there are " + str(n_cv));
+    }
+
+    // The patches: their ranges (the file stores counts, so a flaw of a
+    // range is placed at its count), then each one's triangles.
+    uint64_t next_vertex = 0, next_triangle = 0;
+    for (uint64_t i = 0; i < t.patches.size(); ++i) {
+        const trim::PatchTrim& p = t.patches[i];
+        auto at = [&](uint64_t field, std::string m) {
+            return flaw(SectionKind::trim_patches, i, field, "trim patch " + str(i) + ": " + m);
+        };
+        if (i > 0 && p.patch <= t.patches[i - 1].patch)
+            return at(patch_index, "patch " + str(p.patch) + ", not after patch " +
+                                       str(t.patches[i - 1].patch) +
+                                       " of the trim patch before it");
+        const uint8_t state = uint8_t(p.state);
+        if (state > uint8_t(trim::State::trimmed))
+            return at(patch_state,
+                      "state " + str(state) + " is not 0 (dropped), 1 (whole) or 2 (trimmed)");
+        if (p.state != trim::State::trimmed && (p.vertex_count || p.triangle_count))
+            return at(p.vertex_count ? patch_vertex_count : patch_triangle_count,
+                      std::string(p.state == trim::State::whole ? "whole" : "dropped") +
+                          ", but it has " + str(p.vertex_count) + " vertices and " +
+                          str(p.triangle_count) + " triangles (only a trimmed patch has any)");
+        if (p.first_vertex != next_vertex)
+            return at(patch_vertex_count, "its vertices start at " + str(p.first_vertex) +
+                                              ", but must start at " + str(next_vertex) +
+                                              ", where the patches before it end");
+        next_vertex += p.vertex_count;
+        if (next_vertex > n_vertices)
+            return at(patch_vertex_count, "vertices " + str(p.first_vertex) + " + " +
+                                              str(p.vertex_count) + " run past the " +
+                                              str(n_vertices) + " there are");
+        if (p.first_triangle != next_triangle)
+            return at(patch_triangle_count, "its triangles start at " + str(p.first_triangle) +
+                                                ", but must start at " + str(next_triangle) +
+                                                ", where the patches before it end");
+        next_triangle += p.triangle_count;
+        if (next_triangle > n_triangles)
+            return at(patch_triangle_count, "triangles " + str(p.first_triangle) + " + " +
+                                                str(p.triangle_count) + " run past the " +
+                                                str(n_triangles) + " there are");
+        for (uint64_t k = p.first_triangle; k < next_triangle; ++k) {
+            const trim::Triangle& tri = t.triangles[k];
+            auto bad = [&](uint64_t field, std::string m) {
+                return flaw(SectionKind::trim_triangles, k, field,
+                            "trim triangle " + str(k) + " (of trim patch " + str(i) + "): " + m);
+            };
+            for (int c = 0; c < 3; ++c)
+                if (tri.v[c] >= p.vertex_count)
+                    return bad(triangle_v + 4 * uint64_t(c),
+                               "v[" + str(c) + "] is " + str(tri.v[c]) + ", but the patch has " +
+                                   str(p.vertex_count) + " vertices");
+            if (tri.side > 1)
+                return bad(triangle_flags, "side " + str(tri.side) + " is not 0 (a) or 1 (b)");
+            if (tri.span == trim::none) continue;
+            if (tri.span >= n_spans)
+                return bad(triangle_span,
+                           "span " + str(tri.span) + ", but there are " + str(n_spans));
+            // The curve edge runs from v[1] to v[2]: from the span's v0 to
+            // its v1 when forward.
+            const trim::Span& s = t.spans[tri.span];
+            const uint32_t ends[2] = {tri.forward ? s.v0 : s.v1, tri.forward ? s.v1 : s.v0};
+            for (int c = 1; c < 3; ++c) {
+                const uint32_t cv = t.vertices[p.first_vertex + tri.v[c]].curve_vertex;
+                if (cv != ends[c - 1])
+                    return bad(triangle_v + 4 * uint64_t(c),
+                               "v[" + str(c) + "] (vertex " + str(tri.v[c]) + " of the patch) is " +
+                                   (cv == trim::none ? std::string("on no curve vertex")
+                                                     : "at curve vertex " + str(cv)) +
+                                   ", but its span " + str(tri.span) + " (" +
+                                   (tri.forward ? "forward" : "backward") + ") puts it at curve " +
+                                   "vertex " + str(ends[c - 1]));
+            }
+        }
+    }
+    if (next_vertex != n_vertices)
+        return flaw(SectionKind::trim_vertices, next_vertex, 0,
+                    "trim vertex " + str(next_vertex) + " belongs to no trim patch");
+    if (next_triangle != n_triangles)
+        return flaw(SectionKind::trim_triangles, next_triangle, 0,
+                    "trim triangle " + str(next_triangle) + " belongs to no trim patch");
+    return std::nullopt;
 }
 
 } // namespace
@@ -246,7 +418,7 @@ std::optional<Flaw> find_flaw(const Object& object) {
         if (!std::isfinite(object.spline[j]))
             return flaw(SectionKind::spline, j, 0,
                         "spline value " + std::to_string(j) + " is " + num(object.spline[j]));
-    return std::nullopt;
+    return find_trim_flaw(object.trim, cs);
 }
 
 uint64_t flaw_offset(const Flaw& flaw, const std::vector<SectionInfo>& sections) {

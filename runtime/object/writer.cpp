@@ -53,6 +53,7 @@ std::vector<SectionInfo> layout(const Object& object, const Encoding& e) {
         {SectionKind::param_regions, cs.regions.size()},
         {SectionKind::conv_regions, cs.conv.size()},
         {SectionKind::spline, object.spline.size()},
+        {SectionKind::trim_patches, object.trim.patches.size()},
         {SectionKind::curve_links, e.links.others.size()},
         {SectionKind::object_name, object.object_name.size()},
         {SectionKind::value_kinds, e.kinds.size()},
@@ -60,13 +61,27 @@ std::vector<SectionInfo> layout(const Object& object, const Encoding& e) {
         {SectionKind::narrow_values, e.narrow},
         {SectionKind::wide_values, e.wide},
         {SectionKind::start_slopes, e.sloped.size()},
+        {SectionKind::trim_vertices, object.trim.vertices.size()},
+        {SectionKind::trim_triangles, object.trim.triangles.size()},
+        {SectionKind::curve_vertices, object.trim.curve_vertices.size()},
+        {SectionKind::curve_spans, object.trim.spans.size()},
     };
-    // Start slopes only where there are some (a 2.0 file otherwise).
-    const size_t n_sections = std::size(counts) - (e.sloped.empty() ? 1 : 0);
+    // Start slopes only where there are some, the trim sections only with
+    // trim (a 2.0 file otherwise). A TrimSet with records but no patches is
+    // invalid; its sections are laid out so that its error has a place.
+    const trim::TrimSet& t = object.trim;
+    const bool trimmed = !t.patches.empty() || !t.vertices.empty() || !t.triangles.empty() ||
+                         !t.curve_vertices.empty() || !t.spans.empty();
+    auto absent = [&](SectionKind kind) {
+        if (kind == SectionKind::start_slopes) return e.sloped.empty();
+        return is_trim_kind(kind) && !trimmed;
+    };
+    size_t n_sections = 0;
+    for (auto [kind, count] : counts) n_sections += !absent(kind);
     std::vector<SectionInfo> sections;
     uint64_t offset = header_size + n_sections * entry_size_bytes;
     for (auto [kind, count] : counts) {
-        if (kind == SectionKind::start_slopes && e.sloped.empty()) continue;
+        if (absent(kind)) continue;
         const KindInfo* k = find_kind(uint32_t(kind));
         uint64_t size = k->record ? count * k->record : identity_fixed + count;
         sections.push_back({uint32_t(kind), k->flags, offset, size, count, true});
@@ -110,7 +125,12 @@ Result<std::vector<uint8_t>> write(const Object& object) {
     out.insert(out.end(), std::begin(magic), std::end(magic));
     put_u16(out, format_major);
     put_u64(out, 0); // checksum, patched below
-    put_u16(out, e.sloped.empty() ? uint16_t(0) : format_minor);
+    // The lowest minor version that defines every section written: 2.1
+    // added the start slopes, 2.2 the trim sections.
+    uint16_t minor = 0;
+    if (!e.sloped.empty()) minor = 1;
+    if (!object.trim.empty()) minor = 2;
+    put_u16(out, minor);
     put_u16(out, 0); // header flags
     put_u32(out, uint32_t(sections.size()));
     put_u64(out, total);
@@ -145,6 +165,14 @@ Result<std::vector<uint8_t>> write(const Object& object) {
         for (double x : v.start) put_f32(out, n ? static_cast<float>(x) : 0.0f);
     }
     for (double d : object.spline) put_f64(out, d);
+    const trim::TrimSet& t = object.trim;
+    for (const trim::PatchTrim& p : t.patches) {
+        put_u32(out, p.patch);
+        out.push_back(uint8_t(p.state));
+        out.push_back(p.flip ? 1 : 0);
+        put_u32(out, p.vertex_count);
+        put_u32(out, p.triangle_count);
+    }
     for (auto [from, next] : e.links.others) {
         put_u32(out, from);
         put_u32(out, next);
@@ -162,6 +190,29 @@ Result<std::vector<uint8_t>> write(const Object& object) {
     for (uint32_t k : e.sloped) {
         put_u32(out, k);
         for (double x : cs.conv[k].slope) put_f32(out, static_cast<float>(x));
+    }
+    for (const trim::Vertex& v : t.vertices) {
+        for (double x : v.uv) put_f64(out, x);
+        put_u32(out, v.curve_vertex);
+    }
+    for (const trim::Triangle& tri : t.triangles) {
+        for (uint32_t v : tri.v) put_u32(out, v);
+        put_u32(out, tri.span);
+        out.push_back(uint8_t((tri.forward ? triangle_forward : 0) |
+                              (tri.side ? triangle_side : 0) | (tri.flip ? triangle_flip : 0)));
+    }
+    for (const trim::CurveVertex& c : t.curve_vertices) {
+        put_u32(out, c.region);
+        put_f64(out, c.t);
+        for (double x : c.u) put_f64(out, x);
+        for (double x : c.p) put_f64(out, x);
+    }
+    for (const trim::Span& sp : t.spans) {
+        put_u32(out, sp.region);
+        put_f64(out, sp.t0);
+        put_f64(out, sp.t1);
+        put_u32(out, sp.v0);
+        put_u32(out, sp.v1);
     }
 
     if (out.size() != total)

@@ -1,10 +1,13 @@
-// Static domain triangles and their cutting into sampling triangles; the
-// instance meshes. See shapes/tess.hpp for the invariants.
+// Static domain triangles and their cutting into sampling triangles (by a
+// per-patch count k for untrimmed patches, by the edge rule for the patches
+// of CSG objects, trimmed or whole); the instance meshes. See shapes/tess.hpp
+// for the invariants.
 #include "shapes/tess.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace shapes::tess {
@@ -106,6 +109,283 @@ std::vector<std::array<float, 3>> instance_mesh_nnn(int n) {
             }
         }
     return v;
+}
+
+std::vector<std::array<float, 3>> instance_mesh_nn1(int n) {
+    if (n < 1) n = 1;
+    std::vector<std::array<float, 3>> v;
+    v.reserve(size_t(3) * size_t(2 * n - 1));
+    // Row i: P_i = (i/n along 0-1), Q_i = (i/n along 0-2), with the NNN
+    // mesh's own weights on those edges (its bary(i, 0) and bary(0, i)).
+    auto p = [n](int i) {
+        return std::array<float, 3>{float(n - i) / float(n), float(i) / float(n),
+                                    float(0) / float(n)};
+    };
+    auto q = [n](int i) {
+        return std::array<float, 3>{float(n - i) / float(n), float(0) / float(n),
+                                    float(i) / float(n)};
+    };
+    v.push_back(p(0));
+    v.push_back(p(1));
+    v.push_back(q(1));
+    for (int i = 1; i < n; ++i) {
+        v.push_back(p(i));
+        v.push_back(p(i + 1));
+        v.push_back(q(i + 1));
+        v.push_back(p(i));
+        v.push_back(q(i + 1));
+        v.push_back(q(i));
+    }
+    return v;
+}
+
+// --- Spans and the edge rule -------------------------------------------------
+
+int span_segments(const trim::TrimSet& ts, const trim::Span& s, double curve_edge, int max_m) {
+    if (max_m < 1) max_m = 1;
+    if (!(curve_edge > 0) || !std::isfinite(curve_edge)) return 1;
+    if (s.v0 >= ts.curve_vertices.size() || s.v1 >= ts.curve_vertices.size()) return 1;
+    const auto& a = ts.curve_vertices[s.v0].u;
+    const auto& b = ts.curve_vertices[s.v1].u;
+    const double chord =
+        std::max(std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(b[2] - a[2], b[3] - a[3]));
+    if (!std::isfinite(chord)) return 1;
+    const double m = std::ceil(chord / curve_edge);
+    return m < 1 ? 1 : m > max_m ? max_m : int(m);
+}
+
+double span_parameter(const trim::Span& s, int j, int m) {
+    if (j <= 0) return s.t0;
+    if (j >= m) return s.t1;
+    return s.t0 + (s.t1 - s.t0) * (double(j) / double(m));
+}
+
+// Both are symmetric in a and b: b - a is -(a - b) exactly, and 0.5 x is
+// exact (but for subnormals), so even a contracted 0.5 a + 0.5 b would round
+// alike; the library builds with -ffp-contract=off all the same.
+double edge_length(const std::array<double, 2>& a, const std::array<double, 2>& b) {
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    return std::sqrt(dx * dx + dy * dy);
+}
+std::array<double, 2> edge_midpoint(const std::array<double, 2>& a,
+                                    const std::array<double, 2>& b) {
+    return {0.5 * a[0] + 0.5 * b[0], 0.5 * a[1] + 0.5 * b[1]};
+}
+
+namespace {
+
+// A corner of a triangle being cut: its domain point and, for a curve
+// point, its 3D point.
+struct Corner {
+    std::array<double, 2> uv{};
+    bool curve = false;
+    std::array<double, 3> q{};
+};
+
+// A triangle being cut, counter-clockwise; curve_edge k >= 0: its edge
+// c[k]-c[(k + 1) % 3] is a curve edge, never cut.
+struct Piece {
+    std::array<Corner, 3> c;
+    int curve_edge = -1;
+};
+
+double length(const Corner& a, const Corner& b) {
+    return edge_length(a.uv, b.uv);
+}
+Corner midpoint(const Corner& a, const Corner& b) {
+    Corner m;
+    m.uv = edge_midpoint(a.uv, b.uv);
+    return m;
+}
+
+bool finite(const Corner& c) {
+    return std::isfinite(c.uv[0]) && std::isfinite(c.uv[1]);
+}
+
+// Piece t with its corners renamed so that old corner r is corner 0.
+Piece rotated(const Piece& t, int r) {
+    Piece o;
+    for (int i = 0; i < 3; ++i) o.c[size_t(i)] = t.c[size_t((i + r) % 3)];
+    o.curve_edge = t.curve_edge < 0 ? -1 : (t.curve_edge - r + 3) % 3;
+    return o;
+}
+
+Piece piece(const Corner& a, const Corner& b, const Corner& c, int curve_edge = -1) {
+    return Piece{{a, b, c}, curve_edge};
+}
+
+class Cutter {
+  public:
+    Cutter(int32_t patch, bool flip, double edge, size_t max_triangles, TrimmedInstances& out)
+        : patch_(patch), flip_(flip),
+          edge_(edge > 0 ? edge : std::numeric_limits<double>::infinity()), max_(max_triangles),
+          out_(out), ok_(edge > 0) {}
+
+    void cut(const Piece& t, int depth = 0) {
+        if (full_) return;
+        bool c[3];
+        int n = 0;
+        for (int e = 0; e < 3; ++e) {
+            c[e] = e != t.curve_edge && length(t.c[size_t(e)], t.c[size_t((e + 1) % 3)]) > edge_;
+            n += c[e];
+        }
+        if (n > 0 && depth >= kMaxCutDepth) {
+            ok_ = false;
+            n = 0;
+        }
+        if (n == 0) return emit(t);
+        if (n == 1) {
+            // Cut edge 0-1 at m: (0, m, 2) and (m, 1, 2).
+            const Piece r = rotated(t, c[0] ? 0 : c[1] ? 1 : 2);
+            const Corner m = midpoint(r.c[0], r.c[1]);
+            cut(piece(r.c[0], m, r.c[2], r.curve_edge == 2 ? 2 : -1), depth + 1);
+            cut(piece(m, r.c[1], r.c[2], r.curve_edge == 1 ? 1 : -1), depth + 1);
+        } else if (n == 2) {
+            // Edge 2-0 whole, 0-1 cut at m01 and 1-2 at m12: the corner
+            // triangle (m01, 1, m12) and the quad (0, m01, m12, 2) over its
+            // shorter diagonal.
+            const Piece r = rotated(t, !c[0] ? 1 : !c[1] ? 2 : 0);
+            const Corner m01 = midpoint(r.c[0], r.c[1]), m12 = midpoint(r.c[1], r.c[2]);
+            const int keep = r.curve_edge == 2 ? 2 : -1;
+            cut(piece(m01, r.c[1], m12), depth + 1);
+            if (length(r.c[0], m12) <= length(m01, r.c[2])) {
+                cut(piece(r.c[0], m01, m12), depth + 1);
+                cut(piece(r.c[0], m12, r.c[2], keep), depth + 1);
+            } else {
+                cut(piece(r.c[0], m01, r.c[2], keep), depth + 1);
+                cut(piece(m01, m12, r.c[2]), depth + 1);
+            }
+        } else {
+            const Corner m01 = midpoint(t.c[0], t.c[1]), m12 = midpoint(t.c[1], t.c[2]),
+                         m20 = midpoint(t.c[2], t.c[0]);
+            cut(piece(t.c[0], m01, m20), depth + 1);
+            cut(piece(m01, t.c[1], m12), depth + 1);
+            cut(piece(m20, m12, t.c[2]), depth + 1);
+            cut(piece(m01, m12, m20), depth + 1);
+        }
+    }
+
+    void set_flip(bool flip) { flip_ = flip; }
+    void fail() { ok_ = false; }
+    bool ok() const { return ok_; }
+
+  private:
+    void emit(const Piece& t) {
+        if (emitted_ >= max_) {
+            full_ = true;
+            ok_ = false;
+            return;
+        }
+        ++emitted_;
+        // A whole curve edge goes to corners 1-2: old corner k + 2 first.
+        const Piece r = t.curve_edge < 0 ? t : rotated(t, (t.curve_edge + 2) % 3);
+        ExplicitTriangle x;
+        for (int v = 0; v < 3; ++v) {
+            const Corner& c = r.c[size_t(v)];
+            for (int e = 0; e < 2; ++e) x.t.p[v][e] = float(c.uv[size_t(e)]);
+            if (c.curve) {
+                x.mask |= 1u << v;
+                for (int e = 0; e < 3; ++e) x.q[v][e] = float(c.q[size_t(e)]);
+            }
+        }
+        x.t.patch = patch_;
+        x.flip = flip_ ? 1 : 0;
+        (t.curve_edge < 0 ? out_.nnn : out_.nn1).push_back(x);
+    }
+
+    int32_t patch_;
+    bool flip_;
+    double edge_;
+    size_t max_, emitted_ = 0;
+    TrimmedInstances& out_;
+    bool ok_, full_ = false;
+};
+
+} // namespace
+
+bool subdivide_trimmed(const trim::TrimSet& ts, const trim::PatchTrim& pt,
+                       const std::vector<SpanPoints>& points, double edge, TrimmedInstances& out,
+                       size_t max_triangles) {
+    if (pt.state != trim::State::trimmed) return true;
+    if (size_t(pt.first_vertex) + pt.vertex_count > ts.vertices.size() ||
+        size_t(pt.first_triangle) + pt.triangle_count > ts.triangles.size())
+        return false;
+    Cutter cutter(int32_t(pt.patch), false, edge, max_triangles, out);
+    // The corner at static vertex v (patch-relative), or false.
+    auto vertex = [&](uint32_t v, Corner& c) {
+        if (v >= pt.vertex_count) return false;
+        const trim::Vertex& s = ts.vertices[size_t(pt.first_vertex) + v];
+        c.uv = s.uv;
+        c.curve = s.curve_vertex != trim::none;
+        if (c.curve) {
+            if (s.curve_vertex >= ts.curve_vertices.size()) return false;
+            c.q = ts.curve_vertices[s.curve_vertex].p;
+        }
+        return finite(c);
+    };
+    for (uint32_t i = 0; i < pt.triangle_count; ++i) {
+        const trim::Triangle& t = ts.triangles[size_t(pt.first_triangle) + i];
+        cutter.set_flip(t.flip);
+        Corner c[3];
+        if (!vertex(t.v[0], c[0]) || !vertex(t.v[1], c[1]) || !vertex(t.v[2], c[2])) {
+            cutter.fail();
+            continue;
+        }
+        if (t.span == trim::none) {
+            cutter.cut(piece(c[0], c[1], c[2]));
+            continue;
+        }
+        if (t.span >= ts.spans.size() || t.span >= points.size() || t.side > 1) {
+            cutter.fail();
+            continue;
+        }
+        const SpanPoints& sp = points[t.span];
+        if (sp.u.size() < 2 || sp.u.size() != sp.p.size()) {
+            cutter.fail();
+            continue;
+        }
+        const size_t m = sp.u.size() - 1;
+        // Fan point j, from v[1] (j = 0) to v[2] (j = m).
+        auto fan = [&](size_t j) {
+            if (j == 0) return c[1];
+            if (j == m) return c[2];
+            const size_t k = t.forward ? j : m - j;
+            Corner q;
+            q.uv = {sp.u[k][2 * size_t(t.side)], sp.u[k][2 * size_t(t.side) + 1]};
+            q.curve = true;
+            q.q = sp.p[k];
+            return q;
+        };
+        Corner prev = fan(0);
+        for (size_t j = 0; j < m; ++j) {
+            const Corner next = fan(j + 1);
+            if (finite(next) && finite(prev))
+                cutter.cut(piece(c[0], prev, next, 1));
+            else
+                cutter.fail();
+            prev = next;
+        }
+    }
+    return cutter.ok();
+}
+
+bool subdivide_whole(const StaticMesh& m, double edge, bool flip, TrimmedInstances& out,
+                     size_t max_triangles) {
+    Cutter cutter(m.patch, flip, edge, max_triangles, out);
+    for (const StaticTriangle& t : m.triangles) {
+        Corner c[3];
+        bool good = true;
+        for (int v = 0; v < 3; ++v) {
+            good = good && t.v[size_t(v)] < m.vertices.size();
+            if (good) c[v].uv = m.vertices[t.v[size_t(v)]];
+            good = good && finite(c[v]);
+        }
+        if (good)
+            cutter.cut(piece(c[0], c[1], c[2]));
+        else
+            cutter.fail();
+    }
+    return cutter.ok();
 }
 
 uint64_t triangle_count(const std::vector<StaticMesh>& meshes, double edge, int n) {

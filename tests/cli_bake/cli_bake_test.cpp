@@ -193,10 +193,17 @@ TEST_F(CliBake, TwoSpheresMeetInOneClosedCurve) {
     for (const char* s : {"object spheres\n", "module two_spheres", "1 CSG pairs", "conv regions",
                           "curves: 1 (1 closed)"})
         EXPECT_NE(info.out.find(s), std::string::npos) << s << "\n" << info.out;
-    // Format 2.1 exactly when the object has start slopes (a 2.0 reader
-    // can then still read every file without them).
+    // Format 2.2 with trimmed domains (both spheres are cut by the curve),
+    // else 2.1 exactly when the object has start slopes (a 2.0 reader can
+    // then still read every file without them).
     const bool slopes = info.out.find("start slopes") != std::string::npos;
-    EXPECT_NE(info.out.find(slopes ? "format 2.1" : "format 2.0"), std::string::npos) << info.out;
+    const bool trimmed = info.out.find("trim patches") != std::string::npos;
+    EXPECT_TRUE(trimmed) << info.out;
+    EXPECT_NE(info.out.find(trimmed  ? "format 2.2"
+                            : slopes ? "format 2.1"
+                                     : "format 2.0"),
+              std::string::npos)
+        << info.out;
 }
 
 // The bake program compiled as three units (each with some patches'

@@ -263,13 +263,14 @@ TEST(ShobjCompatibility, Format1FilesRefused) {
 }
 
 TEST(ShobjCompatibility, Format2SeedsAreTheWritersOutput) {
-    // The fuzz seeds of format 2 are the writer's output for the sample and
-    // for an empty object; `cmake --build build --target update-shobj-seeds`
-    // writes them again (SHAPES_UPDATE_SEEDS=1).
+    // The fuzz seeds of format 2 are the writer's output for the sample, for
+    // an empty object and for the trimmed sample (2.2); `cmake --build build
+    // --target update-shobj-seeds` writes them again (SHAPES_UPDATE_SEEDS=1).
     Object empty;
     empty.identity = {1, 0, "m"};
     const std::pair<const char*, Object> seeds[] = {{"/sample_2_0.shobj", sample_object()},
-                                                    {"/empty_2_0.shobj", empty}};
+                                                    {"/empty_2_0.shobj", empty},
+                                                    {"/trimmed_2_2.shobj", trimmed_object()}};
     for (const auto& [name, object] : seeds) {
         const std::string path = std::string(SHAPES_SHOBJ_CORPUS_DIR) + name;
         if (std::getenv("SHAPES_UPDATE_SEEDS")) {

@@ -38,6 +38,103 @@ inline Object sample_object() {
     return o;
 }
 
+// The sample with trimmed patch domains over its curves' regions 0 [0, 1]
+// and 2 [0.25, 0.75]: six patches -- 0 dropped, 1 whole, 2 trimmed, 5 whole
+// and flipped, 6 trimmed, 7 dropped (with a flip bit, kept as it is) -- four
+// curve vertices, two spans (0: region 0 over [0.25, 0.75] from curve
+// vertex 0 to 1; 1: region 2 over [0.5, 0.7] from 2 to 3). Patch 2 (the
+// pair's a side) has five vertices, 1 and 4 both at curve vertex 0 (4 is 1
+// moved across a periodic seam), and three triangles: 0 simple, 1 on span 0
+// forward, 2 on span 0 backward and flipped. Patch 6 (the b side) has five
+// vertices and three triangles: 3 on span 0 forward, 4 on span 1 backward,
+// 5 simple. Doubles such as 0.1 are not exact in binary32.
+inline Object trimmed_object() {
+    Object o = sample_object();
+    trim::TrimSet& t = o.trim;
+    using trim::none;
+    using trim::State;
+    t.curve_vertices = {
+        {0, 0.25, {0.25, 0.1, 0.3, 0.4}, {1.0, 2.0, 3.0}},
+        {0, 0.75, {0.75, 0.2, 0.35, -0.0}, {-1.5, 0.1, 1e-300}},
+        {2, 0.5, {0.5, 0.6, 0.7, 0.5}, {4.0, -5.0, 6.25}},
+        {2, 0.7, {0.55, 0.65, 0.75, 0.7}, {7.0, 8.0, -9.1}},
+    };
+    t.spans = {{0, 0.25, 0.75, 0, 1}, {2, 0.5, 0.7, 2, 3}};
+    t.vertices = {
+        // patch 2
+        {{0.0, 0.0}, none},
+        {{0.25, 0.1}, 0},
+        {{0.75, 0.2}, 1},
+        {{1.0, 1.0}, none},
+        {{1.25, 0.1}, 0},
+        // patch 6
+        {{0.3, 0.4}, 0},
+        {{0.35, -0.0}, 1},
+        {{0.0, 0.9}, none},
+        {{0.7, 0.5}, 2},
+        {{0.75, 0.7}, 3},
+    };
+    t.triangles = {
+        // patch 2
+        {{0, 2, 3}, none, true, 0, false},
+        {{0, 1, 2}, 0, true, 0, false},
+        {{3, 2, 4}, 0, false, 0, true},
+        // patch 6
+        {{2, 0, 1}, 0, true, 1, false},
+        {{2, 4, 3}, 1, false, 1, false},
+        {{0, 1, 2}, none, true, 0, false},
+    };
+    t.patches = {
+        {0, State::dropped, false, 0, 0, 0, 0}, {1, State::whole, false, 0, 0, 0, 0},
+        {2, State::trimmed, false, 0, 5, 0, 3}, {5, State::whole, true, 5, 0, 3, 0},
+        {6, State::trimmed, false, 5, 5, 3, 3}, {7, State::dropped, true, 10, 0, 6, 0},
+    };
+    return o;
+}
+
+inline bool same(const trim::TrimSet& a, const trim::TrimSet& b) {
+    auto eq = [](double x, double y) {
+        return std::bit_cast<uint64_t>(x) == std::bit_cast<uint64_t>(y);
+    };
+    if (a.patches.size() != b.patches.size() || a.vertices.size() != b.vertices.size() ||
+        a.triangles.size() != b.triangles.size() ||
+        a.curve_vertices.size() != b.curve_vertices.size() || a.spans.size() != b.spans.size())
+        return false;
+    for (size_t i = 0; i < a.patches.size(); ++i) {
+        const trim::PatchTrim &x = a.patches[i], &y = b.patches[i];
+        if (x.patch != y.patch || x.state != y.state || x.flip != y.flip ||
+            x.first_vertex != y.first_vertex || x.vertex_count != y.vertex_count ||
+            x.first_triangle != y.first_triangle || x.triangle_count != y.triangle_count)
+            return false;
+    }
+    for (size_t i = 0; i < a.vertices.size(); ++i) {
+        const trim::Vertex &x = a.vertices[i], &y = b.vertices[i];
+        if (!eq(x.uv[0], y.uv[0]) || !eq(x.uv[1], y.uv[1]) || x.curve_vertex != y.curve_vertex)
+            return false;
+    }
+    for (size_t i = 0; i < a.triangles.size(); ++i) {
+        const trim::Triangle &x = a.triangles[i], &y = b.triangles[i];
+        if (x.v != y.v || x.span != y.span || x.forward != y.forward || x.side != y.side ||
+            x.flip != y.flip)
+            return false;
+    }
+    for (size_t i = 0; i < a.curve_vertices.size(); ++i) {
+        const trim::CurveVertex &x = a.curve_vertices[i], &y = b.curve_vertices[i];
+        if (x.region != y.region || !eq(x.t, y.t)) return false;
+        for (int k = 0; k < 4; ++k)
+            if (!eq(x.u[k], y.u[k])) return false;
+        for (int k = 0; k < 3; ++k)
+            if (!eq(x.p[k], y.p[k])) return false;
+    }
+    for (size_t i = 0; i < a.spans.size(); ++i) {
+        const trim::Span &x = a.spans[i], &y = b.spans[i];
+        if (x.region != y.region || !eq(x.t0, y.t0) || !eq(x.t1, y.t1) || x.v0 != y.v0 ||
+            x.v1 != y.v1)
+            return false;
+    }
+    return true;
+}
+
 inline bool same(const Object& a, const Object& b) {
     auto eq = [](double x, double y) {
         return std::bit_cast<uint64_t>(x) == std::bit_cast<uint64_t>(y);
@@ -74,7 +171,7 @@ inline bool same(const Object& a, const Object& b) {
     }
     for (size_t i = 0; i < a.spline.size(); ++i)
         if (!eq(a.spline[i], b.spline[i])) return false;
-    return true;
+    return same(a.trim, b.trim);
 }
 
 // --- Byte helpers. Offsets are those of runtime/object/format.hpp, spelled

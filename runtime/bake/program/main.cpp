@@ -413,7 +413,7 @@ int run(int argc, char** argv) {
     }
 
     const bool several = result.objects.size() > 1;
-    bool unresolved = false, refuted = false;
+    bool unresolved = false, refuted = false, untrimmed = false;
     for (shapes::bake::ObjectResult& r : result.objects) {
         std::vector<std::string> verify_failures;
         if (args.verify > 0) {
@@ -432,6 +432,13 @@ int run(int argc, char** argv) {
         object.identity.module = module.name;
         object.object_name = r.name;
         object.curves = r.curves;
+        // Trimming (classification and static domain triangles) needs every
+        // curve: with an unresolved pair the object keeps its curves only.
+        shapes::bake::TrimResult trimmed;
+        if (r.unresolved.empty()) {
+            trimmed = shapes::bake::trim_object(module, r.object, r.curves);
+            if (trimmed.diagnostics.empty()) object.trim = trimmed.trim;
+        }
         const std::string path = object_path(args.out, r.name, several);
         if (std::optional<shobj::Error> e = shobj::write_file(path, object)) {
             // The writer refuses only an object that breaks the format's
@@ -450,6 +457,21 @@ int run(int argc, char** argv) {
             }
         }
         print_summary(r, f, args, path, json_path);
+        if (r.unresolved.empty()) {
+            const shapes::bake::TrimStats& ts = trimmed.stats;
+            if (trimmed.diagnostics.empty())
+                std::printf("  trim: %zu patches (%zu whole, %zu trimmed, %zu dropped), %zu spans, "
+                            "%zu curve and %zu simple triangles; %zu local and %zu global "
+                            "classifications (%zu winding numbers); %.3f s\n",
+                            ts.patches, ts.whole, ts.trimmed, ts.dropped, ts.spans,
+                            ts.curve_triangles, ts.simple_triangles, ts.local_tests,
+                            ts.global_tests, ts.winding_numbers, ts.seconds);
+            else {
+                std::printf("  trim: not trimmed (the object holds its curves only):\n");
+                for (const std::string& d : trimmed.diagnostics) std::printf("    %s\n", d.c_str());
+                untrimmed = true;
+            }
+        }
         if (r.stats.verify_samples > 0 || args.verify > 0) {
             const shapes::bake::Stats& st = r.stats;
             std::printf("  verify: %llu sampled parameter values, %llu converged, %llu certified "
@@ -471,7 +493,7 @@ int run(int argc, char** argv) {
                              "the model\n");
         return exit_error;
     }
-    return unresolved ? exit_unresolved : exit_certified;
+    return unresolved || untrimmed ? exit_unresolved : exit_certified;
 }
 
 } // namespace

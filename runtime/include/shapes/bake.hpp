@@ -37,6 +37,7 @@
 
 #include "shapes/curve.hpp"
 #include "shapes/interval.hpp"
+#include "shapes/trim.hpp"
 
 namespace shapes::bake {
 
@@ -47,6 +48,15 @@ struct PatchDesc {
     std::array<double, 2> lo{}, hi{}; // domain of (u, v)
     std::array<bool, 2> periodic{};   // u, v periodic (lo glued to hi)
     int solid = -1;                   // index into the module's solids
+    bool flip = false;                // the outward normal is -(dP/du x dP/dv)
+};
+
+// A node of an object's CSG tree (the generated csg_nodes[] table).
+enum class CsgOp { leaf, union_, intersection, difference };
+struct CsgDesc {
+    CsgOp op = CsgOp::leaf;
+    int solid = -1;            // leaf: its solid
+    int left = -1, right = -1; // operations: indices into Module::csg
 };
 
 struct PairDesc {
@@ -96,6 +106,8 @@ struct Module {
     std::vector<PatchDesc> patches;
     std::vector<PairDesc> pairs;
     std::vector<std::string> objects; // object names, by index
+    std::vector<int> roots;           // each object's CSG root (index into csg), by object
+    std::vector<CsgDesc> csg;
     Kernels kernels;
 };
 
@@ -279,6 +291,53 @@ SlopedStart sloped_start(const Kernels& kernels, int pair, int var, Interval I, 
 // and the new iterate rounded to double.
 inline constexpr double kSlackF = 0x1p-40;
 inline constexpr double kSlackSolve = 0x1p-47;
+
+// ---------------------------------------------------------------- trimming
+
+// Classification and static domain triangles (lang-spec/bake.md, "Trimming";
+// shapes/trim.hpp) of one baked object: every patch of the object dropped,
+// whole or trimmed by the object's curves, the trimmed ones triangulated
+// (CGAL's constrained Delaunay triangulation, exact predicates) around
+// certified curve visibility triangles (paper section 5.1).
+struct TrimOptions {
+    // A region's span is halved at most this many times to make its
+    // visibility quadrilateral valid (2^12 spans a region at most).
+    int max_span_depth = 12;
+    // Tangent slopes against the chord are widened to at least this and by
+    // this fraction: the apex triangles then have some height even where the
+    // curve is straight in the domain, and the curve stays inside the cone.
+    double min_slope = 0.25, slope_margin = 0.0625;
+    // A span's quadrilateral may have its slopes up to this (the curve turns
+    // less than atan(max_slope) against its chord); larger ones are halved.
+    double max_slope = 4.0;
+};
+
+struct TrimStats {
+    size_t patches = 0, whole = 0, dropped = 0, trimmed = 0;
+    size_t spans = 0, curve_triangles = 0, simple_triangles = 0;
+    // Classifications made at a curve, and elsewhere (of which by a winding
+    // number: the others were outside the solid's bounding box).
+    size_t local_tests = 0, global_tests = 0, winding_numbers = 0;
+    double seconds = 0;
+};
+
+struct TrimResult {
+    trim::TrimSet trim;
+    TrimStats stats;
+    // Each names the patch, the domain point, the cause and what to change;
+    // with any, `trim` is empty (nothing trimmed is passed off as right).
+    std::vector<std::string> diagnostics;
+};
+
+// `curves` must be the bake's result for `object`, with no unresolved pair.
+TrimResult trim_object(const Module& module, int object, const curve::CurveSet& curves,
+                       const TrimOptions& options = {});
+
+// The winding number of the closed surface of `solid` about the point x
+// (model units): about 1 inside, 0 outside; exposed for tests. Adaptive
+// Gauss-Legendre quadrature of the solid angle over the solid's patches,
+// refined where x is near the surface.
+double winding_number(const Module& module, int solid, const std::array<double, 3>& x);
 
 // The JSON report (`shapesc bake --json`): curves, param_regions_per_curve,
 // conv_regions_per_param_region, t_param_s, t_conv_s, newton_iterations_mean,

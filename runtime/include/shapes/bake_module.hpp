@@ -57,6 +57,7 @@ constexpr bool every(std::size_t) {
                 d.lo = {NS::patches[K].u_lo, NS::patches[K].v_lo};                                 \
                 d.hi = {NS::patches[K].u_hi, NS::patches[K].v_hi};                                 \
                 d.periodic = {NS::patches[K].u_periodic, NS::patches[K].v_periodic};               \
+                d.flip = NS::patches[K].flip;                                                      \
             },                                                                                     \
             std::make_index_sequence<std::size_t(NS::patch_count)>{});                             \
         for (int s = 0; s < int(std::size(NS::solids)); ++s)                                       \
@@ -69,7 +70,12 @@ constexpr bool every(std::size_t) {
                 {NS::pairs[k].object, NS::pairs[k].csg, NS::pairs[k].a, NS::pairs[k].b});          \
             m_.kernels.ab.push_back({NS::pairs[k].a, NS::pairs[k].b});                             \
         }                                                                                          \
-        for (int o = 0; o < NS::object_count; ++o) m_.objects.push_back(NS::objects[o].name);      \
+        for (int o = 0; o < NS::object_count; ++o) {                                               \
+            m_.objects.push_back(NS::objects[o].name);                                             \
+            m_.roots.push_back(NS::objects[o].root);                                               \
+        }                                                                                          \
+        for (const auto& c_ : NS::csg_nodes)                                                       \
+            m_.csg.push_back({::shapes::bake::CsgOp(int(c_.op)), c_.solid, c_.left, c_.right});    \
     } while (false)
 
 // The point and interval kernels of every patch K with keep(K); the tables

@@ -1,7 +1,8 @@
 // The runtime object (.shobj): everything the run time needs for one object
 // except its code -- the baked curves (shapes/curve.hpp), the spline data the
-// generated code reads, and (a later issue) the static domain triangles --
-// together with the identity of the generated code it was baked for.
+// generated code reads, and the trimmed patch domains (static domain
+// triangles, shapes/trim.hpp) -- together with the identity of the generated
+// code it was baked for.
 //
 // The byte layout is specified in runtime/object/format.hpp. In short: a
 // 32-byte header (magic, format version, CRC-64 of everything after the
@@ -30,14 +31,15 @@
 #include <vector>
 
 #include "shapes/curve.hpp"
+#include "shapes/trim.hpp"
 
 namespace shapes::shobj {
 
 inline constexpr uint16_t format_major = 2; // this code reads and writes this major version
 // What this writer stamps: the lowest minor version that defines every
-// section the file has (1 with start slopes, else 0, so that a 2.0 reader
-// still reads a file without them).
-inline constexpr uint16_t format_minor = 1;
+// section the file has (2 with trimmed domains, else 1 with start slopes,
+// else 0, so that an older 2.x reader still reads a file without them).
+inline constexpr uint16_t format_minor = 2;
 // Format 1 (1.0, 1.1) stored every range, bound and link in full; format 2
 // stores counts instead of ranges, the meeting points of convergence regions
 // once, links between consecutive pieces as bits, and values in binary32
@@ -59,24 +61,31 @@ struct Object {
     std::string object_name;
     curve::CurveSet curves;
     std::vector<double> spline; // opaque to this format; the compiler defines its layout
+    // The trimmed patch domains of a CSG object; empty (no trim sections in
+    // the file) for an object without CSG or baked before format 2.2.
+    trim::TrimSet trim;
 };
 
 // Section kinds. Numbers are never reused; a new kind gets the next number.
 enum class SectionKind : uint32_t {
-    identity = 1,      // code hash, pair count, module name
-    frame = 2,         // CurveSet scale and origin
-    curves = 3,        // curve::Curve records
-    param_regions = 4, // curve::ParamRegion records
-    conv_regions = 5,  // curve::ConvergenceRegion records
-    spline = 6,        // opaque doubles
-    // 7: static domain triangles (the trimming issue)
-    curve_links = 8,    // curve::Curve next where the curve words do not give it
-    object_name = 9,    // Object::object_name
-    value_kinds = 10,   // which bounds are binary32, which binary64
-    wide_starts = 11,   // start points not exact in binary32
-    narrow_values = 12, // bounds exact in binary32
-    wide_values = 13,   // the other bounds
-    start_slopes = 14,  // the start points' first-order terms (format 2.1)
+    identity = 1,        // code hash, pair count, module name
+    frame = 2,           // CurveSet scale and origin
+    curves = 3,          // curve::Curve records
+    param_regions = 4,   // curve::ParamRegion records
+    conv_regions = 5,    // curve::ConvergenceRegion records
+    spline = 6,          // opaque doubles
+    trim_patches = 7,    // trim::PatchTrim records (format 2.2)
+    curve_links = 8,     // curve::Curve next where the curve words do not give it
+    object_name = 9,     // Object::object_name
+    value_kinds = 10,    // which bounds are binary32, which binary64
+    wide_starts = 11,    // start points not exact in binary32
+    narrow_values = 12,  // bounds exact in binary32
+    wide_values = 13,    // the other bounds
+    start_slopes = 14,   // the start points' first-order terms (format 2.1)
+    trim_vertices = 15,  // trim::Vertex records (format 2.2)
+    trim_triangles = 16, // trim::Triangle records (format 2.2)
+    curve_vertices = 17, // trim::CurveVertex records (format 2.2)
+    curve_spans = 18,    // trim::Span records (format 2.2)
 };
 
 // One entry of a file's section table, as read or as the writer lays it out.

@@ -6,8 +6,9 @@
 #   build-fuzz-object/runtime/object/fuzz/fuzz_shobj -runs=1000000 -max_len=4096 \
 #       -malloc_limit_mb=8 /tmp/shobj-corpus runtime/object/fuzz/corpus
 # The seeds: sample_2_0 and empty_2_0 are the tests' sample object and an
-# empty one as the format 2.0 writer writes them (`update-shobj-seeds` writes
-# them again; tests/object checks they are the writer's output); sample,
+# empty one as the format 2.0 writer writes them, trimmed_2_2 the sample with
+# trimmed domains (format 2.2; `update-shobj-seeds` writes them again;
+# tests/object checks they are the writer's output); sample,
 # empty, unknown_optional (format 1.0) and sample_1_1 (1.1) are older files,
 # which tests/object checks are refused as such: keep them as they are.
 # runtime/object/CMakeLists.txt adds this folder when SHAPES_FUZZ is on.

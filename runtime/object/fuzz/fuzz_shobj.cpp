@@ -30,7 +30,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Result<Loaded> back = read(*again);
     if (!back || back->object.curves.conv.size() != r->object.curves.conv.size() ||
         back->object.identity.module != r->object.identity.module ||
-        back->object.object_name != r->object.object_name)
+        back->object.object_name != r->object.object_name ||
+        back->object.trim.patches.size() != r->object.trim.patches.size() ||
+        back->object.trim.triangles.size() != r->object.trim.triangles.size() ||
+        back->object.trim.curve_vertices.size() != r->object.trim.curve_vertices.size())
         std::abort();
     for (size_t i = 0; i < r->object.curves.curves.size(); ++i)
         if (back->object.curves.curves[i].prev != r->object.curves.curves[i].prev ||
