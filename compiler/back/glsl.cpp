@@ -2,7 +2,8 @@
 // patches at the domain points of instanced sampling triangles, and a simple
 // lit fragment shader. Interface (locations are fixed, the player relies on
 // them): in 0 bary (per vertex), 1..3 p0 p1 p2 (per instance), 4 patch_id
-// (per instance, only with more than one patch); uniform block 0 Transform;
+// (per instance, only with more than one patch), 5..7 q0 q1 q2 and 8 trim
+// (per instance, only in a scene with CSG); uniform block 0 Transform;
 // out 0 world position, 1 world normal, 2.. attributes in plan order.
 #include "backends.hpp"
 #include "shader_common.hpp"
@@ -14,20 +15,21 @@ namespace shapes::back {
 namespace {
 
 const Dialect& glsl_dialect() {
-    static const Dialect d{
-        "float",
-        "float", // GLSL const needs a constant expression; temporaries are plain
-        float_literal,
-        math_names("", "atan") /* GLSL's two-argument atan(y, x) */,
-        false,
-        {"active", "asm", "attribute", "buffer", "centroid", "coherent", "common", "const",
-         "filter", "flat", "in", "inout", "input", "invariant", "layout", "noperspective", "out",
-         "output", "partition", "patch", "precise", "readonly", "restrict", "sample", "shared",
-         "smooth", "subroutine", "uniform", "varying", "volatile", "writeonly", "main", "texture",
-         "sampler",
-         // names of the generated interface itself
-         "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
-         "world_position", "world_normal", "world", "d", "P", "N"}};
+    static const Dialect d{"float",
+                           "float", // GLSL const needs a constant expression; temporaries are plain
+                           float_literal,
+                           math_names("", "atan") /* GLSL's two-argument atan(y, x) */,
+                           false,
+                           {"active", "asm", "attribute", "buffer", "centroid", "coherent",
+                            "common", "const", "filter", "flat", "in", "inout", "input",
+                            "invariant", "layout", "noperspective", "out", "output", "partition",
+                            "patch", "precise", "readonly", "restrict", "sample", "shared",
+                            "smooth", "subroutine", "uniform", "varying", "volatile", "writeonly",
+                            "main", "texture", "sampler",
+                            // names of the generated interface itself
+                            "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection",
+                            "normal_matrix", "world_position", "world_normal", "world", "d", "P",
+                            "N", "q0", "q1", "q2", "trim", "corners"}};
     return d;
 }
 
@@ -46,6 +48,16 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "layout(location = 2) in vec2 p1;\n"
           "layout(location = 3) in vec2 p2;\n";
     if (many) os << "layout(location = 4) in int patch_id;\n";
+    const bool csg = !cx.plan.pairs.empty();
+    if (csg)
+        os << "// Per instance, in a scene with CSG: the 3D points of corners on an intersection\n"
+              "// curve, computed once on the CPU and shared by both surfaces (watertight\n"
+              "// seams), and trim.x the mask of those corners (bit i: corner i), trim.y 1\n"
+              "// where the normal is reversed (a kept part of a subtracted solid).\n"
+              "layout(location = 5) in vec3 q0;\n"
+              "layout(location = 6) in vec3 q1;\n"
+              "layout(location = 7) in vec3 q2;\n"
+              "layout(location = 8) in vec2 trim;\n";
     os << "\nlayout(std140, binding = 0) uniform Transform {\n"
           "    mat4 model;\n"
           "    mat4 view_projection;\n"
@@ -75,6 +87,12 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    P = vec3(0.0);\n    N = vec3(0.0, 0.0, 1.0);\n";
     else
         emit_patch_dispatch(os, cx, "patch_id", args, "vec2");
+    if (csg)
+        os << "    int corners = int(trim.x);\n"
+              "    if ((corners & 1) != 0 && bary.x == 1.0) P = q0;\n"
+              "    if ((corners & 2) != 0 && bary.y == 1.0) P = q1;\n"
+              "    if ((corners & 4) != 0 && bary.z == 1.0) P = q2;\n"
+              "    if (trim.y != 0.0) N = -N;\n";
     os << "    vec4 world = model * vec4(P, 1.0);\n"
           "    gl_Position = view_projection * world;\n"
           "    world_position = world.xyz;\n"

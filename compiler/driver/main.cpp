@@ -167,6 +167,8 @@ int main(int argc, char** argv) {
     render->add_option("--object", render_rq.object, "draw only this object (default: all)");
     render->add_flag("--untrimmed", render_rq.untrimmed,
                      "draw CSG objects' patches uncut (a debugging view: not the CSG result)");
+    render->add_option("--shobj", render_rq.shobj,
+                       "the CSG object's .shobj from `shapesc bake` (default: bake it now)");
     render->add_flag("--check-edges", render_rq.check_edges,
                      "report the drawn triangles' open edges (the crack checker, on the vertex "
                      "shader's output through transform feedback)");
@@ -191,6 +193,8 @@ int main(int argc, char** argv) {
     view->add_option("--object", view_rq.render.object, "show only this object");
     view->add_flag("--untrimmed", view_rq.render.untrimmed,
                    "show CSG objects' patches uncut (a debugging view)");
+    view->add_option("--shobj", view_rq.render.shobj,
+                     "the CSG object's .shobj from `shapesc bake` (default: bake it now)");
     view->add_option("--frames", view_rq.frames, "close after N frames (scripted runs)")
         ->check(CLI::Range(0, 1000000));
     view->add_option("--screenshot", view_rq.screenshot,

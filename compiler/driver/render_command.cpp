@@ -1,6 +1,8 @@
 // `shapesc render`. See render_command.hpp.
 #include "render_command.hpp"
 
+#include "csg_draw.hpp"
+
 #include "shapes/player.hpp"
 #include "shapes/tess.hpp"
 
@@ -68,13 +70,12 @@ class PatchPoints {
 // mesh, the distance between the surface and the flat triangle at its three
 // edge midpoints and its centroid (the surface point at the domain point
 // against the mean of the corners' surface points), in double.
-void estimate_error(const ir::Scene& scene, const player::DrawScene& ds, size_t budget,
-                    DrawSummary& out) {
-    if (ds.instances.empty()) return;
+void estimate_error(const ir::Scene& scene, const std::vector<tess::SamplingTriangle>& instances,
+                    int n, size_t budget, DrawSummary& out) {
+    if (instances.empty()) return;
     std::vector<double> values;
     std::map<int, PatchPoints> points;
-    const size_t stride = std::max<size_t>(1, ds.instances.size() / budget);
-    const int n = ds.n;
+    const size_t stride = std::max<size_t>(1, instances.size() / budget);
     double sum = 0;
     uint64_t count = 0;
     using P3 = std::array<double, 3>;
@@ -82,8 +83,8 @@ void estimate_error(const ir::Scene& scene, const player::DrawScene& ds, size_t 
         return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                          (a[2] - b[2]) * (a[2] - b[2]));
     };
-    for (size_t t = 0; t < ds.instances.size(); t += stride) {
-        const tess::SamplingTriangle& st = ds.instances[t];
+    for (size_t t = 0; t < instances.size(); t += stride) {
+        const tess::SamplingTriangle& st = instances[t];
         auto it = points.find(st.patch);
         if (it == points.end())
             it = points
@@ -201,8 +202,9 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         std::fputs(diagnostics.c_str(), stderr);
         return 1;
     }
-    // The objects drawn and their patches.
-    std::vector<int> patches;
+    // The objects drawn and their patches (bounded: the CSG objects' patches
+    // drawn trimmed, which only count for the bounding sphere).
+    std::vector<int> patches, bounded;
     bool any = false;
     for (const ir::Object& o : scene.objects) {
         if (!rq.object.empty() && o.name != rq.object) continue;
@@ -212,13 +214,33 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         collect(scene, o.root, solids, csg);
         summary.csg |= csg;
         if (csg && !rq.untrimmed) {
-            std::fprintf(stderr,
-                         "%s: error: object '%s' is a CSG result: drawing it needs its patches "
-                         "trimmed by the baked intersection curves, which `shapesc render` does "
-                         "not do yet; --untrimmed draws its patches uncut (a debugging view, not "
-                         "the object's surface)\n",
-                         where(o.loc).c_str(), o.name.c_str());
-            return 1;
+            // Trimmed by its baked curves; its patches still count for the
+            // bounding sphere.
+            CsgDrawRequest cr;
+            cr.model = rq.model;
+            cr.object = o.name;
+            cr.shobj = rq.shobj;
+            cr.edge = rq.edge;
+            cr.n = rq.n;
+            CsgDrawSummary cds;
+            std::string why;
+            if (!csg_instances(cr, ds, cds, why)) {
+                std::fprintf(stderr, "%s: error: object '%s': %s\n", where(o.loc).c_str(),
+                             o.name.c_str(), why.c_str());
+                return 1;
+            }
+            summary.trimmed_objects += 1;
+            summary.csg_patches += cds.patches;
+            summary.whole += cds.whole;
+            summary.trimmed += cds.trimmed;
+            summary.dropped += cds.dropped;
+            summary.static_triangles += cds.static_triangles;
+            summary.spans += cds.spans;
+            summary.curve_points += cds.curve_points;
+            summary.curve_seconds += cds.curve_seconds;
+            summary.subdivide_seconds += cds.subdivide_seconds;
+            bounded.insert(bounded.end(), cds.drawn.begin(), cds.drawn.end());
+            continue;
         }
         if (csg)
             std::fprintf(stderr,
@@ -242,12 +264,18 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
     std::vector<tess::StaticMesh> meshes;
     std::vector<double> values; // PatchPoints' scratch
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    for (int p : patches) {
+    std::sort(bounded.begin(), bounded.end());
+    std::vector<int> all = patches;
+    all.insert(all.end(), bounded.begin(), bounded.end());
+    for (int p : all) {
         const ir::Patch& patch = scene.patches[size_t(p)];
         tess::PatchDomain d;
         d.lo[0] = patch.u.lo, d.hi[0] = patch.u.hi, d.lo[1] = patch.v.lo, d.hi[1] = patch.v.hi;
-        meshes.push_back(tess::untrimmed(p, d));
-        tess::subdivide(meshes.back(), tess::cut_count(meshes.back(), rq.edge), ds.instances);
+        if (!std::binary_search(bounded.begin(), bounded.end(), p) ||
+            std::binary_search(patches.begin(), patches.end(), p)) {
+            meshes.push_back(tess::untrimmed(p, d));
+            tess::subdivide(meshes.back(), tess::cut_count(meshes.back(), rq.edge), ds.instances);
+        }
         PatchPoints points(scene.graph, patch, values);
         for (int i = 0; i <= 8; ++i)
             for (int j = 0; j <= 8; ++j) {
@@ -279,10 +307,14 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         }
         (stage == back::Stage::Vertex ? ds.vertex_glsl : ds.fragment_glsl) = res.text;
     }
-    summary.patches = patches.size();
+    summary.patches = patches.size() + summary.csg_patches;
     for (const auto& m : meshes) summary.static_triangles += m.triangles.size();
     summary.radius = ds.radius;
-    estimate_error(scene, ds, 2048, summary);
+    // The error of the NNN triangles (trimmed ones too; the NN1 strips along
+    // the curves are not sampled).
+    std::vector<tess::SamplingTriangle> sampled = ds.instances;
+    for (const tess::ExplicitTriangle& e : ds.trimmed_nnn) sampled.push_back(e.t);
+    estimate_error(scene, sampled, ds.n, 2048, summary);
     return 0;
 }
 
@@ -313,6 +345,14 @@ int render(const RenderRequest& rq) {
                 rq.model.input.c_str(), summary.patches, (unsigned long long)statics,
                 (unsigned long long)stats.instances, rq.edge, rq.n,
                 (unsigned long long)stats.triangles, stats.renderer.c_str(), stats.version.c_str());
+    if (summary.trimmed_objects > 0)
+        std::printf(
+            "  CSG: %zu patches (%zu whole, %zu trimmed, %zu dropped), %zu spans, %llu curve "
+            "points by Newton in %.1f ms, subdivision %.1f ms; %zu NNN and %zu NN1 "
+            "instances\n",
+            summary.csg_patches, summary.whole, summary.trimmed, summary.dropped, summary.spans,
+            (unsigned long long)summary.curve_points, 1e3 * summary.curve_seconds,
+            1e3 * summary.subdivide_seconds, ds.trimmed_nnn.size(), ds.trimmed_nn1.size());
     std::printf("  geometric error: max %.3g, mean %.3g (%.2g and %.2g of the bounding radius; "
                 "%llu sampling triangles sampled)\n",
                 summary.max_error, summary.mean_error, summary.max_error / summary.radius,
@@ -338,20 +378,25 @@ int render(const RenderRequest& rq) {
                     (unsigned long long)e.overshared, (unsigned long long)e.degenerate);
         // Patches whose every captured vertex is one point: drawn as nothing
         // (a driver that runs the shader wrongly, or a patch that is a point).
-        const size_t per = ds.instances.empty() ? 0 : m.captured.size() / 6 / ds.instances.size();
+        // The capture is batch by batch: the plain instances, the trimmed
+        // NNN ones, the NN1 ones.
         std::map<int, std::array<float, 6>> box;
-        for (size_t i = 0; i < ds.instances.size(); ++i) {
-            auto& b = box.try_emplace(ds.instances[i].patch,
-                                      std::array<float, 6>{INFINITY, INFINITY, INFINITY, -INFINITY,
-                                                           -INFINITY, -INFINITY})
+        size_t at = 0;
+        auto scan = [&](int patch, size_t vertices) {
+            auto& b = box.try_emplace(patch, std::array<float, 6>{INFINITY, INFINITY, INFINITY,
+                                                                  -INFINITY, -INFINITY, -INFINITY})
                           .first->second;
-            for (size_t v = 0; v < per; ++v)
+            for (size_t v = 0; v < vertices && (at + 1) * 6 <= m.captured.size(); ++v, ++at)
                 for (int c = 0; c < 3; ++c) {
-                    const float x = m.captured[(i * per + v) * 6 + size_t(c)];
+                    const float x = m.captured[at * 6 + size_t(c)];
                     b[size_t(c)] = std::min(b[size_t(c)], x);
                     b[size_t(c) + 3] = std::max(b[size_t(c) + 3], x);
                 }
-        }
+        };
+        const size_t nnn = 3 * size_t(ds.n) * size_t(ds.n), nn1 = 3 * (2 * size_t(ds.n) - 1);
+        for (const auto& t : ds.instances) scan(t.patch, nnn);
+        for (const auto& t : ds.trimmed_nnn) scan(t.t.patch, nnn);
+        for (const auto& t : ds.trimmed_nn1) scan(t.t.patch, nn1);
         size_t points = 0;
         for (const auto& [patch, b] : box) points += !(b[3] > b[0] || b[4] > b[1] || b[5] > b[2]);
         std::printf("  patches drawn as a single point: %zu of %zu\n", points, box.size());

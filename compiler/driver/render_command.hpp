@@ -28,6 +28,7 @@ struct RenderRequest {
     bool wireframe = false;
     std::string object; // --object NAME (empty: every object)
     bool untrimmed = false;
+    std::string shobj;        // --shobj PATH: the CSG object's bake (empty: bake it now)
     int timed_frames = 0;     // --time N: draw N more frames and report ms per frame
     bool check_edges = false; // --check-edges: the crack checker on the drawn triangles
 };
@@ -48,7 +49,12 @@ struct DrawSummary {
     // 2048 sampled sampling triangles), in model units.
     double max_error = 0, mean_error = 0;
     uint64_t error_samples = 0;
-    bool csg = false; // some object drawn has a CSG operation (drawn --untrimmed)
+    bool csg = false; // some object drawn has a CSG operation
+    // CSG objects drawn trimmed (csg_draw.hpp): their patches by state, the
+    // spans, the curve points evaluated for this density and the CPU time.
+    size_t trimmed_objects = 0, csg_patches = 0, whole = 0, trimmed = 0, dropped = 0, spans = 0;
+    uint64_t curve_points = 0;
+    double curve_seconds = 0, subdivide_seconds = 0;
 };
 int prepare_draw(const RenderRequest& request, player::DrawScene& scene, DrawSummary& summary);
 

@@ -370,6 +370,39 @@ double solid_angle_cell(const Module& m, int patch, double sign, const V3& x, do
 
 } // namespace
 
+// The solid's volume by the divergence theorem, V = 1/3 sum of the integral
+// of P . n over its patches (Gauss-Legendre on 8 x 8 cells a patch), with
+// each patch's normal oriented as the patch says: negative when the solid's
+// normals point inward.
+double solid_volume(const Module& m, int solid) {
+    double total = 0;
+    for (int p = 0; p < int(m.patches.size()); ++p) {
+        const PatchDesc& d = m.patches[size_t(p)];
+        if (d.solid != solid || !m.kernels.patch[size_t(p)].d1) continue;
+        const double sign = d.flip ? -1.0 : 1.0;
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j) {
+                const double u0 = d.lo[0] + (d.hi[0] - d.lo[0]) * i / 8.0;
+                const double u1 = d.lo[0] + (d.hi[0] - d.lo[0]) * (i + 1) / 8.0;
+                const double v0 = d.lo[1] + (d.hi[1] - d.lo[1]) * j / 8.0;
+                const double v1 = d.lo[1] + (d.hi[1] - d.lo[1]) * (j + 1) / 8.0;
+                for (int a = 0; a < 4; ++a)
+                    for (int b = 0; b < 4; ++b) {
+                        const double u = u0 + (u1 - u0) * kGaussX[a],
+                                     v = v0 + (v1 - v0) * kGaussX[b];
+                        double F[3], Fu[3], Fv[3];
+                        m.kernels.patch_eval(p, u, v, F);
+                        m.kernels.patch[size_t(p)].d1(u, v, Fu, Fv);
+                        const V3 n = cross({Fu[0], Fu[1], Fu[2]}, {Fv[0], Fv[1], Fv[2]});
+                        const double f = dot({F[0], F[1], F[2]}, n);
+                        if (std::isfinite(f))
+                            total += sign * kGaussW[a] * kGaussW[b] * f * (u1 - u0) * (v1 - v0);
+                    }
+            }
+    }
+    return total / 3;
+}
+
 double winding_number(const Module& m, int solid, const std::array<double, 3>& x) {
     double total = 0;
     for (int p = 0; p < int(m.patches.size()); ++p) {
@@ -969,6 +1002,14 @@ bool Trimmer::build_patch(PatchWork& pw, trim::TrimSet& ts) {
         const bool outv = csg_eval(root, own, false, member[size_t(r)]);
         keep[size_t(r)] = in != outv;
         flip[size_t(r)] = outv;
+        if (debugging()) {
+            std::fprintf(stderr, "trim: patch %s region %d at (%g, %g): keep %d flip %d, in",
+                         d.name.c_str(), r, probe[size_t(r)][0], probe[size_t(r)][1],
+                         int(keep[size_t(r)]), int(flip[size_t(r)]));
+            for (int S : solids_)
+                std::fprintf(stderr, " %d:%d", S, int(member[size_t(r)][size_t(S)]));
+            std::fprintf(stderr, "\n");
+        }
     }
     // Output.
     trim::PatchTrim pt;
@@ -1072,6 +1113,25 @@ TrimResult Trimmer::run() {
     collect_solids(m_.roots[size_t(object_)]);
     std::sort(solids_.begin(), solids_.end());
     solids_.erase(std::unique(solids_.begin(), solids_.end()), solids_.end());
+    // Classification needs every solid's normals outward.
+    for (int S : solids_) {
+        const double v = solid_volume(m_, S);
+        if (!(v > 0)) {
+            std::string name = "?";
+            for (const PatchDesc& d : m_.patches)
+                if (d.solid == S) {
+                    name = d.name;
+                    break;
+                }
+            std::ostringstream os;
+            os << "trim: the solid of patch " << name << " has volume " << v
+               << " by its own normals: they point inward (a profile drawn clockwise), or it "
+                  "does not close; draw the profile counter-clockwise, or pass it through "
+                  "reverse_profile, or flip the solid";
+            fail(os.str());
+            return out_;
+        }
+    }
     for (uint32_t c = 0; c < cs_.curves.size(); ++c)
         for (uint32_t r = 0; r < cs_.curves[c].region_count; ++r) {
             if (curve_of_.size() <= cs_.curves[c].first_region + r)

@@ -1,6 +1,8 @@
-// The instanced draw. Attribute locations and uniform blocks are those of
+// The instanced draws. Attribute locations and uniform blocks are those of
 // the generated shaders (compiler/back/glsl.cpp): 0 bary (per vertex of the
-// instance mesh), 1-3 p0 p1 p2 and 4 patch_id (per instance); block
+// instance mesh), 1-3 p0 p1 p2 and 4 patch_id (per instance), and for CSG
+// objects 5-7 q0 q1 q2 (curve corners' 3D points) and 8 trim (the corner
+// mask and the normal's flip, as floats; 0 0 where not set); block
 // Transform at binding 0 (model, view_projection, normal_matrix), Lighting
 // at binding 1 (light_direction, eye_position, base_color), std140.
 #include "renderer.hpp"
@@ -100,45 +102,81 @@ double framing_distance(double radius) {
 Renderer::~Renderer() {
     if (program_) gl_.DeleteProgram(program_);
     if (static_program_) gl_.DeleteProgram(static_program_);
-    GLuint buffers[5] = {mesh_vbo_, instance_vbo_, ubo_[0], ubo_[1], static_vbo_};
-    gl_.DeleteBuffers(5, buffers);
-    if (vao_) gl_.DeleteVertexArrays(1, &vao_);
+    for (Batch& b : batches_) {
+        GLuint buffers[2] = {b.mesh_vbo, b.instance_vbo};
+        gl_.DeleteBuffers(2, buffers);
+        if (b.vao) gl_.DeleteVertexArrays(1, &b.vao);
+    }
+    GLuint buffers[3] = {ubo_[0], ubo_[1], static_vbo_};
+    gl_.DeleteBuffers(3, buffers);
     if (static_vao_) gl_.DeleteVertexArrays(1, &static_vao_);
 }
 
 bool Renderer::init(const DrawScene& scene, std::string& error) {
     scene_ = scene;
     if (!link(gl_, scene.vertex_glsl, scene.fragment_glsl, true, program_, error)) return false;
-    const std::vector<std::array<float, 3>> mesh = tess::instance_mesh_nnn(scene.n);
-    mesh_vertices_ = GLsizei(mesh.size());
-    instance_count_ = scene.instances.size();
-    triangles_ = instance_count_ * uint64_t(mesh.size() / 3);
-
-    gl_.GenVertexArrays(1, &vao_);
-    gl_.BindVertexArray(vao_);
-    gl_.GenBuffers(1, &mesh_vbo_);
-    gl_.BindBuffer(GL_ARRAY_BUFFER, mesh_vbo_);
-    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(mesh.size() * sizeof(mesh[0])), mesh.data(),
-                   GL_STATIC_DRAW);
-    gl_.EnableVertexAttribArray(0);
-    gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(mesh[0]), nullptr);
-
-    using T = tess::SamplingTriangle;
-    gl_.GenBuffers(1, &instance_vbo_);
-    gl_.BindBuffer(GL_ARRAY_BUFFER, instance_vbo_);
-    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(scene.instances.size() * sizeof(T)),
-                   scene.instances.data(), GL_STATIC_DRAW);
-    for (int c = 0; c < 3; ++c) {
-        gl_.EnableVertexAttribArray(GLuint(1 + c));
-        gl_.VertexAttribPointer(
-            GLuint(1 + c), 2, GL_FLOAT, GL_FALSE, sizeof(T),
-            reinterpret_cast<const void*>(offsetof(T, p) + c * 2 * sizeof(float)));
-        gl_.VertexAttribDivisor(GLuint(1 + c), 1);
-    }
-    gl_.EnableVertexAttribArray(4);
-    gl_.VertexAttribIPointer(4, 1, GL_INT, sizeof(T),
-                             reinterpret_cast<const void*>(offsetof(T, patch)));
-    gl_.VertexAttribDivisor(4, 1);
+    const std::vector<std::array<float, 3>> nnn = tess::instance_mesh_nnn(scene.n);
+    std::vector<std::array<float, 3>> nn1;
+    if (!scene.trimmed_nn1.empty()) nn1 = tess::instance_mesh_nn1(scene.n);
+    instance_count_ = triangles_ = 0;
+    // A batch: its mesh at attribute 0, the instances' corners at 1-3 and
+    // patch at 4 (the SamplingTriangle at `base` in each element of `stride`
+    // bytes), and with `trimmed` the explicit corners at 5-7 and the mask and
+    // flip at 8.
+    auto batch = [&](const std::vector<std::array<float, 3>>& mesh, const void* data, size_t count,
+                     size_t stride, bool trimmed) {
+        if (count == 0) return;
+        Batch b;
+        b.mesh_vertices = GLsizei(mesh.size());
+        b.instances = GLsizei(count);
+        gl_.GenVertexArrays(1, &b.vao);
+        gl_.BindVertexArray(b.vao);
+        gl_.GenBuffers(1, &b.mesh_vbo);
+        gl_.BindBuffer(GL_ARRAY_BUFFER, b.mesh_vbo);
+        gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(mesh.size() * sizeof(mesh[0])), mesh.data(),
+                       GL_STATIC_DRAW);
+        gl_.EnableVertexAttribArray(0);
+        gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(mesh[0]), nullptr);
+        gl_.GenBuffers(1, &b.instance_vbo);
+        gl_.BindBuffer(GL_ARRAY_BUFFER, b.instance_vbo);
+        gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(count * stride), data, GL_STATIC_DRAW);
+        using T = tess::SamplingTriangle;
+        for (int c = 0; c < 3; ++c) {
+            gl_.EnableVertexAttribArray(GLuint(1 + c));
+            gl_.VertexAttribPointer(
+                GLuint(1 + c), 2, GL_FLOAT, GL_FALSE, GLsizei(stride),
+                reinterpret_cast<const void*>(offsetof(T, p) + c * 2 * sizeof(float)));
+            gl_.VertexAttribDivisor(GLuint(1 + c), 1);
+        }
+        gl_.EnableVertexAttribArray(4);
+        gl_.VertexAttribIPointer(4, 1, GL_INT, GLsizei(stride),
+                                 reinterpret_cast<const void*>(offsetof(T, patch)));
+        gl_.VertexAttribDivisor(4, 1);
+        if (trimmed) {
+            using E = tess::ExplicitTriangle;
+            for (int c = 0; c < 3; ++c) {
+                gl_.EnableVertexAttribArray(GLuint(5 + c));
+                gl_.VertexAttribPointer(
+                    GLuint(5 + c), 3, GL_FLOAT, GL_FALSE, GLsizei(stride),
+                    reinterpret_cast<const void*>(offsetof(E, q) + c * 3 * sizeof(float)));
+                gl_.VertexAttribDivisor(GLuint(5 + c), 1);
+            }
+            static_assert(offsetof(E, flip) == offsetof(E, mask) + sizeof(uint32_t));
+            gl_.EnableVertexAttribArray(8);
+            gl_.VertexAttribPointer(8, 2, GL_UNSIGNED_INT, GL_FALSE, GLsizei(stride),
+                                    reinterpret_cast<const void*>(offsetof(E, mask)));
+            gl_.VertexAttribDivisor(8, 1);
+        }
+        batches_.push_back(b);
+        instance_count_ += count;
+        triangles_ += uint64_t(count) * uint64_t(mesh.size() / 3);
+    };
+    batch(nnn, scene.instances.data(), scene.instances.size(), sizeof(tess::SamplingTriangle),
+          false);
+    batch(nnn, scene.trimmed_nnn.data(), scene.trimmed_nnn.size(), sizeof(tess::ExplicitTriangle),
+          true);
+    batch(nn1, scene.trimmed_nn1.data(), scene.trimmed_nn1.size(), sizeof(tess::ExplicitTriangle),
+          true);
 
     gl_.GenBuffers(2, ubo_);
     for (int i = 0; i < 2; ++i) {
@@ -148,6 +186,14 @@ bool Renderer::init(const DrawScene& scene, std::string& error) {
     }
     gl_.BindVertexArray(0);
     return true;
+}
+
+void Renderer::draw_batches() {
+    for (const Batch& b : batches_) {
+        gl_.BindVertexArray(b.vao);
+        gl_.DrawArraysInstanced(GL_TRIANGLES, 0, b.mesh_vertices, b.instances);
+    }
+    gl_.BindVertexArray(0);
 }
 
 // The uniforms for the view, the viewport, the cleared target.
@@ -197,10 +243,7 @@ void Renderer::frame(const View& view, int width, int height, bool wireframe) {
 void Renderer::draw(const View& view, int width, int height, bool wireframe) {
     frame(view, width, height, wireframe);
     gl_.UseProgram(program_);
-    gl_.BindVertexArray(vao_);
-    if (instance_count_ > 0)
-        gl_.DrawArraysInstanced(GL_TRIANGLES, 0, mesh_vertices_, GLsizei(instance_count_));
-    gl_.BindVertexArray(0);
+    draw_batches();
     gl_.UseProgram(0);
 }
 
@@ -220,12 +263,9 @@ bool Renderer::capture(std::vector<float>& out, std::string& error) {
     frame(View{}, 1, 1, false);
     gl_.Enable(GL_RASTERIZER_DISCARD);
     gl_.UseProgram(program_);
-    gl_.BindVertexArray(vao_);
     gl_.BeginTransformFeedback(GL_TRIANGLES);
-    if (instance_count_ > 0)
-        gl_.DrawArraysInstanced(GL_TRIANGLES, 0, mesh_vertices_, GLsizei(instance_count_));
+    draw_batches();
     gl_.EndTransformFeedback();
-    gl_.BindVertexArray(0);
     gl_.UseProgram(0);
     gl_.Disable(GL_RASTERIZER_DISCARD);
     out.assign(floats, 0.0f);

@@ -6,6 +6,8 @@
 #include "gl.hpp"
 #include "shapes/player.hpp"
 
+#include <vector>
+
 namespace shapes::player {
 
 // The camera distance at which the scene's bounding sphere fills the
@@ -39,10 +41,16 @@ class Renderer {
     const Gl& gl_;
     DrawScene scene_;
     void frame(const View& view, int width, int height, bool wireframe);
-    GLuint program_ = 0, vao_ = 0, mesh_vbo_ = 0, instance_vbo_ = 0, ubo_[2] = {0, 0};
+    // One instanced draw: an instance mesh and a stream of instances.
+    struct Batch {
+        GLuint vao = 0, mesh_vbo = 0, instance_vbo = 0;
+        GLsizei mesh_vertices = 0, instances = 0;
+    };
+    void draw_batches();
+    std::vector<Batch> batches_;
+    GLuint program_ = 0, ubo_[2] = {0, 0};
     GLuint static_program_ = 0, static_vao_ = 0, static_vbo_ = 0;
     GLsizei static_vertices_ = 0;
-    GLsizei mesh_vertices_ = 0;
     uint64_t instance_count_ = 0, triangles_ = 0;
 };
 

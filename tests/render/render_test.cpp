@@ -265,19 +265,24 @@ TEST(Render, EveryPatchOfALargeModelIsDrawn) {
     }
 }
 
-TEST(Render, CsgObjectNeedsTrimmingOrUntrimmed) {
-    const Outcome r =
-        shapesc("render " + sample("wheel0.shape") + " -o " + out_path("w0.png"), "w0");
-    EXPECT_EQ(r.status, 1);
-    EXPECT_NE(r.err.find("trimmed"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("wheel0.shape:"), std::string::npos) << r.err;
-    EXPECT_FALSE(std::filesystem::exists(out_path("w0.png")));
+// A CSG object is baked and drawn trimmed: its dropped patches are not
+// drawn, so the trimmed picture differs from the debugging view of every
+// patch uncut (--untrimmed, labelled as such).
+TEST(Render, CsgObjectIsDrawnTrimmed) {
+    const Outcome r = shapesc("render " + sample("wheel0.shape") +
+                                  " --width 160 --height 120 -o " + out_path("w0.png"),
+                              "w0");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("CSG: 161 patches (13 whole, 48 trimmed, 100 dropped)"), std::string::npos)
+        << r.out;
     const Outcome u = shapesc("render " + sample("wheel0.shape") +
                                   " --untrimmed --width 160 --height 120 -o " + out_path("w0u.png"),
                               "w0u");
     EXPECT_EQ(u.status, 0) << u.err;
     EXPECT_NE(u.err.find("untrimmed"), std::string::npos) << u.err;
-    EXPECT_GT(covered(load(out_path("w0u.png"))), 0.05);
+    const auto trimmed = load(out_path("w0.png")), untrimmed = load(out_path("w0u.png"));
+    EXPECT_GT(covered(trimmed), 0.05);
+    EXPECT_GT(covered(untrimmed), covered(trimmed) + 0.02);
 }
 
 TEST(Render, BadInputIsRefused) {

@@ -338,6 +338,10 @@ TrimResult trim_object(const Module& module, int object, const curve::CurveSet& 
 // Gauss-Legendre quadrature of the solid angle over the solid's patches,
 // refined where x is near the surface.
 double winding_number(const Module& module, int solid, const std::array<double, 3>& x);
+// The solid's volume by the divergence theorem over its patches, with their
+// normals as the patches orient them (negative: they point inward). The
+// trimming refuses an object with a solid whose volume is not positive.
+double solid_volume(const Module& module, int solid);
 
 // The JSON report (`shapesc bake --json`): curves, param_regions_per_curve,
 // conv_regions_per_param_region, t_param_s, t_conv_s, newton_iterations_mean,

@@ -30,7 +30,12 @@ struct View {
 struct DrawScene {
     std::string vertex_glsl, fragment_glsl;
     std::vector<tess::SamplingTriangle> instances;
-    int n = 4; // the NNN instance mesh's segments per edge
+    // CSG objects' sampling triangles (shapes/tess.hpp, subdivide_trimmed):
+    // corners on a curve carry their 3D point, drawn with the NNN mesh and,
+    // where an edge is a curve edge, the NN1 mesh. Each non-empty list is one
+    // more instanced draw; a scene without CSG has neither.
+    std::vector<tess::ExplicitTriangle> trimmed_nnn, trimmed_nn1;
+    int n = 4; // the instance meshes' segments per edge
     std::array<double, 3> center{0, 0, 0};
     double radius = 1;
     std::array<float, 4> color{0.75f, 0.72f, 0.66f, 1.0f};

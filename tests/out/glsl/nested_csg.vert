@@ -9,6 +9,14 @@ layout(location = 1) in vec2 p0;
 layout(location = 2) in vec2 p1;
 layout(location = 3) in vec2 p2;
 layout(location = 4) in int patch_id;
+// Per instance, in a scene with CSG: the 3D points of corners on an intersection
+// curve, computed once on the CPU and shared by both surfaces (watertight
+// seams), and trim.x the mask of those corners (bit i: corner i), trim.y 1
+// where the normal is reversed (a kept part of a subtracted solid).
+layout(location = 5) in vec3 q0;
+layout(location = 6) in vec3 q1;
+layout(location = 7) in vec3 q2;
+layout(location = 8) in vec2 trim;
 
 layout(std140, binding = 0) uniform Transform {
     mat4 model;
@@ -510,6 +518,11 @@ void main() {
             }
         }
     }
+    int corners = int(trim.x);
+    if ((corners & 1) != 0 && bary.x == 1.0) P = q0;
+    if ((corners & 2) != 0 && bary.y == 1.0) P = q1;
+    if ((corners & 4) != 0 && bary.z == 1.0) P = q2;
+    if (trim.y != 0.0) N = -N;
     vec4 world = model * vec4(P, 1.0);
     gl_Position = view_projection * world;
     world_position = world.xyz;
