@@ -5,3 +5,4 @@ target_compile_definitions(compile_bench PRIVATE SHAPES_SOURCE_DIR="${PROJECT_SO
 add_subdirectory(curve)
 add_subdirectory(bake)
 add_subdirectory(player)
+add_subdirectory(gpu)

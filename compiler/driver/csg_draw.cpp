@@ -211,7 +211,20 @@ bool csg_instances(const CsgDrawRequest& rq, player::DrawScene& ds, CsgDrawSumma
     std::vector<tess::SpanPoints> points(ts.spans.size());
     for (size_t s = 0; s < ts.spans.size(); ++s) {
         const trim::Span& sp = ts.spans[s];
-        const int m = tess::span_segments(ts, sp, curve_edge);
+        // The span's ends in its own region (the stored curve vertices may
+        // come from another region's evaluation) give its segment count.
+        const curve::CurvePoint e0 =
+            curve::evaluate(cs, curve_of[sp.region], sp.region, sp.t0, kernel);
+        const curve::CurvePoint e1 =
+            curve::evaluate(cs, curve_of[sp.region], sp.region, sp.t1, kernel);
+        if (e0.status != curve::Status::Converged || e1.status != curve::Status::Converged) {
+            ++summary.newton_failures;
+            error = "a span end of region " + std::to_string(sp.region) +
+                    " did not converge from its certified start (a bake bug: report it with "
+                    "the model)";
+            return false;
+        }
+        const int m = tess::span_segments(e0.u, e1.u, curve_edge);
         tess::SpanPoints& out = points[s];
         out.u.resize(size_t(m) + 1);
         out.p.resize(size_t(m) + 1);

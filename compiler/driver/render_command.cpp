@@ -376,6 +376,9 @@ int render(const RenderRequest& rq) {
                     "(the vertex shader's positions, matched bit for bit)\n",
                     (unsigned long long)e.edges, (unsigned long long)e.open,
                     (unsigned long long)e.overshared, (unsigned long long)e.degenerate);
+        for (const auto& o : e.open_samples)
+            std::printf("    open: (%.7g, %.7g, %.7g) - (%.7g, %.7g, %.7g)\n", o[0], o[1], o[2],
+                        o[3], o[4], o[5]);
         // Patches whose every captured vertex is one point: drawn as nothing
         // (a driver that runs the shader wrongly, or a patch that is a point).
         // The capture is batch by batch: the plain instances, the trimmed

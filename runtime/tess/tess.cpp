@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <unordered_map>
 
@@ -141,12 +143,10 @@ std::vector<std::array<float, 3>> instance_mesh_nn1(int n) {
 
 // --- Spans and the edge rule -------------------------------------------------
 
-int span_segments(const trim::TrimSet& ts, const trim::Span& s, double curve_edge, int max_m) {
+int span_segments(const std::array<double, 4>& a, const std::array<double, 4>& b, double curve_edge,
+                  int max_m) {
     if (max_m < 1) max_m = 1;
     if (!(curve_edge > 0) || !std::isfinite(curve_edge)) return 1;
-    if (s.v0 >= ts.curve_vertices.size() || s.v1 >= ts.curve_vertices.size()) return 1;
-    const auto& a = ts.curve_vertices[s.v0].u;
-    const auto& b = ts.curve_vertices[s.v1].u;
     const double chord =
         std::max(std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(b[2] - a[2], b[3] - a[3]));
     if (!std::isfinite(chord)) return 1;
@@ -230,6 +230,10 @@ class Cutter {
             n += c[e];
         }
         if (n > 0 && depth >= kMaxCutDepth) {
+            if (std::getenv("SHAPES_TESS_DEBUG"))
+                std::fprintf(stderr, "tess: depth cap: (%g %g) (%g %g) (%g %g) curve edge %d\n",
+                             t.c[0].uv[0], t.c[0].uv[1], t.c[1].uv[0], t.c[1].uv[1], t.c[2].uv[0],
+                             t.c[2].uv[1], t.curve_edge);
             ok_ = false;
             n = 0;
         }
@@ -433,9 +437,20 @@ EdgeReport check_edges(const std::vector<float>& soup, int stride) {
         }
     r.edges = count.size();
     for (const auto& [e, n] : count) {
-        if (n == 1) ++r.open;
+        if (n == 1) {
+            ++r.open;
+            if (r.open_samples.size() < 8) {
+                std::array<float, 6> s{};
+                for (int c = 0; c < 3; ++c) {
+                    s[size_t(c)] = std::bit_cast<float>(e[0][size_t(c)]);
+                    s[size_t(3 + c)] = std::bit_cast<float>(e[1][size_t(c)]);
+                }
+                r.open_samples.push_back(s);
+            }
+        }
         if (n > 2) ++r.overshared;
     }
+    std::sort(r.open_samples.begin(), r.open_samples.end());
     return r;
 }
 

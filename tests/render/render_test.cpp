@@ -282,7 +282,8 @@ TEST(Render, CsgObjectIsDrawnTrimmed) {
     EXPECT_NE(u.err.find("untrimmed"), std::string::npos) << u.err;
     const auto trimmed = load(out_path("w0.png")), untrimmed = load(out_path("w0u.png"));
     EXPECT_GT(covered(trimmed), 0.05);
-    EXPECT_GT(covered(untrimmed), covered(trimmed) + 0.02);
+    // The bolts' cylinders, drawn whole, stick out of the untrimmed wheel.
+    EXPECT_GT(compare(trimmed, untrimmed).over, 0.01); // 0.024 measured at 160 x 120
 }
 
 TEST(Render, BadInputIsRefused) {

@@ -278,34 +278,26 @@ TEST(TessTrim, SpanParameterEndsAreExact) {
 }
 
 TEST(TessTrim, SpanSegmentsFromTheLargerChord) {
-    trim::TrimSet ts;
-    ts.curve_vertices.resize(2);
     // a's chord 0.75, b's chord 2.5 (a 3-4-5 triangle): 10 segments of 0.25.
-    ts.curve_vertices[0].u = {0.25, 0.5, -1.0, 0.5};
-    ts.curve_vertices[1].u = {1.0, 0.5, 0.5, 2.5};
-    trim::Span s;
-    s.v0 = 0;
-    s.v1 = 1;
-    EXPECT_EQ(span_segments(ts, s, 0.25), 10);
-    std::swap(ts.curve_vertices[0].u[0], ts.curve_vertices[0].u[2]);
-    std::swap(ts.curve_vertices[0].u[1], ts.curve_vertices[0].u[3]);
-    std::swap(ts.curve_vertices[1].u[0], ts.curve_vertices[1].u[2]);
-    std::swap(ts.curve_vertices[1].u[1], ts.curve_vertices[1].u[3]);
-    EXPECT_EQ(span_segments(ts, s, 0.25), 10) << "the chord in a's domain is now the larger";
-    EXPECT_EQ(span_segments(ts, s, 0.3), 9);   // ceil(8.33)
-    EXPECT_EQ(span_segments(ts, s, 100.0), 1); // never 0
+    std::array<double, 4> a{0.25, 0.5, -1.0, 0.5}, b{1.0, 0.5, 0.5, 2.5};
+    EXPECT_EQ(span_segments(a, b, 0.25), 10);
+    EXPECT_EQ(span_segments(b, a, 0.25), 10);
+    std::swap(a[0], a[2]);
+    std::swap(a[1], a[3]);
+    std::swap(b[0], b[2]);
+    std::swap(b[1], b[3]);
+    EXPECT_EQ(span_segments(a, b, 0.25), 10) << "the chord in a's domain is now the larger";
+    EXPECT_EQ(span_segments(a, b, 0.3), 9);   // ceil(8.33)
+    EXPECT_EQ(span_segments(a, b, 100.0), 1); // never 0
     // The cap.
-    EXPECT_EQ(span_segments(ts, s, 1e-9), 4096);
-    EXPECT_EQ(span_segments(ts, s, 1e-9, 100), 100);
+    EXPECT_EQ(span_segments(a, b, 1e-9), 4096);
+    EXPECT_EQ(span_segments(a, b, 1e-9, 100), 100);
     // A curve_edge that is not finite and > 0 gives one segment.
     for (double bad : {0.0, -0.25, std::nan(""), kInf, -kInf})
-        EXPECT_EQ(span_segments(ts, s, bad), 1) << bad;
-    // So do a curve vertex out of range and a non-finite chord.
-    trim::Span out = s;
-    out.v1 = 2;
-    EXPECT_EQ(span_segments(ts, out, 0.25), 1);
-    ts.curve_vertices[1].u[0] = std::nan("");
-    EXPECT_EQ(span_segments(ts, s, 0.25), 1);
+        EXPECT_EQ(span_segments(a, b, bad), 1) << bad;
+    // So does a non-finite chord.
+    b[0] = std::nan("");
+    EXPECT_EQ(span_segments(a, b, 0.25), 1);
 }
 
 // Two patches sharing one span of a curve, t in [0, 1]:
@@ -547,7 +539,8 @@ TEST(TessTrim, TwoPatchesShareTheirCurveBitForBit) {
     for (double edge : {0.5, 0.3, 0.1, 0.037})
         for (int n : {2, 3, 8}) {
             SCOPED_TRACE("edge " + std::to_string(edge) + " N " + std::to_string(n));
-            const int m = span_segments(ts, ts.spans[0], edge / n);
+            const int m = span_segments(ts.curve_vertices[ts.spans[0].v0].u,
+                                        ts.curve_vertices[ts.spans[0].v1].u, edge / n);
             EXPECT_EQ(m, int(std::ceil(1.0 / (edge / n)))); // b's chord, 1, is the larger
             const std::vector<SpanPoints> points = {span_points(ts.spans[0], m)};
             std::vector<Segment> curve[2];

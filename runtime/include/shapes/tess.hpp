@@ -124,10 +124,13 @@ struct SpanPoints {
 
 // The segment count m of a span for the curve sample length `curve_edge`:
 // max(1, ceil(c / curve_edge)), at most max_m, where c is the larger of the
-// chords between the span's end curve vertices in a's domain (u0, u1) and
-// in b's (u2, u3). curve_edge must be finite and > 0: otherwise (and for a
-// non-finite chord or a curve vertex index out of range) the count is 1.
-int span_segments(const trim::TrimSet& ts, const trim::Span& s, double curve_edge,
+// chords between the span's ends a and b (4D curve points evaluated in the
+// span's own region: the stored curve vertices may have been evaluated in
+// another region, of another pair, whose u are other patches' parameters)
+// in the pair's a domain (u0, u1) and in its b domain (u2, u3). curve_edge
+// must be finite and > 0: otherwise (and for a non-finite chord) the count
+// is 1. Both patches of the span ask with the same ends and get the same m.
+int span_segments(const std::array<double, 4>& a, const std::array<double, 4>& b, double curve_edge,
                   int max_m = 4096);
 
 // The parameter of point j of m (m >= 1): t0 exactly at j = 0, t1 exactly at
@@ -212,6 +215,9 @@ std::vector<std::array<float, 3>> instance_mesh_nn1(int n);
 struct EdgeReport {
     uint64_t triangles = 0, edges = 0, open = 0, degenerate = 0;
     uint64_t overshared = 0; // edges on more than two triangles
+    // Up to 8 open edges (their two endpoints), for the report: which ones
+    // is not specified.
+    std::vector<std::array<float, 6>> open_samples;
 };
 EdgeReport check_edges(const std::vector<float>& soup, int stride);
 
