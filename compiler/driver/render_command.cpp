@@ -371,11 +371,21 @@ int render(const RenderRequest& rq) {
             std::fprintf(stderr, "shapesc: render: %s\n", error.c_str());
             return 1;
         }
-        const tess::EdgeReport e = tess::check_edges(m.captured, 6);
+        // The curve points the CSG objects' instances give explicitly.
+        std::vector<std::array<float, 3>> curve_points;
+        for (const auto* list : {&ds.trimmed_nnn, &ds.trimmed_nn1})
+            for (const tess::ExplicitTriangle& t : *list)
+                for (int c = 0; c < 3; ++c)
+                    if (t.mask & (1u << c))
+                        curve_points.push_back({t.q[c][0], t.q[c][1], t.q[c][2]});
+        const tess::EdgeReport e = tess::check_edges(m.captured, 6, &curve_points);
         std::printf("  edges: %llu, open %llu, on more than two triangles %llu, collapsed %llu "
                     "(the vertex shader's positions, matched bit for bit)\n",
                     (unsigned long long)e.edges, (unsigned long long)e.open,
                     (unsigned long long)e.overshared, (unsigned long long)e.degenerate);
+        if (!curve_points.empty())
+            std::printf("  open edges along the CSG curves (both ends curve points): %llu\n",
+                        (unsigned long long)e.open_on_curves);
         for (const auto& o : e.open_samples)
             std::printf("    open: (%.7g, %.7g, %.7g) - (%.7g, %.7g, %.7g)\n", o[0], o[1], o[2],
                         o[3], o[4], o[5]);

@@ -401,18 +401,23 @@ uint64_t triangle_count(const std::vector<StaticMesh>& meshes, double edge, int 
     return t * uint64_t(n < 1 ? 1 : n) * uint64_t(n < 1 ? 1 : n);
 }
 
-EdgeReport check_edges(const std::vector<float>& soup, int stride) {
+EdgeReport check_edges(const std::vector<float>& soup, int stride,
+                       const std::vector<std::array<float, 3>>* curve_points) {
     EdgeReport r;
     if (stride < 3) return r;
     using Key = std::array<uint32_t, 3>;
-    auto key = [&](size_t v) {
+    auto bits = [](const float* p) {
         Key k;
-        for (int c = 0; c < 3; ++c) {
-            const float x = soup[v * size_t(stride) + size_t(c)];
-            k[c] = std::bit_cast<uint32_t>(x == 0.0f ? 0.0f : x);
-        }
+        for (int c = 0; c < 3; ++c)
+            k[size_t(c)] = std::bit_cast<uint32_t>(p[c] == 0.0f ? 0.0f : p[c]);
         return k;
     };
+    auto key = [&](size_t v) { return bits(&soup[v * size_t(stride)]); };
+    std::vector<Key> on_curve;
+    if (curve_points) {
+        for (const auto& p : *curve_points) on_curve.push_back(bits(p.data()));
+        std::sort(on_curve.begin(), on_curve.end());
+    }
     struct Hash {
         size_t operator()(const std::array<Key, 2>& e) const {
             uint64_t h = 1469598103934665603ull;
@@ -439,6 +444,9 @@ EdgeReport check_edges(const std::vector<float>& soup, int stride) {
     for (const auto& [e, n] : count) {
         if (n == 1) {
             ++r.open;
+            if (curve_points && std::binary_search(on_curve.begin(), on_curve.end(), e[0]) &&
+                std::binary_search(on_curve.begin(), on_curve.end(), e[1]))
+                ++r.open_on_curves;
             if (r.open_samples.size() < 8) {
                 std::array<float, 6> s{};
                 for (int c = 0; c < 3; ++c) {

@@ -122,6 +122,38 @@ TEST(RenderGolden, Torus) {
            std::string(SHAPES_SOURCE_DIR) + "/tests/in/torus.shape --width 320 --height 240");
 }
 
+// Every CSG sample, baked, trimmed and drawn (the paper's Table 1 samples
+// and ours), and the drilled sphere of the bake tests.
+TEST(RenderGolden, Speaker) {
+    golden("speaker", sample("speaker.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Wheel0) {
+    golden("wheel0", sample("wheel0.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Wheel1) {
+    golden("wheel1", sample("wheel1.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Wheel2) {
+    golden("wheel2", sample("wheel2.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Tire) {
+    golden("tire", sample("tire.shape") + " --width 320 --height 240 --view 20,15");
+}
+TEST(RenderGolden, Flange) {
+    golden("flange", sample("flange.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Gear) {
+    golden("gear", sample("gear.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, Bottle) {
+    golden("bottle", sample("bottle.shape") + " --width 320 --height 240");
+}
+TEST(RenderGolden, DrilledSphere) {
+    golden("drilled_sphere", std::string(SHAPES_SOURCE_DIR) +
+                                 "/tests/bake/sphere_cylinder.shape --width 320 --height 240 "
+                                 "--view 30,50");
+}
+
 TEST(RenderGolden, SphereWireframe) {
     golden("sphere_wireframe",
            sample("sphere.shape") + " --width 320 --height 240 --wireframe --edge 0.5 --n 2");
@@ -269,8 +301,8 @@ TEST(Render, EveryPatchOfALargeModelIsDrawn) {
 // drawn, so the trimmed picture differs from the debugging view of every
 // patch uncut (--untrimmed, labelled as such).
 TEST(Render, CsgObjectIsDrawnTrimmed) {
-    const Outcome r = shapesc("render " + sample("wheel0.shape") +
-                                  " --width 160 --height 120 -o " + out_path("w0.png"),
+    const Outcome r = shapesc("render " + sample("wheel0.shape") + " --width 160 --height 120 -o " +
+                                  out_path("w0.png"),
                               "w0");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("CSG: 161 patches (13 whole, 48 trimmed, 100 dropped)"), std::string::npos)
@@ -284,6 +316,26 @@ TEST(Render, CsgObjectIsDrawnTrimmed) {
     EXPECT_GT(covered(trimmed), 0.05);
     // The bolts' cylinders, drawn whole, stick out of the untrimmed wheel.
     EXPECT_GT(compare(trimmed, untrimmed).over, 0.01); // 0.024 measured at 160 x 120
+}
+
+// The crack checker on the vertex shader's own output (transform feedback)
+// of CSG results: along the intersection curves, where two surfaces meet,
+// no edge is open: both draw the same curve points, bit for bit. (Open
+// edges elsewhere are between glued patches of one solid, lang-spec/render.md.)
+TEST(Render, CsgSeamsAreWatertight) {
+    for (const std::string& model :
+         {std::string(SHAPES_SOURCE_DIR) + "/tests/bake/sphere_cylinder.shape",
+          sample("gear.shape"), sample("wheel0.shape")}) {
+        const Outcome r = shapesc("render " + model + " --width 64 --height 48 --check-edges -o " +
+                                      out_path("seams.png"),
+                                  "seams");
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.out.find("open edges along the CSG curves (both ends curve points): 0\n"),
+                  std::string::npos)
+            << model << "\n"
+            << r.out;
+        EXPECT_NE(r.out.find("patches drawn as a single point: 0 of"), std::string::npos) << r.out;
+    }
 }
 
 TEST(Render, BadInputIsRefused) {

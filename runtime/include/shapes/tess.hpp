@@ -218,7 +218,11 @@ struct EdgeReport {
     // Up to 8 open edges (their two endpoints), for the report: which ones
     // is not specified.
     std::vector<std::array<float, 6>> open_samples;
+    // With curve_points: open edges whose two endpoints are both among them
+    // (a crack along a CSG seam, where both surfaces draw the same points).
+    uint64_t open_on_curves = 0;
 };
-EdgeReport check_edges(const std::vector<float>& soup, int stride);
+EdgeReport check_edges(const std::vector<float>& soup, int stride,
+                       const std::vector<std::array<float, 3>>* curve_points = nullptr);
 
 } // namespace shapes::tess
