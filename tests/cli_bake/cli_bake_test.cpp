@@ -284,6 +284,33 @@ TEST_F(CliBake, TangentSurfacesAreUnresolvedWithExitStatus3) {
     EXPECT_TRUE(tangency);
 }
 
+// Curves that meet (three surfaces through one point) are certified but not
+// trimmed: the object keeps its curves, the diagnostic names the patch, the
+// two partners and the domain point, and the exit status is 3.
+TEST_F(CliBake, CurvesThatMeetAreNotTrimmed) {
+    const std::string obj = path("three.shobj");
+    Outcome r = shapes({"bake", (models / "three_solids.shape").string(), "-o", obj, "--quiet"});
+    ASSERT_EQ(r.status, 3) << r.out << r.err;
+    EXPECT_EQ(r.out.find("unresolved"), std::string::npos) << "every curve certified\n" << r.out;
+    const std::regex line(R"(trim: on patch ball_\d+ the intersection curves with ball_\d+ and )"
+                          R"(with ball_\d+ meet or come too close near \([-0-9.e]+, [-0-9.e]+\))");
+    EXPECT_TRUE(std::regex_search(r.out, line)) << r.out;
+    shapes::shobj::Result<shapes::shobj::Loaded> loaded = shapes::shobj::read_file(obj);
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
+    EXPECT_FALSE(loaded->object.curves.curves.empty());
+    EXPECT_TRUE(loaded->object.trim.empty());
+}
+
+// A solid whose normals point inward (a clockwise profile) cannot be
+// classified: refused with its volume and the fix.
+TEST_F(CliBake, InwardSolidIsNotTrimmed) {
+    const std::string obj = path("inward.shobj");
+    Outcome r = shapes({"bake", (models / "inward.shape").string(), "-o", obj, "--quiet"});
+    ASSERT_EQ(r.status, 3) << r.out << r.err;
+    EXPECT_NE(r.out.find("has volume -"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("reverse_profile"), std::string::npos) << r.out;
+}
+
 // --conv-refine reaches the bake: on groove.shape (wheel2's groove in small)
 // with --fixed-starts, where its two circles' provable convergence lengths
 // vary along them, no refinement stores more convergence regions than the
