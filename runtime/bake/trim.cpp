@@ -261,8 +261,9 @@ struct SideQuad {
 struct SpanWork {
     uint32_t region = 0, curve = 0, pair = 0;
     int var = 0, depth = 0;
+    int flatten = 0; // the apex cone's minimum slope is min_slope / 4^flatten
     double t0 = 0, t1 = 0;
-    bool split = false;
+    bool split = false, flatter = false;
     std::array<Interval, 4> T{}; // tangent enclosure
     bool tangent_ok = false;
     std::array<double, 4> mid_u{}; // the curve point at the middle
@@ -456,6 +457,7 @@ class Trimmer {
     std::vector<trim::CurveVertex> cvs_;
     std::map<SpanKey, uint32_t> cv_of_;
     std::map<uint32_t, uint32_t> span_out_; // spans_ index -> TrimSet::spans index
+    std::array<size_t, 6> split_why_{};     // halvings by cause (SHAPES_BAKE_DEBUG)
     // Each solid's interval bounding box (the hull of its patches' bounds on a
     // 4 x 4 grid of their domains): a point outside it is outside the solid.
     std::vector<std::array<double, 6>> bounds_;
@@ -658,6 +660,7 @@ bool Trimmer::build_spans() {
                 q.c0 = vertex(s.t0), q.c1 = vertex(s.t1);
                 pw.spans.push_back({si, side});
                 bool ok = s.tangent_ok;
+                int why = ok ? 0 : 1;
                 if (ok) {
                     const V2 c0 = pw.vertices[q.c0].uv, c1 = pw.vertices[q.c1].uv;
                     const V2 e{c1[0] - c0[0], c1[1] - c0[1]};
@@ -665,6 +668,7 @@ bool Trimmer::build_spans() {
                     ok = (e[0] != 0 || e[1] != 0) &&
                          chord_slopes({s.T[size_t(2 * side)], s.T[size_t(2 * side + 1)]}, e, smin,
                                       smax);
+                    if (!ok) why = 2;
                     if (ok) {
                         // The slopes widened by a fraction of their spread,
                         // then to at least +-delta (triangles with some
@@ -675,9 +679,10 @@ bool Trimmer::build_spans() {
                         smax += o_.slope_margin * spread + 1e-12;
                         smin -= o_.slope_margin * spread + 1e-12;
                         ok = smax <= o_.max_slope && smin >= -o_.max_slope;
+                        if (!ok) why = 3;
                         const PatchDesc& d = m_.patches[size_t(patch)];
                         bool inside = false;
-                        for (double delta = o_.min_slope;
+                        for (double delta = std::ldexp(o_.min_slope, -2 * s.flatten);
                              ok && !inside && delta >= o_.min_slope / 1024; delta /= 4) {
                             const double hi = std::fmax(smax, delta), lo = std::fmin(smin, -delta);
                             const double au = -lo / (hi - lo), bu = hi * au;
@@ -690,11 +695,13 @@ bool Trimmer::build_spans() {
                                 for (int k = 0; k < 2; ++k)
                                     inside &= p[k] > d.lo[k] && p[k] < d.hi[k];
                         }
+                        if (ok && !inside) why = 4;
                         ok = ok && inside;
                     }
                 }
                 pw.quads.push_back(q);
                 if (!ok) {
+                    ++split_why_[size_t(why)];
                     if (debugging() && s.depth >= o_.max_span_depth - 1)
                         std::fprintf(stderr,
                                      "trim: split pair %u region %u [%.17g, %.17g] side %d: "
@@ -738,6 +745,14 @@ bool Trimmer::build_spans() {
                     if (a.split && b.split) continue;
                     if (!a.tangent_ok || !b.tangent_ok) continue;
                     if (!quads_overlap(poly[i], poly[j])) continue;
+                    // Flatter cones first (curves close side by side, such
+                    // as a groove's two walls), then shorter spans.
+                    if (a.flatten < 3 || b.flatten < 3) {
+                        if (a.flatten < 3) a.flatter = true;
+                        if (b.flatten < 3) b.flatter = true;
+                        ++split_why_[5];
+                        continue;
+                    }
                     if (a.depth >= o_.max_span_depth || b.depth >= o_.max_span_depth) {
                         std::ostringstream os;
                         const PairDesc& pa = m_.pairs[a.pair];
@@ -756,6 +771,7 @@ bool Trimmer::build_spans() {
                         continue;
                     }
                     a.split = b.split = true;
+                    ++split_why_[5];
                 }
             }
         }
@@ -766,7 +782,12 @@ bool Trimmer::build_spans() {
             return false;
         }
         std::vector<SpanWork> next;
-        for (const SpanWork& s : spans_) {
+        for (SpanWork& s : spans_) {
+            if (s.flatter && !s.split) {
+                ++s.flatten;
+                s.flatter = false;
+                any_split = true;
+            }
             if (!s.split) {
                 next.push_back(s);
                 continue;
@@ -789,11 +810,20 @@ bool Trimmer::build_spans() {
             a.t1 = tm, b.t0 = tm;
             a.depth = b.depth = s.depth + 1;
             a.split = b.split = a.tangent_ok = b.tangent_ok = false;
+            a.flatter = b.flatter = false;
             next.push_back(a);
             next.push_back(b);
         }
         spans_.swap(next);
-        if (!any_split) return true;
+        if (!any_split) {
+            if (debugging())
+                std::fprintf(stderr,
+                             "trim: %zu spans; halvings: tangent %zu, chord %zu, slope %zu, apex "
+                             "outside %zu, overlap %zu\n",
+                             spans_.size(), split_why_[1], split_why_[2], split_why_[3],
+                             split_why_[4], split_why_[5]);
+            return true;
+        }
     }
 }
 
@@ -806,7 +836,12 @@ bool Trimmer::build_patch(PatchWork& pw, trim::TrimSet& ts) {
     std::vector<PatchVertex> verts = pw.vertices;
     auto add = [&](const V2& uv, uint32_t cv) {
         for (uint32_t i = 0; i < verts.size(); ++i)
-            if (verts[i].uv == uv) return i;
+            if (verts[i].uv == uv) {
+                // A curve through a domain corner: the corner is that curve
+                // vertex (on a periodic seam, at both ends).
+                if (verts[i].curve_vertex == trim::none) verts[i].curve_vertex = cv;
+                return i;
+            }
         verts.push_back({uv, cv});
         return uint32_t(verts.size() - 1);
     };

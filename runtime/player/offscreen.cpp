@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <utility>
 
 namespace shapes::player {
 
@@ -72,6 +73,30 @@ struct Offscreen {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The scene's instance streams uploaded into fresh buffers and discarded
+// (the per-object upload of the paper's player, section 5): the same
+// glBufferData calls as Renderer::init, finished. The bytes uploaded.
+uint64_t upload_instances(const Gl& gl, const DrawScene& scene) {
+    const std::pair<const void*, size_t> streams[3] = {
+        {scene.instances.data(), scene.instances.size() * sizeof(tess::SamplingTriangle)},
+        {scene.trimmed_nnn.data(), scene.trimmed_nnn.size() * sizeof(tess::ExplicitTriangle)},
+        {scene.trimmed_nn1.data(), scene.trimmed_nn1.size() * sizeof(tess::ExplicitTriangle)}};
+    GLuint buffers[3] = {0, 0, 0};
+    gl.GenBuffers(3, buffers);
+    uint64_t bytes = 0;
+    for (int i = 0; i < 3; ++i) {
+        if (streams[i].second == 0) continue;
+        gl.BindBuffer(GL_ARRAY_BUFFER, buffers[i]);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(streams[i].second), streams[i].first,
+                      GL_STREAM_DRAW);
+        bytes += streams[i].second;
+    }
+    gl.BindBuffer(GL_ARRAY_BUFFER, 0);
+    gl.Finish();
+    gl.DeleteBuffers(3, buffers);
+    return bytes;
 }
 
 } // namespace
@@ -140,6 +165,9 @@ bool measure_offscreen(const DrawScene& scene, const Options& o, int frames, boo
     m.frames = frames;
     for (int f = 0; f < frames; ++f) {
         t0 = std::chrono::steady_clock::now();
+        m.upload_bytes = upload_instances(gl, scene);
+        m.upload_ms += ms_since(t0);
+        t0 = std::chrono::steady_clock::now();
         r.draw(o.view, o.width, o.height, o.wireframe);
         gl.Finish();
         m.instanced_ms += ms_since(t0);
@@ -151,6 +179,7 @@ bool measure_offscreen(const DrawScene& scene, const Options& o, int frames, boo
     if (frames > 0) {
         m.instanced_ms /= frames;
         m.static_ms /= frames;
+        m.upload_ms /= frames;
     }
     const GLenum err = gl.GetError();
     if (err != GL_NO_ERROR) {

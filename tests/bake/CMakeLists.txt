@@ -1,14 +1,17 @@
 # The bake (shapes_bake) on scenes with known intersection curves: each
 # scene here is compiled at build time by the shapesc just built, to point
 # and interval C++ (module bt_<scene>), and in-process by the test itself for
-# the MPFR reference (mpfr_model.hpp). bake_test.cpp says what is checked.
+# the MPFR reference (mpfr_model.hpp). bake_test.cpp says what is checked;
+# trim_test.cpp checks the trimming on some of the same scenes and on
+# steinmetz, torus_holes and blind_hole (known volumes, no entry in
+# analytic.cpp).
 set(BAKE_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(GLOB_RECURSE SHAPES_STDLIB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/stdlib/*.shape)
 set(BAKE_SCENES
   spheres spheres_small spheres_large spheres_seam sphere_pole sphere_pole_near
   cylinders cylinders_small cylinders_large cylinders_tangent sphere_cylinder torus_box
   cone_cylinder cone_cylinder_aligned cylinder_cap cylinder_cap_seam cylinder_cap_small
-  cylinder_cap_large groove)
+  cylinder_cap_large groove steinmetz torus_holes blind_hole)
 
 set(BAKE_HEADERS)
 set(BAKE_POINT_INCLUDES "")
@@ -43,11 +46,11 @@ find_library(BAKE_MPFR_LIB mpfr REQUIRED)
 find_library(BAKE_GMP_LIB gmp REQUIRED)
 
 add_executable(bake_test bake_test.cpp bake_check.cpp analytic.cpp mpfr_model.cpp modules.cpp
-  runtime_eval.cpp kantorovich_test.cpp)
+  runtime_eval.cpp kantorovich_test.cpp trim_test.cpp)
 add_dependencies(bake_test bake_test_generated)
 target_include_directories(bake_test PRIVATE ${BAKE_GEN} ${CMAKE_CURRENT_SOURCE_DIR}
   ${BAKE_MPFR_INCLUDE})
-target_link_libraries(bake_test PRIVATE shapes_bake shapes_front shapes_runtime ${BAKE_MPFR_LIB}
+target_link_libraries(bake_test PRIVATE shapes_bake shapes_front shapes_tess shapes_runtime ${BAKE_MPFR_LIB}
   ${BAKE_GMP_LIB} GTest::gtest_main)
 target_compile_definitions(bake_test PRIVATE SHAPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHAPES_BAKE_SCENE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -73,6 +73,12 @@ struct Measurement {
     uint64_t triangles = 0;                 // per frame, both kinds
     double instanced_ms = 0, static_ms = 0; // per frame, mean (draw + glFinish)
     double capture_ms = 0;                  // the transform feedback pass once
+    // The instance streams (plain, trimmed NNN, trimmed NN1) uploaded again
+    // into fresh buffers once per frame and discarded, as the paper's player
+    // does after each object: per frame, mean (glBufferData + glFinish), and
+    // the bytes uploaded per frame. Not part of instanced_ms.
+    double upload_ms = 0;
+    uint64_t upload_bytes = 0;
     // The captured vertices (world position, world normal: 6 floats each,
     // 3 a triangle) when asked for.
     std::vector<float> captured;
