@@ -307,6 +307,8 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         }
         (stage == back::Stage::Vertex ? ds.vertex_glsl : ds.fragment_glsl) = res.text;
     }
+    ds.curve_points = summary.curve_points;
+    ds.curve_seconds = summary.curve_seconds;
     summary.patches = patches.size() + summary.csg_patches;
     for (const auto& m : meshes) summary.static_triangles += m.triangles.size();
     summary.radius = ds.radius;

@@ -183,12 +183,19 @@ bool run_window(const WindowOptions& o, const Rebuild& rebuild, Stats& stats, st
         const auto now = std::chrono::steady_clock::now();
         if (std::chrono::duration<double>(now - last_title).count() > 0.25 || frame == 1) {
             last_title = now;
-            char title[512];
+            char rate[96];
+            if (scene.curve_points > 0 && scene.curve_seconds > 0)
+                std::snprintf(rate, sizeof rate, "%.3g (%llu points)",
+                              double(scene.curve_points) / scene.curve_seconds,
+                              (unsigned long long)scene.curve_points);
+            else
+                std::snprintf(rate, sizeof rate, "none (no CSG curves)");
+            char title[600];
             std::snprintf(title, sizeof title,
                           "%s  |  %llu triangles (edge %g, n %d)  |  %.1f ms/frame  |  curve "
-                          "points/s: none (no CSG curves drawn yet)  |  est. error %.3g",
+                          "points/s: %s  |  est. error %.3g",
                           o.title.c_str(), (unsigned long long)r->triangles(), in.density.edge,
-                          in.density.n, ms, est);
+                          in.density.n, ms, rate, est);
             glfwSetWindowTitle(window, title);
         }
         glfwSwapBuffers(window);

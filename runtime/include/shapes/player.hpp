@@ -35,6 +35,10 @@ struct DrawScene {
     // where an edge is a curve edge, the NN1 mesh. Each non-empty list is one
     // more instanced draw; a scene without CSG has neither.
     std::vector<tess::ExplicitTriangle> trimmed_nnn, trimmed_nn1;
+    // The curve points those instances were built from, and the seconds
+    // the Newton evaluator took for them (the window's title shows the rate).
+    uint64_t curve_points = 0;
+    double curve_seconds = 0;
     int n = 4; // the instance meshes' segments per edge
     std::array<double, 3> center{0, 0, 0};
     double radius = 1;
