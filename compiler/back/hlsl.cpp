@@ -28,7 +28,8 @@ const Dialect& hlsl_dialect() {
          "uint", "uniform", "unorm", "unsigned", "vector", "void", "volatile", "while",
          // names of the generated interface itself
          "bary", "p0", "p1", "p2", "patch_id", "model", "view_projection", "normal_matrix",
-         "position", "world_position", "world_normal", "world", "input", "output", "d", "P", "N"}};
+         "position", "world_position", "world_normal", "world", "input", "output", "d", "P", "N",
+         "q0", "q1", "q2", "trim", "corners"}};
     return d;
 }
 
@@ -49,6 +50,15 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
           "    float2 p1 : TEXCOORD1;\n"
           "    float2 p2 : TEXCOORD2;\n";
     if (many) os << "    int patch_id : TEXCOORD3;\n";
+    const bool csg = !cx.plan.pairs.empty();
+    if (csg)
+        os << "    // per instance, in a scene with CSG: curve corners' 3D points (shared by\n"
+              "    // both surfaces), trim.x their mask (bit i: corner i), trim.y 1 to reverse\n"
+              "    // the normal (a kept part of a subtracted solid)\n"
+              "    float3 q0 : TEXCOORD4;\n"
+              "    float3 q1 : TEXCOORD5;\n"
+              "    float3 q2 : TEXCOORD6;\n"
+              "    float2 trim : TEXCOORD7;\n";
     os << "};\n\n"
           "struct VS_OUT {\n"
           "    precise float4 position : SV_Position;\n"
@@ -77,6 +87,12 @@ void emit_vertex(std::ostringstream& os, const EmitContext& cx, int& lines) {
         os << "    P = float3(0.0, 0.0, 0.0);\n    N = float3(0.0, 0.0, 1.0);\n";
     else
         emit_patch_dispatch(os, cx, "input.patch_id", args, "float2");
+    if (csg)
+        os << "    int corners = int(input.trim.x);\n"
+              "    if ((corners & 1) != 0 && input.bary.x == 1.0) P = input.q0;\n"
+              "    if ((corners & 2) != 0 && input.bary.y == 1.0) P = input.q1;\n"
+              "    if ((corners & 4) != 0 && input.bary.z == 1.0) P = input.q2;\n"
+              "    if (input.trim.y != 0.0) N = -N;\n";
     os << "    float4 world = mul(model, float4(P, 1.0));\n"
           "    output.position = mul(view_projection, world);\n"
           "    output.world_position = world.xyz;\n"

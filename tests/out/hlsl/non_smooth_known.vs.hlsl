@@ -13,6 +13,13 @@ struct VS_IN {
     float2 p1 : TEXCOORD1;
     float2 p2 : TEXCOORD2;
     int patch_id : TEXCOORD3;
+    // per instance, in a scene with CSG: curve corners' 3D points (shared by
+    // both surfaces), trim.x their mask (bit i: corner i), trim.y 1 to reverse
+    // the normal (a kept part of a subtracted solid)
+    float3 q0 : TEXCOORD4;
+    float3 q1 : TEXCOORD5;
+    float3 q2 : TEXCOORD6;
+    float2 trim : TEXCOORD7;
 };
 
 struct VS_OUT {
@@ -247,6 +254,11 @@ VS_OUT main(VS_IN input) {
             }
         }
     }
+    int corners = int(input.trim.x);
+    if ((corners & 1) != 0 && input.bary.x == 1.0) P = input.q0;
+    if ((corners & 2) != 0 && input.bary.y == 1.0) P = input.q1;
+    if ((corners & 4) != 0 && input.bary.z == 1.0) P = input.q2;
+    if (input.trim.y != 0.0) N = -N;
     float4 world = mul(model, float4(P, 1.0));
     output.position = mul(view_projection, world);
     output.world_position = world.xyz;
