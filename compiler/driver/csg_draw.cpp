@@ -224,28 +224,45 @@ bool csg_instances(const CsgDrawRequest& rq, player::DrawScene& ds, CsgDrawSumma
                     "the model)";
             return false;
         }
-        const int m = tess::span_segments(e0.u, e1.u, curve_edge);
+        summary.curve_points += 2;
+        // m from the chords, raised where a segment of the arc came out
+        // longer than the edge (uneven speed in t, a curve that bends): the
+        // cutter needs every curve edge shorter than 2 edge, since it never
+        // cuts one. Both patches use these points, so both see the same m.
+        int m = tess::span_segments(e0.u, e1.u, curve_edge);
         tess::SpanPoints& out = points[s];
-        out.u.resize(size_t(m) + 1);
-        out.p.resize(size_t(m) + 1);
-        out.u[0] = ts.curve_vertices[sp.v0].u, out.p[0] = ts.curve_vertices[sp.v0].p;
-        out.u[size_t(m)] = ts.curve_vertices[sp.v1].u,
-        out.p[size_t(m)] = ts.curve_vertices[sp.v1].p;
-        for (int j = 1; j < m; ++j) {
-            const curve::CurvePoint cp = curve::evaluate(cs, curve_of[sp.region], sp.region,
-                                                         tess::span_parameter(sp, j, m), kernel);
-            if (cp.status != curve::Status::Converged) {
-                ++summary.newton_failures;
-                char buf[160];
-                std::snprintf(buf, sizeof buf,
-                              "the curve point at parameter %.17g of region %u did not converge "
-                              "from its certified start (a bake bug: report it with the model)",
-                              tess::span_parameter(sp, j, m), sp.region);
-                error = buf;
-                return false;
+        for (int attempt = 0;; ++attempt) {
+            out.u.assign(size_t(m) + 1, {});
+            out.p.assign(size_t(m) + 1, {});
+            out.u[0] = e0.u, out.p[0] = ts.curve_vertices[sp.v0].p;
+            out.u[size_t(m)] = e1.u, out.p[size_t(m)] = ts.curve_vertices[sp.v1].p;
+            for (int j = 1; j < m; ++j) {
+                const curve::CurvePoint cp = curve::evaluate(
+                    cs, curve_of[sp.region], sp.region, tess::span_parameter(sp, j, m), kernel);
+                if (cp.status != curve::Status::Converged) {
+                    ++summary.newton_failures;
+                    char buf[160];
+                    std::snprintf(buf, sizeof buf,
+                                  "the curve point at parameter %.17g of region %u did not "
+                                  "converge from its certified start (a bake bug: report it with "
+                                  "the model)",
+                                  tess::span_parameter(sp, j, m), sp.region);
+                    error = buf;
+                    return false;
+                }
+                out.u[size_t(j)] = cp.u, out.p[size_t(j)] = cp.p;
+                ++summary.curve_points;
             }
-            out.u[size_t(j)] = cp.u, out.p[size_t(j)] = cp.p;
-            ++summary.curve_points;
+            // The longest segment, in either patch domain.
+            double longest = 0;
+            for (int j = 0; j < m; ++j) {
+                const auto& a = out.u[size_t(j)];
+                const auto& b = out.u[size_t(j) + 1];
+                longest = std::max({longest, std::hypot(b[0] - a[0], b[1] - a[1]),
+                                    std::hypot(b[2] - a[2], b[3] - a[3])});
+            }
+            if (!(longest > rq.edge) || attempt >= 3 || m >= 4096) break;
+            m = std::min(4096, int(std::ceil(m * longest / curve_edge)));
         }
     }
     summary.curve_seconds = seconds_since(t0);

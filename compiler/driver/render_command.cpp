@@ -202,6 +202,23 @@ int prepare_draw(const RenderRequest& rq, player::DrawScene& ds, DrawSummary& su
         std::fputs(diagnostics.c_str(), stderr);
         return 1;
     }
+    // --shobj holds one object: with several CSG objects, name it.
+    if (!rq.shobj.empty() && rq.object.empty()) {
+        size_t csg_objects = 0;
+        for (const ir::Object& o : scene.objects) {
+            std::vector<int> solids;
+            bool csg = false;
+            collect(scene, o.root, solids, csg);
+            csg_objects += csg;
+        }
+        if (csg_objects > 1) {
+            std::fprintf(stderr,
+                         "shapesc: render: --shobj holds one object, and the model has %zu "
+                         "with CSG: name it with --object\n",
+                         csg_objects);
+            return 2;
+        }
+    }
     // The objects drawn and their patches (bounded: the CSG objects' patches
     // drawn trimmed, which only count for the bounding sphere).
     std::vector<int> patches, bounded;

@@ -204,6 +204,16 @@ bool tangent_enclosure(const Module& m, uint32_t pair, int var, double t0, doubl
         }
     }
     if (!proven) return false;
+    // The box must hold the Newton points the chord and the fan are drawn
+    // from: X was rebuilt around K after a failed attempt, and the unique
+    // curve point of X is only theirs if they lie in it.
+    // (To Newton's accuracy: a coordinate that is constant along the curve
+    // has a box as narrow as its rounding, and the point lies beside it.)
+    for (const auto& p : pts)
+        for (int k = 0; k < 3; ++k) {
+            const double x = p[size_t(dep[k])], slack = 1e-10 * (1 + std::fabs(x));
+            if (!(x >= X[size_t(k)].lo - slack && x <= X[size_t(k)].hi + slack)) return false;
+        }
     // x' solves A x' = -b: with C = mid(A)^-1, x' = -C b + (Id - C A) x', so
     // |x'| <= |C b| / (1 - |Id - C A|), and x' lies in r + E X' for any
     // enclosure X'.
@@ -575,7 +585,11 @@ bool Trimmer::build_spans() {
             s.t0 = cs_.regions[r].lo, s.t1 = cs_.regions[r].hi;
             spans_.push_back(s);
         }
-    const double tol3 = 1e-9 * cs_.scale;
+    // Two evaluations of one point (a region's joint, a piece's end and the
+    // next piece's start) agree to Newton's tolerance times the conditioning,
+    // which far from the origin is set by the coordinates' own precision
+    // (curve::absolute_tolerance).
+    const double tol3 = std::fmax(1e-9 * cs_.scale, 1e4 * curve::absolute_tolerance(cs_, {}));
     for (int round = 0;; ++round) {
         // Evaluate the ends and the middles, and the tangent enclosures.
         for (SpanWork& s : spans_) {
@@ -799,9 +813,10 @@ bool Trimmer::build_spans() {
                 os << "trim: no visibility triangles for the curve of "
                    << m_.patches[size_t(pd.a)].name << " with " << m_.patches[size_t(pd.b)].name
                    << " near parameter " << s.t0 << " after " << s.depth
-                   << " halvings (the curve turns sharply, runs along a patch edge, or its "
-                      "tangent cannot be enclosed); move the solids so that the curve crosses "
-                      "patch edges at an angle";
+                   << " halvings (the curve passes near a singular point of a parameterization, "
+                      "such as a pole, turns sharply, or runs along a patch edge, so its tangent "
+                      "cannot be enclosed); move the solids so that the curve keeps away from "
+                      "poles and crosses patch edges at an angle";
                 fail(os.str());
                 return false;
             }
@@ -815,6 +830,9 @@ bool Trimmer::build_spans() {
             next.push_back(b);
         }
         spans_.swap(next);
+        if (debugging())
+            std::fprintf(stderr, "trim: round %d: %zu spans (overlaps %zu)\n", round, spans_.size(),
+                         split_why_[5]);
         if (!any_split) {
             if (debugging())
                 std::fprintf(stderr,

@@ -320,9 +320,11 @@ TEST(Render, CsgObjectIsDrawnTrimmed) {
 
 // The crack checker on the vertex shader's own output (transform feedback)
 // of CSG results: along the intersection curves, where two surfaces meet,
-// no edge is open: both draw the same curve points, bit for bit. (Open
-// edges elsewhere are between glued patches of one solid, lang-spec/render.md.)
-TEST(Render, CsgSeamsAreWatertight) {
+// no edge between two curve points is open: both surfaces draw the same
+// curve points, bit for bit. (This is narrower than watertight: open edges
+// elsewhere, between glued patches of one solid, are counted but not
+// asserted; lang-spec/render.md, Known limits.)
+TEST(Render, NoOpenEdgeAlongTheCsgCurves) {
     for (const std::string& model :
          {std::string(SHAPES_SOURCE_DIR) + "/tests/bake/sphere_cylinder.shape",
           sample("gear.shape"), sample("wheel0.shape")}) {

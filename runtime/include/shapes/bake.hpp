@@ -301,11 +301,15 @@ inline constexpr double kSlackSolve = 0x1p-47;
 // certified curve visibility triangles (paper section 5.1).
 struct TrimOptions {
     // A region's span is halved at most this many times to make its
-    // visibility quadrilateral valid (2^12 spans a region at most).
-    int max_span_depth = 12;
-    // Tangent slopes against the chord are widened to at least this and by
-    // this fraction: the apex triangles then have some height even where the
-    // curve is straight in the domain, and the curve stays inside the cone.
+    // visibility quadrilateral valid (halvings are local: near a pole a
+    // span 2^-24 of its region long may be needed, elsewhere a few suffice).
+    int max_span_depth = 24;
+    // Tangent slopes against the chord are widened by slope_margin of their
+    // spread, then to at least min_slope (the apex triangles have some
+    // height even where the curve is straight in the domain); that minimum
+    // is lowered to min_slope / 64 for curves close side by side (flatter
+    // cones before shorter spans) and to min_slope / 1024 where an apex
+    // would leave the domain.
     double min_slope = 0.25, slope_margin = 0.0625;
     // A span's quadrilateral may have its slopes up to this (the curve turns
     // less than atan(max_slope) against its chord); larger ones are halved.

@@ -22,7 +22,9 @@
 // where-the-paper-is-silent.md section 5). Interior span points are computed
 // at run time once per span and likewise shared.
 //
-// Invariants (shobj::validate checks them):
+// Invariants (shobj::validate checks all but the first's second half, which
+// the file alone cannot tell; the player checks the patch indices against
+// its code):
 //  - patches are in ascending patch order, one per patch of the object;
 //  - a PatchTrim's vertices and triangles are contiguous ranges, vertex
 //    indices of its triangles are relative to first_vertex and in range;
@@ -41,12 +43,17 @@ namespace shapes::trim {
 inline constexpr uint32_t none = 0xffffffffu;
 
 // A point of an intersection curve where static triangles meet it (the end
-// of a span), shared by both patches of its pair.
+// of a span), shared by every patch that has it. Ends of several spans that
+// are one 3D point (a region's joint with the next, a piece's end on a patch
+// edge and the next piece's start, of another pair) are one curve vertex:
+// region, t and u are those of one of them (whichever the bake met first),
+// so u holds the parameters of that region's pair, not necessarily of the
+// patch a static vertex belongs to (use the static vertex's uv).
 struct CurveVertex {
     uint32_t region = 0;       // CurveSet::regions index of the region it was evaluated in
     double t = 0;              // that region's parameterizing variable's value
-    std::array<double, 4> u{}; // the 4D point: patch a's (u0, u1), patch b's (u2, u3)
-    std::array<double, 3> p{}; // its 3D point (model units), drawn by both patches
+    std::array<double, 4> u{}; // the 4D point in that region's pair
+    std::array<double, 3> p{}; // its 3D point (model units), drawn by every patch that has it
 };
 
 // A parametric segment of a curve: region `region`'s parameter over [t0, t1],
@@ -58,8 +65,9 @@ struct Span {
 };
 
 // A static vertex of a patch's domain. On a curve, its curve vertex gives the
-// 3D point (uv is then the curve vertex's point on this patch's side, or on a
-// periodic seam that point moved to the seam's other end).
+// 3D point (uv is then the end of this patch's span evaluated in the span's
+// own region, put on the domain's edge within 1e-9 of its extent, or on a
+// periodic seam moved to the seam's other end).
 struct Vertex {
     std::array<double, 2> uv{};
     uint32_t curve_vertex = none;
